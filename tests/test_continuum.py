@@ -1,0 +1,138 @@
+"""The continuum module against hand results and independent integrations."""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
+
+from granular import continuum  # noqa: E402
+
+
+def extensive_stress(centre, contact_points, forces):
+    """Σ_ij = −Σ_c (x^c − x^m)_i F^c_j, F on the grain: the run file's formula (yade/FORMAT.md)."""
+    branch = np.asarray(contact_points, float) - np.asarray(centre, float)
+    return -np.einsum("ci,cj->ij", branch, np.asarray(forces, float))
+
+
+def test_square_lattice_example():
+    # one grain of radius 1 m at the centre of a square cell of side 2 m; its four neighbours push
+    # on it with opposite pairs: 1.0 N vertically, 0.5 N horizontally (compression)
+    contacts = [(0, 1), (0, -1), (1, 0), (-1, 0)]
+    forces = [(0, -1.0), (0, 1.0), (-0.5, 0), (0.5, 0)]
+    sigma_ext = extensive_stress((0, 0), contacts, forces)
+    assert sigma_ext[1, 1] == pytest.approx(2.0)
+    assert sigma_ext[0, 0] == pytest.approx(1.0)
+    assert sigma_ext[0, 1] == pytest.approx(0.0) and sigma_ext[1, 0] == pytest.approx(0.0)
+    cell = sigma_ext / 2.0 ** 2
+    assert cell[1, 1] == pytest.approx(0.5)
+    assert cell[0, 0] == pytest.approx(0.25)
+    # and it is already in principal axes (θ = 0), 11 = zz, 33 = xx
+    comp = continuum.components(sigma_ext, continuum.rotation_angle(sigma_ext))
+    assert comp["11"] == pytest.approx(2.0) and comp["33"] == pytest.approx(1.0)
+    assert comp["13"] == pytest.approx(0.0, abs=1e-12)
+
+
+def flamant_strip(x, zp, p, a):
+    """Strip load as the integral of Flamant's line-load solution, P = p dξ at the surface point ξ:
+    σ_zz = 2P z'³/(π r⁴), σ_xx = 2P x² z'/(π r⁴), σ_xz = 2P x z'²/(π r⁴) (compression positive)."""
+    def f(kind):
+        def integrand(xi):
+            dx = x - xi
+            r4 = (dx * dx + zp * zp) ** 2
+            num = {"xx": dx * dx * zp, "zz": zp ** 3, "xz": dx * zp * zp}[kind]
+            return 2 * p * num / (np.pi * r4)
+        return integrate.quad(integrand, -a, a, epsabs=1e-13 * p, epsrel=1e-9, limit=200)[0]
+    return f("xx"), f("zz"), f("xz")
+
+
+POINTS = [(0.0, 0.1), (0.08, 0.12), (0.15, 0.12), (-0.08, 0.12), (0.01, 0.005), (0.5, 0.4), (0.0225, 0.03)]
+
+
+@pytest.mark.parametrize("x, zp", POINTS)
+def test_strip_load_matches_flamant_integral(x, zp):
+    p, a = 44400.0, 0.0225
+    got = continuum.strip_load_stress(x, zp, p, a)
+    want = flamant_strip(x, zp, p, a)
+    np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * p)
+
+
+@pytest.mark.parametrize("x, zp", POINTS)
+def test_strip_load_principal_stresses(x, zp):
+    p, a = 44400.0, 0.0225
+    T = continuum.tensor(*continuum.strip_load_stress(x, zp, p, a))
+    s1, s3, theta = continuum.principal_stresses(T)
+    w1, w3 = continuum.strip_load_principal(x, zp, p, a)
+    assert s1 == pytest.approx(w1, rel=1e-10)
+    assert s3 == pytest.approx(w3, rel=1e-10, abs=1e-9 * p)
+    # the rotation θ diagonalises the tensor and puts σ₁ on axis 1
+    t11, t33, t13 = continuum.rotate(T, theta)
+    assert t11 == pytest.approx(s1) and t33 == pytest.approx(s3, abs=1e-9 * p)
+    assert abs(t13) < 1e-9 * p
+
+
+def test_strip_load_offset_and_mirror_symmetry():
+    p, a = 1.0, 0.02
+    xx, zz, xz = continuum.strip_load_stress(0.08, 0.1, p, a)
+    mxx, mzz, mxz = continuum.strip_load_stress(-0.08, 0.1, p, a)
+    assert (mxx, mzz) == pytest.approx((xx, zz)) and mxz == pytest.approx(-xz)
+    T = continuum.tensor(xx, zz, xz)
+    np.testing.assert_allclose(continuum.mirror(T), continuum.tensor(mxx, mzz, mxz), atol=1e-15)
+    # shifting the footing by x0 is shifting the point by −x0
+    assert continuum.strip_load_stress(0.09, 0.1, p, a, x0=0.01) == pytest.approx((xx, zz, xz))
+
+
+def test_gravity_principal_axes_and_shear_ratio():
+    T = continuum.total_stress(0.0, 0.1, H=0.5, gamma=2.0e4, K0=0.5)
+    assert T[1, 1] == pytest.approx(8000.0) and T[0, 0] == pytest.approx(4000.0) and T[0, 1] == 0
+    s1, s3, theta = continuum.principal_stresses(T)
+    assert (s1, s3, theta) == pytest.approx((8000.0, 4000.0, 0.0))
+    assert continuum.shear_ratio(s1, s3) == pytest.approx(1 / 3)
+    # above the surface: nothing
+    assert np.all(continuum.total_stress(0.0, 0.6, H=0.5, gamma=2.0e4, K0=0.5) == 0)
+
+
+def test_rotation_angle_convention():
+    # σ₁ along e₁ = (−sin θ, cos θ) for θ = 0.3: build T = σ₁ e₁e₁ + σ₃ e₃e₃
+    th = 0.3
+    e1, e3 = np.array([-np.sin(th), np.cos(th)]), np.array([np.cos(th), np.sin(th)])
+    T = 5.0 * np.outer(e1, e1) + 2.0 * np.outer(e3, e3)
+    s1, s3, theta = continuum.principal_stresses(T)
+    assert (s1, s3, theta) == pytest.approx((5.0, 2.0, th))
+
+
+def test_boundary_check():
+    # the brief's Case 2 box: L = 1 m, H ≈ 0.45 m, 2a = 0.045 m. The walls are far enough; the floor
+    # is not: under the footing σ_zz ≈ 2P/(πH) with P = 2ap, i.e. ≈ 0.064 p > 0.05 p
+    res = continuum.boundary_load_ratio(1.0, 0.45, 44400.0, 0.0225)
+    assert res["walls"] < 0.05 and not res["ok"]
+    assert res["floor"] == pytest.approx(2 / np.pi * 2 * 0.0225 / 0.45, rel=0.02)
+    # the wall value is the line-load maximum 2P/π · 3√3/(16 x) at x = L/2
+    assert res["walls"] == pytest.approx(2 / np.pi * 0.045 * 3 * np.sqrt(3) / 16 / 0.5, rel=0.02)
+    assert continuum.boundary_load_ratio(1.0, 0.7, 44400.0, 0.0225)["ok"]
+    # a box only 4 footing widths wide and deep fails
+    assert not continuum.boundary_load_ratio(0.18, 0.09, 1.0, 0.0225)["ok"]
+    assert continuum.boundary_load_ratio(1.0, 0.45, 0.0, 0.0225)["max"] == 0.0
+
+
+def test_expected_extensive_interval():
+    vc = 2.5e-5
+    mean = {"H": 0.45, "gamma": 2.1e4, "K0": 0.6, "p": 44400.0, "x0": 0.0}
+    sd = {"H": 0.002, "gamma": 200.0, "K0": 0.02, "p": 500.0, "x0": 0.001}
+    res = continuum.expected_extensive(0.08, 0.35, vc, mean, sd, a=0.0225, n_mc=2000, seed=1)
+    T = continuum.total_stress(0.08, 0.35, 0.45, 2.1e4, 0.6, 44400.0, 0.0225) * vc
+    assert res["zz"]["expected"] == pytest.approx(T[1, 1])
+    assert res["xz"]["expected"] == pytest.approx(T[0, 1])
+    for k in ("xx", "zz", "xz", "11", "33", "13", "theta", "s"):
+        lo, hi = res[k]["interval"]
+        assert lo <= res[k]["expected"] <= hi
+    assert res["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * T[1, 1])
+    # linear propagation check for Σ_zz away from the load: ∂Σ_zz/∂H = γ V^c dominates
+    res1 = continuum.expected_extensive(0.0, 0.10, vc, {"H": 0.45, "gamma": 2.1e4, "K0": 0.6},
+                                        {"H": 0.002}, n_mc=20000, seed=2)
+    assert res1["zz"]["sd"] == pytest.approx(2.1e4 * vc * 0.002, rel=0.05)
+    # no uncertainty: a point interval
+    res0 = continuum.expected_extensive(0.0, 0.10, vc, {"H": 0.45, "gamma": 2.1e4, "K0": 0.6})
+    assert res0["zz"]["interval"] == pytest.approx([res0["zz"]["expected"]] * 2)

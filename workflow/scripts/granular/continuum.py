@@ -1,0 +1,210 @@
+"""The continuum side of the study, in one place (see ../shared/BRIEF.md, "Continuum solution").
+
+Conventions (the same as the run files and ensemble.nc):
+
+* 2D, x horizontal, h height above the floor, depth z' = H − h below the free surface at height H;
+* compression positive;
+* a stress tensor is an array (..., 2, 2) indexed (x, z): T[..., 0, 0] = σ_xx, T[..., 1, 1] = σ_zz,
+  T[..., 0, 1] = σ_xz (first index: branch-vector direction, as in Σ_ij of the run file).
+
+Principal axes. The major principal stress σ₁ is (under gravity with K₀ < 1) the vertical one, so the
+principal frame is named after it: e₁ is the major direction, e₃ the minor one. The rotation angle θ
+is the counter-clockwise angle (from +x towards +z) that turns the (x, z) frame into the (3, 1)
+frame:
+
+    e₃ = ( cos θ, sin θ),   e₁ = (−sin θ, cos θ),   θ ∈ (−π/2, π/2],
+    tan 2θ = 2 σ_xz / (σ_xx − σ_zz),
+
+θ = 0 for pure gravity (e₁ = z, e₃ = x). Components in the principal frame are named 11, 33, 13
+with Σ₁₃ = e₁ · Σ · e₃; sample tensors are symmetrised, (Σ + Σᵀ)/2, before the rotation (their
+antisymmetric part, a couple from tangential forces, is not a stress of the continuum and has no
+principal axes), so Σ₁₃ = Σ₃₁.
+"""
+import numpy as np
+
+COMPONENTS_XZ = ("xx", "zz", "xz")
+COMPONENTS_PRINCIPAL = ("11", "33", "13")
+
+
+# ---------------------------------------------------------------------------------------------- #
+# stress fields
+# ---------------------------------------------------------------------------------------------- #
+def tensor(sxx, szz, sxz):
+    """Stack components into symmetric tensors (..., 2, 2) in (x, z) order."""
+    sxx, szz, sxz = np.broadcast_arrays(*(np.asarray(v, float) for v in (sxx, szz, sxz)))
+    return np.stack([np.stack([sxx, sxz], -1), np.stack([sxz, szz], -1)], -2)
+
+
+def gravity_stress(depth, gamma, K0):
+    """At-rest gravity stresses (σ_xx, σ_zz, σ_xz) = (K₀ γ z', γ z', 0); zero above the surface."""
+    zp = np.clip(np.asarray(depth, float), 0.0, None)
+    szz = gamma * zp
+    return K0 * szz, szz, np.zeros_like(szz)
+
+
+def strip_load_stress(x, depth, p, a, x0=0.0):
+    """Uniform strip load p on |x − x₀| < a on the surface of an elastic half-space (brief's formulas).
+
+    θ₁ = atan((x − x₀ + a)/z'), θ₂ = atan((x − x₀ − a)/z'), α = θ₁ − θ₂;
+    σ_zz = (p/π)[α + sin θ₁ cos θ₁ − sin θ₂ cos θ₂], σ_xx = (p/π)[α − sin θ₁ cos θ₁ + sin θ₂ cos θ₂],
+    σ_xz = (p/π)[sin² θ₁ − sin² θ₂]. Returns (σ_xx, σ_zz, σ_xz); points at or above the surface
+    (z' ≤ 0) get the limit just below it (zero outside the strip, p under it)."""
+    xr = np.asarray(x, float) - x0
+    zp = np.clip(np.asarray(depth, float), 1e-300, None)
+    t1 = np.arctan((xr + a) / zp)
+    t2 = np.arctan((xr - a) / zp)
+    alpha = t1 - t2
+    sc = np.sin(t1) * np.cos(t1) - np.sin(t2) * np.cos(t2)
+    k = p / np.pi
+    return k * (alpha - sc), k * (alpha + sc), k * (np.sin(t1) ** 2 - np.sin(t2) ** 2)
+
+
+def strip_load_principal(x, depth, p, a, x0=0.0):
+    """Principal stresses of the load part alone: (p/π)(α + sin α), (p/π)(α − sin α)."""
+    xr = np.asarray(x, float) - x0
+    zp = np.clip(np.asarray(depth, float), 1e-300, None)
+    alpha = np.arctan((xr + a) / zp) - np.arctan((xr - a) / zp)
+    return p / np.pi * (alpha + np.sin(alpha)), p / np.pi * (alpha - np.sin(alpha))
+
+
+def total_stress(x, h, H, gamma, K0, p=0.0, a=0.0, x0=0.0, h_load=None):
+    """Superposed tensor (..., 2, 2): gravity below the surface at H plus the strip load applied at
+    height h_load (the footing's base; default H). p = 0 gives Case 1."""
+    sxx, szz, sxz = gravity_stress(H - np.asarray(h, float), gamma, K0)
+    if np.any(p):
+        level = H if h_load is None else h_load
+        lxx, lzz, lxz = strip_load_stress(x, level - np.asarray(h, float), p, a, x0)
+        sxx, szz, sxz = sxx + lxx, szz + lzz, sxz + lxz
+    return tensor(sxx, szz, sxz)
+
+
+# ---------------------------------------------------------------------------------------------- #
+# principal axes
+# ---------------------------------------------------------------------------------------------- #
+def symmetrise(T):
+    T = np.asarray(T, float)
+    return 0.5 * (T + np.swapaxes(T, -1, -2))
+
+
+def rotation_angle(T):
+    """θ of the principal frame (module docstring) of the symmetrised tensor(s) T."""
+    S = symmetrise(T)
+    return 0.5 * np.arctan2(-2.0 * S[..., 0, 1], S[..., 1, 1] - S[..., 0, 0])
+
+
+def principal_stresses(T):
+    """(σ₁, σ₃, θ): major and minor principal stresses and the rotation angle of the frame."""
+    S = symmetrise(T)
+    centre = 0.5 * (S[..., 0, 0] + S[..., 1, 1])
+    radius = np.hypot(0.5 * (S[..., 0, 0] - S[..., 1, 1]), S[..., 0, 1])
+    return centre + radius, centre - radius, rotation_angle(S)
+
+
+def shear_ratio(s1, s3):
+    """s = (σ₁ − σ₃)/(σ₁ + σ₃)."""
+    return (np.asarray(s1) - s3) / (np.asarray(s1) + s3)
+
+
+def rotate(T, theta):
+    """Components (T₁₁, T₃₃, T₁₃) of the symmetrised tensor(s) T in the frame rotated by θ."""
+    S = symmetrise(T)
+    c, s = np.cos(theta), np.sin(theta)
+    xx, zz, xz = S[..., 0, 0], S[..., 1, 1], S[..., 0, 1]
+    t33 = c * c * xx + s * s * zz + 2 * c * s * xz
+    t11 = s * s * xx + c * c * zz - 2 * c * s * xz
+    t13 = c * s * (zz - xx) + (c * c - s * s) * xz
+    return t11, t33, t13
+
+
+def components(T, theta):
+    """Dict of the six analysed components of T: xx, zz, xz (x–z axes; xz = T[0, 1], not
+    symmetrised) and 11, 33, 13 in the frame rotated by θ (symmetrised)."""
+    T = np.asarray(T, float)
+    t11, t33, t13 = rotate(T, theta)
+    return {"xx": T[..., 0, 0], "zz": T[..., 1, 1], "xz": T[..., 0, 1], "11": t11, "33": t33, "13": t13}
+
+
+def mirror(T):
+    """Reflect x → −x: σ_xz and σ_zx change sign. A sample at a mirror point, reflected, is a sample
+    of the original point's continuum state (the continuum field of a load centred at x = 0 is
+    symmetric in σ_xx, σ_zz and antisymmetric in σ_xz)."""
+    out = np.array(T, float, copy=True)
+    out[..., 0, 1] *= -1.0
+    out[..., 1, 0] *= -1.0
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- #
+# the box is large enough
+# ---------------------------------------------------------------------------------------------- #
+def boundary_load_ratio(L, H, p, a, x0=0.0, n=401):
+    """Largest |load stress component| / p on the side walls (x = ±L/2, 0 < z' ≤ H) and on the floor
+    (z' = H, |x| ≤ L/2) of a box of width L filled to height H. The study asks for < 0.05."""
+    if not p:
+        return {"walls": 0.0, "floor": 0.0, "max": 0.0, "limit": 0.05, "ok": True}
+    zp = np.linspace(H / n, H, n)
+    xs = np.linspace(-L / 2, L / 2, n)
+    walls = max(np.max(np.abs(strip_load_stress(side, zp, p, a, x0))) for side in (-L / 2, L / 2))
+    floor = np.max(np.abs(strip_load_stress(xs, np.full_like(xs, H), p, a, x0)))
+    worst = max(walls, floor) / p
+    return {"walls": float(walls / p), "floor": float(floor / p), "max": float(worst), "limit": 0.05,
+            "ok": bool(worst < 0.05)}
+
+
+# ---------------------------------------------------------------------------------------------- #
+# expected extensive stress with its interval
+# ---------------------------------------------------------------------------------------------- #
+PARAMETERS = ("H", "gamma", "K0", "p", "x0", "h_load")
+
+
+def expected_extensive(x, h, control_volume, mean, sd=None, a=0.0, n_mc=4000, seed=0, level=0.95):
+    """Expected Σ = σ·V^c at (x, h), in x–z axes and in the continuum principal axes, with intervals.
+
+    mean, sd: dicts over PARAMETERS (H, gamma, K0; Case 2 also p = footing force / 2a, x0 = footing
+    centre, h_load = footing base height, NaN/absent → H). The central value uses `mean`. The
+    interval propagates the uncertainty by Monte Carlo: n_mc parameter sets drawn independently from
+    normal distributions N(mean, sd) (seeded), the tensor evaluated for each, and the central
+    `level` quantile range of each component taken. The principal-axis components of every draw are
+    taken in the principal frame of the central solution (the fixed axes the samples are rotated
+    to), so Σ₁₃ has a non-zero interval when the parameters move the axes.
+
+    Returns {"theta", "sigma1", "sigma3", "s", "xx", "zz", "xz", "11", "33", "13"}, each
+    {"expected", "interval": [lo, hi], "sd"} (stresses as Σ in J/m, θ in rad, s dimensionless).
+    """
+    sd = sd or {}
+    h_load = mean.get("h_load")
+    load_at_surface = h_load is None or not np.isfinite(h_load)  # then the load level follows H
+    mean = _complete(mean)
+    T0 = total_stress(x, h, mean["H"], mean["gamma"], mean["K0"], mean["p"], a, mean["x0"], mean["h_load"])
+    s1, s3, theta = principal_stresses(T0)
+    rng = np.random.default_rng(seed)
+    draws = {}
+    for k in PARAMETERS:
+        spread = sd.get(k, 0.0)
+        spread = 0.0 if spread is None or not np.isfinite(spread) else float(spread)
+        draws[k] = mean[k] + spread * rng.standard_normal(n_mc)
+    if load_at_surface:
+        draws["h_load"] = draws["H"]
+    T = total_stress(x, h, draws["H"], draws["gamma"], draws["K0"], draws["p"], a, draws["x0"],
+                     draws["h_load"])
+    d1, d3, dtheta = principal_stresses(T)
+    central = {"theta": theta, "sigma1": s1 * control_volume, "sigma3": s3 * control_volume,
+               "s": shear_ratio(s1, s3)}
+    sampled = {"theta": dtheta, "sigma1": d1 * control_volume, "sigma3": d3 * control_volume,
+               "s": shear_ratio(d1, d3)}
+    for name, value in components(T0 * control_volume, theta).items():
+        central[name] = value
+    sampled.update(components(T * control_volume, theta))
+    q = [(1 - level) / 2, (1 + level) / 2]
+    return {k: {"expected": float(central[k]), "interval": [float(v) for v in np.quantile(sampled[k], q)],
+                "sd": float(np.std(sampled[k]))} for k in central}
+
+
+def _complete(mean):
+    out = {"p": 0.0, "x0": 0.0, "h_load": np.nan, **{k: v for k, v in mean.items() if v is not None}}
+    if not np.isfinite(out["h_load"]):
+        out["h_load"] = out["H"]
+    for k in ("p", "x0"):
+        if not np.isfinite(out[k]):
+            out[k] = 0.0
+    return out
