@@ -1,0 +1,22 @@
+# Ensemble DEM study of stress statistics in a 2D granular half-space (../shared/BRIEF.md).
+# Scenes × seeds → YADE run files → per-run extracts → results/<scene>/ensemble.nc → analysis → report.
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/extract.smk"
+include: "workflow/rules/gather.smk"
+
+
+rule all:
+    input:
+        all_ensembles(),

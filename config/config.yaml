@@ -1,0 +1,48 @@
+# Default workstation ensemble: both cases of ../shared/BRIEF.md at the brief's geometry and N.
+# Every scene has three parts:
+#   seeds:       which packings to make (first, count)
+#   simulation:  everything the YADE scene reads (schema: workflow/schemas/simulation.schema.yaml)
+#   measurement: what the extraction measures in each packing (control points, bands, V^c)
+
+yade:
+  executable: yade          # Debian's yade (2023.02a); runs under /usr/bin/python3
+  isolate_network: true     # run YADE in its own network namespace: YADE always opens an XMLRPC
+                            # and a telnet port; there they are unreachable from the host
+
+grain_defaults: &grains
+  n_particles: 5000         # N
+  box_width: 1.0            # L [m]
+  mean_diameter: 0.01       # D [m]
+  diameter_spread: 0.05     # ΔD/D (uniform in D ± ΔD)
+  young_modulus: 1.0e10     # E [Pa]
+  stiffness_ratio: 0.5      # k_s/k_n (not fixed by the study; YADE FrictMat.poisson)
+  density: 2600.0           # ρ_s [kg/m³]
+  gravity: 9.81             # g [m/s²]
+
+scenes:
+  case1:
+    case: 1
+    seeds: {first: 1, count: 4}
+    simulation:
+      <<: *grains
+      deposition:
+        friction_deg: 30.0    # φ₀ = π/6
+    measurement:
+      control_volume: 2.5e-5  # V^c [m²]
+      points: {O: [0.0, 0.10]}
+      mirror: false
+  case2:
+    case: 2
+    seeds: {first: 1, count: 4}
+    simulation:
+      <<: *grains
+      deposition:
+        friction_deg: 0.0     # φ₀ = 0
+      loading:
+        friction_deg: 30.0    # φ₁ = π/6
+        footing_width: 0.045  # 2a [m]
+        surface_load: 44400.0 # p [Pa]
+    measurement:
+      control_volume: 2.5e-5
+      points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
+      mirror: true

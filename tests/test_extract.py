@@ -1,0 +1,91 @@
+"""Extraction on hand-made packings: cells tile the clipped domain, the control region is the cell
+that holds the point, the gravity regression recovers a known profile, bad run files are named."""
+import json
+
+import numpy as np
+import pytest
+from handmade import lattice_run, write_run
+
+from granular import cells
+from granular.extraction import control_points, extract_run
+from granular.runfile import RunFileError, read_run
+
+MEASUREMENT = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.04], "A": [0.021, 0.052]}, "mirror": True,
+               "profile": {"bin_height": 0.01, "wall_clearance": 0.0, "floor_clearance": 0.0,
+                           "surface_clearance": 0.0}}
+SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": 0.1}
+
+
+def test_cells_of_a_lattice_tile_the_box_and_interior_cells_are_squares(tmp_path):
+    run = read_run(write_run(tmp_path / "1.npz", lattice_run()))
+    xs, zs = cells.free_surface(run.x, run.h, run.r, -0.05, 0.05, 0.01)
+    assert np.allclose(zs, 0.08)                      # flat top at rows · D
+    domain = cells.domain_polygon(-0.05, 0.05, 0.0, xs, zs)
+    area = cells.clipped_cell_areas(run.x, run.h, domain, -0.05, 0.05, 0.0)
+    assert area.sum() == pytest.approx(domain.area, rel=1e-12)
+    assert domain.area == pytest.approx(0.1 * 0.08, rel=1e-12)
+    assert np.allclose(area, 1e-4, rtol=1e-9)         # every cell is a D × D square here
+
+
+def test_cells_clip_to_an_uneven_free_surface(tmp_path):
+    arrays = lattice_run()
+    keep = ~((arrays["h"] > 0.07) & (arrays["x"] > 0.0))   # remove the top row on the right half
+    for key in ("id", "x", "h", "r", "stress", "n_contacts"):
+        arrays[key] = arrays[key][keep]
+    run = read_run(write_run(tmp_path / "1.npz", arrays))
+    xs, zs = cells.free_surface(run.x, run.h, run.r, -0.05, 0.05, 0.01)
+    domain = cells.domain_polygon(-0.05, 0.05, 0.0, xs, zs)
+    area = cells.clipped_cell_areas(run.x, run.h, domain, -0.05, 0.05, 0.0)
+    assert area.sum() == pytest.approx(domain.area, rel=1e-12)
+    assert 0.1 * 0.07 < domain.area < 0.1 * 0.08
+
+
+def test_control_region_is_the_cell_that_contains_the_point(tmp_path):
+    run = read_run(write_run(tmp_path / "1.npz", lattice_run()))
+    out = extract_run(run, MEASUREMENT, SIMULATION)
+    # O = (0, 0.04) lies on a cell corner; A = (0.021, 0.052) inside the cell centred (0.025, 0.055)
+    a = out["points"]["A"]
+    i = a["grain"]
+    assert (run.x[i], run.h[i]) == pytest.approx((0.025, 0.055))
+    assert abs(run.x[i] - 0.021) <= 0.005 and abs(run.h[i] - 0.052) <= 0.005
+    mirror = out["points"]["A_m"]
+    assert run.x[mirror["grain"]] == pytest.approx(-0.025) and mirror["mirror_sign"] == -1
+    assert a["cell_area"] == pytest.approx(1e-4)
+    # Σ^c = σ^m V^c with σ^m = Σ^m / V^m
+    expected = run.stress[i] / 1e-4 * 2.5e-5
+    assert np.allclose(a["extensive_stress"], expected)
+    assert [p[0] for p in control_points(MEASUREMENT)] == ["O", "A", "A_m"]   # O sits on x = 0: no mirror
+
+
+def test_gravity_regression_recovers_the_lattice_profile(tmp_path):
+    run = read_run(write_run(tmp_path / "1.npz", lattice_run(rows=20)))
+    fit = extract_run(run, MEASUREMENT, SIMULATION)["fit"]
+    # lattice_run sets Σ_zz = (H − h) D² on D² cells: σ_zz = 1 Pa/m · (H − h), H = 0.2 m
+    assert fit["gamma"] == pytest.approx(1.0, rel=1e-9)
+    assert fit["H"] == pytest.approx(0.2, rel=1e-9)
+    assert fit["K0"] == pytest.approx(0.5, rel=1e-9)
+    assert fit["r2"] == pytest.approx(1.0)
+
+
+def test_truncated_run_file_is_named_in_the_error(tmp_path):
+    path = write_run(tmp_path / "7.npz", lattice_run())
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(RunFileError, match="7.npz"):
+        read_run(path)
+
+
+def test_run_file_with_nan_is_rejected(tmp_path):
+    arrays = lattice_run()
+    arrays["stress"][3, 0, 0] = np.nan
+    with pytest.raises(RunFileError, match="NaN"):
+        read_run(write_run(tmp_path / "3.npz", arrays))
+
+
+def test_wrong_format_version_is_rejected(tmp_path):
+    arrays = lattice_run()
+    meta = json.loads(str(arrays["meta"]))
+    meta["format_version"] = 99
+    arrays["meta"] = np.array(json.dumps(meta))
+    with pytest.raises(RunFileError, match="format_version"):
+        read_run(write_run(tmp_path / "4.npz", arrays))

@@ -1,0 +1,57 @@
+"""Helpers shared by the rules: config validation, scene and seed lists, file names."""
+from snakemake.utils import validate
+
+
+validate(config, "../schemas/config.schema.yaml")
+
+SCENES = list(config["scenes"])
+
+
+wildcard_constraints:
+    scene="|".join(SCENES),
+    seed=r"\d+",
+
+
+def scene_config(scene):
+    return config["scenes"][scene]
+
+
+def scene_case(scene):
+    return scene_config(scene)["case"]
+
+
+def scene_seeds(scene):
+    seeds = scene_config(scene)["seeds"]
+    return list(range(seeds["first"], seeds["first"] + seeds["count"]))
+
+
+def scene_simulation(scene):
+    return scene_config(scene)["simulation"]
+
+
+def scene_measurement(scene):
+    return scene_config(scene)["measurement"]
+
+
+def run_file(scene, seed):
+    return f"results/{scene}/runs/{seed}.npz"
+
+
+def extract_file(scene, seed):
+    return f"results/{scene}/extract/{seed}.json"
+
+
+def ensemble_path(scene):
+    return f"results/{scene}/ensemble.nc"
+
+
+def scene_extracts(wildcards):
+    return [extract_file(wildcards.scene, seed) for seed in scene_seeds(wildcards.scene)]
+
+
+def scene_script():
+    return workflow.source_path("../../yade/scene.py")
+
+
+def all_ensembles():
+    return [ensemble_path(scene) for scene in SCENES]

@@ -1,0 +1,32 @@
+rule scene_config:
+    output:
+        "results/{scene}/scene.json",
+    log:
+        "results/{scene}/logs/scene_config.log",
+    params:
+        simulation=lambda w: scene_simulation(w.scene),
+    script:
+        "../scripts/write_scene_config.py"
+
+
+rule simulate:
+    input:
+        config="results/{scene}/scene.json",
+        scene=scene_script(),
+    output:
+        run="results/{scene}/runs/{seed}.npz",
+    log:
+        "results/{scene}/logs/simulate/{seed}.log",
+    benchmark:
+        "results/{scene}/benchmarks/simulate/{seed}.tsv"
+    params:
+        yade=config["yade"]["executable"],
+        isolate_network=config["yade"]["isolate_network"],
+        scene_script=scene_script(),
+    threads: 1
+    resources:
+        runtime=lambda w: config["yade"]["runtime_minutes"],
+        mem_mb=lambda w: config["yade"]["mem_mb"],
+    retries: config["yade"]["retries"]
+    script:
+        "../scripts/run_scene.py"

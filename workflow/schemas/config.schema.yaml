@@ -1,0 +1,42 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Configuration of the ensemble DEM stress-statistics workflow (config/*.yaml).
+type: object
+properties:
+  yade:
+    type: object
+    description: How the YADE scenes are run.
+    properties:
+      executable: {type: string, default: yade, pattern: "^[A-Za-z0-9_./-]+$", description: "yade launcher (Debian's yade runs under /usr/bin/python3)"}
+      isolate_network: {type: boolean, default: true, description: "run YADE under `unshare --net --map-root-user`, so the ports YADE always opens are unreachable"}
+      retries: {type: integer, minimum: 0, maximum: 5, default: 1, description: "Snakemake retries of a YADE job that crashed (guard and not-converged exits are recorded, never retried)"}
+      runtime_minutes: {type: integer, minimum: 1, default: 30, description: "SLURM time limit per YADE job"}
+      mem_mb: {type: integer, minimum: 100, default: 1000, description: "memory per YADE job"}
+    additionalProperties: false
+    default: {}
+  grain_defaults:
+    type: object
+    description: YAML anchor holding shared grain values; merged into each scene's simulation block.
+  scenes:
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+    additionalProperties:
+      type: object
+      properties:
+        case: {type: integer, enum: [1, 2], description: "which case of the study the scene belongs to (report category)"}
+        seeds:
+          type: object
+          properties:
+            first: {type: integer, minimum: 0, description: "first seed (a negative seed is not reproducible in YADE)"}
+            count: {type: integer, minimum: 1, description: "number of packings M"}
+          required: [first, count]
+          additionalProperties: false
+        simulation: {$ref: "simulation.schema.yaml"}
+        measurement: {$ref: "measurement.schema.yaml"}
+      required: [case, seeds, simulation, measurement]
+      additionalProperties: false
+  analysis:
+    type: object
+    description: Analysis settings (workflow/schemas/analysis.schema.yaml).
+required: [scenes]
+additionalProperties: false

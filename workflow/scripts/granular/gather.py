@@ -1,0 +1,169 @@
+"""Stream per-run extracts into one netCDF4 file per scene (layout: workflow/DATASET.md).
+
+One extract is in memory at a time; `run`, `bin` and `sample` are unlimited dimensions, so memory
+does not grow with the number of runs.
+"""
+import json
+
+import netCDF4
+import numpy as np
+
+COMPONENTS = ("xx", "xz", "zx", "zz")
+NAN = float("nan")
+
+# per-run scalar variables: name → (units, long name, how to read it from an extract)
+RUN_VARIABLES = {
+    "dt": ("s", "time step", lambda e: e["meta"]["dt"]),
+    "iterations": ("1", "total time steps", lambda e: sum(s["iterations"] for s in e["meta"]["stages"])),
+    "sim_time": ("s", "simulated time", lambda e: sum(s["sim_time"] for s in e["meta"]["stages"])),
+    "wall_time": ("s", "wall time of the YADE process", lambda e: e["meta"]["timing"]["total"]["wall_s"]),
+    "cpu_time": ("s", "CPU time of the YADE process", lambda e: e["meta"]["timing"]["total"]["cpu_s"]),
+    "n_particles": ("1", "grains in the packing", lambda e: e["meta"]["n_particles"]),
+    "max_overlap_ratio": ("1", "max penetration / smaller radius", lambda e: e["meta"]["max_overlap_ratio"]),
+    "unbalanced_force": ("1", "unbalanced force ratio at the end", lambda e: e["meta"]["unbalanced_force"]),
+    "kinetic_energy": ("J/m", "kinetic energy at the end", lambda e: e["meta"]["kinetic_energy"]),
+    "force_balance_error": ("1", "|sum of boundary forces + weight| / weight", lambda e: e["force_balance_error"]),
+    "surface_h": ("m", "median height of the free surface", lambda e: e["surface_h"]),
+    "footing_force": ("N/m", "vertical force on the footing", lambda e: e["meta"]["footing"]["force"][1]),
+    "footing_x": ("m", "footing centre", lambda e: e["meta"]["footing"]["x_center"]),
+    "footing_bottom_h": ("m", "height of the footing base", lambda e: e["meta"]["footing"]["bottom_h"]),
+}
+FIT_VARIABLES = {
+    "H": ("m", "fitted free-surface height, sigma_zz = gamma (H - h)"),
+    "H_se": ("m", "standard error of H"),
+    "gamma": ("N/m3", "fitted unit weight"),
+    "gamma_se": ("N/m3", "standard error of gamma"),
+    "porosity": ("1", "porosity n = 1 - gamma / (rho_s g)"),
+    "porosity_se": ("1", "standard error of the porosity"),
+    "porosity_disks": ("1", "porosity 1 - sum(pi r^2) / (L H)"),
+    "r2": ("1", "r^2 of the gravity regression"),
+    "K0": ("1", "at-rest ratio sigma_xx / sigma_zz over the fitted bands"),
+}
+
+
+def _value(read, extract):
+    try:
+        value = read(extract)
+    except (KeyError, TypeError):
+        return NAN
+    return NAN if value is None else float(value)
+
+
+class EnsembleWriter:
+    def __init__(self, path, points, attrs):
+        self.nc = netCDF4.Dataset(path, "w", format="NETCDF4")
+        nc = self.nc
+        for dim, size in (("run", None), ("point", len(points)), ("component", 4), ("bin", None), ("sample", None)):
+            nc.createDimension(dim, size)
+        self.point_names = [p[0] for p in points]
+        self._var("seed", "i8", ("run",), "1", "random seed of the packing")
+        self._var("point", str, ("point",), "", "control point")[:] = np.array(self.point_names, dtype=object)
+        self._var("component", str, ("component",), "", "tensor component ij (branch index first)")[:] = \
+            np.array(COMPONENTS, dtype=object)
+        self._var("point_x", "f8", ("point",), "m", "control point, horizontal")[:] = [p[1] for p in points]
+        self._var("point_h", "f8", ("point",), "m", "control point, height above the floor")[:] = [p[2] for p in points]
+        self._var("mirror_sign", "i4", ("point",), "1", "+1 point, -1 mirror (sigma_xz flips)")[:] = [p[3] for p in points]
+        self._var("status", str, ("run",), "", "ok or failed")
+        self._var("cause", str, ("run",), "", "why a failed run failed")
+        self._var("converged", "i1", ("run",), "1", "1 if at rest by the scene's criterion")
+        for name, (units, long_name, _) in RUN_VARIABLES.items():
+            self._var(name, "f8", ("run",), units, long_name)
+        for name, (units, long_name) in FIT_VARIABLES.items():
+            self._var(name, "f8", ("run",), units, long_name)
+        self._var("extensive_stress", "f8", ("run", "point", "component"), "J/m",
+                  "extensive stress of the control region, Sigma^c = sigma^m V^c (compression positive)")
+        self._var("cell_stress", "f8", ("run", "point", "component"), "Pa",
+                  "stress of the cell containing the point, sigma^m = Sigma^m / V^m")
+        self._var("cell_area", "f8", ("run", "point"), "m2", "clipped Voronoi cell area V^m")
+        self._var("cell_grain", "i8", ("run", "point"), "1", "body id of the grain whose cell holds the point")
+        self._var("profile_h", "f8", ("bin",), "m", "band centre height")
+        self._var("profile_sigma_xx", "f8", ("run", "bin"), "Pa", "band-averaged sigma_xx")
+        self._var("profile_sigma_zz", "f8", ("run", "bin"), "Pa", "band-averaged sigma_zz")
+        self._var("sample_stress", "f8", ("sample", "component"), "J/m", "packing-sample Sigma^c")
+        self._var("sample_x", "f8", ("sample",), "m", "packing-sample grain centre, horizontal")
+        self._var("sample_h", "f8", ("sample",), "m", "packing-sample grain centre, height")
+        self._var("sample_seed", "i8", ("sample",), "1", "seed of the packing the sample grain is in")
+        nc.setncatts(attrs)
+        self.n_runs = self.n_samples = self.n_bins = 0
+        self.failed = []
+        self.provenance = {}
+
+    def _var(self, name, dtype, dims, units, long_name):
+        fill = {"f8": NAN}.get(dtype) if isinstance(dtype, str) else None
+        var = self.nc.createVariable(name, dtype, dims, fill_value=fill)
+        var.units, var.long_name = units, long_name
+        return var
+
+    def add(self, extract):
+        nc, i = self.nc, self.n_runs
+        nc["seed"][i] = extract["seed"]
+        nc["status"][i] = extract["status"]
+        nc["cause"][i] = extract.get("cause", "")
+        ok = extract["status"] == "ok"
+        nc["converged"][i] = int(ok)
+        for name, (_, _, read) in RUN_VARIABLES.items():
+            nc[name][i] = _value(read, extract)
+        for key in ("yade_version", "config_hash"):
+            self.provenance.setdefault(key, extract["meta"].get(key))
+        if ok:
+            self._add_measurements(i, extract)
+        else:
+            self.failed.append({"seed": extract["seed"], "cause": extract.get("cause", "")})
+            for name in ("extensive_stress", "cell_stress"):
+                nc[name][i] = np.full((len(self.point_names), 4), NAN)
+            nc["cell_area"][i] = np.full(len(self.point_names), NAN)
+        self.n_runs += 1
+
+    def _add_measurements(self, i, extract):
+        nc = self.nc
+        for name in FIT_VARIABLES:
+            nc[name][i] = _value(lambda e: e["fit"][name], extract)
+        for j, pname in enumerate(self.point_names):
+            p = extract["points"][pname]
+            nc["extensive_stress"][i, j] = np.ravel(p["extensive_stress"])
+            nc["cell_stress"][i, j] = np.ravel(p["cell_stress"])
+            nc["cell_area"][i, j] = p["cell_area"]
+            nc["cell_grain"][i, j] = p["grain"]
+        prof = extract["profile"]
+        k = len(prof["h"])
+        if k > self.n_bins:
+            nc["profile_h"][self.n_bins:k] = prof["h"][self.n_bins:k]
+            self.n_bins = k
+        nc["profile_sigma_xx"][i, :k] = prof["sigma_xx"]
+        nc["profile_sigma_zz"][i, :k] = prof["sigma_zz"]
+        sample = extract.get("sample")
+        if sample and sample["x"]:
+            m, s = len(sample["x"]), self.n_samples
+            nc["sample_stress"][s:s + m] = np.reshape(sample["extensive_stress"], (m, 4))
+            nc["sample_x"][s:s + m] = sample["x"]
+            nc["sample_h"][s:s + m] = sample["h"]
+            nc["sample_seed"][s:s + m] = np.full(m, extract["seed"])
+            self.n_samples += m
+
+    def close(self):
+        self.nc.setncatts({"n_runs": self.n_runs, "n_failed": len(self.failed),
+                           "failed_seeds": json.dumps([f["seed"] for f in self.failed]),
+                           **{k: v or "unknown" for k, v in self.provenance.items()}})
+        self.nc.close()
+
+
+def read_extract(path):
+    try:
+        with open(path) as f:
+            extract = json.load(f)
+        for key in ("seed", "status", "meta"):
+            extract[key]
+    except (OSError, ValueError, KeyError) as err:
+        raise ValueError(f"{path}: corrupt extract ({type(err).__name__}: {err})") from err
+    return extract
+
+
+def gather(extract_paths, out_path, points, attrs):
+    """Write `out_path` from the extracts, one at a time; returns the failed runs."""
+    writer = EnsembleWriter(out_path, points, attrs)
+    try:
+        for path in extract_paths:
+            writer.add(read_extract(path))
+    finally:
+        writer.close()
+    return writer.failed

@@ -1,0 +1,47 @@
+"""Horizontal-band stress profile of one packing and its gravity regression σ_zz = γ (H − h)."""
+import numpy as np
+from scipy import stats
+
+
+def band_profile(h, stress, area, keep, bin_height, top):
+    """Area-weighted band averages σ = Σ Σ^m / Σ V^m of grains in `keep`, bands [k·dh, (k+1)·dh).
+
+    Returns centres, sigma_xx, sigma_zz, summed area per band (bands from 0 to `top`)."""
+    n_bins = max(1, int(np.ceil(top / bin_height)))
+    k = np.floor(h[keep] / bin_height).astype(int)
+    ok = (k >= 0) & (k < n_bins)
+    k = k[ok]
+    sxx = np.bincount(k, stress[keep][ok, 0, 0], n_bins)
+    szz = np.bincount(k, stress[keep][ok, 1, 1], n_bins)
+    a = np.bincount(k, area[keep][ok], n_bins)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (np.arange(n_bins) + 0.5) * bin_height, sxx / a, szz / a, a
+
+
+def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity, surcharge=0.0):
+    """Regress σ_zz − q = γ (H − h) over the given bands (q: a surface load spread over the width,
+    e.g. footing force / box width; by equilibrium it adds q to the horizontal averages of both
+    σ_zz and σ_xx). Returns H, γ, porosity n = 1 − γ/(ρ_s g), their standard errors, r², K₀."""
+    h = np.asarray(h, float)
+    szz = np.asarray(sigma_zz, float) - surcharge
+    sxx = np.asarray(sigma_xx, float) - surcharge
+    good = np.isfinite(h) & np.isfinite(szz) & np.isfinite(sxx)
+    h, szz, sxx = h[good], szz[good], sxx[good]
+    if len(h) < 3:
+        raise ValueError(f"gravity regression needs at least 3 bands, got {len(h)}")
+    fit = stats.linregress(h, szz)
+    gamma = -fit.slope
+    H = fit.intercept / gamma
+    # H = a / γ with a the intercept, γ = −slope: first-order propagation, OLS cov(a, slope) = −h̄ var(slope)
+    a = fit.intercept
+    cov = -np.mean(h) * fit.stderr ** 2
+    var_H = fit.intercept_stderr ** 2 / gamma ** 2 + a ** 2 * fit.stderr ** 2 / gamma ** 4 + 2 * a * cov / gamma ** 3
+    solid = density * gravity
+    return {
+        "H": float(H), "H_se": float(np.sqrt(max(var_H, 0.0))),
+        "gamma": float(gamma), "gamma_se": float(fit.stderr),
+        "porosity": float(1.0 - gamma / solid), "porosity_se": float(fit.stderr / solid),
+        "r2": float(fit.rvalue ** 2),
+        "K0": float(np.sum(sxx) / np.sum(szz)),
+        "n_bands": int(len(h)),
+    }

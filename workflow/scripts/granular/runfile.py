@@ -1,0 +1,68 @@
+"""Read the run files that yade/scene.py writes (format: yade/FORMAT.md)."""
+import json
+import zipfile
+from dataclasses import dataclass
+
+import numpy as np
+
+FORMAT_VERSION = 1
+GRAIN_ARRAYS = ("id", "x", "h", "r", "stress", "n_contacts")
+
+
+class RunFileError(ValueError):
+    """A run file that cannot be read: the message names the file and what is wrong."""
+
+
+@dataclass
+class Run:
+    meta: dict
+    id: np.ndarray
+    x: np.ndarray
+    h: np.ndarray
+    r: np.ndarray
+    stress: np.ndarray      # (N, 2, 2) extensive stress, J/m, compression positive
+    n_contacts: np.ndarray
+
+    @property
+    def ok(self):
+        return self.meta.get("status") == "ok"
+
+
+def read_run(path):
+    """Load and check one run file; raise RunFileError naming `path` on any defect."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in ("meta",) + GRAIN_ARRAYS if name in data}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as err:
+        raise RunFileError(f"{path}: not a readable run file ({type(err).__name__}: {err})") from err
+    if "meta" not in arrays:
+        raise RunFileError(f"{path}: no 'meta' entry")
+    try:
+        meta = json.loads(str(arrays.pop("meta")))
+    except json.JSONDecodeError as err:
+        raise RunFileError(f"{path}: 'meta' is not JSON ({err})") from err
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise RunFileError(f"{path}: format_version {meta.get('format_version')!r}, "
+                           f"this reader needs {FORMAT_VERSION}")
+    missing = [name for name in GRAIN_ARRAYS if name not in arrays]
+    if missing:
+        raise RunFileError(f"{path}: missing arrays {missing}")
+    n = len(arrays["id"])
+    if arrays["stress"].shape != (n, 2, 2):
+        raise RunFileError(f"{path}: stress has shape {arrays['stress'].shape}, expected ({n}, 2, 2)")
+    for name in GRAIN_ARRAYS:
+        if len(arrays[name]) != n:
+            raise RunFileError(f"{path}: array {name!r} has {len(arrays[name])} rows, 'id' has {n}")
+        if arrays[name].dtype.kind == "f" and not np.all(np.isfinite(arrays[name])):
+            raise RunFileError(f"{path}: array {name!r} holds NaN or inf")
+    if meta.get("status") == "ok" and n == 0:
+        raise RunFileError(f"{path}: status ok but no grains")
+    return Run(meta=meta, **arrays)
+
+
+def write_failed_run(path, meta):
+    """The workflow's record of a run the scene refused to finish (guard or not converged)."""
+    empty = np.zeros(0)
+    np.savez(path, meta=np.array(json.dumps(meta, sort_keys=True)),
+             id=np.zeros(0, dtype=np.int64), x=empty, h=empty, r=empty,
+             stress=np.zeros((0, 2, 2)), n_contacts=np.zeros(0, dtype=np.int32))
