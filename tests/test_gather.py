@@ -1,0 +1,57 @@
+"""Gather: extracts → ensemble.nc with the documented dims, variables, units and provenance;
+failed runs are kept and flagged; a corrupt extract stops the gather with its file name."""
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+from handmade import lattice_run, write_run
+
+from granular.extraction import control_points, extract_run
+from granular.gather import gather
+from granular.runfile import read_run
+from test_extract import MEASUREMENT, SIMULATION
+
+
+def make_extracts(tmp_path, seeds, failed=()):
+    paths = []
+    for seed in seeds:
+        if seed in failed:
+            extract = {"seed": seed, "status": "failed", "cause": "guard: NaN in deposition", "meta": {}}
+        else:
+            run = read_run(write_run(tmp_path / f"{seed}.npz", lattice_run(rows=12 + seed, seed=seed)))
+            extract = extract_run(run, MEASUREMENT, SIMULATION)
+        path = tmp_path / f"{seed}.json"
+        path.write_text(json.dumps(extract))
+        paths.append(path)
+    return paths
+
+
+def test_ensemble_has_documented_layout_and_values(tmp_path):
+    paths = make_extracts(tmp_path, [1, 2, 3], failed=(2,))
+    out = tmp_path / "ensemble.nc"
+    failed = gather(paths, out, control_points(MEASUREMENT), {"scene": "handmade", "case": 1})
+    assert failed == [{"seed": 2, "cause": "guard: NaN in deposition"}]
+    ds = xr.open_dataset(out)
+    assert dict(ds.sizes)["run"] == 3 and list(ds["point"].values) == ["O", "A", "A_m"]
+    assert list(ds["component"].values) == ["xx", "xz", "zx", "zz"]
+    assert ds["extensive_stress"].dims == ("run", "point", "component")
+    assert ds["extensive_stress"].attrs["units"] == "J/m"
+    assert list(ds["status"].values) == ["ok", "failed", "ok"]
+    assert np.isnan(ds["extensive_stress"][1]).all()
+    assert ds.attrs["n_failed"] == 1 and json.loads(ds.attrs["failed_seeds"]) == [2]
+    assert ds.attrs["yade_version"] == "none"
+    # values agree with the extract they came from
+    third = json.loads(paths[2].read_text())
+    assert np.allclose(ds["extensive_stress"].sel(point="A")[2], np.ravel(third["points"]["A"]["extensive_stress"]))
+    assert float(ds["H"][2]) == pytest.approx(third["fit"]["H"])
+    # profiles of different heights share the bin dimension, shorter ones padded with NaN
+    assert ds.sizes["bin"] == len(third["profile"]["h"])
+    assert np.isnan(ds["profile_sigma_zz"][0, -1])
+
+
+def test_corrupt_extract_is_named(tmp_path):
+    paths = make_extracts(tmp_path, [1, 2])
+    paths[1].write_text('{"seed": 2, "status": "ok", "me')
+    with pytest.raises(ValueError, match="2.json"):
+        gather(paths, tmp_path / "ensemble.nc", control_points(MEASUREMENT), {})
