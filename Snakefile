@@ -5,7 +5,9 @@ from snakemake.utils import min_version
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+if not config:  # --configfile replaces the default instead of being merged into it
+
+    configfile: "config/config.yaml"
 
 
 report: "workflow/report/workflow.rst"

@@ -14,7 +14,7 @@ grain_defaults: &grains
   box_width: 1.0            # L [m]
   mean_diameter: 0.01       # D [m]
   diameter_spread: 0.05     # ΔD/D (uniform in D ± ΔD)
-  young_modulus: 1.0e10     # E [Pa]
+  young_modulus: 1.0e+10     # E [Pa]
   stiffness_ratio: 0.5      # k_s/k_n (not fixed by the study; YADE FrictMat.poisson)
   density: 2600.0           # ρ_s [kg/m³]
   gravity: 9.81             # g [m/s²]

@@ -18,3 +18,13 @@ def repo():
 def snakemake_exe():
     exe = Path(sys.executable).parent / "snakemake"
     return str(exe) if exe.exists() else shutil.which("snakemake")
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory):
+    """One real end-to-end run of config/smoke.yaml in a scratch directory, shared by the tests."""
+    from workflow_util import smoke_config, snakemake, write_config
+    workdir = tmp_path_factory.mktemp("smoke")
+    configfile = write_config(workdir / "smoke.yaml", smoke_config())
+    snakemake(workdir, configfile=configfile)
+    return workdir, configfile

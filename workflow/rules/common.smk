@@ -1,4 +1,6 @@
 """Helpers shared by the rules: config validation, scene and seed lists, file names."""
+import os
+
 from snakemake.utils import validate
 
 
@@ -50,7 +52,8 @@ def scene_extracts(wildcards):
 
 
 def scene_script():
-    return workflow.source_path("../../yade/scene.py")
+    # a plain path, not workflow.source_path(): the scene imports its sibling modules in yade/
+    return os.path.join(workflow.basedir, "yade", "scene.py")
 
 
 def all_ensembles():

@@ -13,9 +13,6 @@ properties:
       mem_mb: {type: integer, minimum: 100, default: 1000, description: "memory per YADE job"}
     additionalProperties: false
     default: {}
-  grain_defaults:
-    type: object
-    description: YAML anchor holding shared grain values; merged into each scene's simulation block.
   scenes:
     type: object
     minProperties: 1
@@ -38,5 +35,9 @@ properties:
   analysis:
     type: object
     description: Analysis settings (workflow/schemas/analysis.schema.yaml).
+patternProperties:
+  "_defaults$":
+    type: object
+    description: YAML anchors holding values shared by several scenes (merged with `<<:`); not read directly.
 required: [scenes]
 additionalProperties: false

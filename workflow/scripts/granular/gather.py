@@ -56,6 +56,7 @@ class EnsembleWriter:
         for dim, size in (("run", None), ("point", len(points)), ("component", 4), ("bin", None), ("sample", None)):
             nc.createDimension(dim, size)
         self.point_names = [p[0] for p in points]
+        self._var("run", "i8", ("run",), "1", "run, labelled by its seed")
         self._var("seed", "i8", ("run",), "1", "random seed of the packing")
         self._var("point", str, ("point",), "", "control point")[:] = np.array(self.point_names, dtype=object)
         self._var("component", str, ("component",), "", "tensor component ij (branch index first)")[:] = \
@@ -77,8 +78,8 @@ class EnsembleWriter:
         self._var("cell_area", "f8", ("run", "point"), "m2", "clipped Voronoi cell area V^m")
         self._var("cell_grain", "i8", ("run", "point"), "1", "body id of the grain whose cell holds the point")
         self._var("profile_h", "f8", ("bin",), "m", "band centre height")
-        self._var("profile_sigma_xx", "f8", ("run", "bin"), "Pa", "band-averaged sigma_xx")
-        self._var("profile_sigma_zz", "f8", ("run", "bin"), "Pa", "band-averaged sigma_zz")
+        for name in ("profile_sigma_xx", "profile_sigma_zz"):
+            self._var(name, "f8", ("run", "bin"), "Pa", f"band-averaged {name[8:]}").coordinates = "profile_h"
         self._var("sample_stress", "f8", ("sample", "component"), "J/m", "packing-sample Sigma^c")
         self._var("sample_x", "f8", ("sample",), "m", "packing-sample grain centre, horizontal")
         self._var("sample_h", "f8", ("sample",), "m", "packing-sample grain centre, height")
@@ -96,7 +97,7 @@ class EnsembleWriter:
 
     def add(self, extract):
         nc, i = self.nc, self.n_runs
-        nc["seed"][i] = extract["seed"]
+        nc["run"][i] = nc["seed"][i] = extract["seed"]
         nc["status"][i] = extract["status"]
         nc["cause"][i] = extract.get("cause", "")
         ok = extract["status"] == "ok"
