@@ -40,8 +40,12 @@ def _ks(x, dist, args, fitted_names=(), known=None, n_mc=0, seed=0):
     res = stats.kstest(x, dist.cdf, args=args)
     out = {"ks_statistic": float(res.statistic), "ks_pvalue": float(res.pvalue), "ks_pvalue_method": "kstest"}
     if fitted_names and n_mc:
-        gof = stats.goodness_of_fit(dist, x, known_params=known or {}, statistic="ks",
-                                    n_mc_samples=int(n_mc), rng=np.random.default_rng(seed))
+        try:
+            gof = stats.goodness_of_fit(dist, x, known_params=known or {}, statistic="ks",
+                                        n_mc_samples=int(n_mc), rng=np.random.default_rng(seed))
+        except ValueError as err:          # e.g. negative values under an exponential: no MLE
+            out["ks_pvalue_method"] = f"kstest (no bootstrap: {type(err).__name__})"
+            return out
         out.update(ks_statistic=float(gof.statistic), ks_pvalue=float(gof.pvalue),
                    ks_pvalue_method=f"goodness_of_fit (parametric bootstrap, {int(n_mc)} samples; "
                                     f"fitted: {', '.join(fitted_names)})")

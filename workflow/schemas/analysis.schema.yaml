@@ -1,0 +1,55 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  The `analysis:` block of config/*.yaml (workflow/rules/analyse.smk validates it and fills the
+  defaults). Statistics in workflow/scripts/granular/{continuum,statistics,application,analysis}.py.
+type: object
+properties:
+  level:
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+    default: 0.95
+    description: confidence level of every interval (expected values, fits, regressions)
+  seed:
+    type: integer
+    minimum: 0
+    default: 20240501
+    description: seed of every Monte Carlo / bootstrap draw of the analysis
+  expected_mc:
+    type: integer
+    minimum: 100
+    default: 4000
+    description: Monte Carlo parameter draws propagating the uncertainty of H, γ, K0 and the footing into the expected-value intervals
+  ks_mc:
+    type: integer
+    minimum: 0
+    default: 199
+    description: parametric-bootstrap samples for KS p-values with fitted parameters (scipy.stats.goodness_of_fit); 0 = plain kstest
+  rotation_bootstrap:
+    type: integer
+    minimum: 10
+    default: 1000
+    description: bootstrap resamples for the interval of the measured principal-axis rotation
+  pdf_bins:
+    type: integer
+    minimum: 5
+    default: 40
+    description: histogram bins of the empirical PDFs
+  application:
+    type: object
+    description: buried rigid frame (CV95 of the mean of N grain stresses)
+    properties:
+      scene: {type: string, default: case1, description: "scene whose measured sample feeds the measured-distribution Monte Carlo"}
+      point: {type: string, default: O, description: "control point of that scene"}
+      component: {type: string, enum: [xx, zz, xz, "11", "33", "13"], default: zz, description: "component drawn (vertical: zz)"}
+      n_values:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        default: [1, 2, 3, 5, 10, 20, 50, 100, 200, 500]
+        description: "grains under the frame, N = L_f / D"
+      trials: {type: integer, minimum: 100, default: 10000, description: "Monte Carlo frames per N"}
+      quantile: {type: number, exclusiveMinimum: 0.5, exclusiveMaximum: 1, default: 0.95, description: "the p_q in CV_q = (p_q − p̄)/p̄"}
+    additionalProperties: false
+    default: {}
+additionalProperties: false

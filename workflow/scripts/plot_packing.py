@@ -1,0 +1,27 @@
+"""Rule plot_packing: one packing, disks coloured by their Voronoi-cell stress, control points marked."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular import cells, figures  # noqa: E402
+from granular.extraction import control_points  # noqa: E402
+from granular.runfile import read_run  # noqa: E402
+from granular.smk import start  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = start(sm)
+run = read_run(sm.input.run)
+points = [(name, x, h) for name, x, h, _ in control_points(sm.params.measurement)]
+if not run.ok:
+    log.warning("run %s failed (%s): drawing an empty frame", sm.input.run, run.meta.get("cause"))
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots()
+    ax.text(0.5, 0.5, f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", ha="center", wrap=True)
+    fig.savefig(sm.output.png)
+else:
+    box = run.meta["box"]
+    xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], sm.params.mean_diameter)
+    domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
+    area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
+    figures.packing_figure(run, area, points, sm.output.png,
+                           f"{sm.wildcards.scene}, seed {run.meta['seed']}: cell stress σ_zz = Σ_zz/V^m")

@@ -1,0 +1,17 @@
+"""Rule plot_study: b against P over all (scene, point) pairs and the buried-frame curves."""
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular import figures  # noqa: E402
+from granular.smk import start  # noqa: E402
+
+sm = snakemake  # noqa: F821
+start(sm)
+with open(sm.input.summary) as f:
+    summary = json.load(f)
+figures.bp_figure(summary["b_P"], sm.output.bp)
+src = summary["application_source"]
+figures.application_figure(summary["application"], sm.output.application,
+                           f"{src['scene']}:{src['point']} Σ_{src['component']}")
