@@ -22,7 +22,7 @@ rule simulate:
     params:
         yade=config["yade"]["executable"],
         isolate_network=config["yade"]["isolate_network"],
-        scene_script=scene_script(),
+        scene_script=lambda w, input: input.scene,
     threads: 1
     resources:
         runtime=lambda w: config["yade"]["runtime_minutes"],

@@ -1,0 +1,55 @@
+# The brief's full study, for a cluster: Case 1 (M = 1812), Case 2 (M = 5324) at N = 5000, L = 1 m,
+# and the Case 1 packing sample (one L = 10 m, N = 50 000 packing).
+#   .venv/bin/snakemake --profile profiles/slurm --configfile config/paper.yaml
+
+yade:
+  executable: yade
+  isolate_network: true
+  retries: 2
+  runtime_minutes: 60
+  mem_mb: 2000
+
+grain_defaults: &grains
+  n_particles: 5000
+  box_width: 1.0
+  mean_diameter: 0.01
+  diameter_spread: 0.05
+  young_modulus: 1.0e+10
+  stiffness_ratio: 0.5
+  density: 2600.0
+  gravity: 9.81
+  progress_interval_s: 30.0
+
+scenes:
+  case1:
+    case: 1
+    seeds: {first: 1, count: 1812}
+    simulation:
+      <<: *grains
+      deposition: {friction_deg: 30.0}
+    measurement:
+      control_volume: 2.5e-5
+      points: {O: [0.0, 0.10]}
+  case2:
+    case: 2
+    seeds: {first: 1, count: 5324}
+    simulation:
+      <<: *grains
+      deposition: {friction_deg: 0.0}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 44400.0}
+    measurement:
+      control_volume: 2.5e-5
+      points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
+      mirror: true
+  packing:
+    case: 1
+    seeds: {first: 1, count: 1}
+    simulation:
+      <<: *grains
+      n_particles: 50000
+      box_width: 10.0
+      deposition: {friction_deg: 30.0}
+    measurement:
+      control_volume: 2.5e-5
+      points: {O: [0.0, 0.10]}
+      packing_sample: {point: O, band_half_height: 0.005, wall_clearance: 0.5}

@@ -1,0 +1,50 @@
+"""Every config dry-runs and lints; a bad value stops the run before any job, naming the key."""
+import re
+
+import pytest
+from workflow_util import REPO, smoke_config, snakemake, write_config
+
+CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
+# The software of every rule is Debian's YADE + the pinned .venv (ENVIRONMENT.md), not conda or a
+# container; that is the one lint we accept.
+ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_config_dry_runs(tmp_path, name):
+    result = snakemake(tmp_path, "-n", "--quiet", "rules", configfile=REPO / "config" / name)
+    assert "simulate" in result.stdout
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_config_lints_clean(tmp_path, name):
+    result = snakemake(tmp_path, "--lint", configfile=REPO / "config" / name, check=False)
+    lints = set(re.findall(r"^\s+\* (.+?):\s*$", result.stdout + result.stderr, re.M))
+    assert "Lints for" in result.stdout + result.stderr or result.returncode == 0
+    assert lints <= ACCEPTED_LINTS, lints
+
+
+BAD_VALUES = [
+    (("scenes", "case1", "simulation", "young_modulus"), "1e10 Pa", "young_modulus"),
+    (("scenes", "case1", "simulation", "n_particles"), 0, "n_particles"),
+    (("scenes", "case1", "seeds", "count"), -3, "count"),
+    (("scenes", "case1", "measurement", "control_volume"), 0.0, "control_volume"),
+    (("scenes", "case2", "simulation", "loading", "footing_width"), "wide", "footing_width"),
+    (("scenes", "case2", "simulation", "deposition", "friction_deg"), 95.0, "friction_deg"),
+    (("scenes", "case1", "simulation", "youngs_modulus"), 1e10, "youngs_modulus"),
+    (("yade", "executable"), "yade; rm -rf /", "executable"),
+]
+
+
+@pytest.mark.parametrize("keys,value,named", BAD_VALUES, ids=[b[2] for b in BAD_VALUES])
+def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
+    config = smoke_config()
+    node = config
+    for key in keys[:-1]:
+        node = node[key]
+    node[keys[-1]] = value
+    result = snakemake(tmp_path, configfile=write_config(tmp_path / "bad.yaml", config), check=False)
+    assert result.returncode != 0
+    message = result.stdout + result.stderr
+    assert "Error validating config file" in message and named in message, message[-3000:]
+    assert not (tmp_path / "results").exists()          # nothing ran
