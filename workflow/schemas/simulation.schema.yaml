@@ -1,0 +1,197 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  The `simulation:` block of one scene: everything yade/scene.py reads (see yade/FORMAT.md and
+  yade/PROTOCOL.md). Every key has a default; a scene with a `loading` block is Case 2 (friction
+  switch + footing), without it Case 1 (deposition only).
+type: object
+additionalProperties: false
+properties:
+  n_particles:
+    description: number of disks N
+    type: integer
+    minimum: 1
+    default: 5000
+  box_width:
+    description: box width L (m); side walls at x = ±L/2, floor at h = 0
+    type: number
+    exclusiveMinimum: 0
+    default: 1.0
+  mean_diameter:
+    description: mean disk diameter D (m)
+    type: number
+    exclusiveMinimum: 0
+    default: 0.01
+  diameter_spread:
+    description: relative diameter spread ΔD/D (diameters uniform in D ± ΔD)
+    type: number
+    minimum: 0
+    exclusiveMaximum: 1
+    default: 0.05
+  young_modulus:
+    description: Young's modulus E (Pa); contact stiffness k_n = 2E R_i R_j/(R_i + R_j)
+    type: number
+    exclusiveMinimum: 0
+    default: 1.0e+10
+  stiffness_ratio:
+    description: tangential/normal contact stiffness k_s/k_n (YADE FrictMat.poisson)
+    type: number
+    minimum: 0
+    maximum: 1
+    default: 0.5
+  density:
+    description: grain density ρ_s (kg/m³); disk mass ρ_s π r² per metre of thickness
+    type: number
+    exclusiveMinimum: 0
+    default: 2600.0
+  gravity:
+    description: gravitational acceleration g (m/s²), along −h
+    type: number
+    exclusiveMinimum: 0
+    default: 9.81
+  time_step:
+    description: explicit time step dt = safety_factor · sqrt(m_min / k_max) from the actual disk masses and stiffness
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      safety_factor:
+        description: fraction of sqrt(m_min/k_max); measured stable limit ≈ 0.9 in these packings (PROTOCOL.md)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 2
+        default: 0.5
+  deposition:
+    description: stage 1, random cloud settling under gravity to static equilibrium
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      friction_deg:
+        description: friction angle φ₀ during deposition (degrees), grains and walls
+        type: number
+        minimum: 0
+        maximum: 89
+        default: 30.0
+      cloud_solid_fraction:
+        description: solid (area) fraction of the random non-overlapping start cloud; its height follows from N, D and L
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.54
+        default: 0.45
+      damping:
+        description: NewtonIntegrator local (non-viscous) damping during deposition
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.2
+      max_iterations:
+        description: iteration cap; reaching it without equilibrium exits 4 (not converged)
+        type: integer
+        minimum: 1
+        default: 300000
+  loading:
+    description: Case 2 only (absent in Case 1) - friction switch to φ₁, then a rigid strip footing servo-loaded to 2a·p
+    type: object
+    additionalProperties: false
+    properties:
+      friction_deg:
+        description: friction angle φ₁ set on every contact and material (walls, footing) before loading (degrees)
+        type: number
+        minimum: 0
+        maximum: 89
+        default: 30.0
+      footing_width:
+        description: footing width 2a (m), centred at x = 0
+        type: number
+        exclusiveMinimum: 0
+        default: 0.045
+      surface_load:
+        description: target mean pressure p under the footing (Pa); target force 2a·p per metre
+        type: number
+        exclusiveMinimum: 0
+        default: 44400.0
+      footing_thickness:
+        description: footing height (m); rigid, fixed box, only its bottom face touches grains
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      max_speed:
+        description: cap on the footing's downward/upward speed (m/s), keeps the push quasi-static
+        type: number
+        exclusiveMinimum: 0
+        default: 0.02
+      servo_gain:
+        description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.1
+      force_tolerance:
+        description: relative footing-force error |F − 2a·p|/(2a·p) required for the stage to end
+        type: number
+        exclusiveMinimum: 0
+        default: 0.005
+      damping:
+        description: NewtonIntegrator local damping during the footing stage
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.2
+      max_iterations:
+        description: iteration cap of the footing stage; reaching it exits 4 (not converged)
+        type: integer
+        minimum: 1
+        default: 300000
+  equilibrium:
+    description: static-equilibrium test, evaluated every check_interval steps in every stage
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      unbalanced_force:
+        description: YADE unbalancedForce() (mean resultant on grains / mean contact force) must be below this
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      kinetic_energy:
+        description: kinetic energy / (total weight · D) must be below this (1e-6 ≈ rms speed 0.4 mm/s at D = 1 cm)
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-6
+      check_interval:
+        description: steps between equilibrium and guard checks
+        type: integer
+        minimum: 1
+        default: 200
+  guards:
+    description: stop at once (exit 3) on NaN/inf, runaway energy, a grain leaving the box, excessive overlap
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_overlap_ratio:
+        description: largest allowed contact penetration / smaller radius
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+      energy_factor:
+        description: kinetic energy may not exceed this × the energy put in (initial potential energy + footing work bound)
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+  progress_interval_s:
+    description: wall-clock seconds between progress lines on stdout
+    type: number
+    exclusiveMinimum: 0
+    default: 10.0
+  testing:
+    description: test-only knobs; never set in a production config
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      dt_factor:
+        description: multiplies the time step (e.g. 50 forces a blow-up for the guard tests)
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0

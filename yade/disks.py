@@ -1,0 +1,63 @@
+"""Seeded random non-overlapping disk cloud, the box, materials and the 2D disk mass convention."""
+import math
+
+import numpy as np
+
+
+def radii(cfg, rng):
+    """N radii uniform in (D ± ΔD)/2."""
+    r_mean = cfg["mean_diameter"] / 2
+    spread = cfg["diameter_spread"]
+    return r_mean * (1 + spread * (2 * rng.random(cfg["n_particles"]) - 1))
+
+
+def cloud(cfg, seed, max_attempts=20000):
+    """Random sequential addition in [−L/2, L/2] × [0, Hc] with Hc from the cloud solid fraction.
+    Deterministic in (cfg, seed); if the cloud cannot be completed it is retried 5 % taller.
+    Returns (x, z, r, Hc)."""
+    rng = np.random.default_rng(seed)
+    r = radii(cfg, rng)
+    L = cfg["box_width"]
+    height = np.sum(math.pi * r ** 2) / (L * cfg["deposition"]["cloud_solid_fraction"])
+    while True:
+        placed = _rsa(r, L, height, rng, max_attempts)
+        if placed is not None:
+            return placed[0], placed[1], r, height
+        height *= 1.05
+
+
+def _rsa(r, L, height, rng, max_attempts):
+    cell = 2 * r.max()
+    grid = {}
+    xs, zs = np.empty(len(r)), np.empty(len(r))
+    for i, ri in enumerate(r):
+        for _ in range(max_attempts):
+            x = -L / 2 + ri + (L - 2 * ri) * rng.random()
+            z = ri + (height - 2 * ri) * rng.random()
+            cx, cz = int((x + L / 2) / cell), int(z / cell)
+            if all((x - xs[j]) ** 2 + (z - zs[j]) ** 2 >= (ri + r[j]) ** 2
+                   for gx in (cx - 1, cx, cx + 1) for gz in (cz - 1, cz, cz + 1)
+                   for j in grid.get((gx, gz), ())):
+                break
+        else:
+            return None
+        xs[i], zs[i] = x, z
+        grid.setdefault((cx, cz), []).append(i)
+    return xs, zs
+
+
+def set_disk_mass(body, radius, density):
+    """Unit-thickness disk: m = ρ π r², I = ½ m r² on all three axes (YADE's sphere mass is 3D)."""
+    mass = density * math.pi * radius ** 2
+    body.state.mass = mass
+    inertia = 0.5 * mass * radius ** 2
+    body.state.inertia = (inertia, inertia, inertia)
+    body.state.blockedDOFs = "yXZ"
+
+
+def time_step(cfg, r):
+    """dt = safety · sqrt(m_min / k_max): k_max = E r_max · max(1, k_s/k_n) bounds every contact's
+    stiffness (grain-grain 2E R1R2/(R1+R2), walls and footing E R in YADE), × the test-only factor."""
+    m_min = cfg["density"] * math.pi * r.min() ** 2
+    k_max = cfg["young_modulus"] * r.max() * max(1.0, cfg["stiffness_ratio"])
+    return cfg["time_step"]["safety_factor"] * math.sqrt(m_min / k_max) * cfg["testing"]["dt_factor"]

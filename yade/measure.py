@@ -1,0 +1,63 @@
+"""Sample the YADE state: cheap checks during a stage, full per-grain measurement at the end."""
+import math
+
+import numpy as np
+from yade import O, utils
+
+
+def _radius(scene, body_id):
+    return scene.radius.get(body_id)
+
+
+def sample(scene):
+    """Unbalanced force, kinetic energy (and its ratio to W·D), centre extent, max overlap/radius."""
+    xs, zs = [], []
+    for i in scene.grain_ids:
+        p = O.bodies[i].state.pos
+        xs.append(p[0])
+        zs.append(p[2])
+    worst = 0.0
+    for inter in O.interactions:
+        if inter.isReal:
+            radii = [r for r in (_radius(scene, inter.id1), _radius(scene, inter.id2)) if r]
+            worst = max(worst, inter.geom.penetrationDepth / min(radii))
+    ke = utils.kineticEnergy()
+    uf = utils.unbalancedForce() if O.interactions.countReal() else math.inf
+    return {"unbalanced_force": uf, "kinetic_energy": ke, "ke_ratio": ke / scene.ke_scale,
+            "extent": (min(xs), max(xs), min(zs), max(zs)), "max_overlap_ratio": worst}
+
+
+def final(scene):
+    """Per-grain arrays (FORMAT.md) and the boundary sums for meta."""
+    index = {b: k for k, b in enumerate(scene.grain_ids)}
+    n = len(index)
+    pos = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in scene.grain_ids])
+    raw = np.zeros((n, 2, 2))
+    contacts = np.zeros(n, dtype=np.int32)
+    names = {v: k for k, v in scene.boundary_ids.items()}
+    reactions = {name: np.zeros(2) for name in scene.boundary_ids}
+    moments = {name: np.zeros((2, 2)) for name in scene.boundary_ids}
+    tangents = []
+    for inter in O.interactions:
+        if not inter.isReal:
+            continue
+        cp = np.array([inter.geom.contactPoint[0], inter.geom.contactPoint[2]])
+        f3 = inter.phys.normalForce + inter.phys.shearForce      # force on id2; −f on id1
+        f2 = np.array([f3[0], f3[2]])
+        tangents.append(inter.phys.tangensOfFrictionAngle)
+        for body, force in ((inter.id1, -f2), (inter.id2, f2)):
+            if body in index:
+                k = index[body]
+                raw[k] += np.outer(cp - pos[k], force)
+                contacts[k] += 1
+            else:
+                reactions[names[body]] += force
+                moments[names[body]] += np.outer(cp, force)
+    friction = [math.degrees(math.atan(t)) for t in tangents] or [float("nan")]
+    arrays = {"id": np.array(scene.grain_ids), "x": pos[:, 0], "h": pos[:, 1],
+              "r": np.array([scene.radius[i] for i in scene.grain_ids]),
+              "stress": -raw, "n_contacts": contacts}
+    sums = {"reactions": {k: v.tolist() for k, v in reactions.items()},
+            "boundary_moments": {k: v.tolist() for k, v in moments.items()},
+            "friction_deg": max(friction), "friction_deg_range": [min(friction), max(friction)]}
+    return arrays, sums

@@ -1,0 +1,63 @@
+"""Scene config: read the JSON the workflow writes, fill defaults and check it against the
+schema workflow/schemas/simulation.schema.yaml (the single source of keys, ranges and defaults)."""
+import copy
+import json
+import math
+import os
+
+import yaml
+
+SCHEMA = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir,
+                      "workflow", "schemas", "simulation.schema.yaml")
+
+
+class ConfigError(ValueError):
+    """Bad scene config; str() names the offending key."""
+
+
+def _check(value, schema, key):
+    kind = schema.get("type")
+    if kind == "object":
+        if not isinstance(value, dict):
+            raise ConfigError(f"{key}: must be a mapping, got {value!r}")
+        props = schema.get("properties", {})
+        for name in value:
+            if name not in props:
+                raise ConfigError(f"{key + '.' if key else ''}{name}: unknown key")
+        out = {}
+        for name, sub in props.items():
+            path = f"{key}.{name}" if key else name
+            if name in value:
+                out[name] = _check(value[name], sub, path)
+            elif "default" in sub:
+                out[name] = _check(copy.deepcopy(sub["default"]), sub, path)
+        return out
+    if kind == "integer" and not (isinstance(value, int) and not isinstance(value, bool)):
+        raise ConfigError(f"{key}: must be an integer, got {value!r}")
+    if kind == "number":
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"{key}: must be a finite number, got {value!r}")
+        value = float(value)
+    bounds = (("minimum", lambda v, b: v >= b), ("maximum", lambda v, b: v <= b),
+              ("exclusiveMinimum", lambda v, b: v > b), ("exclusiveMaximum", lambda v, b: v < b))
+    for word, ok in bounds:
+        if word in schema and not ok(value, schema[word]):
+            raise ConfigError(f"{key}: {value!r} violates {word} {schema[word]}")
+    return value
+
+
+def load(path):
+    """Return (config with defaults, raw config dict). Raises ConfigError naming the key."""
+    try:
+        with open(path) as handle:
+            raw = json.load(handle)
+    except (OSError, json.JSONDecodeError) as err:
+        raise ConfigError(f"scene config {path}: cannot read ({err})") from err
+    if not isinstance(raw, dict):
+        raise ConfigError(f"scene config {path}: must be a JSON object")
+    with open(SCHEMA) as handle:
+        schema = yaml.safe_load(handle)
+    body = {k: v for k, v in raw.items() if k != "name"}
+    cfg = _check(body, schema, "")
+    cfg["name"] = str(raw.get("name", os.path.splitext(os.path.basename(path))[0]))
+    return cfg, raw

@@ -1,0 +1,132 @@
+"""Build the box and the disks, assemble the engines from the scene's stages, run the stages."""
+import math
+import time
+
+from yade import O, utils
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, FrictMat,
+                          Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
+                          InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
+                          Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator)
+
+import disks
+import guards
+import measure
+
+
+class Scene:
+    """What the stages share: config, body ids, scales, per-stage records."""
+
+    def __init__(self, cfg, seed):
+        self.cfg, self.seed = cfg, seed
+        self.stage_names = ["deposition"] + (["friction_switch", "footing"] if "loading" in cfg else [])
+        self.records, self.timing, self.footing = [], {}, None
+        self.last_print = time.perf_counter()
+        self.start = self.last_print
+
+
+def build(scene):
+    cfg = scene.cfg
+    x, z, r, height = disks.cloud(cfg, scene.seed)
+    phi0 = math.radians(cfg["deposition"]["friction_deg"])
+    mat = dict(young=cfg["young_modulus"], poisson=cfg["stiffness_ratio"], density=cfg["density"],
+               frictionAngle=phi0)
+    grain_mat = O.materials.append(FrictMat(label="grains", **mat))
+    wall_mat = O.materials.append(FrictMat(label="walls", **mat))
+    half = cfg["box_width"] / 2
+    scene.boundary_ids = {
+        "floor": O.bodies.append(utils.wall((0, 0, 0), axis=2, material=wall_mat)),
+        "left_wall": O.bodies.append(utils.wall((-half, 0, 0), axis=0, material=wall_mat)),
+        "right_wall": O.bodies.append(utils.wall((half, 0, 0), axis=0, material=wall_mat))}
+    scene.grain_ids, scene.radius = [], {}
+    for xi, zi, ri in zip(x, z, r):
+        body = utils.sphere((float(xi), 0, float(zi)), float(ri), material=grain_mat)
+        disks.set_disk_mass(body, float(ri), cfg["density"])
+        bid = O.bodies.append(body)
+        scene.grain_ids.append(bid)
+        scene.radius[bid] = float(ri)
+    masses = cfg["density"] * math.pi * r ** 2
+    scene.weight = float(masses.sum() * cfg["gravity"])
+    scene.ke_scale = scene.weight * cfg["mean_diameter"]
+    scene.energy_input = float((masses * cfg["gravity"] * z).sum())
+    scene.cloud_height = float(height)
+    scene.ceiling = 2 * height + cfg["mean_diameter"]
+    O.dt = scene.dt = disks.time_step(cfg, r)
+    O.engines = engines(scene)
+    scene.engine_names = [type(e).__name__ + (f":{e.label}" if e.label else "") for e in O.engines]
+    scene.functor_names = [type(f).__name__ for f in O.engines[1].boundDispatcher.functors
+                           + O.engines[2].geomDispatcher.functors]
+
+
+def engines(scene):
+    """Engine list from the stages: box functors only where a footing is built (its servo is
+    Python run after every step of the footing stage, see footing.py)."""
+    footing = "footing" in scene.stage_names
+    bounds = [Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()] + ([Bo1_Box_Aabb()] if footing else [])
+    geoms = [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()] + (
+        [Ig2_Box_Sphere_ScGeom()] if footing else [])
+    cfg = scene.cfg
+    out = [ForceResetter(), InsertionSortCollider(bounds),
+           InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()],
+                           [Law2_ScGeom_FrictPhys_CundallStrack()]),
+           NewtonIntegrator(gravity=(0, 0, -cfg["gravity"]), damping=cfg["deposition"]["damping"],
+                            label="newton")]
+    return out
+
+
+def run_stage(scene, name, max_iterations, done, each_step=None):
+    """Step until done(state) at a check (every check_interval steps); guards at every check.
+    Driven by O.step() (O.run(n, True) sleeps ~20 ms per call here); each_step() after every step."""
+    interval = scene.cfg["equilibrium"]["check_interval"]
+    wall0, cpu0, it0, t0 = time.perf_counter(), time.process_time(), O.iter, O.time
+    while True:
+        for _ in range(min(interval, it0 + max_iterations - O.iter)):
+            O.step()
+            if each_step is not None:
+                each_step()
+        state = measure.sample(scene)
+        guards.check(scene, state, name)
+        progress(scene, name, state)
+        if done(state):
+            break
+        if O.iter - it0 >= max_iterations:
+            raise guards.not_converged(name, O.iter - it0, state)
+    finish_stage(scene, name, state, O.iter - it0, O.time - t0, wall0, cpu0)
+    return state
+
+
+def finish_stage(scene, name, state, iterations, sim_time, wall0, cpu0):
+    scene.records.append({"name": name, "iterations": iterations, "sim_time": sim_time,
+                          "unbalanced_force": state["unbalanced_force"],
+                          "kinetic_energy": state["kinetic_energy"]})
+    scene.timing[name] = {"wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0}
+
+
+def progress(scene, stage, state, force=False):
+    now = time.perf_counter()
+    if force or now - scene.last_print >= scene.cfg["progress_interval_s"]:
+        scene.last_print = now
+        print(f"[progress] stage={stage} iter={O.iter} t_sim={O.time:.4f}s "
+              f"unbalanced={state['unbalanced_force']:.3e} ke={state['kinetic_energy']:.3e}J/m "
+              f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s", flush=True)
+
+
+def at_rest(scene, state):
+    eq = scene.cfg["equilibrium"]
+    return state["unbalanced_force"] < eq["unbalanced_force"] and state["ke_ratio"] < eq["kinetic_energy"]
+
+
+def deposition(scene):
+    run_stage(scene, "deposition", scene.cfg["deposition"]["max_iterations"],
+              lambda s: at_rest(scene, s))
+
+
+def friction_switch(scene):
+    """φ₁ on every material (grains, walls, footing-to-be) and every existing contact."""
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    phi1 = math.radians(scene.cfg["loading"]["friction_deg"])
+    for mat in O.materials:
+        mat.frictionAngle = phi1
+    for inter in O.interactions:
+        if inter.isReal:
+            inter.phys.tangensOfFrictionAngle = math.tan(phi1)
+    finish_stage(scene, "friction_switch", measure.sample(scene), 0, 0.0, wall0, cpu0)
