@@ -1,27 +1,32 @@
-# SLURM profile: snakemake --profile profiles/slurm --configfile config/paper.yaml
-# Needs snakemake-executor-plugin-slurm (in requirements.lock). Snakemake itself runs on the login
-# node and submits jobs; each job runs the same .venv and yade, so both must be on the compute nodes.
+# SLURM profile (snakemake-executor-plugin-slurm 2.8, in requirements.lock):
+#   .venv/bin/snakemake --workflow-profile none --profile profiles/slurm --configfile config/paper.yaml
+# `--workflow-profile none`: otherwise Snakemake also loads the workstation profile profiles/default
+# as the "workflow profile", whose keys override these (latency-wait: 5 instead of 60).
+# Snakemake itself runs on the login node and submits jobs; each job runs the same .venv and yade, so
+# both must be on the compute nodes (shared file system).
 executor: slurm             # submit every job with sbatch
 jobs: 200                   # at most this many SLURM jobs queued or running at once
 latency-wait: 60            # compute nodes see the shared file system late
 rerun-incomplete: true      # after a killed run, redo the incomplete outputs, keep the finished ones
 keep-going: true            # a failed seed does not stop the others
 show-failed-logs: true      # print the log of a failed job
-slurm-status-command: squeue  # without an accounting database sacct never sees jobs finish;
-                              # squeue does (needs MinJobAge in slurm.conf longer than a status check)
+slurm-status-command: squeue  # without an accounting database sacct never sees jobs finish; squeue
+                              # does while slurmctld keeps finished jobs (MinJobAge in slurm.conf).
+                              # The plugin switches to sacct by itself if MinJobAge < 3 x the
+                              # initial status-check wait below (60 s)
 slurm-init-seconds-before-status-checks: 20  # do not poll before the first jobs can have started
 slurm-array-jobs: simulate,extract  # thousands of short YADE/extract jobs go in as arrays:
-                                    # one sbatch per batch of tasks instead of one per seed
-slurm-array-limit: 1000     # tasks per array submission
-slurm-no-account: true      # most sites infer the account; set slurm_account below if yours does not
+                                    # one sbatch per batch of ready tasks instead of one per seed
+slurm-array-limit: 1000     # tasks per array submission (the plugin also caps it at MaxArraySize-1)
+slurm-no-account: true      # submit without -A. Plugin 2.8 ignores this flag (it guesses an account
+                            # with sacct and submits without one if that fails); if your site needs
+                            # one, add slurm_account: <name> under default-resources
 default-resources:
-  runtime: 30               # minutes; overridden per rule below
-  mem_mb: 1000              # per job
-  cpus_per_task: 1          # every rule is single-threaded
+  runtime: 30               # minutes; simulate's comes from the config (yade.runtime_minutes)
+  mem_mb: 1000              # per job; simulate's comes from the config (yade.mem_mb)
+                            # CPUs per job: each rule's `threads` (all 1), which the plugin passes
+                            # as --cpus-per-task
 set-resources:
-  simulate:                 # one YADE packing: N = 5000 takes about a minute here, 50 000 far longer
-    runtime: 120
-    mem_mb: 2000
   gather:                   # streams the extracts: memory does not grow with the ensemble
     runtime: 60
     mem_mb: 2000
