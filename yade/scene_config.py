@@ -32,6 +32,8 @@ def _check(value, schema, key):
             elif "default" in sub:
                 out[name] = _check(copy.deepcopy(sub["default"]), sub, path)
         return out
+    if kind == "boolean" and not isinstance(value, bool):
+        raise ConfigError(f"{key}: must be true or false, got {value!r}")
     if kind == "integer" and not (isinstance(value, int) and not isinstance(value, bool)):
         raise ConfigError(f"{key}: must be an integer, got {value!r}")
     if kind == "number":

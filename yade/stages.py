@@ -69,7 +69,7 @@ def engines(scene):
            InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()],
                            [Law2_ScGeom_FrictPhys_CundallStrack()]),
            NewtonIntegrator(gravity=(0, 0, -cfg["gravity"]), damping=cfg["deposition"]["damping"],
-                            label="newton")]
+                            dampGravity=cfg["deposition"]["damp_gravity"], label="newton")]
     return out
 
 

@@ -84,6 +84,10 @@ properties:
         minimum: 0
         exclusiveMaximum: 1
         default: 0.2
+      damp_gravity:
+        description: whether the local damping also damps gravity (YADE dampGravity); false lets grains fall freely (about half the steps) but the unbalanced-force ratio was seen to stall at 0.014-0.024 (PROTOCOL.md)
+        type: boolean
+        default: true
       max_iterations:
         description: iteration cap; reaching it without equilibrium exits 4 (not converged)
         type: integer
@@ -116,10 +120,10 @@ properties:
         exclusiveMinimum: 0
         default: 0.01
       max_speed:
-        description: cap on the footing's downward/upward speed (m/s), keeps the push quasi-static
+        description: cap on the footing's downward/upward speed (m/s), keeps the push quasi-static (inertial number ≈ 0.005 at p = 44 kPa, 2a = 4.5 D)
         type: number
         exclusiveMinimum: 0
-        default: 0.02
+        default: 0.05
       servo_gain:
         description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed
         type: number

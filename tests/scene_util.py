@@ -1,0 +1,34 @@
+"""Run yade/scene.py on a config dict (real YADE, isolated network) and load its run file."""
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+SCENE = REPO / "yade" / "scene.py"
+YADE = ["unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
+
+
+def have_yade():
+    return shutil.which("yade") is not None and shutil.which("unshare") is not None
+
+
+def run_scene(cfg, seed, directory, name="scene"):
+    """Write cfg as JSON in directory, run the scene, return (CompletedProcess, output path)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    cfg_path = directory / f"{name}.json"
+    cfg_path.write_text(json.dumps(dict(cfg, name=name)))
+    out = directory / f"{name}-{seed}.npz"
+    proc = subprocess.run(YADE + [str(SCENE), str(cfg_path), str(seed), str(out)],
+                          capture_output=True, text=True, timeout=600)
+    return proc, out
+
+
+def load(path):
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files if k != "meta"}
+        meta = json.loads(str(data["meta"]))
+    return arrays, meta

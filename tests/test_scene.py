@@ -1,0 +1,134 @@
+"""Real-YADE tests of yade/scene.py on tiny scenes (a few hundred disks, seconds each)."""
+import math
+
+import numpy as np
+import pytest
+
+from scene_util import have_yade, load, run_scene
+
+pytestmark = pytest.mark.skipif(not have_yade(), reason="needs Debian's yade and unshare")
+
+# Determinism scene, and a wider, deeper one (40 D × ~26 D) for the physics checks, where wall
+# friction (Janssen) barely changes the vertical stress.
+SMALL = {"n_particles": 300, "box_width": 0.3, "deposition": {"friction_deg": 30.0}}
+CASE1 = {"n_particles": 1000, "box_width": 0.4, "deposition": {"friction_deg": 30.0}}
+CASE2 = {"n_particles": 400, "box_width": 0.4, "deposition": {"friction_deg": 0.0},
+         "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 10000.0}}
+RHO, G = 2600.0, 9.81          # schema defaults used by the scenes above
+
+
+@pytest.fixture(scope="module")
+def case1(tmp_path_factory):
+    root = tmp_path_factory.mktemp("case1")
+    runs = {}
+    for tag, cfg, seed in (("a", CASE1, 1), ("s1", SMALL, 1), ("s1bis", SMALL, 1), ("s2", SMALL, 2)):
+        proc, out = run_scene(cfg, seed, root / tag, "case1")
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        runs[tag] = load(out)
+    runs["stdout"] = proc.stdout
+    return runs
+
+
+@pytest.fixture(scope="module")
+def case2(tmp_path_factory):
+    proc, out = run_scene(CASE2, 1, tmp_path_factory.mktemp("case2"), "case2")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return load(out)
+
+
+def force_balance(meta):
+    fx = sum(f[0] for f in meta["reactions"].values())
+    fz = sum(f[1] for f in meta["reactions"].values())
+    return fx / meta["total_weight"], -fz / meta["total_weight"] - 1
+
+
+def test_case1_reaches_equilibrium_and_balances_weight(case1):
+    arrays, meta = case1["a"]
+    assert meta["status"] == "ok" and [s["name"] for s in meta["stages"]] == ["deposition"]
+    assert meta["unbalanced_force"] < 0.01
+    assert meta["kinetic_energy"] < 1e-6 * meta["total_weight"] * 0.01
+    fx, fz = force_balance(meta)
+    assert abs(fx) < 0.01 and abs(fz) < 0.01
+    assert len(arrays["id"]) == 1000 and arrays["stress"].shape == (1000, 2, 2)
+    assert "[progress] stage=deposition" in case1["stdout"]
+
+
+def test_grain_stress_symmetric_and_additive(case1):
+    arrays, meta = case1["a"]
+    s = arrays["stress"]
+    # Tolerance: at unbalanced force < 1e-2 the grains' residual torques make Σ_xz − Σ_zx
+    # below 2 % of the mean pressure in aggregate and below 1 % for the median grain.
+    pressure = np.abs(s[:, 0, 0] + s[:, 1, 1]) / 2
+    asym = np.abs(s[:, 0, 1] - s[:, 1, 0])
+    assert asym.sum() / pressure.sum() < 0.02
+    assert np.median(asym[pressure > 0] / pressure[pressure > 0]) < 0.01
+    # Σ_m Σ^m = Σ_boundaries Σ_c x^c ⊗ F^c(on boundary) + Σ_m x^m ⊗ (0, m g)  (compression +)
+    mass = RHO * math.pi * arrays["r"] ** 2
+    body = np.einsum("mi,mj->ij", np.c_[arrays["x"], arrays["h"]], np.c_[0 * mass, mass * G])
+    boundary = sum(np.array(m) for m in meta["boundary_moments"].values())
+    total = s.sum(axis=0)
+    assert np.abs(total - (boundary + body)).max() < 0.01 * np.abs(total).max()
+
+
+def test_vertical_stress_gradient_is_bulk_unit_weight(case1):
+    """Banded σ_zz = Σ Σ_zz / (band's solid area / solid fraction): dividing by the grains' own
+    area instead of the band's removes the aliasing of 1-D bands with the grain layers."""
+    arrays, meta = case1["a"]
+    x, h, r, szz = arrays["x"], arrays["h"], arrays["r"], arrays["stress"][:, 1, 1]
+    D, half = 0.01, meta["box"]["x_max"]
+    top = np.sort(h + r)[-20:].mean()                     # free surface ≈ mean of the highest tops
+    inner = np.abs(x) < half - 3 * D
+    solid = np.sum(math.pi * r[inner] ** 2) / (2 * (half - 3 * D) * top)     # 1 − n
+    centres, sigma = [], []
+    for lo in np.arange(2 * D, top - 3 * D, D):
+        band = inner & (h >= lo) & (h < lo + D)
+        centres.append(h[band].mean())
+        sigma.append(szz[band].sum() * solid / np.sum(math.pi * r[band] ** 2))
+    slope = np.polyfit(centres, sigma, 1)[0]
+    assert len(centres) >= 15
+    assert -slope == pytest.approx(solid * RHO * G, rel=0.05)
+
+
+def test_same_seed_identical_other_seed_differs(case1):
+    (a, meta_a), (b, meta_b), (c, _) = case1["s1"], case1["s1bis"], case1["s2"]
+    for name in a:
+        assert np.array_equal(a[name], b[name]), name
+    assert {k: v for k, v in meta_a.items() if k != "timing"} == \
+           {k: v for k, v in meta_b.items() if k != "timing"}
+    assert not np.allclose(a["x"], c["x"])
+
+
+def test_case1_builds_no_footing(case1):
+    _, meta = case1["a"]
+    assert "footing" not in meta and "footing" not in meta["reactions"]
+    assert not any("Box" in f for f in meta["functors"])
+    assert meta["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop",
+                               "NewtonIntegrator:newton"]
+
+
+def test_case2_footing_load_friction_and_balance(case2):
+    _, meta = case2
+    assert [s["name"] for s in meta["stages"]] == ["deposition", "friction_switch", "footing"]
+    foot = meta["footing"]
+    assert foot["target_force"] == pytest.approx(0.045 * 10000.0)
+    assert foot["force"][1] == pytest.approx(foot["target_force"], rel=0.02)
+    assert foot["width"] == pytest.approx(0.045) and foot["x_center"] == 0.0
+    assert meta["friction_deg_range"] == pytest.approx([30.0, 30.0], abs=1e-9)
+    assert "Ig2_Box_Sphere_ScGeom" in meta["functors"]
+    fx, fz = force_balance(meta)
+    assert abs(fx) < 0.01 and abs(fz) < 0.01
+
+
+@pytest.mark.parametrize("cfg, code, words", [
+    (dict(CASE1, testing={"dt_factor": 50.0}), 3, ["guard tripped", "stage deposition"]),
+    (dict(CASE1, deposition={"max_iterations": 200}), 4, ["not converged", "stage deposition"]),
+    (dict(CASE1, deposition={"damping": 1.5}), 2, ["deposition.damping"]),
+    (dict(CASE1, n_particles="many"), 2, ["n_particles"]),
+    (dict(CASE1, loading={"footing_widht": 0.1}), 2, ["loading.footing_widht"]),
+], ids=["blow-up", "iteration-cap", "bad-damping", "bad-type", "unknown-key"])
+def test_failures_exit_with_code_message_and_no_file(tmp_path, cfg, code, words):
+    proc, out = run_scene(cfg, 1, tmp_path, "bad")
+    assert proc.returncode == code, proc.stdout + proc.stderr
+    for word in words:
+        assert word in proc.stderr
+    assert not out.exists() and not list(tmp_path.glob("*.npz"))
