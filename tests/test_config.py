@@ -32,7 +32,6 @@ BAD_VALUES = [
     (("scenes", "case2", "simulation", "loading", "footing_width"), "wide", "footing_width"),
     (("scenes", "case2", "simulation", "deposition", "friction_deg"), 95.0, "friction_deg"),
     (("scenes", "case1", "simulation", "youngs_modulus"), 1e10, "youngs_modulus"),
-    (("yade", "executable"), "yade; rm -rf /", "executable"),
 ]
 
 

@@ -8,7 +8,7 @@ purpose=${1:-run}
 
 debian_packages=(yade python3-venv util-linux)
 if [ "$purpose" = test ]; then
-    debian_packages+=(chromium slurm-wlm munge)
+    debian_packages+=(chromium chromium-driver slurm-wlm munge)
 fi
 
 missing=()

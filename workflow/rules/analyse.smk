@@ -1,8 +1,4 @@
 # Analysis: ensemble.nc → per-scene analysis, the buried-frame application, the study summary.
-from snakemake.utils import validate
-
-
-validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 
 def application_ensemble():

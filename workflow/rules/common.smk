@@ -4,7 +4,13 @@ import os
 from snakemake.utils import validate
 
 
+# The whole config first (errors name the full key path), then each block against its own schema:
+# snakemake's validate fills `default:` values only through direct properties, not through $ref.
 validate(config, "../schemas/config.schema.yaml")
+for _scene in config["scenes"].values():
+    validate(_scene["simulation"], "../schemas/simulation.schema.yaml")
+    validate(_scene["measurement"], "../schemas/measurement.schema.yaml")
+validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 SCENES = list(config["scenes"])
 

@@ -6,7 +6,7 @@ properties:
     type: object
     description: How the YADE scenes are run.
     properties:
-      executable: {type: string, default: yade, pattern: "^[A-Za-z0-9_./-]+$", description: "yade launcher (Debian's yade runs under /usr/bin/python3)"}
+      executable: {type: string, default: yade, minLength: 1, description: "yade launcher (Debian's yade runs under /usr/bin/python3)"}
       isolate_network: {type: boolean, default: true, description: "run YADE under `unshare --net --map-root-user`, so the ports YADE always opens are unreachable"}
       retries: {type: integer, minimum: 0, maximum: 5, default: 1, description: "Snakemake retries of a YADE job that crashed (guard and not-converged exits are recorded, never retried)"}
       runtime_minutes: {type: integer, minimum: 1, default: 30, description: "SLURM time limit per YADE job"}
@@ -32,9 +32,7 @@ properties:
         measurement: {$ref: "measurement.schema.yaml"}
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
-  analysis:
-    type: object
-    description: Analysis settings (workflow/schemas/analysis.schema.yaml).
+  analysis: {$ref: "analysis.schema.yaml", default: {}}
 patternProperties:
   "_defaults$":
     type: object

@@ -1,0 +1,173 @@
+"""Faults: a killed run resumes without losing, duplicating or recomputing finished runs; a corrupt
+run file stops the pipeline naming it; a diverging run is recorded as failed with its cause; config
+strings reach commands without a shell; nothing the pipeline starts listens on a host port."""
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from workflow_util import REPO, smoke_config, snakemake, write_config
+
+SEED_FILE = re.compile(r"^\d+\.npz$")
+
+
+def run_files(directory):
+    return {p.name: p.stat().st_mtime_ns for p in directory.glob("*.npz") if SEED_FILE.match(p.name)}
+
+
+def test_killed_run_resumes_with_the_documented_command(tmp_path):
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 6
+    configfile = write_config(tmp_path / "kill.yaml", config)
+    command = [str(REPO / "run.sh"), "--configfile", str(configfile), "--directory", str(tmp_path / "work"),
+               "results/case1/ensemble.nc"]
+    runs = tmp_path / "work" / "results" / "case1" / "runs"
+    first = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and len(run_files(runs) if runs.exists() else {}) < 2:
+        time.sleep(0.2)
+    os.killpg(first.pid, signal.SIGKILL)
+    first.wait()
+    finished = run_files(runs)
+    assert 2 <= len(finished) < 6, "the kill must land in the middle of the ensemble"
+    time.sleep(1.0)   # let mtimes of any rewrite differ
+
+    second = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stdout[-2000:] + second.stderr[-4000:]
+    after = run_files(runs)
+    assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]
+    # A file Snakemake had recorded as finished is kept as it was; only incomplete ones are redone.
+    kept = [name for name in finished if after[name] == finished[name]]
+    assert len(kept) >= len(finished) - 2, (finished, after)   # at most the two jobs caught running
+    ds = xr.open_dataset(tmp_path / "work" / "results" / "case1" / "ensemble.nc")
+    assert list(ds["run"].values) == list(range(1, 7))      # every seed exactly once
+    assert set(ds["status"].values) == {"ok"}
+
+
+def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
+    workdir, configfile = smoke_run
+    subprocess.run(["cp", "-a", str(workdir), str(tmp_path / "copy")], check=True)
+    copy = tmp_path / "copy"
+    victim = copy / "results" / "case1" / "runs" / "2.npz"
+    data = victim.read_bytes()
+    victim.write_bytes(data[: len(data) // 3])               # truncated, and newer than its extract
+    result = snakemake(copy, "results/case1/ensemble.nc", configfile=configfile, check=False)
+    assert result.returncode != 0
+    assert "results/case1/runs/2.npz" in result.stdout + result.stderr
+    assert "not a readable run file" in result.stdout + result.stderr
+    # nothing already computed is lost
+    assert (copy / "results" / "case1" / "runs" / "1.npz").exists()
+    assert (copy / "results" / "case1" / "extract" / "1.json").exists()
+
+
+def test_diverging_run_is_recorded_as_failed_with_its_cause(tmp_path):
+    config = smoke_config()
+    config["scenes"] = {"unstable": config["scenes"]["case1"]}
+    config["scenes"]["unstable"]["seeds"]["count"] = 1
+    config["scenes"]["unstable"]["simulation"]["testing"] = {"dt_factor": 50.0}
+    configfile = write_config(tmp_path / "unstable.yaml", config)
+    snakemake(tmp_path, "results/unstable/ensemble.nc", configfile=configfile)
+    ds = xr.open_dataset(tmp_path / "results" / "unstable" / "ensemble.nc")
+    assert list(ds["status"].values) == ["failed"]
+    assert "guard tripped" in str(ds["cause"].values[0])
+    assert np.isnan(ds["extensive_stress"]).all()
+    failed = (tmp_path / "results" / "unstable" / "failed_runs.tsv").read_text()
+    assert "guard tripped" in failed and failed.splitlines()[1].startswith("1\t")
+    # recorded, so a rerun does not retry it
+    again = snakemake(tmp_path, "-n", "results/unstable/ensemble.nc", configfile=configfile)
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def test_config_strings_reach_commands_without_a_shell(tmp_path):
+    # no rule runs a shell command: every rule is a script, and YADE is started from an argument list
+    for rules in (REPO / "workflow" / "rules").glob("*.smk"):
+        assert not re.search(r"^\s+shell:", rules.read_text(), re.M), rules
+    odd = tmp_path / "my yade; touch PWNED"
+    odd.mkdir()
+    (odd / "yade").symlink_to("/usr/bin/yade")
+    config = smoke_config()
+    config["yade"]["executable"] = str(odd / "yade")
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 1
+    configfile = write_config(tmp_path / "odd.yaml", config)
+    snakemake(tmp_path / "work", "results/case1/ensemble.nc", configfile=configfile)
+    assert (tmp_path / "work" / "results" / "case1" / "runs" / "1.npz").exists()
+    assert not list(tmp_path.rglob("PWNED"))
+
+
+def listening_inodes():
+    """Socket inodes in TCP LISTEN state in this (the host's) network namespace."""
+    inodes = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in open(table).read().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A":                     # TCP_LISTEN
+                inodes.add((fields[9], int(fields[1].rsplit(":", 1)[1], 16)))
+    return inodes
+
+
+def descendants(root):
+    children = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    found, todo = set(), [root]
+    while todo:
+        pid = todo.pop()
+        found.add(pid)
+        todo += children.get(pid, [])
+    return found
+
+
+def listening_ports_of(root):
+    """Host-namespace ports on which `root` or its descendants listen."""
+    listening = dict(listening_inodes())
+    ports = set()
+    for pid in descendants(root):
+        for fd in Path(f"/proc/{pid}/fd").glob("*") if Path(f"/proc/{pid}/fd").exists() else []:
+            try:
+                target = os.readlink(fd)
+            except OSError:
+                continue
+            if target.startswith("socket:[") and target[8:-1] in listening:
+                ports.add(listening[target[8:-1]])
+    return ports
+
+
+def ports_opened_by_a_run(tmp_path, isolate_network):
+    config = smoke_config()
+    config["yade"]["isolate_network"] = isolate_network
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 2
+    configfile = write_config(tmp_path / "ports.yaml", config)
+    job = subprocess.Popen([str(REPO / ".venv" / "bin" / "snakemake"), "-s", str(REPO / "Snakefile"),
+                            "results/case1/ensemble.nc", "--directory", str(tmp_path), "--cores", "2",
+                            "--configfile", str(configfile)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    seen = set()
+    yade_seen = False
+    while job.poll() is None:
+        seen |= listening_ports_of(job.pid)
+        yade_seen = yade_seen or subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
+        time.sleep(0.1)
+    assert job.returncode == 0
+    assert yade_seen, "YADE never ran while we watched"
+    return seen
+
+
+def test_nothing_the_pipeline_starts_listens_on_a_host_port(tmp_path):
+    seen = ports_opened_by_a_run(tmp_path, isolate_network=True)
+    assert not seen, f"new listening ports on the host while the pipeline ran: {sorted(seen)}"
+
+
+def test_the_port_watch_sees_yade_servers_when_not_isolated(tmp_path):
+    # the check above can fail: bare YADE opens its telnet (9000+) and XMLRPC (21000+) servers
+    seen = ports_opened_by_a_run(tmp_path, isolate_network=False)
+    assert any(9000 <= port < 9100 or 21000 <= port < 21100 for port in seen), seen
