@@ -1,0 +1,154 @@
+"""The cluster path on a real scheduler: a one-node SLURM cluster on this machine (tests/slurm_cluster.py)
+runs config/smoke.yaml through profiles/slurm (plus the profiles/slurm-test overlay), every job goes
+through sbatch (simulate as job arrays), and the results equal a local run's bit for bit, except the
+timing-dependent values. Needs root and Debian's slurm-wlm + munge (tools/install.sh test)."""
+import atexit
+import json
+import re
+import signal
+import subprocess
+import time
+from collections import Counter
+
+import numpy as np
+import pytest
+import xarray as xr
+from slurm_cluster import Cluster, unavailable_reason
+from workflow_util import REPO, SNAKEMAKE, smoke_config, write_config
+
+SCENES = ("case1", "case2", "packing")
+TIMING_VARIABLES = ("wall_time", "cpu_time")  # per-run dataset variables that depend on the machine's load
+TIMING_ATTRS = ("created",)
+TIMING_META = ("timing",)                     # run-file header keys that do
+SNAKEMAKE_TIMEOUT = 450                       # s, a bound: the run takes 2–4 min here
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    reason = unavailable_reason()
+    if reason:
+        pytest.skip(reason)
+    one_node = Cluster()
+    atexit.register(one_node.stop)  # also if the test process is interrupted past the finalizer
+
+    def interrupted(signum, frame):  # SIGTERM (a CI timeout): unwind, so the finalizer runs
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, interrupted)
+    try:
+        one_node.start()            # stops what it started if it cannot finish starting
+        yield one_node
+    finally:
+        one_node.stop()
+        signal.signal(signal.SIGTERM, previous)
+
+
+@pytest.fixture(scope="module")
+def slurm_run(cluster, tmp_path_factory, request):
+    """config/smoke.yaml through the SLURM profile, in a scratch directory: (workdir, log, seconds).
+    The local reference run (smoke_run) runs meanwhile, in the gaps between the status polls, unless
+    an earlier test made it already."""
+    workdir = tmp_path_factory.mktemp("slurm")
+    configfile = write_config(workdir / "smoke.yaml", smoke_config())
+    targets = [f"results/{scene}/ensemble.nc" for scene in SCENES]
+    # targets first: --configfile takes every following word as another config file
+    command = [SNAKEMAKE, *targets, "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
+               "--workflow-profile", "none",  # as README says: do not mix in the workstation profile
+               "--profile", str(REPO / "profiles" / "slurm"),
+               "--profile", str(REPO / "profiles" / "slurm-test"),
+               "--configfile", str(configfile)]
+    start = time.monotonic()
+    output = workdir / "snakemake.log"
+    with open(output, "w") as out:
+        run = subprocess.Popen(command, cwd=workdir, env=cluster.env(), stdin=subprocess.DEVNULL,
+                               stdout=out, stderr=subprocess.STDOUT, text=True)
+    try:
+        request.getfixturevalue("smoke_run")
+        returncode = run.wait(timeout=max(1.0, start + SNAKEMAKE_TIMEOUT - time.monotonic()))
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"the SLURM run did not finish in {SNAKEMAKE_TIMEOUT} s\n"
+                    f"{output.read_text()[-6000:]}\n{squeue_table(cluster)}\n{cluster.logs()}")
+    finally:
+        if run.poll() is None:
+            run.kill()  # the cluster's finalizer cancels what it left queued or running
+            run.wait(timeout=30)
+    seconds = time.monotonic() - start
+    log = output.read_text()
+    if returncode != 0:
+        pytest.fail(f"snakemake through SLURM failed ({returncode}):\n{log[-10000:]}\n"
+                    f"{squeue_table(cluster)}\n{slurm_job_logs(workdir)}\n{cluster.logs()}")
+    return workdir, log, seconds
+
+
+def squeue_table(cluster):
+    try:
+        return "squeue:\n" + "\n".join(str(job) for job in cluster.jobs())
+    except Exception as e:  # only for a failure message
+        return f"squeue failed: {e}"
+
+
+def slurm_job_logs(workdir, tail=2000):
+    logs = sorted((workdir / ".snakemake" / "slurm_logs").rglob("*.log"))
+    return "\n".join(f"--- {p.relative_to(workdir)}\n{p.read_text(errors='replace')[-tail:]}" for p in logs)
+
+
+def rule_of(comment):
+    """The plugin's job comment is rule_<rule>[_wildcards_<first job's wildcards>]."""
+    return comment.removeprefix("rule_").split("_wildcards_")[0]
+
+
+def test_every_job_went_through_slurm(cluster, slurm_run):
+    workdir, log, seconds = slurm_run
+    run_id = re.search(r"SLURM run ID: (\S+)", log)
+    assert run_id, log[-3000:]
+    jobs = [job for job in cluster.jobs() if job["name"] == run_id.group(1)]
+    # slurmctld still knows every job of the run (MinJobAge = 600 s): one row per job or array task
+    assert jobs and all(job["state"] == "COMPLETED" for job in jobs), squeue_table(cluster)
+    per_rule = Counter(rule_of(job["comment"]) for job in jobs)
+    seeds = sum(smoke_config()["scenes"][scene]["seeds"]["count"] for scene in SCENES)
+    assert per_rule == {"scene_config": 3, "simulate": seeds, "extract": seeds, "gather": 3}, per_rule
+    # the seeds of one scene become ready together, so simulate always goes in as (at least) one array
+    array_tasks = Counter(rule_of(job["comment"]) for job in jobs if "_" in job["id"])
+    assert array_tasks["simulate"] >= 2, squeue_table(cluster)
+    assert re.search(r"Submitted array job .* SLURM job ID \d+", log), log[-3000:]
+    # Snakemake saw the same ids: every job id squeue lists was named in Snakemake's output
+    named = set(re.findall(r"SLURM jobid (\d+)", log)) | set(re.findall(r"SLURM job ID (\d+)", log))
+    assert {job["id"].split("_")[0] for job in jobs} == named
+    print(f"SLURM run: {seconds:.0f} s, {len(jobs)} jobs/tasks, array tasks {dict(array_tasks)}")
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_run_files_equal_a_local_run(slurm_run, smoke_run, scene):
+    workdir, _, _ = slurm_run
+    local, _ = smoke_run
+    runs = sorted(p.name for p in (local / "results" / scene / "runs").glob("*.npz"))
+    assert runs == sorted(p.name for p in (workdir / "results" / scene / "runs").glob("*.npz"))
+    assert len(runs) == smoke_config()["scenes"][scene]["seeds"]["count"]
+    for name in runs:
+        with np.load(workdir / "results" / scene / "runs" / name, allow_pickle=False) as on_slurm, \
+                np.load(local / "results" / scene / "runs" / name, allow_pickle=False) as here:
+            assert on_slurm.files == here.files
+            for array in here.files:
+                if array == "meta":
+                    continue
+                # YADE -j1 is deterministic: bit-identical, dtype included
+                assert on_slurm[array].dtype == here[array].dtype, (name, array)
+                assert np.array_equal(on_slurm[array], here[array]), (name, array)
+            meta_slurm, meta_here = (json.loads(str(f["meta"][()])) for f in (on_slurm, here))
+            for key in TIMING_META:
+                meta_slurm.pop(key, None), meta_here.pop(key, None)
+            assert meta_slurm == meta_here, name
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_datasets_equal_a_local_run(slurm_run, smoke_run, scene):
+    workdir, _, _ = slurm_run
+    local, _ = smoke_run
+    with xr.open_dataset(workdir / "results" / scene / "ensemble.nc") as on_slurm, \
+            xr.open_dataset(local / "results" / scene / "ensemble.nc") as here:
+        on_slurm, here = (ds.drop_vars(TIMING_VARIABLES).load() for ds in (on_slurm, here))
+    for ds in (on_slurm, here):
+        for attr in TIMING_ATTRS:
+            del ds.attrs[attr]
+    # every data variable, coordinate and attribute, exactly (NaN equal to NaN)
+    xr.testing.assert_identical(on_slurm, here)
