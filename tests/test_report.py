@@ -55,7 +55,8 @@ def shown_png(driver):
     from selenium.webdriver.common.by import By
     images = wait_for(lambda: [i for i in driver.find_elements(By.TAG_NAME, "img")
                                if (i.get_attribute("src") or "").startswith("data:image/png")])
-    return [(i.id, driver.execute_script("return arguments[0].naturalWidth", i)) for i in images]
+    return [(hash(i.get_attribute("src")), driver.execute_script("return arguments[0].naturalWidth", i))
+            for i in images]
 
 
 def rows(driver):
@@ -96,7 +97,7 @@ def test_report_shows_every_figure(report, browser, smoke_run):
             leaves.append([category])
         else:
             leaves += [[category, sub] for sub in sidebar_entries(browser)]
-    shown = 0
+    seen = set()                                      # the figures (by content) the browser has shown
     for path in leaves:
         open_view(browser, report, path)
         for i in range(len(wait_for(lambda: rows(browser), 5))):
@@ -104,10 +105,9 @@ def test_report_shows_every_figure(report, browser, smoke_run):
                 open_view(browser, report, path)
             eye = rows(browser)[i].find_elements(By.XPATH, ".//a[@iconname='eye']")
             if eye:
-                before = {img.id for img in browser.find_elements(By.TAG_NAME, "img")}
                 eye[0].click()
-                widths = wait_for(lambda: [w for img, w in shown_png(browser) if img not in before], 5)
-                if widths:
-                    assert max(widths) > 100, (path, i)
-                    shown += 1
-    assert shown >= len(figures), (shown, figures, leaves)
+                new = wait_for(lambda: [(src, w) for src, w in shown_png(browser) if src not in seen], 5)
+                for src, width in new:
+                    assert width > 100, (path, i)
+                    seen.add(src)
+    assert len(seen) >= len(figures), (len(seen), figures, leaves)
