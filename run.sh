@@ -9,7 +9,7 @@ busy=0
 for pid in $(pgrep -f 'bin/snakemake' || true); do
     [ "$pid" != "$$" ] && [ "$(readlink "/proc/$pid/cwd" 2>/dev/null)" = "$PWD" ] && busy=1
 done
-[ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/default "$@" --unlock >/dev/null 2>&1 || true
-.venv/bin/snakemake --profile profiles/default "$@"
-.venv/bin/snakemake --profile profiles/default "$@" --report results/report.html
+[ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
+.venv/bin/snakemake --profile profiles/workstation "$@"
+.venv/bin/snakemake --profile profiles/workstation "$@" --report results/report.html
 echo "run.sh: report at $(pwd)/results/report.html"

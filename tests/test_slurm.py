@@ -53,7 +53,6 @@ def slurm_run(cluster, tmp_path_factory, request):
     targets = [f"results/{scene}/ensemble.nc" for scene in SCENES]
     # targets first: --configfile takes every following word as another config file
     command = [SNAKEMAKE, *targets, "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
-               "--workflow-profile", "none",  # as README says: do not mix in the workstation profile
                "--profile", str(REPO / "profiles" / "slurm"),
                "--profile", str(REPO / "profiles" / "slurm-test"),
                "--configfile", str(configfile)]

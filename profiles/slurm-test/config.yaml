@@ -1,6 +1,6 @@
 # Overlay for tests/test_slurm.py, layered on the real cluster profile (a later --profile overrides an
 # earlier one key by key, so everything not set here is profiles/slurm's own):
-#   snakemake --workflow-profile none --profile profiles/slurm --profile profiles/slurm-test ...
+#   snakemake --profile profiles/slurm --profile profiles/slurm-test ...
 # On its own it is not a SLURM profile. Only what the one-node test cluster needs differs:
 slurm-init-seconds-before-status-checks: 5  # the test cluster starts a job within a second and the
                                             # smoke jobs last seconds: the real 20 s wait before each

@@ -1,7 +1,7 @@
 # SLURM profile (snakemake-executor-plugin-slurm 2.8, in requirements.lock):
-#   .venv/bin/snakemake --workflow-profile none --profile profiles/slurm --configfile config/paper.yaml
-# `--workflow-profile none`: otherwise Snakemake also loads the workstation profile profiles/default
-# as the "workflow profile", whose keys override these (latency-wait: 5 instead of 60).
+#   .venv/bin/snakemake --profile profiles/slurm --configfile config/paper.yaml
+# (The workstation profile is profiles/workstation, not profiles/default: Snakemake would load a
+# profiles/default by itself as the "workflow profile" and let its keys override these.)
 # Snakemake itself runs on the login node and submits jobs; each job runs the same .venv and yade, so
 # both must be on the compute nodes (shared file system).
 executor: slurm             # submit every job with sbatch

@@ -1,4 +1,4 @@
-# Workstation profile (./run.sh uses it): every core, one single-threaded YADE per core.
+# Workstation profile (./run.sh uses it; named so that Snakemake does not load it on its own): every core, one single-threaded YADE per core.
 cores: all                  # YADE runs with -j1 (bit-reproducible; -j2 was ~12x slower here), so
                             # parallelism comes from running one seed per core
 rerun-incomplete: true      # a killed run leaves incomplete outputs: redo exactly those on restart
