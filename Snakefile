@@ -19,9 +19,12 @@ include: "workflow/rules/extract.smk"
 include: "workflow/rules/gather.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/stability.smk"
 
 
 rule all:
     input:
         all_ensembles(),
         analysis_targets(),
+        stability_targets(),
+        knob_targets(),

@@ -33,6 +33,7 @@ properties:
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
   analysis: {$ref: "analysis.schema.yaml", default: {}}
+  stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/tables/stability.csv (workflow/rules/stability.smk)"}
 patternProperties:
   "_defaults$":
     type: object

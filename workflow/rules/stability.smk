@@ -1,0 +1,64 @@
+# Numerical checks of the scene (issue 6): the stability matrix (config/stability.yaml) and the
+# error-against-cost study of the numerical knobs (config/knobs.yaml). Both read every scene's
+# ensemble.nc (and the run files, for the radii and weight that the checks need).
+
+include: "stability_common.smk"
+
+
+rule stability_table:
+    input:
+        ensembles=all_ensembles(),
+        runs=[run_file(scene, seed) for scene in SCENES for seed in scene_seeds(scene)],
+    output:
+        table=report(
+            "results/tables/stability.csv",
+            caption="../report/stability.rst",
+            category="Numerics",
+            subcategory="Stability",
+            labels={"table": "stability matrix"},
+        ),
+    log:
+        "results/logs/stability_table.log",
+    params:
+        scenes={scene: scene_config(scene) for scene in SCENES},
+    threads: 1
+    script:
+        "../scripts/stability_table.py"
+
+
+rule knob_study:
+    input:
+        ensembles=[ensemble_path(scene) for scene in knob_scenes()],
+    output:
+        table=report(
+            "results/tables/knobs.csv",
+            caption="../report/knobs.rst",
+            category="Numerics",
+            subcategory="Knobs",
+            labels={"table": "knobs: error vs cost"},
+        ),
+        figure=report(
+            "results/figures/knobs.png",
+            caption="../report/knobs.rst",
+            category="Numerics",
+            subcategory="Knobs",
+            labels={"figure": "knobs: error vs cost"},
+        ),
+    log:
+        "results/logs/knob_study.log",
+    params:
+        scenes={scene: scene_simulation(scene) for scene in knob_scenes()},
+        default_scene=f"{KNOB_PREFIX}default",
+    threads: 1
+    script:
+        "../scripts/knob_study.py"
+
+
+rule stability:
+    input:
+        "results/tables/stability.csv",
+
+
+rule knobs:
+    input:
+        knob_targets(),

@@ -1,0 +1,17 @@
+"""Helpers of workflow/rules/stability.smk: its targets for rule all, the knob-study scenes."""
+
+KNOB_PREFIX = "knob_"
+
+
+def stability_targets():
+    """The stability table, for rule all, when the config says its scenes are the matrix."""
+    return ["results/tables/stability.csv"] if config.get("stability_matrix") else []
+
+
+def knob_scenes():
+    return [scene for scene in SCENES if scene.startswith(KNOB_PREFIX)]
+
+
+def knob_targets():
+    """The knob study, for rule all, when the config has knob scenes (named knob_*)."""
+    return ["results/tables/knobs.csv", "results/figures/knobs.png"] if knob_scenes() else []
