@@ -12,6 +12,34 @@ def radii(cfg, rng):
 
 
 def cloud(cfg, seed, max_attempts=20000):
+    """Start cloud per `deposition.start`: "rsa" (below) or "makecloud" (YADE's SpherePack.makeCloud
+    filling [−L/2, L/2] × [0, cloud_height_factor · settled height], the plain protocol of issue 5).
+    Returns (x, z, r, Hc)."""
+    if cfg["deposition"]["start"] == "makecloud":
+        return _makecloud(cfg, seed)
+    return _rsa_cloud(cfg, seed, max_attempts)
+
+
+def _makecloud(cfg, seed):
+    """Settled height estimated as N π r_mean² (1 + (ΔD/D)²/3) / (L · settled_solid_fraction)."""
+    from yade import pack
+    dep, L, n = cfg["deposition"], cfg["box_width"], cfg["n_particles"]
+    r_mean, spread = cfg["mean_diameter"] / 2, cfg["diameter_spread"]
+    area = n * math.pi * r_mean ** 2 * (1 + spread ** 2 / 3)
+    height = dep["cloud_height_factor"] * area / (L * dep["settled_solid_fraction"])
+    sp = pack.SpherePack()
+    got = sp.makeCloud((-L / 2, 0, 0), (L / 2, 0, height), rMean=r_mean, rRelFuzz=spread, num=n,
+                       seed=seed)
+    spheres = sp.toList()
+    if len(spheres) < n:
+        raise RuntimeError(f"makeCloud placed {got} of {n} disks in a {height:.4g} m cloud")
+    x = np.array([c[0] for c, _ in spheres])
+    z = np.array([c[2] for c, _ in spheres])
+    r = np.array([rad for _, rad in spheres])
+    return x, z, r, height
+
+
+def _rsa_cloud(cfg, seed, max_attempts):
     """Random sequential addition in [−L/2, L/2] × [0, Hc] with Hc from the cloud solid fraction.
     Deterministic in (cfg, seed); if the cloud cannot be completed it is retried 5 % taller.
     Returns (x, z, r, Hc)."""
@@ -56,8 +84,14 @@ def set_disk_mass(body, radius, density):
 
 
 def time_step(cfg, r):
-    """dt = safety · sqrt(m_min / k_max): k_max = E r_max · max(1, k_s/k_n) bounds every contact's
-    stiffness (grain-grain 2E R1R2/(R1+R2), walls and footing E R in YADE), × the test-only factor."""
+    """mode "safety": dt = safety · sqrt(m_min / k_max): k_max = E r_max · max(1, k_s/k_n) bounds every
+    contact's stiffness (grain-grain 2E R1R2/(R1+R2), walls and footing E R in YADE); mode "pwave":
+    pwave_factor · utils.PWaveTimeStep() (the plain protocol; needs the bodies in O.bodies).
+    Both × the test-only factor."""
+    ts = cfg["time_step"]
+    if ts["mode"] == "pwave":
+        from yade import utils
+        return ts["pwave_factor"] * utils.PWaveTimeStep() * cfg["testing"]["dt_factor"]
     m_min = cfg["density"] * math.pi * r.min() ** 2
     k_max = cfg["young_modulus"] * r.max() * max(1.0, cfg["stiffness_ratio"])
     return cfg["time_step"]["safety_factor"] * math.sqrt(m_min / k_max) * cfg["testing"]["dt_factor"]

@@ -32,6 +32,10 @@ def _check(value, schema, key):
             elif "default" in sub:
                 out[name] = _check(copy.deepcopy(sub["default"]), sub, path)
         return out
+    if "enum" in schema and value not in schema["enum"]:
+        raise ConfigError(f"{key}: must be one of {schema['enum']}, got {value!r}")
+    if kind == "string" and not isinstance(value, str):
+        raise ConfigError(f"{key}: must be a string, got {value!r}")
     if kind == "boolean" and not isinstance(value, bool):
         raise ConfigError(f"{key}: must be true or false, got {value!r}")
     if kind == "integer" and not (isinstance(value, int) and not isinstance(value, bool)):

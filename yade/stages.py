@@ -73,9 +73,10 @@ def engines(scene):
     return out
 
 
-def run_stage(scene, name, max_iterations, done, each_step=None):
+def run_stage(scene, name, max_iterations, done, each_step=None, on_check=None):
     """Step until done(state) at a check (every check_interval steps); guards at every check.
-    Driven by O.step() (O.run(n, True) sleeps ~20 ms per call here); each_step() after every step."""
+    Driven by O.step() (O.run(n, True) sleeps ~20 ms per call here); each_step() after every step,
+    on_check(state) after the guards at every check."""
     interval = scene.cfg["equilibrium"]["check_interval"]
     wall0, cpu0, it0, t0 = time.perf_counter(), time.process_time(), O.iter, O.time
     while True:
@@ -86,6 +87,8 @@ def run_stage(scene, name, max_iterations, done, each_step=None):
         state = measure.sample(scene)
         guards.check(scene, state, name)
         progress(scene, name, state)
+        if on_check is not None:
+            on_check(state)
         if done(state):
             break
         if O.iter - it0 >= max_iterations:
@@ -116,8 +119,23 @@ def at_rest(scene, state):
 
 
 def deposition(scene):
-    run_stage(scene, "deposition", scene.cfg["deposition"]["max_iterations"],
-              lambda s: at_rest(scene, s))
+    """Damping `damping` while the cloud falls; once the kinetic energy has dropped below
+    `settle_ke_fraction` × its running peak (the column has landed), `settle_damping` until rest."""
+    dep = scene.cfg["deposition"]
+    peak = {"ke": 0.0, "switched": dep["settle_damping"] == dep["damping"]}
+
+    def schedule(state):
+        peak["ke"] = max(peak["ke"], state["kinetic_energy"])
+        if not peak["switched"] and state["kinetic_energy"] < dep["settle_ke_fraction"] * peak["ke"]:
+            O.engines[-1].damping = dep["settle_damping"]
+            peak["switched"] = True
+            scene.settle_switch_iter = O.iter
+            print(f"[scene] deposition: damping {dep['damping']} -> {dep['settle_damping']} at "
+                  f"iter {O.iter}", flush=True)
+
+    scene.settle_switch_iter = None
+    run_stage(scene, "deposition", dep["max_iterations"], lambda s: at_rest(scene, s),
+              on_check=schedule)
 
 
 def friction_switch(scene):

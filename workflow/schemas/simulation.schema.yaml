@@ -55,10 +55,21 @@ properties:
     default: {}
     properties:
       safety_factor:
-        description: fraction of sqrt(m_min/k_max); measured stable limit ≈ 0.9 in these packings (PROTOCOL.md)
+        description: fraction of sqrt(m_min/k_max); 0.7 converged, 0.8 never reached rest (unbalanced force noise ≈ 0.13), 1.0 blew up (PROTOCOL.md); default 0.6
         type: number
         exclusiveMinimum: 0
         maximum: 2
+        default: 0.6
+      mode:
+        description: '"safety" (dt from safety_factor) or "pwave" (dt = pwave_factor · YADE PWaveTimeStep() with the disk masses; the plain protocol of issue 5)'
+        type: string
+        enum: [safety, pwave]
+        default: safety
+      pwave_factor:
+        description: fraction of PWaveTimeStep() in mode "pwave"
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
         default: 0.5
   deposition:
     description: stage 1, random cloud settling under gravity to static equilibrium
@@ -77,13 +88,41 @@ properties:
         type: number
         exclusiveMinimum: 0
         maximum: 0.54
-        default: 0.45
+        default: 0.52
       damping:
         description: NewtonIntegrator local (non-viscous) damping during deposition
         type: number
         minimum: 0
         exclusiveMaximum: 1
         default: 0.2
+      start:
+        description: '"rsa" (random sequential addition at cloud_solid_fraction) or "makecloud" (YADE SpherePack.makeCloud up to cloud_height_factor × the settled height; the plain protocol of issue 5)'
+        type: string
+        enum: [rsa, makecloud]
+        default: rsa
+      cloud_height_factor:
+        description: start "makecloud" only - cloud height / estimated settled height
+        type: number
+        exclusiveMinimum: 1
+        default: 2.0
+      settled_solid_fraction:
+        description: start "makecloud" only - solid fraction used to estimate the settled height (measured 1 − n ≈ 0.78)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.91
+        default: 0.78
+      settle_damping:
+        description: local damping once the column has landed (kinetic energy below settle_ke_fraction × its peak); equal to damping = no switch (PROTOCOL.md)
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.2
+      settle_ke_fraction:
+        description: the damping switches to settle_damping when the kinetic energy at a check falls below this fraction of its running peak
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.01
       damp_gravity:
         description: whether the local damping also damps gravity (YADE dampGravity); false lets grains fall freely (about half the steps) but the unbalanced-force ratio was seen to stall at 0.014-0.024 (PROTOCOL.md)
         type: boolean
