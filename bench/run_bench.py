@@ -1,0 +1,337 @@
+"""Issue-5 benchmark suite: product deposition protocol vs the plain protocol, measured side by side.
+
+    .venv/bin/python bench/run_bench.py [--quick] [--workdir DIR] [--seeds K] [--skip-plain-5000]
+
+Runs YADE (one process at a time, -j1, isolated network) and a real Snakemake run on a bench config
+in a scratch directory; prints one line per figure: `name: value ... ratio ...`; writes the figures
+as JSON to <workdir>/bench.json. See bench/README.md."""
+import argparse
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+PY = sys.executable
+YADE = ["unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
+GRAINS = {"mean_diameter": 0.01, "diameter_spread": 0.05, "young_modulus": 1.0e10, "stiffness_ratio": 0.5,
+          "density": 2600.0, "gravity": 9.81, "progress_interval_s": 60.0}
+CASE1 = {"deposition": {"friction_deg": 30.0}}
+# The plain protocol of issue 5, as scene config values of the same builder
+PLAIN = {"deposition": {"start": "makecloud", "cloud_height_factor": 2.0, "damping": 0.2, "damp_gravity": True,
+                        "settle_damping": 0.2, "max_iterations": 1000000},
+         "time_step": {"mode": "pwave", "pwave_factor": 0.5},
+         "equilibrium": {"check_interval": 1000}}
+CASE2 = {"deposition": {"friction_deg": 0.0},
+         "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0}}
+BANDS = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
+RESULTS = {}
+
+
+def merge(a, b):
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = merge(a.get(k, {}), v) if isinstance(v, dict) else v
+    return out
+
+
+def scene(n, width, *parts):
+    cfg = dict(GRAINS, n_particles=n, box_width=width)
+    for p in parts:
+        cfg = merge(cfg, p)
+    return cfg
+
+
+def say(name, text, **figures):
+    RESULTS[name] = figures
+    print(f"{name}: {text}", flush=True)
+
+
+def child_cpu():
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def run_yade(cfg, seed, out, script=None, extra=()):
+    """Run the scene (or another yade script); return (meta or stdout, wall s, CPU s of the process)."""
+    out = Path(out)
+    cfg_path = out.with_suffix(".json")
+    cfg_path.write_text(json.dumps(dict(cfg, name=out.stem)))
+    args = [str(script or REPO / "yade" / "scene.py"), str(cfg_path)]
+    args += list(extra) if script else [str(seed), str(out)]
+    c0, w0 = child_cpu(), time.perf_counter()
+    proc = subprocess.run(YADE + args, capture_output=True, text=True)
+    wall, cpu = time.perf_counter() - w0, child_cpu() - c0
+    out.with_suffix(".log").write_text(proc.stdout + proc.stderr)
+    if proc.returncode:
+        raise RuntimeError(f"yade exit {proc.returncode} for {out}: {proc.stderr[-500:]}")
+    if script:
+        return proc.stdout, wall, cpu
+    with np.load(out, allow_pickle=False) as data:
+        meta = json.loads(str(data["meta"]))
+    return meta, wall, cpu
+
+
+def steps_of(meta, stage="deposition"):
+    return sum(s["iterations"] for s in meta["stages"] if s["name"] == stage)
+
+
+def packing_cost(work, n, width, seed, plain_too=True):
+    """(1) and (3): one Case 1 packing with each protocol."""
+    prod_cfg = scene(n, width, CASE1)
+    meta_p, wall_p, cpu_p = run_yade(prod_cfg, seed, work / f"product_{n}.npz")
+    line = {"product": {"wall_s": wall_p, "cpu_s": cpu_p, "steps": steps_of(meta_p), "dt": meta_p["dt"],
+                        "sim_time": meta_p["stages"][0]["sim_time"], "cloud_height": meta_p["cloud_height"],
+                        "meta": meta_p}}
+    if plain_too:
+        meta_q, wall_q, cpu_q = run_yade(scene(n, width, CASE1, PLAIN), seed, work / f"plain_{n}.npz")
+        line["plain"] = {"wall_s": wall_q, "cpu_s": cpu_q, "steps": steps_of(meta_q), "dt": meta_q["dt"],
+                         "sim_time": meta_q["stages"][0]["sim_time"], "cloud_height": meta_q["cloud_height"],
+                         "meta": meta_q}
+    return line
+
+
+def settled_height(path):
+    with np.load(path, allow_pickle=False) as d:
+        return float(np.sort(d["h"] + d["r"])[-20:].mean())
+
+
+def item_floor(work, n, cost):
+    """(3) steps against the free-fall floor: the top of the start cloud falls to the settled top."""
+    for proto in ("product", "plain"):
+        if proto not in cost:
+            continue
+        c = cost[proto]
+        H = settled_height(work / f"{proto}_{n}.npz")
+        fall = max(c["cloud_height"] - H, 0.0)
+        t_ff = math.sqrt(2 * fall / GRAINS["gravity"])
+        floor = t_ff / c["dt"]
+        say(f"3.steps_vs_floor.{proto}", f"{c['steps']} steps, free-fall floor {floor:.0f} steps "
+            f"(cloud {c['cloud_height']:.3f} m -> H {H:.3f} m, t_ff {t_ff:.3f} s, dt {c['dt']:.3g} s); "
+            f"ratio {c['steps'] / floor:.2f} (target <= 2)", steps=c["steps"], floor=floor,
+            ratio=c["steps"] / floor)
+
+
+def bench_config(n, width, seeds):
+    meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10]}, "mirror": False, "profile": BANDS}
+    return {"yade": {"executable": "yade", "isolate_network": True, "retries": 0},
+            "scenes": {name: {"case": 1, "seeds": {"first": 1, "count": seeds},
+                              "simulation": scene(n, width, CASE1, extra), "measurement": meas}
+                       for name, extra in (("bench_product", {}), ("bench_plain", PLAIN))}}
+
+
+def item_ensemble(work, n, width, seeds):
+    """(2) faithfulness and (5) overhead from one real Snakemake run of both protocols."""
+    import xarray as xr
+    smk = work / "smk"
+    smk.mkdir(exist_ok=True)
+    cfg_path = smk / "bench.yaml"
+    import yaml
+    cfg_path.write_text(yaml.safe_dump(bench_config(n, width, seeds)))
+    targets = [f"results/{s}/ensemble.nc" for s in ("bench_product", "bench_plain")]
+    cmd = [str(Path(PY).parent / "snakemake"), *targets, "-s", str(REPO / "Snakefile"), "--directory", str(smk),
+           "--cores", "1", "--workflow-profile", "none", "--configfile", str(cfg_path)]
+    c0, w0 = child_cpu(), time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=smk)
+    smk_wall, smk_cpu = time.perf_counter() - w0, child_cpu() - c0
+    (smk / "snakemake.log").write_text(proc.stdout + proc.stderr)
+    if proc.returncode:
+        raise RuntimeError(f"snakemake failed: {proc.stderr[-2000:]}")
+    ds = {s: xr.open_dataset(smk / f"results/{s}/ensemble.nc") for s in ("bench_product", "bench_plain")}
+    for label, get in (("porosity", lambda d: d["porosity"].values),
+                       ("H", lambda d: d["H"].values),
+                       ("K0", lambda d: d["K0"].values),
+                       ("Sigma_zz_O", lambda d: d["extensive_stress"].sel(point="O", component="zz").values),
+                       ("steps", lambda d: d["iterations"].values),
+                       ("cpu_s", lambda d: d["cpu_time"].values)):
+        a, b = (np.asarray(get(ds[s]), float) for s in ("bench_product", "bench_plain"))
+        se_a, se_b = a.std(ddof=1) / math.sqrt(len(a)), b.std(ddof=1) / math.sqrt(len(b))
+        se = math.hypot(se_a, se_b)
+        z = (a.mean() - b.mean()) / se if se > 0 else float("nan")
+        tag = "faithfulness" if label not in ("steps", "cpu_s") else "ensemble_cost"
+        extra = "(target |d| <= 1 SE)" if tag == "faithfulness" else f"plain/product {b.mean() / a.mean():.2f}"
+        say(f"2.{tag}.{label}", f"product {a.mean():.5g} ± {se_a:.2g}, plain {b.mean():.5g} ± {se_b:.2g} "
+            f"(M = {len(a)}, {len(b)}); difference {z:+.2f} SE {extra}",
+            product=a.mean(), product_se=se_a, plain=b.mean(), plain_se=se_b, diff_in_se=z)
+    # (5) overhead: everything Snakemake did beyond the YADE processes themselves
+    yade_wall = sum(float(d["wall_time"].sum()) for d in ds.values())
+    runs = sum(d.sizes["run"] for d in ds.values())
+    tsv = {}
+    for kind in ("simulate", "extract"):
+        tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"results/*/benchmarks/{kind}/*.tsv")
+                        for l in f.read_text().splitlines()[1:])
+    tsv["gather"] = sum(float(f.read_text().splitlines()[1].split("\t")[0])
+                        for f in smk.glob("results/*/benchmarks/gather.tsv"))
+    overhead = smk_wall - yade_wall
+    say("5.pipeline_overhead", f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
+        f"per run: YADE {yade_wall / runs:.2f} s, extraction {tsv['extract'] / runs:.2f} s, gather "
+        f"{tsv['gather'] / runs:.3f} s, simulate-job wrapper {(tsv['simulate'] - yade_wall) / runs:.2f} s, "
+        f"all non-YADE {overhead / runs:.2f} s; ratio {overhead / yade_wall:.3f} (target <= 0.05)",
+        snakemake_wall=smk_wall, yade_wall=yade_wall, runs=runs, extract_s=tsv["extract"],
+        gather_s=tsv["gather"], simulate_job_s=tsv["simulate"], ratio=overhead / yade_wall)
+    return smk
+
+
+def item_raw_rate(work, n, width, cost):
+    """(4) particle-steps per CPU second: product scene (deposition) vs a settled packing with no checks."""
+    c = cost["product"]
+    prod_rate = n * c["steps"] / c["meta"]["timing"]["deposition"]["cpu_s"]
+    out, _, _ = run_yade(scene(n, width, CASE1), 0, work / f"raw_{n}.npz", script=REPO / "bench" / "raw_rate.py",
+                         extra=[str(work / f"product_{n}.npz"), str(max(2000, 10_000_000 // n))])
+    raw = json.loads(out.strip().splitlines()[-1])
+    say("4.yade_rate", f"product deposition {prod_rate:.3g} particle-steps/CPU-s, raw dense packing "
+        f"{raw['particle_steps_per_cpu_s']:.3g} (N = {n}, {raw['steps']} steps, {raw['contacts']} contacts); "
+        f"ratio {prod_rate / raw['particle_steps_per_cpu_s']:.2f} (target >= 0.8)",
+        product=prod_rate, raw=raw["particle_steps_per_cpu_s"], ratio=prod_rate / raw["particle_steps_per_cpu_s"])
+
+
+GATHER_CHILD = r"""
+import json, resource, sys, time
+sys.path.insert(0, "{scripts}")
+from pathlib import Path
+from granular.extraction import control_points
+from granular.gather import gather
+meas = json.loads(sys.argv[2])
+paths = sorted(Path(sys.argv[1]).glob("*.json"), key=lambda p: int(p.stem))
+t0 = time.perf_counter()
+gather(paths, Path(sys.argv[1]) / "ensemble.nc", control_points(meas), {{"scene": "bench", "case": 1}})
+wall = time.perf_counter() - t0
+print(json.dumps({{"n": len(paths), "wall_s": wall, "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+"""
+
+
+def item_gather(work, sizes, template_run, simulation):
+    """(6) gather of synthetic extracts made from one real extract (same size and layout)."""
+    sys.path.insert(0, str(REPO / "workflow" / "scripts"))
+    from granular.extraction import extract_run
+    from granular.runfile import read_run
+    meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10], "A": [0.05, 0.10]}, "mirror": True,
+            "profile": BANDS}
+    base = extract_run(read_run(template_run), meas, simulation)
+    size_kb = len(json.dumps(base)) / 1024
+    rows = []
+    rng = np.random.default_rng(0)
+    for n in sizes:
+        d = work / f"gather_{n}"
+        d.mkdir(exist_ok=True)
+        for seed in range(1, n + 1):
+            e = json.loads(json.dumps(base))
+            e["seed"] = seed
+            e["meta"]["seed"] = seed
+            for p in e["points"].values():
+                p["extensive_stress"] = (np.asarray(p["extensive_stress"]) * rng.exponential()).tolist()
+            (d / f"{seed}.json").write_text(json.dumps(e))
+        proc = subprocess.run([PY, "-c", GATHER_CHILD.format(scripts=REPO / "workflow" / "scripts"), str(d),
+                               json.dumps(meas)], capture_output=True, text=True)
+        if proc.returncode:
+            raise RuntimeError(proc.stderr[-2000:])
+        rows.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+        say(f"6.gather.{n}", f"{n} extracts ({size_kb:.0f} kB each, {len(base['points'])} points, "
+            f"{len(base['profile']['h'])} bins): {rows[-1]['wall_s']:.2f} s, peak RSS {rows[-1]['max_rss_mb']:.0f} MB",
+            **rows[-1])
+    a, b = rows[0], rows[-1]
+    say("6.gather.scaling", f"time ×{b['wall_s'] / a['wall_s']:.1f} for runs ×{b['n'] / a['n']:.0f} "
+        f"(linear = ×{b['n'] / a['n']:.0f}); peak RSS ×{b['max_rss_mb'] / a['max_rss_mb']:.2f} "
+        f"(flat = ×1, target < 1024 MB at {b['n']})",
+        time_ratio=b["wall_s"] / a["wall_s"], rss_ratio=b["max_rss_mb"] / a["max_rss_mb"], rss_mb=b["max_rss_mb"])
+
+
+def item_scaling(work, ns, column_width_per_n, known):
+    """(7) product cost against N at constant column height (L ∝ N)."""
+    cpu = {}
+    for n in ns:
+        if n in known:
+            cpu[n] = known[n]
+            continue
+        _, _, c = run_yade(scene(n, n * column_width_per_n, CASE1), 1, work / f"scale_{n}.npz")
+        cpu[n] = c
+    x, y = np.log(list(cpu)), np.log(list(cpu.values()))
+    slope = np.polyfit(x, y, 1)[0]
+    say("7.cost_vs_N", ", ".join(f"N={n}: {c:.1f} CPU-s" for n, c in cpu.items())
+        + f"; fitted exponent {slope:.2f} (L ∝ N, same column height)", cpu=cpu, exponent=slope)
+
+
+def item_case2(work, n, width):
+    meta, wall, cpu = run_yade(scene(n, width, CASE2), 1, work / f"case2_{n}.npz")
+    say("8.case2_packing", f"N={n}, L={width} m: {cpu:.1f} CPU-s, {wall:.1f} s wall, deposition "
+        f"{steps_of(meta)} + footing {steps_of(meta, 'footing')} steps", cpu_s=cpu, n=n,
+        steps_dep=steps_of(meta), steps_footing=steps_of(meta, "footing"))
+    return cpu
+
+
+def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio):
+    import yaml
+    paper = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())["scenes"]
+    c2_5000 = c2_cpu * 5000 / c2_n
+    m1, m2 = paper["case1"]["seeds"]["count"], paper["case2"]["seeds"]["count"]
+    n_pack = paper["packing"]["simulation"]["n_particles"]
+    c_pack = c1_5000 * n_pack / 5000
+    total = (m1 * c1_5000 + m2 * c2_5000 + c_pack) * (1 + max(overhead_ratio, 0)) / 3600
+    say("8.paper_core_hours", f"Case 1 {m1} × {c1_5000:.0f} s + Case 2 {m2} × {c2_5000:.0f} s (scaled ×{5000 / c2_n:.1f} "
+        f"from N={c2_n}) + packing sample N={n_pack} {c_pack:.0f} s (scaled ∝ N), × (1 + overhead "
+        f"{overhead_ratio:.3f}) = {total:.0f} core-hours", core_hours=total, case1_s=c1_5000, case2_s=c2_5000)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="reduced sizes (minutes)")
+    ap.add_argument("--workdir", type=Path)
+    ap.add_argument("--seeds", type=int, help="ensemble size per protocol (default 6, quick 3)")
+    ap.add_argument("--packing-n", type=int, help="N of the side-by-side packing (default 5000, quick 1000)")
+    ap.add_argument("--skip-packing", action="store_true", help="debugging: skip figures 1, 3, 4")
+    args = ap.parse_args()
+    work = args.workdir or Path(tempfile.mkdtemp(prefix="bench-"))
+    work.mkdir(parents=True, exist_ok=True)
+    q = args.quick
+    n1 = args.packing_n or (1000 if q else 5000)
+    width1 = n1 / 5000                     # L ∝ N: the column stays ≈ 0.5 m high like N = 5000, L = 1 m
+    seeds = args.seeds or (3 if q else 6)
+    ens_n, ens_width = (300, 0.15) if q else (1000, 0.2)   # full: column ≈ 0.5 m as at N = 5000, L = 1 m
+    t0 = time.perf_counter()
+    print(f"# bench {'--quick ' if q else ''}workdir={work} packing N={n1} L={width1} ensemble N={ens_n} "
+          f"L={ens_width} seeds={seeds} per protocol; {time.strftime('%Y-%m-%d %H:%M')}", flush=True)
+
+    if args.skip_packing:
+        cost = {}
+    else:
+        cost = packing_cost(work, n1, width1, 1)
+        report_packing(work, n1, width1, cost)
+    smk = item_ensemble(work, ens_n, ens_width, seeds)
+    overhead = RESULTS["5.pipeline_overhead"]["ratio"]
+    ns = [300, 600, 1000] if q else [1250, 2500, 5000]
+    item_scaling(work, ns, 1 / 5000, {n1: cost["product"]["cpu_s"]} if cost else {})
+    run_file = next((smk / "results/bench_product/runs").glob("*.npz"))
+    item_gather(work, [100, 1000] if q else [1000, 10000], run_file,
+                {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": ens_width})
+    c2_n, c2_width = (300, 0.15) if q else (1250, 0.25)     # full: column ≈ 0.5 m as at N = 5000
+    c2 = item_case2(work, c2_n, c2_width)
+    fit = RESULTS["7.cost_vs_N"]
+    c1_5000 = fit["cpu"].get(5000) or max(fit["cpu"].items())[1] * (5000 / max(fit["cpu"])) ** fit["exponent"]
+    item_core_hours(c1_5000, c2, c2_n, overhead)
+    print(f"# total bench wall {time.perf_counter() - t0:.0f} s", flush=True)
+    for v in cost.values():
+        v.pop("meta", None)
+    (work / "bench.json").write_text(json.dumps(RESULTS, indent=1, default=float))
+
+
+def report_packing(work, n1, width1, cost):
+    p, b = cost["product"], cost["plain"]
+    say("1.case1_packing_cost", f"N={n1} L={width1} m: product {p['cpu_s']:.1f} CPU-s / {p['wall_s']:.1f} s wall, "
+        f"{p['steps']} steps (dt {p['dt']:.3g}); plain {b['cpu_s']:.1f} CPU-s / {b['wall_s']:.1f} s wall, "
+        f"{b['steps']} steps (dt {b['dt']:.3g}); speed-up {b['cpu_s'] / p['cpu_s']:.2f}× CPU, "
+        f"{b['wall_s'] / p['wall_s']:.2f}× wall (target >= 20)",
+        product_cpu=p["cpu_s"], plain_cpu=b["cpu_s"], product_steps=p["steps"], plain_steps=b["steps"],
+        speedup_cpu=b["cpu_s"] / p["cpu_s"], speedup_wall=b["wall_s"] / p["wall_s"])
+    item_floor(work, n1, cost)
+    item_raw_rate(work, n1, width1, cost)
+
+
+if __name__ == "__main__":
+    main()
