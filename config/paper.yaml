@@ -44,6 +44,8 @@ scenes:
   packing:
     case: 1
     seeds: {first: 1, count: 1}
+    runtime_minutes: 1440       # one N = 50 000, L = 10 m packing: ~10× a 5000-disk run, with margin
+    mem_mb: 8000
     simulation:
       <<: *grains
       n_particles: 50000

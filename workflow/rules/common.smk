@@ -33,6 +33,11 @@ def scene_seeds(scene):
     return list(range(seeds["first"], seeds["first"] + seeds["count"]))
 
 
+def simulate_resource(scene, name):
+    """A YADE job's runtime_minutes or mem_mb: the scene's own value, else the yade: default."""
+    return scene_config(scene).get(name, config["yade"][name])
+
+
 def scene_simulation(scene):
     return scene_config(scene)["simulation"]
 

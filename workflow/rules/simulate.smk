@@ -25,8 +25,8 @@ rule simulate:
         scene_script=lambda w, input: input.scene,
     threads: 1
     resources:
-        runtime=lambda w: config["yade"]["runtime_minutes"],
-        mem_mb=lambda w: config["yade"]["mem_mb"],
+        runtime=lambda w: simulate_resource(w.scene, "runtime_minutes"),
+        mem_mb=lambda w: simulate_resource(w.scene, "mem_mb"),
     retries: config["yade"]["retries"]
     script:
         "../scripts/run_scene.py"

@@ -28,6 +28,8 @@ properties:
             count: {type: integer, minimum: 1, description: "number of packings M"}
           required: [first, count]
           additionalProperties: false
+        runtime_minutes: {type: integer, minimum: 1, description: "this scene's YADE job time limit (default: yade.runtime_minutes)"}
+        mem_mb: {type: integer, minimum: 100, description: "this scene's YADE job memory (default: yade.mem_mb)"}
         simulation: {$ref: "simulation.schema.yaml"}
         measurement: {$ref: "measurement.schema.yaml"}
       required: [case, seeds, simulation, measurement]
