@@ -21,6 +21,10 @@ grain_defaults: &grains
   density: 2600.0
   gravity: 9.81
   progress_interval_s: 10.0
+  # the defaults of the study, pinned (the schema defaults may move); each knob scene overrides one block
+  time_step: {safety_factor: 0.5}
+  equilibrium: {unbalanced_force: 0.01, kinetic_energy: 1.0e-6}
+  deposition: {damping: 0.2}
 
 seed_defaults: &seeds {first: 1, count: 4}
 

@@ -4,7 +4,8 @@ Each scene moves one knob away from the scene `knob_default`. For every knob, th
 knob's scenes plus the default; the reference is the tightest setting (the smallest value: safety
 factor, unbalanced-force and kinetic-energy thresholds, damping). For porosity, K0 and Σ_zz at O:
 |Δ| = |ensemble mean − reference mean| in units of the reference ensemble's standard error
-(std/√M), against the mean CPU time per run (failed runs included: they were paid for).
+(std/√M), against the mean CPU time per run (failed runs included, from their Snakemake benchmark:
+they were paid for).
 """
 import csv
 import sys
@@ -18,6 +19,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular.benchmark import simulate_benchmark  # noqa: E402
 from granular.smk import start  # noqa: E402
 
 KNOBS = {  # knob → (block, key) of the simulation config
@@ -33,12 +35,14 @@ def knob_values(sim):
     return {knob: sim[block][key] for knob, (block, key) in KNOBS.items()}
 
 
-def scene_stats(ds):
+def scene_stats(scene, ds):
     ok = ds["status"].values == "ok"
+    cpu = np.where(ok, ds["cpu_time"].values,
+                   [simulate_benchmark(scene, int(seed))["cpu_s"] for seed in ds["run"].values])
     values = {"porosity": ds["porosity"].values[ok], "K0": ds["K0"].values[ok],
               "sigma_zz_O": ds["extensive_stress"].sel(point="O", component="zz").values[ok]}
     out = {"n_ok": int(ok.sum()), "n_failed": int((~ok).sum()),
-           "cpu_mean": float(np.nansum(ds["cpu_time"].values) / ok.sum()) if ok.any() else np.nan,
+           "cpu_mean": float(np.mean(cpu)),
            "steps_mean": float(np.nanmean(ds["iterations"].values[ok])) if ok.any() else np.nan}
     for name, v in values.items():
         out[f"{name}_mean"] = float(np.mean(v)) if len(v) else np.nan
@@ -53,7 +57,7 @@ def main(sm):
     stats = {}
     for path in sm.input.ensembles:
         with xr.open_dataset(path) as ds:
-            stats[Path(path).parent.name] = scene_stats(ds)
+            stats[Path(path).parent.name] = scene_stats(Path(path).parent.name, ds)
     rows = []
     for knob in KNOBS:
         group = [s for s, v in settings.items()
@@ -87,10 +91,16 @@ def main(sm):
             y = [r[f"{q}_delta_over_se"] for r in sel]
             ax.plot(x, y, marker=markers[knob], ls="-", label=knob)
             for r, xi, yi in zip(sel, x, y):
-                ax.annotate(f"{r['value']:g}", (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
+                failed = f" ({r['n_failed']}/{r['n_failed'] + r['n_ok']} failed)" if r["n_failed"] else ""
+                if not np.isfinite(yi):  # no finished run: marked below the axis at its cost
+                    ax.plot(xi, -0.5, "rx")
+                    yi = -0.5
+                ax.annotate(f"{r['value']:g}{failed}", (xi, yi), textcoords="offset points", xytext=(4, 4),
+                            fontsize=7, color="red" if failed else "black")
         for level in (1.0, 2.0):
             ax.axhline(level, color="grey", lw=0.8, ls=":" if level == 1 else "--")
         ax.set_xscale("log")
+        ax.set_ylim(bottom=-1.0)
         ax.set_xlabel("mean CPU time per run (s)")
         ax.set_title(f"{label}: |Δ| vs tightest setting")
     axes[0].set_ylabel("|Δ| / standard error of the reference ensemble")

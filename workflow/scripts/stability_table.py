@@ -14,6 +14,7 @@ import numpy as np
 import xarray as xr
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular.benchmark import simulate_benchmark  # noqa: E402
 from granular.runfile import read_run  # noqa: E402
 from granular.smk import start  # noqa: E402
 
@@ -30,15 +31,6 @@ def expected_dt(sim, r):
     m_min = sim["density"] * math.pi * float(r.min()) ** 2
     k_max = sim["young_modulus"] * float(r.max()) * max(1.0, sim["stiffness_ratio"])
     return sim["time_step"]["safety_factor"] * sim["testing"]["dt_factor"] * math.sqrt(m_min / k_max)
-
-
-def benchmark_wall(scene, seed):
-    """Wall time of the simulate job from its Snakemake benchmark (failed runs have no run-file timing)."""
-    path = Path(f"results/{scene}/benchmarks/simulate/{seed}.tsv")
-    if not path.exists():
-        return math.nan
-    rows = list(csv.DictReader(path.open(), delimiter="\t"))
-    return float(rows[-1]["s"]) if rows else math.nan
 
 
 def checks(row, sim, case):
@@ -88,7 +80,7 @@ def scene_rows(scene, cfg, ds, p_ref):
             row["failed_checks"] = ";".join(failed)
             row["verdict"] = "pass" if not failed else "CHECK FAILED: " + ", ".join(failed)
         else:
-            row["wall_s"] = benchmark_wall(scene, int(seed))
+            row.update(simulate_benchmark(scene, int(seed)))
             clear = bool(row["cause"].strip()) and run.meta.get("exit_code") in (3, 4)
             row["checks_passed"] = ""
             row["verdict"] = f"clear failure ({run.meta.get('kind')})" if clear else "UNCLEAR FAILURE"
