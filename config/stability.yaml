@@ -76,15 +76,6 @@ scenes:
       young_modulus: 1.0e+12
       deposition: {friction_deg: 30.0}
     measurement: *measure
-  # the same with the step cap raised in proportion to √E (the cap counts steps, dt ∝ E^-1/2)
-  stiff_1e12_long:
-    case: 1
-    seeds: {first: 1, count: 1}
-    simulation:
-      <<: *grains
-      young_modulus: 1.0e+12
-      deposition: {friction_deg: 30.0, max_iterations: 1000000}
-    measurement: *measure
   soft_1e8:
     case: 1
     seeds: {first: 1, count: 1}

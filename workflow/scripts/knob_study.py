@@ -3,8 +3,8 @@
 Each scene moves one knob away from the scene `knob_default`. For every knob, the settings are that
 knob's scenes plus the default; the reference is the tightest setting (the smallest value: safety
 factor, unbalanced-force and kinetic-energy thresholds, damping). For porosity, K0 and Σ_zz at O:
-|Δ| = |ensemble mean − reference mean| in units of the reference ensemble's standard error
-(std/√M), against the mean CPU time per run (failed runs included, from their Snakemake benchmark:
+|Δ| = |ensemble mean − reference mean| in units of the standard error of that difference,
+sqrt(SE² + SE_ref²) with SE = std/√M of each ensemble, against the mean CPU time per run (failed runs included, from their Snakemake benchmark:
 they were paid for).
 """
 import csv
@@ -72,7 +72,8 @@ def main(sm):
             for q in QUANTITIES:
                 delta = stats[scene][f"{q}_mean"] - ref[f"{q}_mean"]
                 row[f"{q}_delta"] = delta
-                row[f"{q}_delta_over_se"] = abs(delta) / ref[f"{q}_se"]
+                se = np.hypot(stats[scene][f"{q}_se"], ref[f"{q}_se"])
+                row[f"{q}_delta_over_se"] = abs(delta) / se if scene != group[0] else 0.0
             rows.append(row)
             log.info("%s", row)
     with open(sm.output.table, "w", newline="") as f:
@@ -80,7 +81,7 @@ def main(sm):
         writer.writeheader()
         writer.writerows({k: f"{v:.6g}" if isinstance(v, float) else v for k, v in r.items()} for r in rows)
 
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(5 * len(QUANTITIES), 4.2), sharey=True)
+    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(5 * len(QUANTITIES), 4.2))
     markers = dict(zip(KNOBS, "osD^"))
     for ax, (q, label) in zip(axes, QUANTITIES.items()):
         for knob in KNOBS:
@@ -100,10 +101,11 @@ def main(sm):
         for level in (1.0, 2.0):
             ax.axhline(level, color="grey", lw=0.8, ls=":" if level == 1 else "--")
         ax.set_xscale("log")
-        ax.set_ylim(bottom=-1.0)
+        finite = [r[f"{q}_delta_over_se"] for r in rows if np.isfinite(r[f"{q}_delta_over_se"])]
+        ax.set_ylim(-1.0, max(3.0, 1.15 * max(finite, default=0.0)))
         ax.set_xlabel("mean CPU time per run (s)")
         ax.set_title(f"{label}: |Δ| vs tightest setting")
-    axes[0].set_ylabel("|Δ| / standard error of the reference ensemble")
+    axes[0].set_ylabel("|Δ| / standard error of Δ")
     axes[0].legend(fontsize=8)
     m = max(stats[s]["n_ok"] + stats[s]["n_failed"] for s in stats)
     fig.suptitle(f"Numerical knobs, one at a time around the defaults (M = {m} seeds per setting, "

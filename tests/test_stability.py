@@ -1,0 +1,66 @@
+"""The stability matrix on its cheapest cases, for real (YADE + Snakemake in a scratch dir): a tiny
+packing at two stiffnesses finishes and passes every check with dt ∝ E^-1/2; a time step 50× the
+stable one and an iteration cap far below the settle time stop as failed runs with a specific cause;
+results/tables/stability.csv says so."""
+import copy
+import csv
+
+import pytest
+import yaml
+from workflow_util import REPO, snakemake, write_config
+
+CASES = ("tiny_n30", "unstable_dt", "capped")
+
+
+@pytest.fixture(scope="module")
+def stability_table(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("stability")
+    config = yaml.safe_load((REPO / "config" / "stability.yaml").read_text())
+    scenes = {name: config["scenes"][name] for name in CASES}
+    soft = copy.deepcopy(scenes["tiny_n30"])
+    soft["simulation"]["young_modulus"] = 1.0e8
+    scenes["tiny_soft"] = soft
+    for name in ("unstable_dt", "capped"):  # same tiny packing: seconds, not tens of seconds
+        sim = scenes[name]["simulation"]
+        sim.update(n_particles=30, box_width=0.06)
+        scenes[name]["measurement"] = scenes["tiny_n30"]["measurement"]
+    config["scenes"] = scenes
+    config["analysis"] = {"application": {"scene": "tiny_n30"}}
+    configfile = write_config(workdir / "stability.yaml", config)
+    snakemake(workdir, "--cores", "1", "stability", configfile=configfile, timeout=300)
+    with open(workdir / "results" / "tables" / "stability.csv") as f:
+        return {row["case"]: row for row in csv.DictReader(f)}
+
+
+def test_finished_cases_pass_every_check(stability_table):
+    for name in ("tiny_n30", "tiny_soft"):
+        row = stability_table[name]
+        assert row["outcome"] == "ok" and row["verdict"] == "pass", row
+        assert row["checks_passed"] == "True" and row["failed_checks"] == ""
+        assert float(row["force_balance_error"]) < 0.01
+        assert float(row["max_overlap_ratio"]) < float(row["overlap_limit"])
+        assert float(row["ke_ratio"]) < float(row["ke_limit"])
+        assert float(row["dt"]) == pytest.approx(float(row["dt_expected"]), rel=1e-9)
+        assert int(float(row["steps"])) > 0 and float(row["wall_s"]) > 0
+        assert int(row["N"]) == 30
+
+
+def test_time_step_follows_the_stiffness(stability_table):
+    stiff, soft = stability_table["tiny_n30"], stability_table["tiny_soft"]
+    assert float(stiff["E"]) / float(soft["E"]) == pytest.approx(100.0)
+    assert float(soft["dt"]) / float(stiff["dt"]) == pytest.approx(10.0, rel=1e-9)
+    assert float(soft["dt_sqrtE"]) == pytest.approx(float(stiff["dt_sqrtE"]), rel=1e-9)
+
+
+def test_unstable_time_step_is_a_clear_guard_failure(stability_table):
+    row = stability_table["unstable_dt"]
+    assert row["outcome"] == "failed" and row["verdict"] == "clear failure (guard)", row
+    assert "stage deposition" in row["cause"]
+    assert row["dt"] == "" and row["checks_passed"] == ""
+    assert float(row["wall_s"]) < 60          # stopped at once, no hang
+
+
+def test_iteration_cap_is_a_clear_not_converged_failure(stability_table):
+    row = stability_table["capped"]
+    assert row["outcome"] == "failed" and row["verdict"] == "clear failure (not converged)", row
+    assert "not converged" in row["cause"] and "2000 iterations" in row["cause"]
