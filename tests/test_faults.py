@@ -1,6 +1,7 @@
 """Faults: a killed run resumes without losing, duplicating or recomputing finished runs; a corrupt
 run file stops the pipeline naming it; a diverging run is recorded as failed with its cause; config
 strings reach commands without a shell; nothing the pipeline starts listens on a host port."""
+import json
 import os
 import re
 import signal
@@ -65,21 +66,32 @@ def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
     assert (copy / "results" / "case1" / "extract" / "1.json").exists()
 
 
-def test_diverging_run_is_recorded_as_failed_with_its_cause(tmp_path):
+def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(tmp_path):
     config = smoke_config()
-    config["scenes"] = {"unstable": config["scenes"]["case1"]}
-    config["scenes"]["unstable"]["seeds"]["count"] = 1
-    config["scenes"]["unstable"]["simulation"]["testing"] = {"dt_factor": 50.0}
+    unstable = json.loads(json.dumps(config["scenes"]["case1"]))
+    unstable["seeds"]["count"] = 1
+    unstable["simulation"]["testing"] = {"dt_factor": 50.0}
+    config["scenes"] = {"case1": config["scenes"]["case1"], "unstable": unstable}
+    config["scenes"]["case1"]["seeds"]["count"] = 2
     configfile = write_config(tmp_path / "unstable.yaml", config)
-    snakemake(tmp_path, "results/unstable/ensemble.nc", configfile=configfile)
+    snakemake(tmp_path, configfile=configfile)                    # the whole study, analysis included
     ds = xr.open_dataset(tmp_path / "results" / "unstable" / "ensemble.nc")
     assert list(ds["status"].values) == ["failed"]
     assert "guard tripped" in str(ds["cause"].values[0])
     assert np.isnan(ds["extensive_stress"]).all()
     failed = (tmp_path / "results" / "unstable" / "failed_runs.tsv").read_text()
     assert "guard tripped" in failed and failed.splitlines()[1].startswith("1\t")
+    # excluded from the statistics: the scene's analysis counts no successful run
+    summary = json.loads((tmp_path / "results" / "summary.json").read_text())
+    assert summary["scenes"]["unstable"]["n_ok"] == 0
+    assert summary["scenes"]["case1"]["n_ok"] == 2
+    # listed in the report's table of failed runs, with the cause
+    listed = (tmp_path / "results" / "tables" / "failed_runs.csv").read_text().splitlines()
+    assert len(listed) == 2 and listed[1].startswith("unstable,1,") and "guard tripped" in listed[1]
+    snakemake(tmp_path, "--report", str(tmp_path / "report.html"), configfile=configfile)
+    assert "failed_runs.csv" in (tmp_path / "report.html").read_text()
     # recorded, so a rerun does not retry it
-    again = snakemake(tmp_path, "-n", "results/unstable/ensemble.nc", configfile=configfile)
+    again = snakemake(tmp_path, "-n", configfile=configfile)
     assert "Nothing to be done" in again.stdout + again.stderr
 
 

@@ -1,34 +1,6 @@
 # Analysis: ensemble.nc → per-scene analysis, the buried-frame application, the study summary.
 
 
-def application_ensemble():
-    return ensemble_path(config["analysis"]["application"]["scene"])
-
-
-def case_category(wildcards):
-    return f"Case {scene_case(wildcards.scene)}"
-
-
-def analysis_targets():
-    """Every final output of the analysis and the report (for rule all)."""
-    per_scene = [
-        f"results/{scene}/figures/{name}.png"
-        for scene in SCENES
-        for name in ("pdfs", "profile", "error_vs_cpu", "packing")
-    ]
-    return per_scene + [
-        "results/summary.json",
-        "results/tables/components.csv",
-        "results/tables/scenes.csv",
-        "results/tables/rotation.csv",
-        "results/tables/bp_points.csv",
-        "results/tables/bp_regression.csv",
-        "results/tables/application.csv",
-        "results/figures/b_vs_P.png",
-        "results/figures/application.png",
-    ]
-
-
 rule analyse_scene:
     input:
         ensemble="results/{scene}/ensemble.nc",

@@ -69,3 +69,32 @@ def scene_script():
 
 def all_ensembles():
     return [ensemble_path(scene) for scene in SCENES]
+
+
+def application_ensemble():
+    return ensemble_path(config["analysis"]["application"]["scene"])
+
+
+def case_category(wildcards):
+    return f"Case {scene_case(wildcards.scene)}"
+
+
+def analysis_targets():
+    """Every final output of the analysis and the report (for rule all)."""
+    per_scene = [
+        f"results/{scene}/figures/{name}.png"
+        for scene in SCENES
+        for name in ("pdfs", "profile", "error_vs_cpu", "packing")
+    ]
+    return per_scene + [
+        "results/summary.json",
+        "results/tables/components.csv",
+        "results/tables/scenes.csv",
+        "results/tables/rotation.csv",
+        "results/tables/bp_points.csv",
+        "results/tables/bp_regression.csv",
+        "results/tables/application.csv",
+        "results/tables/failed_runs.csv",
+        "results/figures/b_vs_P.png",
+        "results/figures/application.png",
+    ]

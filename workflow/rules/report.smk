@@ -80,3 +80,22 @@ rule plot_study:
     threads: 1
     script:
         "../scripts/plot_study.py"
+
+
+rule failed_runs:
+    input:
+        [f"results/{scene}/failed_runs.tsv" for scene in SCENES],
+    output:
+        report(
+            "results/tables/failed_runs.csv",
+            caption="../report/failed_runs.rst",
+            category="Numerics",
+            labels={"table": "failed runs"},
+        ),
+    log:
+        "results/logs/failed_runs.log",
+    params:
+        scenes=SCENES,
+    threads: 1
+    script:
+        "../scripts/failed_runs.py"

@@ -14,6 +14,11 @@ sm = snakemake  # noqa: F821
 start(sm)
 with open(sm.input.analysis) as f:
     result = json.load(f)
+if result["n_ok"] == 0:   # every run failed: say so instead of plotting (failed_runs.csv lists why)
+    text = f"{sm.wildcards.scene}: no successful run (failed seeds {result['failed_seeds']})"
+    for path in (sm.output.pdfs, sm.output.profile, sm.output.convergence):
+        figures.notice_figure(text, path)
+    sys.exit(0)
 with xr.open_dataset(sm.input.ensemble) as ds:
     ds.load()
 samples = {name: T for name, (_, _, T) in analysis.collect_samples(ds).items() if "+" not in name}

@@ -25,6 +25,14 @@ def _save(fig, path):
     plt.close(fig)
 
 
+def notice_figure(text, path):
+    """A figure that says why there is nothing to plot (e.g. every run of the scene failed)."""
+    fig, ax = plt.subplots(figsize=(6, 1.5))
+    ax.axis("off")
+    ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True)
+    _save(fig, path)
+
+
 def pdf_figure(point_samples, scene_result, bins, path):
     """Grid (points × components) of empirical PDFs (log y) with the predicted and fitted curves.
     point_samples: {point: (n, 2, 2) tensors}."""
