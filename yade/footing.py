@@ -29,9 +29,14 @@ class Footing:
         return f[0], f[2]
 
     def step(self):
-        """Velocity for the next step: gain·(target − F)/Σk_n per step, capped by max_speed."""
+        """Velocity for the next step: gain·(target − F)/Σk_n per step, capped by max_speed; zero
+        (the footing holds its position) while F is within force_tolerance of the target, so the
+        servo stops feeding energy in once the load is reached and the packing can come to rest."""
         fz = self.force()[1]
         self.history.append(fz)
+        if abs(self.target - fz) < self.load["force_tolerance"] * self.target:
+            O.bodies[self.id].state.vel = (0, 0, 0)
+            return
         stiffness = sum(i.phys.kn for i in O.interactions.withBody(self.id) if i.isReal)
         cap = self.load["max_speed"]
         speed = cap if stiffness == 0 else self.load["servo_gain"] * (self.target - fz) / stiffness / O.dt
