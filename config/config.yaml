@@ -33,7 +33,7 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 4}
+    seeds: {first: 1, count: 2}
     simulation:
       <<: *grains
       deposition:
