@@ -4,10 +4,18 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 tools/install.sh run
-# A killed run leaves Snakemake's lock behind: lift it unless a Snakemake still works in this folder.
+# A killed run leaves Snakemake's lock behind: lift it unless a Snakemake still works in the
+# working directory (this folder, or the one given with --directory/-d).
+workdir=$PWD
+previous=
+for arg in "$@"; do
+    case "$previous" in --directory|-d) workdir=$(realpath -m "$arg") ;; esac
+    case "$arg" in --directory=*) workdir=$(realpath -m "${arg#--directory=}") ;; esac
+    previous=$arg
+done
 busy=0
 for pid in $(pgrep -f 'bin/snakemake' || true); do
-    [ "$pid" != "$$" ] && [ "$(readlink "/proc/$pid/cwd" 2>/dev/null)" = "$PWD" ] && busy=1
+    [ "$(readlink "/proc/$pid/cwd" 2>/dev/null)" = "$workdir" ] && busy=1
 done
 [ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
 .venv/bin/snakemake --profile profiles/workstation "$@"
