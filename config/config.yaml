@@ -22,7 +22,7 @@ grain_defaults: &grains
 scenes:
   case1:
     case: 1
-    seeds: {first: 1, count: 4}
+    seeds: {first: 1, count: 4}   # ~3–4 min each here
     simulation:
       <<: *grains
       deposition:
@@ -33,7 +33,7 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 2}
+    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing costs ~35 min here (README)
     simulation:
       <<: *grains
       deposition:
