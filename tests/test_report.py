@@ -6,8 +6,11 @@ import pytest
 from workflow_util import snakemake
 
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
-pytestmark = pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER),
-                                reason="Debian's chromium and chromium-driver are needed (tools/install.sh test)")
+
+
+def test_chromium_and_chromedriver_are_installed():
+    assert CHROMIUM and CHROMEDRIVER, "Debian's chromium and chromium-driver are needed (tools/install.sh test)"
+
 CATEGORIES = ("Case 1", "Case 2", "Application", "Numerics")
 
 

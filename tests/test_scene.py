@@ -6,7 +6,12 @@ import pytest
 
 from scene_util import have_yade, load, run_scene
 
-pytestmark = pytest.mark.skipif(not have_yade(), reason="needs Debian's yade and unshare")
+
+
+def test_yade_and_unshare_are_installed():
+    # ./test.sh installs both (tools/install.sh); without them every test below fails anyway
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+
 
 # Determinism scene, and a wider, deeper one (40 D × ~26 D) for the physics checks, where wall
 # friction (Janssen) barely changes the vertical stress.

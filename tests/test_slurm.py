@@ -26,8 +26,8 @@ SNAKEMAKE_TIMEOUT = 450                       # s, a bound: the run takes 2–4 
 @pytest.fixture(scope="module")
 def cluster():
     reason = unavailable_reason()
-    if reason:
-        pytest.skip(reason)
+    if reason:   # ./test.sh installs slurm-wlm and munge: a missing one is a broken install, not a skip
+        pytest.fail(f"cannot bring up SLURM: {reason}")
     one_node = Cluster()
     atexit.register(one_node.stop)  # also if the test process is interrupted past the finalizer
 
