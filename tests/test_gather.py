@@ -55,3 +55,17 @@ def test_corrupt_extract_is_named(tmp_path):
     paths[1].write_text('{"seed": 2, "status": "ok", "me')
     with pytest.raises(ValueError, match="2.json"):
         gather(paths, tmp_path / "ensemble.nc", control_points(MEASUREMENT), {})
+
+
+def test_band_without_grains_is_nan_not_zero(tmp_path):
+    # lattice rows sit at h = 0.005, 0.015, ...: with 5 mm bands every even band holds no centre
+    measurement = dict(MEASUREMENT, profile=dict(MEASUREMENT["profile"], bin_height=0.005))
+    run = read_run(write_run(tmp_path / "1.npz", lattice_run()))
+    extract = extract_run(run, measurement, SIMULATION)
+    szz = extract["profile"]["sigma_zz"]
+    assert szz[0] is None and szz[2] is None and szz[1] is not None and szz[1] > 0
+    path = tmp_path / "1.json"
+    path.write_text(json.dumps(extract, allow_nan=False))      # strict JSON: null, not NaN
+    gather([path], tmp_path / "ensemble.nc", control_points(measurement), {"scene": "handmade", "case": 1})
+    prof = xr.open_dataset(tmp_path / "ensemble.nc")["profile_sigma_zz"].values[0]
+    assert np.isnan(prof[0]) and np.isnan(prof[2]) and prof[1] == pytest.approx(szz[1])

@@ -19,6 +19,7 @@ class Footing:
                                             fixed=True, material=O.materials[1]))
         scene.boundary_ids["footing"] = self.id
         self.history = []
+        self.holding = False
         self.load = load
 
     def bottom(self):
@@ -29,14 +30,20 @@ class Footing:
         return f[0], f[2]
 
     def step(self):
-        """Velocity for the next step: gain·(target − F)/Σk_n per step, capped by max_speed; zero
-        (the footing holds its position) while F is within force_tolerance of the target, so the
-        servo stops feeding energy in once the load is reached and the packing can come to rest."""
+        """Velocity for the next step. Hysteresis: the servo pushes (gain·(target − F)/Σk_n per step,
+        capped by max_speed) until F is within hold_fraction · force_tolerance of the target, then
+        holds the footing still until F leaves the force_tolerance band. Holding stops the servo
+        feeding energy in, so the packing can come to rest; re-aiming at the centre of the band leaves
+        room for the creep of the packing beneath."""
         fz = self.force()[1]
         self.history.append(fz)
-        if abs(self.target - fz) < self.load["force_tolerance"] * self.target:
+        error = abs(self.target - fz) / self.target
+        tol = self.load["force_tolerance"]
+        if self.holding and error < tol or error < self.load["hold_fraction"] * tol:
+            self.holding = True
             O.bodies[self.id].state.vel = (0, 0, 0)
             return
+        self.holding = False
         stiffness = sum(i.phys.kn for i in O.interactions.withBody(self.id) if i.isReal)
         cap = self.load["max_speed"]
         speed = cap if stiffness == 0 else self.load["servo_gain"] * (self.target - fz) / stiffness / O.dt

@@ -130,8 +130,8 @@ class EnsembleWriter:
         if k > self.n_bins:
             nc["profile_h"][self.n_bins:k] = prof["h"][self.n_bins:k]
             self.n_bins = k
-        nc["profile_sigma_xx"][i, :k] = prof["sigma_xx"]
-        nc["profile_sigma_zz"][i, :k] = prof["sigma_zz"]
+        for name in ("sigma_xx", "sigma_zz"):       # null (a band without grains) -> NaN
+            nc["profile_" + name][i, :k] = np.array(prof[name], dtype=float)
         sample = extract.get("sample")
         if sample and sample["x"]:
             m, s = len(sample["x"]), self.n_samples
