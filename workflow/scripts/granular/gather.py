@@ -10,6 +10,7 @@ import numpy as np
 
 COMPONENTS = ("xx", "xz", "zx", "zz")
 NAN = float("nan")
+CHUNKS = {"run": 512, "bin": 64, "sample": 4096}      # chunk length along each unlimited dimension
 
 # per-run scalar variables: name → (units, long name, how to read it from an extract)
 RUN_VARIABLES = {
@@ -91,9 +92,17 @@ class EnsembleWriter:
 
     def _var(self, name, dtype, dims, units, long_name):
         fill = {"f8": NAN}.get(dtype) if isinstance(dtype, str) else None
-        var = self.nc.createVariable(name, dtype, dims, fill_value=fill)
+        var = self.nc.createVariable(name, dtype, dims, fill_value=fill, chunksizes=self._chunks(dims))
         var.units, var.long_name = units, long_name
         return var
+
+    def _chunks(self, dims):
+        """Explicit chunks along the unlimited dimensions (CHUNKS): netCDF's default of one record per
+        chunk gives one HDF5 chunk (and its index entry, kept in memory) per run and band, so memory
+        grew with the number of runs. Fixed dimensions take their full length."""
+        if not any(self.nc.dimensions[d].isunlimited() for d in dims):
+            return None
+        return [CHUNKS[d] if self.nc.dimensions[d].isunlimited() else len(self.nc.dimensions[d]) for d in dims]
 
     def add(self, extract):
         nc, i = self.nc, self.n_runs
