@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 
+import drop_and_roll
+
 
 def radii(cfg, rng):
     """N radii uniform in (D ± ΔD)/2."""
@@ -15,9 +17,22 @@ def cloud(cfg, seed, max_attempts=20000):
     """Start cloud per `deposition.start`: "rsa" (below) or "makecloud" (YADE's SpherePack.makeCloud
     filling [−L/2, L/2] × [0, cloud_height_factor · settled height], the plain protocol of issue 5).
     Returns (x, z, r, Hc)."""
-    if cfg["deposition"]["start"] == "makecloud":
+    start = cfg["deposition"]["start"]
+    if start == "makecloud":
         return _makecloud(cfg, seed)
+    if start == "drop":
+        return _dropped(cfg, seed)
     return _rsa_cloud(cfg, seed, max_attempts)
+
+
+def _dropped(cfg, seed):
+    """Drop-and-roll packing (drop_and_roll.py), heights × `drop_stretch` so that every contact
+    opens a little and the grains land under gravity in YADE. Returns (x, z, r, top height)."""
+    rng = np.random.default_rng(seed)
+    r = radii(cfg, rng)
+    x, z = drop_and_roll.deposit(r, cfg["box_width"], rng)
+    z = z * cfg["deposition"]["drop_stretch"]
+    return x, z, r, float((z + r).max())
 
 
 def _makecloud(cfg, seed):

@@ -30,7 +30,10 @@ class Footing:
         return f[0], f[2]
 
     def step(self):
-        """Velocity for the next step. Hysteresis: the servo pushes (gain·(target − F)/Σk_n per step,
+        """Velocity for the next step. Below approach_fraction · target (no contact yet, or the packing
+        yielding under the footing) it pushes at max_speed: the stiffness servo alone moved only a
+        fraction of the elastic error per step and crept down at a few mm/s while the grains flowed
+        beneath. Above, hysteresis: the servo pushes (gain·(target − F)/Σk_n per step,
         capped by max_speed) until F is within hold_fraction · force_tolerance of the target, then
         holds the footing still until F leaves the force_tolerance band. Holding stops the servo
         feeding energy in, so the packing can come to rest; re-aiming at the centre of the band leaves
@@ -46,8 +49,16 @@ class Footing:
         self.holding = False
         stiffness = sum(i.phys.kn for i in O.interactions.withBody(self.id) if i.isReal)
         cap = self.load["max_speed"]
-        speed = cap if stiffness == 0 else self.load["servo_gain"] * (self.target - fz) / stiffness / O.dt
+        if stiffness == 0 or fz < self.load["approach_fraction"] * self.target:
+            speed = cap            # no contact yet, or the packing yields under the footing: push on
+        else:
+            speed = self.load["servo_gain"] * (self.target - fz) / stiffness / O.dt
         O.bodies[self.id].state.vel = (0, 0, -max(-cap, min(cap, speed)))
+
+    def describe(self):
+        """Progress-line suffix: load against target, footing bottom, servo state."""
+        return (f" footing_force/target={self.force()[1] / self.target:.4f} footing_bottom={self.bottom():.4f}m"
+                f" servo={'hold' if self.holding else 'push'}")
 
     def summary(self):
         tail = self.history[-max(1, len(self.history) // 10):]

@@ -110,7 +110,8 @@ def progress(scene, stage, state, force=False):
         scene.last_print = now
         print(f"[progress] stage={stage} iter={O.iter} t_sim={O.time:.4f}s "
               f"unbalanced={state['unbalanced_force']:.3e} ke={state['kinetic_energy']:.3e}J/m "
-              f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s", flush=True)
+              f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s"
+              + (scene.footing.describe() if scene.footing is not None else ""), flush=True)
 
 
 def at_rest(scene, state):

@@ -98,8 +98,14 @@ properties:
       start:
         description: '"rsa" (random sequential addition at cloud_solid_fraction) or "makecloud" (YADE SpherePack.makeCloud up to cloud_height_factor × the settled height; the plain protocol of issue 5)'
         type: string
-        enum: [rsa, makecloud]
-        default: rsa
+        enum: [rsa, makecloud, drop]
+        default: drop
+      drop_stretch:
+        description: start "drop" only - the drop-and-roll packing's heights are multiplied by this factor (≥ 1), so every contact opens and the grains land in YADE
+        type: number
+        minimum: 1
+        maximum: 2
+        default: 1.25
       cloud_height_factor:
         description: start "makecloud" only - cloud height / estimated settled height
         type: number
@@ -163,6 +169,12 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.05
+      approach_fraction:
+        description: below approach_fraction × target force the footing pushes at max_speed (no contact yet, or the packing yields beneath it); above, the stiffness servo (servo_gain) takes over
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.7
       servo_gain:
         description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed
         type: number
@@ -174,6 +186,12 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.005
+      hold_fraction:
+        description: servo hysteresis - once the force error is below hold_fraction × force_tolerance the footing holds still, and moves again only when the error exceeds force_tolerance (1 = no hysteresis)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.3
       damping:
         description: NewtonIntegrator local damping during the footing stage
         type: number
