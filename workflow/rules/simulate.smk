@@ -24,6 +24,9 @@ rule simulate:
         isolate_network=config["yade"]["isolate_network"],
         scene_script=lambda w, input: input.scene,
     threads: 1
+    # longest jobs first (their time limit is the estimate), so a long Case 2 packing does not start
+    # last and leave the other cores idle at the end
+    priority: lambda w: simulate_resource(w.scene, "runtime_minutes")
     resources:
         runtime=lambda w: simulate_resource(w.scene, "runtime_minutes"),
         mem_mb=lambda w: simulate_resource(w.scene, "mem_mb"),
