@@ -119,32 +119,63 @@ def item_floor(work, n, cost):
             ratio=c["steps"] / floor)
 
 
-def bench_config(n, width, seeds):
+def bench_config(n, width, seeds, protocols=(("bench_product", {}), ("bench_plain", PLAIN))):
     meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10]}, "mirror": False, "profile": BANDS}
     return {"yade": {"executable": "yade", "isolate_network": True, "retries": 0},
             "scenes": {name: {"case": 1, "seeds": {"first": 1, "count": seeds},
                               "simulation": scene(n, width, CASE1, extra), "measurement": meas}
-                       for name, extra in (("bench_product", {}), ("bench_plain", PLAIN))}}
+                       for name, extra in protocols}}
+
+
+def run_snakemake(smk, cfg, scenes):
+    """A real Snakemake run (one core) of the bench config in smk; returns (wall s, datasets)."""
+    import xarray as xr
+    import yaml
+    smk.mkdir(exist_ok=True)
+    cfg_path = smk / "bench.yaml"
+    cfg_path.write_text(yaml.safe_dump(cfg))
+    targets = [f"results/{s}/ensemble.nc" for s in scenes]
+    cmd = [str(Path(PY).parent / "snakemake"), *targets, "-s", str(REPO / "Snakefile"), "--directory", str(smk),
+           "--cores", "1", "--workflow-profile", "none", "--configfile", str(cfg_path)]
+    w0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=smk)
+    smk_wall = time.perf_counter() - w0
+    (smk / "snakemake.log").write_text(proc.stdout + proc.stderr)
+    if proc.returncode:
+        raise RuntimeError(f"snakemake failed: {proc.stderr[-2000:]}")
+    return smk_wall, {s: xr.open_dataset(smk / f"results/{s}/ensemble.nc") for s in scenes}
+
+
+def report_overhead(name, smk, smk_wall, ds):
+    """(5) everything Snakemake did beyond the YADE processes themselves, per run."""
+    yade_wall = sum(float(d["wall_time"].sum()) for d in ds.values())
+    runs = sum(d.sizes["run"] for d in ds.values())
+    tsv = {}
+    for kind in ("simulate", "extract"):
+        tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"results/*/benchmarks/{kind}/*.tsv")
+                        for l in f.read_text().splitlines()[1:])
+    tsv["gather"] = sum(float(f.read_text().splitlines()[1].split("\t")[0])
+                        for f in smk.glob("results/*/benchmarks/gather.tsv"))
+    overhead = smk_wall - yade_wall
+    say(name, f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
+        f"per run: YADE {yade_wall / runs:.2f} s, extraction {tsv['extract'] / runs:.2f} s, gather "
+        f"{tsv['gather'] / runs:.3f} s, simulate-job wrapper {(tsv['simulate'] - yade_wall) / runs:.2f} s, "
+        f"all non-YADE {overhead / runs:.2f} s; ratio {overhead / yade_wall:.3f} (target <= 0.05)",
+        snakemake_wall=smk_wall, yade_wall=yade_wall, runs=runs, extract_s=tsv["extract"],
+        gather_s=tsv["gather"], simulate_job_s=tsv["simulate"], ratio=overhead / yade_wall)
+
+
+def item_overhead_full_size(work, n, width, seeds):
+    """(5) at the product's own size: product runs only (the plain protocol would cost minutes each)."""
+    smk = work / "smk_full"
+    smk_wall, ds = run_snakemake(smk, bench_config(n, width, seeds, (("bench_product", {}),)), ["bench_product"])
+    report_overhead(f"5.pipeline_overhead.N{n}", smk, smk_wall, ds)
 
 
 def item_ensemble(work, n, width, seeds):
     """(2) faithfulness and (5) overhead from one real Snakemake run of both protocols."""
-    import xarray as xr
     smk = work / "smk"
-    smk.mkdir(exist_ok=True)
-    cfg_path = smk / "bench.yaml"
-    import yaml
-    cfg_path.write_text(yaml.safe_dump(bench_config(n, width, seeds)))
-    targets = [f"results/{s}/ensemble.nc" for s in ("bench_product", "bench_plain")]
-    cmd = [str(Path(PY).parent / "snakemake"), *targets, "-s", str(REPO / "Snakefile"), "--directory", str(smk),
-           "--cores", "1", "--workflow-profile", "none", "--configfile", str(cfg_path)]
-    c0, w0 = child_cpu(), time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=smk)
-    smk_wall, smk_cpu = time.perf_counter() - w0, child_cpu() - c0
-    (smk / "snakemake.log").write_text(proc.stdout + proc.stderr)
-    if proc.returncode:
-        raise RuntimeError(f"snakemake failed: {proc.stderr[-2000:]}")
-    ds = {s: xr.open_dataset(smk / f"results/{s}/ensemble.nc") for s in ("bench_product", "bench_plain")}
+    smk_wall, ds = run_snakemake(smk, bench_config(n, width, seeds), ["bench_product", "bench_plain"])
     for label, get in (("porosity", lambda d: d["porosity"].values),
                        ("H", lambda d: d["H"].values),
                        ("K0", lambda d: d["K0"].values),
@@ -160,22 +191,7 @@ def item_ensemble(work, n, width, seeds):
         say(f"2.{tag}.{label}", f"product {a.mean():.5g} ± {se_a:.2g}, plain {b.mean():.5g} ± {se_b:.2g} "
             f"(M = {len(a)}, {len(b)}); difference {z:+.2f} SE {extra}",
             product=a.mean(), product_se=se_a, plain=b.mean(), plain_se=se_b, diff_in_se=z)
-    # (5) overhead: everything Snakemake did beyond the YADE processes themselves
-    yade_wall = sum(float(d["wall_time"].sum()) for d in ds.values())
-    runs = sum(d.sizes["run"] for d in ds.values())
-    tsv = {}
-    for kind in ("simulate", "extract"):
-        tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"results/*/benchmarks/{kind}/*.tsv")
-                        for l in f.read_text().splitlines()[1:])
-    tsv["gather"] = sum(float(f.read_text().splitlines()[1].split("\t")[0])
-                        for f in smk.glob("results/*/benchmarks/gather.tsv"))
-    overhead = smk_wall - yade_wall
-    say("5.pipeline_overhead", f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
-        f"per run: YADE {yade_wall / runs:.2f} s, extraction {tsv['extract'] / runs:.2f} s, gather "
-        f"{tsv['gather'] / runs:.3f} s, simulate-job wrapper {(tsv['simulate'] - yade_wall) / runs:.2f} s, "
-        f"all non-YADE {overhead / runs:.2f} s; ratio {overhead / yade_wall:.3f} (target <= 0.05)",
-        snakemake_wall=smk_wall, yade_wall=yade_wall, runs=runs, extract_s=tsv["extract"],
-        gather_s=tsv["gather"], simulate_job_s=tsv["simulate"], ratio=overhead / yade_wall)
+    report_overhead(f"5.pipeline_overhead.N{n}", smk, smk_wall, ds)
     return smk
 
 
@@ -283,7 +299,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="reduced sizes (minutes)")
     ap.add_argument("--workdir", type=Path)
-    ap.add_argument("--seeds", type=int, help="ensemble size per protocol (default 6, quick 3)")
+    ap.add_argument("--seeds", type=int, help="ensemble size per protocol (default 12, quick 3)")
     ap.add_argument("--packing-n", type=int, help="N of the side-by-side packing (default 5000, quick 1000)")
     ap.add_argument("--skip-packing", action="store_true", help="debugging: skip figures 1, 3, 4")
     args = ap.parse_args()
@@ -292,7 +308,7 @@ def main():
     q = args.quick
     n1 = args.packing_n or (1000 if q else 5000)
     width1 = n1 / 5000                     # L ∝ N: the column stays ≈ 0.5 m high like N = 5000, L = 1 m
-    seeds = args.seeds or (3 if q else 6)
+    seeds = args.seeds or (3 if q else 12)
     ens_n, ens_width = (300, 0.15) if q else (1000, 0.2)   # full: column ≈ 0.5 m as at N = 5000, L = 1 m
     t0 = time.perf_counter()
     print(f"# bench {'--quick ' if q else ''}workdir={work} packing N={n1} L={width1} ensemble N={ens_n} "
@@ -304,7 +320,9 @@ def main():
         cost = packing_cost(work, n1, width1, 1)
         report_packing(work, n1, width1, cost)
     smk = item_ensemble(work, ens_n, ens_width, seeds)
-    overhead = RESULTS["5.pipeline_overhead"]["ratio"]
+    if not q:
+        item_overhead_full_size(work, 5000, 1.0, 2)
+    overhead = RESULTS[f"5.pipeline_overhead.N{5000 if not q else ens_n}"]["ratio"]
     ns = [300, 600, 1000] if q else [1250, 2500, 5000]
     item_scaling(work, ns, 1 / 5000, {n1: cost["product"]["cpu_s"]} if cost else {})
     run_file = next((smk / "results/bench_product/runs").glob("*.npz"))
