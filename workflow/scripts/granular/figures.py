@@ -90,7 +90,9 @@ def profile_figure(scene_result, path):
     else:
         h = np.asarray(prof["profile_h"])
         used = np.asarray(prof["used"])
-        szz, sxx = np.asarray(prof["sigma_zz"]) - prof["surcharge"], np.asarray(prof["sigma_xx"]) - prof["surcharge"]
+        # summary.json writes a band without grains as null: float arrays read it back as NaN
+        szz = np.asarray(prof["sigma_zz"], dtype=float) - prof["surcharge"]
+        sxx = np.asarray(prof["sigma_xx"], dtype=float) - prof["surcharge"]
         ax.plot(szz[used], h[used], "ko", ms=4, label=r"$\langle\sigma_{zz}\rangle$ − q (fitted bands)")
         ax.plot(szz[~used], h[~used], "o", mfc="none", mec="gray", ms=4, label="left out")
         ax.plot(sxx[used], h[used], "s", color="C2", ms=3, label=r"$\langle\sigma_{xx}\rangle$ − q")
