@@ -282,16 +282,16 @@ def item_case2(work, n, width):
     return cpu
 
 
-def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio):
+def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio, exponent):
     import yaml
     paper = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())["scenes"]
-    c2_5000 = c2_cpu * 5000 / c2_n
+    c2_5000 = c2_cpu * (5000 / c2_n) ** exponent      # ∝ N underestimated it 3× (RESULTS.md)
     m1, m2 = paper["case1"]["seeds"]["count"], paper["case2"]["seeds"]["count"]
     n_pack = paper["packing"]["simulation"]["n_particles"]
     c_pack = c1_5000 * n_pack / 5000
     total = (m1 * c1_5000 + m2 * c2_5000 + c_pack) * (1 + max(overhead_ratio, 0)) / 3600
-    say("8.paper_core_hours", f"Case 1 {m1} × {c1_5000:.0f} s + Case 2 {m2} × {c2_5000:.0f} s (scaled ×{5000 / c2_n:.1f} "
-        f"from N={c2_n}) + packing sample N={n_pack} {c_pack:.0f} s (scaled ∝ N), × (1 + overhead "
+    say("8.paper_core_hours", f"Case 1 {m1} × {c1_5000:.0f} s + Case 2 {m2} × {c2_5000:.0f} s (scaled ×{(5000 / c2_n) ** exponent:.1f} "
+        f"from N={c2_n} with the fitted exponent {exponent:.2f}) + packing sample N={n_pack} {c_pack:.0f} s (scaled ∝ N), × (1 + overhead "
         f"{overhead_ratio:.3f}) = {total:.0f} core-hours", core_hours=total, case1_s=c1_5000, case2_s=c2_5000)
 
 
@@ -332,7 +332,7 @@ def main():
     c2 = item_case2(work, c2_n, c2_width)
     fit = RESULTS["7.cost_vs_N"]
     c1_5000 = fit["cpu"].get(5000) or max(fit["cpu"].items())[1] * (5000 / max(fit["cpu"])) ** fit["exponent"]
-    item_core_hours(c1_5000, c2, c2_n, overhead)
+    item_core_hours(c1_5000, c2, c2_n, overhead, fit["exponent"])
     print(f"# total bench wall {time.perf_counter() - t0:.0f} s", flush=True)
     for v in cost.values():
         v.pop("meta", None)
