@@ -14,9 +14,10 @@ def radii(cfg, rng):
 
 
 def cloud(cfg, seed, max_attempts=20000):
-    """Start cloud per `deposition.start`: "rsa" (below) or "makecloud" (YADE's SpherePack.makeCloud
-    filling [−L/2, L/2] × [0, cloud_height_factor · settled height], the plain protocol of issue 5).
-    Returns (x, z, r, Hc)."""
+    """Start packing per `deposition.start`: "drop" (drop-and-roll, stretched), "rsa" (random
+    sequential addition) or "makecloud" (YADE's SpherePack.makeCloud filling
+    [−L/2, L/2] × [0, cloud_height_factor · settled height], the plain protocol of issue 5).
+    Returns (x, z, r, top of the start)."""
     start = cfg["deposition"]["start"]
     if start == "makecloud":
         return _makecloud(cfg, seed)

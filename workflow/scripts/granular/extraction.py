@@ -5,6 +5,7 @@ Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see work
 import numpy as np
 
 from . import cells, profile
+from .smk import nan_to_none
 
 
 def control_points(measurement):
@@ -62,8 +63,8 @@ def extract_run(run, measurement, simulation):
     out = dict(base, domain_area=float(domain.area), cell_area_sum=float(area.sum()),
                surface_h=surface, points=points, fit=fit, surcharge=surcharge,
                force_balance_error=abs(vertical + meta["total_weight"]) / meta["total_weight"],
-               profile={"h": centres.tolist(), "sigma_xx": _none_if_nan(sxx),
-                        "sigma_zz": _none_if_nan(szz), "used_in_fit": fit_band.tolist()})
+               profile={"h": centres.tolist(), "sigma_xx": nan_to_none(sxx.tolist()),
+                        "sigma_zz": nan_to_none(szz.tolist()), "used_in_fit": fit_band.tolist()})
     band = measurement.get("packing_sample")
     if band:
         ph = measurement["points"][band["point"]][1]
@@ -73,8 +74,3 @@ def extract_run(run, measurement, simulation):
         out["sample"] = {"x": run.x[sel].tolist(), "h": run.h[sel].tolist(),
                          "extensive_stress": (sigma * vc).tolist()}
     return out
-
-
-def _none_if_nan(values):
-    """JSON has no NaN: a band without grains (no area) is null, read back as NaN by the gather."""
-    return [None if not np.isfinite(v) else float(v) for v in values]

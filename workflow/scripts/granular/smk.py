@@ -26,14 +26,15 @@ def _default(o):
 def write_json(obj, path):
     """JSON with NaN written as null (strict JSON, readable by any client)."""
     with open(path, "w") as f:
-        json.dump(_nan_to_none(obj), f, indent=1, default=_default, allow_nan=False)
+        json.dump(nan_to_none(obj), f, indent=1, default=_default, allow_nan=False)
 
 
-def _nan_to_none(o):
+def nan_to_none(o):
+    """o with every non-finite float replaced by None (JSON has no NaN: it becomes null)."""
     if isinstance(o, dict):
-        return {k: _nan_to_none(v) for k, v in o.items()}
+        return {k: nan_to_none(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
-        return [_nan_to_none(v) for v in o]
+        return [nan_to_none(v) for v in o]
     if isinstance(o, (float, np.floating)) and not np.isfinite(o):
         return None
     return o
