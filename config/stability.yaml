@@ -167,11 +167,11 @@ scenes:
       deposition: {friction_deg: 30.0}
       testing: {dt_factor: 50.0}
     measurement: *measure
-  # must stop clearly: an iteration cap far below the settle time (exit 4, not converged)
+  # must stop clearly: a simulated-time cap far below the settle time (exit 4, not converged)
   capped:
     case: 1
     seeds: {first: 1, count: 1}
     simulation:
       <<: *grains
-      deposition: {friction_deg: 30.0, max_iterations: 2000}
+      deposition: {friction_deg: 30.0, max_time: 0.07}   # ≈ 2000 steps
     measurement: *measure

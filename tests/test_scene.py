@@ -126,7 +126,7 @@ def test_case2_footing_load_friction_and_balance(case2):
 
 @pytest.mark.parametrize("cfg, code, words", [
     (dict(CASE1, testing={"dt_factor": 50.0}), 3, ["guard tripped", "stage deposition"]),
-    (dict(CASE1, deposition={"max_iterations": 200}), 4, ["not converged", "stage deposition"]),
+    (dict(CASE1, deposition={"max_time": 0.005}), 4, ["not converged", "stage deposition"]),
     (dict(CASE1, deposition={"damping": 1.5}), 2, ["deposition.damping"]),
     (dict(CASE1, n_particles="many"), 2, ["n_particles"]),
     (dict(CASE1, loading={"footing_widht": 0.1}), 2, ["loading.footing_widht"]),
@@ -137,3 +137,18 @@ def test_failures_exit_with_code_message_and_no_file(tmp_path, cfg, code, words)
     for word in words:
         assert word in proc.stderr
     assert not out.exists() and not list(tmp_path.glob("*.npz"))
+
+
+def test_time_cap_gives_stiff_grains_the_same_simulated_time(tmp_path):
+    """The stage cap is simulated time: 100× stiffer grains get 10× the steps (dt ∝ 1/√E)."""
+    import re
+    steps = {}
+    for young in (1.0e10, 1.0e12):
+        cfg = dict(SMALL, young_modulus=young, deposition={"friction_deg": 30.0, "max_time": 0.004})
+        proc, _ = run_scene(cfg, 1, tmp_path / f"E{young:g}", "capped")
+        assert proc.returncode == 4, proc.stdout + proc.stderr
+        found = re.search(r"after ([\d.e+-]+) s simulated \((\d+) iterations; cap max_time\)", proc.stderr)
+        assert found, proc.stderr
+        assert float(found.group(1)) == pytest.approx(0.004, rel=0.02)
+        steps[young] = int(found.group(2))
+    assert steps[1.0e12] / steps[1.0e10] == pytest.approx(10.0, rel=0.05)

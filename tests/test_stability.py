@@ -1,9 +1,10 @@
 """The stability matrix on its cheapest cases, for real (YADE + Snakemake in a scratch dir): a tiny
 packing at two stiffnesses finishes and passes every check with dt ∝ E^-1/2; a time step 50× the
-stable one and an iteration cap far below the settle time stop as failed runs with a specific cause;
+stable one and a simulated-time cap far below the settle time stop as failed runs with a specific cause;
 results/tables/stability.csv says so."""
 import copy
 import csv
+import re
 
 import pytest
 import yaml
@@ -60,7 +61,8 @@ def test_unstable_time_step_is_a_clear_guard_failure(stability_table):
     assert float(row["wall_s"]) < 60          # stopped at once, no hang
 
 
-def test_iteration_cap_is_a_clear_not_converged_failure(stability_table):
+def test_time_cap_is_a_clear_not_converged_failure(stability_table):
     row = stability_table["capped"]
     assert row["outcome"] == "failed" and row["verdict"] == "clear failure (not converged)", row
-    assert "not converged" in row["cause"] and "2000 iterations" in row["cause"]
+    found = re.search(r"not converged: .* after ([\d.]+) s simulated .*cap max_time", row["cause"])
+    assert found and float(found.group(1)) == pytest.approx(0.07, rel=0.01), row["cause"]

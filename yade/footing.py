@@ -89,5 +89,5 @@ def footing_stage(scene):
     def done(state):
         return abs(foot.force()[1] - foot.target) < tol * foot.target and stages.at_rest(scene, state)
 
-    stages.run_stage(scene, "footing", scene.cfg["loading"]["max_iterations"], done,
+    stages.run_stage(scene, "footing", scene.cfg["loading"]["max_time"], done,
                      each_step=foot.step)

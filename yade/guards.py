@@ -14,8 +14,9 @@ def guard_trip(cause, stage):
     return Stop(3, f"guard tripped: {cause}", stage)
 
 
-def not_converged(stage, iterations, state):
-    return Stop(4, f"not converged: no static equilibrium after {iterations} iterations "
+def not_converged(stage, iterations, sim_time, state):
+    return Stop(4, f"not converged: no static equilibrium after {sim_time:.4g} s simulated "
+                   f"({iterations} iterations; cap max_time) "
                    f"(unbalanced force {state['unbalanced_force']:.3g}, "
                    f"kinetic energy ratio {state['ke_ratio']:.3g})", stage)
 

@@ -73,14 +73,16 @@ def engines(scene):
     return out
 
 
-def run_stage(scene, name, max_iterations, done, each_step=None, on_check=None):
+def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
     """Step until done(state) at a check (every check_interval steps); guards at every check.
-    Driven by O.step() (O.run(n, True) sleeps ~20 ms per call here); each_step() after every step,
-    on_check(state) after the guards at every check."""
+    The cap is simulated time (max_time s), not steps, so stiffer grains (smaller dt) get the same
+    physical time to come to rest. Driven by O.step() (O.run(n, True) sleeps ~20 ms per call here);
+    each_step() after every step, on_check(state) after the guards at every check."""
     interval = scene.cfg["equilibrium"]["check_interval"]
     wall0, cpu0, it0, t0 = time.perf_counter(), time.process_time(), O.iter, O.time
+    cap_steps = max(1, math.ceil(max_time / O.dt))
     while True:
-        for _ in range(min(interval, it0 + max_iterations - O.iter)):
+        for _ in range(min(interval, it0 + cap_steps - O.iter)):
             O.step()
             if each_step is not None:
                 each_step()
@@ -91,8 +93,8 @@ def run_stage(scene, name, max_iterations, done, each_step=None, on_check=None):
             on_check(state)
         if done(state):
             break
-        if O.iter - it0 >= max_iterations:
-            raise guards.not_converged(name, O.iter - it0, state)
+        if O.iter - it0 >= cap_steps:
+            raise guards.not_converged(name, O.iter - it0, O.time - t0, state)
     finish_stage(scene, name, state, O.iter - it0, O.time - t0, wall0, cpu0)
     return state
 
@@ -135,7 +137,7 @@ def deposition(scene):
                   f"iter {O.iter}", flush=True)
 
     scene.settle_switch_iter = None
-    run_stage(scene, "deposition", dep["max_iterations"], lambda s: at_rest(scene, s),
+    run_stage(scene, "deposition", dep["max_time"], lambda s: at_rest(scene, s),
               on_check=schedule)
 
 

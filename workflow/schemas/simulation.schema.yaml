@@ -133,11 +133,11 @@ properties:
         description: whether the local damping also damps gravity (YADE dampGravity); false lets grains fall freely (about half the steps) but the unbalanced-force ratio was seen to stall at 0.014-0.024 (PROTOCOL.md)
         type: boolean
         default: true
-      max_iterations:
-        description: iteration cap; reaching it without equilibrium exits 4 (not converged)
-        type: integer
-        minimum: 1
-        default: 300000
+      max_time:
+        description: cap on the stage's simulated time (s); reaching it without equilibrium exits 4 (not converged). A time, not a step count, so stiffer grains (dt ∝ 1/√E) get the same physical time; 10 s ≈ 280 000 steps at the brief's E, about 3× the slowest deposition seen (Case 2, φ₀ = 0)
+        type: number
+        exclusiveMinimum: 0
+        default: 10.0
   loading:
     description: Case 2 only (absent in Case 1) - friction switch to φ₁, then a rigid strip footing servo-loaded to 2a·p
     type: object
@@ -198,11 +198,11 @@ properties:
         minimum: 0
         exclusiveMaximum: 1
         default: 0.2
-      max_iterations:
-        description: iteration cap of the footing stage; reaching it exits 4 (not converged)
-        type: integer
-        minimum: 1
-        default: 300000
+      max_time:
+        description: cap on the footing stage's simulated time (s); reaching it exits 4 (not converged)
+        type: number
+        exclusiveMinimum: 0
+        default: 10.0
   equilibrium:
     description: static-equilibrium test, evaluated every check_interval steps in every stage
     type: object
