@@ -26,7 +26,7 @@ GRAINS = {"mean_diameter": 0.01, "diameter_spread": 0.05, "young_modulus": 1.0e1
 CASE1 = {"deposition": {"friction_deg": 30.0}}
 # The plain protocol of issue 5, as scene config values of the same builder
 PLAIN = {"deposition": {"start": "makecloud", "cloud_height_factor": 2.0, "damping": 0.2, "damp_gravity": True,
-                        "settle_damping": 0.2, "max_iterations": 1000000},
+                        "settle_damping": 0.2, "max_time": 20.0},
          "time_step": {"mode": "pwave", "pwave_factor": 0.5},
          "equilibrium": {"check_interval": 1000}}
 CASE2 = {"deposition": {"friction_deg": 0.0},
@@ -146,10 +146,27 @@ def run_snakemake(smk, cfg, scenes):
     return smk_wall, {s: xr.open_dataset(smk / f"results/{s}/ensemble.nc") for s in scenes}
 
 
+def yade_startup_s(repeats=3):
+    """Wall seconds of a YADE process that runs an empty script (median): YADE's own start-up, part of
+    every run's YADE time but not of the scene's wall_time."""
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
+        f.write("import sys\nsys.exit(0)\n")
+    walls = []
+    for _ in range(repeats):
+        w0 = time.perf_counter()
+        subprocess.run(YADE + [f.name], capture_output=True, check=True)
+        walls.append(time.perf_counter() - w0)
+    os.unlink(f.name)
+    return float(np.median(walls))
+
+
 def report_overhead(name, smk, smk_wall, ds):
-    """(5) everything Snakemake did beyond the YADE processes themselves, per run."""
-    yade_wall = sum(float(d["wall_time"].sum()) for d in ds.values())
+    """(5) everything Snakemake did beyond the YADE processes themselves, per run. YADE time per run
+    is the scene's wall_time plus YADE's start-up (measured here with an empty script)."""
+    startup = yade_startup_s()
     runs = sum(d.sizes["run"] for d in ds.values())
+    scene_wall = sum(float(d["wall_time"].sum()) for d in ds.values())
+    yade_wall = scene_wall + startup * runs
     tsv = {}
     for kind in ("simulate", "extract"):
         tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"results/*/benchmarks/{kind}/*.tsv")
@@ -158,11 +175,14 @@ def report_overhead(name, smk, smk_wall, ds):
                         for f in smk.glob("results/*/benchmarks/gather.tsv"))
     overhead = smk_wall - yade_wall
     say(name, f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
-        f"per run: YADE {yade_wall / runs:.2f} s, extraction {tsv['extract'] / runs:.2f} s, gather "
-        f"{tsv['gather'] / runs:.3f} s, simulate-job wrapper {(tsv['simulate'] - yade_wall) / runs:.2f} s, "
-        f"all non-YADE {overhead / runs:.2f} s; ratio {overhead / yade_wall:.3f} (target <= 0.05)",
-        snakemake_wall=smk_wall, yade_wall=yade_wall, runs=runs, extract_s=tsv["extract"],
-        gather_s=tsv["gather"], simulate_job_s=tsv["simulate"], ratio=overhead / yade_wall)
+        f"per run: YADE {yade_wall / runs:.2f} s (start-up {startup:.2f} s + scene {scene_wall / runs:.2f} s), "
+        f"extraction {tsv['extract'] / runs:.2f} s, gather {tsv['gather'] / runs:.3f} s, simulate-job "
+        f"wrapper {(tsv['simulate'] - yade_wall) / runs:.2f} s, all non-YADE {overhead / runs:.2f} s; "
+        f"ratio {overhead / yade_wall:.3f} (target <= 0.05); counting YADE's start-up as overhead too "
+        f"{(smk_wall - scene_wall) / scene_wall:.3f}",
+        snakemake_wall=smk_wall, yade_wall=yade_wall, yade_startup_s=startup, scene_wall=scene_wall,
+        runs=runs, extract_s=tsv["extract"], gather_s=tsv["gather"], simulate_job_s=tsv["simulate"],
+        ratio=overhead / yade_wall, ratio_with_startup=(smk_wall - scene_wall) / scene_wall)
 
 
 def item_overhead_full_size(work, n, width, seeds):
