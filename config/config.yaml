@@ -22,7 +22,7 @@ grain_defaults: &grains
 scenes:
   case1:
     case: 1
-    seeds: {first: 1, count: 16}  # ~1.5 min each here (README)
+    seeds: {first: 1, count: 16}  # ~1-2.5 min each here, on the core Case 2 leaves (README)
     simulation:
       <<: *grains
       deposition:
@@ -33,7 +33,7 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing costs ~15 min here (README)
+    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing costs ~27 min here (README)
     runtime_minutes: 60           # its time limit, and its priority: the long packing starts first
     simulation:
       <<: *grains
