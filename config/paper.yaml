@@ -33,7 +33,7 @@ scenes:
   case2:
     case: 2
     seeds: {first: 1, count: 5324}
-    runtime_minutes: 120        # one N = 5000 Case 2 packing took 51 min wall on the workstation (README)
+    runtime_minutes: 120        # one N = 5000 Case 2 packing took 27-51 min wall on the workstation (README); other seeds punch deeper
     simulation:
       <<: *grains
       deposition: {friction_deg: 0.0}
