@@ -46,12 +46,24 @@ def wait_for(find, timeout=10.0):
     return find()
 
 
-def click_text(driver, text):
+def click_text(driver, text, timeout=10.0):
+    """Click the element showing `text`. The report's sidebar re-renders just after a page load, so a
+    click can land on the list that is being replaced (intercepted or stale): find it again and retry."""
+    from selenium.common.exceptions import ElementClickInterceptedException, StaleElementReferenceException
     from selenium.webdriver.common.by import By
-    element = wait_for(lambda: driver.find_elements(By.XPATH, f"//span[normalize-space(text())='{text}'] | "
-                                                              f"//*[self::a or self::li or self::div][normalize-space(text())='{text}']"))
-    assert element, f"no '{text}' in the report"
-    element[0].click()
+
+    def clicked():
+        element = driver.find_elements(By.XPATH, f"//span[normalize-space(text())='{text}'] | "
+                                                 f"//*[self::a or self::li or self::div][normalize-space(text())='{text}']")
+        if not element:
+            return False
+        try:
+            element[0].click()
+        except (ElementClickInterceptedException, StaleElementReferenceException):
+            return False
+        return True
+
+    assert wait_for(clicked, timeout), f"no clickable '{text}' in the report within {timeout} s"
 
 
 def shown_png(driver):
