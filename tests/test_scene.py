@@ -1,5 +1,6 @@
 """Real-YADE tests of yade/scene.py on tiny scenes (a few hundred disks, seconds each)."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -141,7 +142,6 @@ def test_failures_exit_with_code_message_and_no_file(tmp_path, cfg, code, words)
 
 def test_time_cap_gives_stiff_grains_the_same_simulated_time(tmp_path):
     """The stage cap is simulated time: 100× stiffer grains get 10× the steps (dt ∝ 1/√E)."""
-    import re
     steps = {}
     for young in (1.0e10, 1.0e12):
         cfg = dict(SMALL, young_modulus=young, deposition={"friction_deg": 30.0, "max_time": 0.004})

@@ -176,7 +176,7 @@ properties:
         maximum: 1
         default: 0.7
       servo_gain:
-        description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed. on the same N = 5000 packing 0.5 ended the footing stage in 70 000 steps where 0.1 took 121 800, at the same final depth (Σk_n of the contacts overstates the stiffness of the yielding packing, so 0.1 crept at ~1 mm/s); 1.0 overshot the target by 21 % (PROTOCOL.md, "Footing servo gain")
+        description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed. On the same N = 5000 packing 0.5 ended the footing stage in 70 000 steps where 0.1 took 121 800, at the same final depth (Σk_n of the contacts overstates the stiffness of the yielding packing, so 0.1 crept at ~1 mm/s); 1.0 overshot the target by 21 % (PROTOCOL.md, "Footing servo gain")
         type: number
         exclusiveMinimum: 0
         maximum: 1
