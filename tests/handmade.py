@@ -16,7 +16,7 @@ def lattice_run(columns=10, rows=8, diameter=0.01, seed=1, stress_scale=1.0):
     stress = np.zeros((n, 2, 2))
     stress[:, 1, 1] = stress_scale * depth * diameter ** 2      # Σ_zz grows with depth
     stress[:, 0, 0] = 0.5 * stress[:, 1, 1]
-    meta = {"format_version": 1, "status": "ok", "seed": seed, "scene": "handmade", "config_hash": "0",
+    meta = {"format_version": 2, "status": "ok", "seed": seed, "scene": "handmade", "config_hash": "0",
             "yade_version": "none", "n_particles": n,
             "box": {"x_min": -width / 2, "x_max": width / 2, "floor_h": 0.0},
             "dt": 1e-5, "stages": [{"name": "deposition", "iterations": 10, "sim_time": 1e-4,

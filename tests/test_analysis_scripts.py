@@ -144,7 +144,7 @@ def test_packing_picture(tmp_path):
     stress = np.zeros((n, 2, 2))
     stress[:, 1, 1] = rng.exponential(1.0, n) * (0.3 - np.array(hs))
     stress[:, 0, 0] = 0.5 * stress[:, 1, 1]
-    meta = {"format_version": 1, "status": "ok", "seed": 1, "box": {"x_min": -0.25, "x_max": 0.26, "floor_h": 0.0}}
+    meta = {"format_version": 2, "status": "ok", "seed": 1, "box": {"x_min": -0.25, "x_max": 0.26, "floor_h": 0.0}}
     path = tmp_path / "1.npz"
     np.savez(path, meta=np.array(json.dumps(meta)), id=np.arange(n, dtype=np.int64), x=np.array(xs), h=np.array(hs),
              r=np.full(n, r), stress=stress, n_contacts=np.full(n, 4, dtype=np.int32))

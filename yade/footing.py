@@ -1,7 +1,16 @@
-"""Case 2 footing: a rigid box on the free surface, servo-pushed to the target force 2a·p, held."""
+"""Case 2 footing: a rigid box on the free surface, brought to the target force 2a·p, held.
+
+Two approaches (`loading.approach`):
+- "push": a fixed (kinematic) box whose velocity is set after every step: `max_speed` below
+  `approach_fraction` · target, then a stiffness-scaled servo with hysteresis (`Pusher`).
+- "load": a free rigid body (only vertical translation) under a downward force ramped linearly from
+  0 to the target in `ramp_time`, then held (`Loader`). At rest the grains carry exactly the applied
+  force, so no servo is needed; the packing, not a set speed, decides how fast the footing sinks.
+"""
 import math
 
 from yade import O, utils
+from yade.wrapper import FrictMat
 
 import stages
 
@@ -9,18 +18,21 @@ import stages
 class Footing:
     def __init__(self, scene):
         load = scene.cfg["loading"]
+        self.load = load
         self.half_width = load["footing_width"] / 2
         self.target = load["footing_width"] * load["surface_load"]
-        thick = load["footing_thickness"]
-        self.half_thick = thick / 2
-        bottom = surface_under(scene, self.half_width)
-        self.id = O.bodies.append(utils.box((0, 0, bottom + self.half_thick),
+        self.half_thick = load["footing_thickness"] / 2
+        self.start_bottom = surface_under(scene, self.half_width)
+        self.friction_deg = load.get("footing_friction_deg", load["friction_deg"])
+        material = O.materials.append(FrictMat(
+            label="footing", young=scene.cfg["young_modulus"], poisson=scene.cfg["stiffness_ratio"],
+            density=scene.cfg["density"], frictionAngle=math.radians(self.friction_deg)))
+        self.id = O.bodies.append(utils.box((0, 0, self.start_bottom + self.half_thick),
                                             (self.half_width, scene.cfg["mean_diameter"], self.half_thick),
-                                            fixed=True, material=O.materials[1]))
+                                            fixed=True, material=material))
         scene.boundary_ids["footing"] = self.id
         self.history = []
         self.holding = False
-        self.load = load
 
     def bottom(self):
         return O.bodies[self.id].state.pos[2] - self.half_thick
@@ -28,6 +40,29 @@ class Footing:
     def force(self):
         f = O.forces.f(self.id)
         return f[0], f[2]
+
+    def describe(self):
+        """Progress-line suffix: load against target, footing bottom, controller state."""
+        return (f" footing_force/target={self.force()[1] / self.target:.4f} footing_bottom={self.bottom():.4f}m"
+                f" settlement={self.start_bottom - self.bottom():.4f}m servo={self.state()}")
+
+    def state(self):
+        return "hold" if self.holding else "push"
+
+    def summary(self):
+        tail = self.history[-max(1, len(self.history) // 10):] or [float("nan")]
+        fx, fz = self.force()
+        return {"width": 2 * self.half_width, "x_center": O.bodies[self.id].state.pos[0],
+                "bottom_h": self.bottom(), "start_bottom_h": self.start_bottom,
+                "settlement": self.start_bottom - self.bottom(), "approach": self.load["approach"],
+                "friction_deg": self.friction_deg, "force": [fx, fz], "target_force": self.target,
+                "force_history": {"n": len(self.history), "min": min(self.history, default=float("nan")),
+                                  "max": max(self.history, default=float("nan")),
+                                  "mean_last_10pct": sum(tail) / len(tail)}}
+
+
+class Pusher(Footing):
+    """Kinematic footing moved by setting its velocity after every step."""
 
     def step(self):
         """Velocity for the next step. Below approach_fraction · target (no contact yet, or the packing
@@ -55,18 +90,44 @@ class Footing:
             speed = self.load["servo_gain"] * (self.target - fz) / stiffness / O.dt
         O.bodies[self.id].state.vel = (0, 0, -max(-cap, min(cap, speed)))
 
-    def describe(self):
-        """Progress-line suffix: load against target, footing bottom, servo state."""
-        return (f" footing_force/target={self.force()[1] / self.target:.4f} footing_bottom={self.bottom():.4f}m"
-                f" servo={'hold' if self.holding else 'push'}")
 
-    def summary(self):
-        tail = self.history[-max(1, len(self.history) // 10):]
-        fx, fz = self.force()
-        return {"width": 2 * self.half_width, "x_center": O.bodies[self.id].state.pos[0],
-                "bottom_h": self.bottom(), "force": [fx, fz], "target_force": self.target,
-                "force_history": {"n": len(self.history), "min": min(self.history),
-                                  "max": max(self.history), "mean_last_10pct": sum(tail) / len(tail)}}
+class Loader(Footing):
+    """Free rigid footing (vertical translation only, mass ρ_s · 2a · thickness) under a downward
+    force ramped from 0 to the target over `ramp_time` s, a permanent force in YADE's container.
+    Gravity acts on the footing too, so the applied force is the target minus its own weight."""
+
+    def __init__(self, scene):
+        super().__init__(scene)
+        body = O.bodies[self.id]
+        body.dynamic = True
+        mass = scene.cfg["density"] * 2 * self.half_width * 2 * self.half_thick
+        body.state.mass = mass
+        inertia = mass * (self.half_width ** 2 + self.half_thick ** 2) / 3
+        body.state.inertia = (inertia, inertia, inertia)
+        body.state.blockedDOFs = "xyXYZ"
+        self.weight = mass * scene.cfg["gravity"]
+        self.t0 = O.time
+        self.perm_z = 0.0           # the permanent force last set on the footing (z, N/m)
+
+    def force(self):
+        """Force by the grains on the footing: YADE's total minus the permanent applied force."""
+        f = O.forces.f(self.id)     # (O.forces.permF segfaults before the first setPermF)
+        return f[0], f[2] - self.perm_z
+
+    def applied(self):
+        ramp = self.load["ramp_time"]
+        return self.target * min(1.0, (O.time - self.t0) / ramp) if ramp > 0 else self.target
+
+    def ramped(self):
+        return O.time - self.t0 >= self.load["ramp_time"]
+
+    def state(self):
+        return "hold" if self.ramped() else "ramp"
+
+    def step(self):
+        self.history.append(self.force()[1])
+        self.perm_z = -(self.applied() - self.weight)
+        O.forces.setPermF(self.id, (0, 0, self.perm_z))
 
 
 def surface_under(scene, half_width):
@@ -81,13 +142,15 @@ def surface_under(scene, half_width):
 
 
 def footing_stage(scene):
-    foot = scene.footing = Footing(scene)
+    kind = Loader if scene.cfg["loading"]["approach"] == "load" else Pusher
+    foot = scene.footing = kind(scene)
     scene.energy_input += foot.target * scene.cloud_height
     O.engines[-1].damping = scene.cfg["loading"]["damping"]
     tol = scene.cfg["loading"]["force_tolerance"]
 
     def done(state):
-        return abs(foot.force()[1] - foot.target) < tol * foot.target and stages.at_rest(scene, state)
+        loaded = abs(foot.force()[1] - foot.target) < tol * foot.target
+        return loaded and (kind is Pusher or foot.ramped()) and stages.at_rest(scene, state)
 
     stages.run_stage(scene, "footing", scene.cfg["loading"]["max_time"], done,
                      each_step=foot.step)

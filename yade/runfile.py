@@ -6,7 +6,9 @@ import tempfile
 
 import numpy as np
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+# per-grain arrays of the packing before the load (Case 2 only), stored as "preload_<name>"
+PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts")
 
 
 def config_hash(raw_config):
@@ -15,13 +17,20 @@ def config_hash(raw_config):
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def write_run(path, meta, id, x, h, r, stress, n_contacts):
-    """Write atomically: temp file in the target directory, then os.replace."""
+def _grain_arrays(x, h, stress, n_contacts):
+    return dict(x=np.asarray(x, dtype=np.float64), h=np.asarray(h, dtype=np.float64),
+                stress=np.asarray(stress, dtype=np.float64).reshape(-1, 2, 2),
+                n_contacts=np.asarray(n_contacts, dtype=np.int32))
+
+
+def write_run(path, meta, id, x, h, r, stress, n_contacts, preload=None):
+    """Write atomically: temp file in the target directory, then os.replace. `preload`: the
+    PRELOAD_ARRAYS of the packing before the load (Case 2), written as preload_<name>."""
     meta = dict(meta, format_version=FORMAT_VERSION)
-    arrays = dict(id=np.asarray(id, dtype=np.int64), x=np.asarray(x, dtype=np.float64),
-                  h=np.asarray(h, dtype=np.float64), r=np.asarray(r, dtype=np.float64),
-                  stress=np.asarray(stress, dtype=np.float64).reshape(-1, 2, 2),
-                  n_contacts=np.asarray(n_contacts, dtype=np.int32))
+    arrays = dict(id=np.asarray(id, dtype=np.int64), r=np.asarray(r, dtype=np.float64),
+                  **_grain_arrays(x, h, stress, n_contacts))
+    if preload:
+        arrays.update({f"preload_{k}": v for k, v in _grain_arrays(**preload).items()})
     directory = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".npz", dir=directory)
     try:

@@ -21,7 +21,8 @@ class Scene:
         self.stage_names = ["deposition"] + (["friction_switch", "footing"] if "loading" in cfg else [])
         self.records, self.timing, self.footing = [], {}, None
         self.last_print = time.perf_counter()
-        self.start = self.last_print
+        self.start = self.wall0 = self.last_print
+        self.cpu0 = time.process_time()
 
 
 def build(scene):

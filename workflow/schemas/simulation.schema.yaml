@@ -164,6 +164,21 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.01
+      approach:
+        description: '"push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction); "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
+        type: string
+        enum: [push, load]
+        default: push
+      ramp_time:
+        description: approach "load" only - time (s) over which the applied force rises linearly to 2a·p
+        type: number
+        minimum: 0
+        default: 0.5
+      footing_friction_deg:
+        description: friction angle of the footing's own material (degrees); a footing-grain contact takes the smaller of it and φ₁ (YADE Ip2_FrictMat_FrictMat_FrictPhys), so 0 is a smooth footing; absent = friction_deg (φ₁ on every contact, walls included, as the study does)
+        type: number
+        minimum: 0
+        maximum: 89
       max_speed:
         description: cap on the footing's downward/upward speed (m/s), keeps the push quasi-static (inertial number ≈ 0.005 at p = 44 kPa, 2a = 4.5 D)
         type: number

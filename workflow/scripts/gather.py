@@ -14,7 +14,7 @@ sm = snakemake  # noqa: F821
 simulation, measurement = sm.params.simulation, sm.params.measurement
 packages = {name: version(name) for name in ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")}
 attrs = {
-    "format": "ensemble-1", "scene": sm.wildcards.scene, "case": sm.params.case,
+    "format": "ensemble-2", "scene": sm.wildcards.scene, "case": sm.params.case,
     "packages": json.dumps(packages),
     "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     "control_volume": measurement["control_volume"], "density": simulation["density"],

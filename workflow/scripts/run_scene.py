@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular.runfile import write_failed_run  # noqa: E402
+from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 
@@ -41,7 +41,7 @@ def main(snakemake):
         return
     if code in RECORDED_FAILURES:
         scene = json.loads(Path(snakemake.input.config).read_text())
-        meta = {"format_version": 1, "status": "failed", "seed": seed, "scene": scene.get("name"),
+        meta = {"format_version": FORMAT_VERSION, "status": "failed", "seed": seed, "scene": scene.get("name"),
                 "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log)}
         tmp = f"{out}.tmp"
         with open(tmp, "wb") as f:

@@ -19,6 +19,7 @@ Conventions and choices (the report's captions point here):
 * b–P: b = E|Σ₁₃| (Laplace diversity about 0 in the principal frame), P = ½(mean Σ₁₁ + mean Σ₃₃).
 """
 import json
+import warnings
 
 import numpy as np
 
@@ -181,17 +182,17 @@ def _profile(ds, ok, measurement, mean):
     h = ds["profile_h"].values
     half = 0.5 * prof.get("bin_height", np.median(np.diff(h)) if len(h) > 1 else 0.0)
     use = ((h - half >= prof.get("floor_clearance", 0.0)) & (h + half <= mean["H"] - prof.get("surface_clearance", 0.0)))
-    surcharge = 0.0
-    if "footing_width" in ds.attrs:
-        surcharge = float(np.nanmean(np.abs(ds["footing_force"].values[ok]))) / float(ds.attrs["box_width"])
     szz, sxx = ds["profile_sigma_zz"].values[ok], ds["profile_sigma_xx"].values[ok]
     use &= np.isfinite(np.nanmean(szz, axis=0)) if len(szz) else False
     try:
-        fit = statistics.ensemble_profile(h, szz, sxx, float(ds.attrs["density"]), float(ds.attrs["gravity"]),
-                                          surcharge, use)
+        fit = statistics.ensemble_profile(h, szz, sxx, float(ds.attrs["density"]), float(ds.attrs["gravity"]), use)
     except ValueError as err:
         return {"error": str(err)}
-    fit["surcharge"] = surcharge
+    if "loaded_profile_sigma_zz" in ds and np.isfinite(ds["loaded_profile_sigma_zz"].values[ok]).any():
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)      # all-NaN bands above the surface
+            fit["loaded"] = {c: np.nanmean(ds[f"loaded_profile_sigma_{c}"].values[ok], axis=0).tolist()
+                             for c in ("zz", "xx")}
     return fit
 
 

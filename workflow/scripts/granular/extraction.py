@@ -21,7 +21,36 @@ def _stress_entry(stress, area, control_volume):
     return {"cell_stress": cell_stress.tolist(), "extensive_stress": (cell_stress * control_volume).tolist()}
 
 
+def _cells(run, box, mean_diameter):
+    """Free surface (column tops), domain polygon and clipped Voronoi cell areas of one packing."""
+    xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], column_width=mean_diameter)
+    domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
+    area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
+    return zs, domain, area
+
+
+def _profile(run, area, zs, box, prof_cfg):
+    """Band profile of one packing away from the walls, and which bands the gravity fit may use."""
+    x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]
+    away = (run.x - x_min > prof_cfg["wall_clearance"]) & (x_max - run.x > prof_cfg["wall_clearance"])
+    surface = float(np.median(zs))
+    centres, sxx, szz, band_area = profile.band_profile(run.h, run.stress, area, away,
+                                                        prof_cfg["bin_height"], top=float(zs.max()))
+    half = 0.5 * prof_cfg["bin_height"]
+    fit_band = ((centres - half >= floor_h + prof_cfg["floor_clearance"])
+                & (centres + half <= surface - prof_cfg["surface_clearance"]) & (band_area > 0))
+    return surface, centres, sxx, szz, fit_band
+
+
+def _profile_entry(centres, sxx, szz, fit_band):
+    return {"h": centres.tolist(), "sigma_xx": nan_to_none(sxx.tolist()),
+            "sigma_zz": nan_to_none(szz.tolist()), "used_in_fit": fit_band.tolist()}
+
+
 def extract_run(run, measurement, simulation):
+    """The continuum parameters (H, γ, n, K₀, r²) are fitted on the packing before any surface load
+    (`run.unloaded`: Case 2's pre-load state, recorded at the end of the deposition); the control
+    regions and the loaded profile (a diagnostic) come from the final state."""
     meta = run.meta
     base = {"seed": meta["seed"], "status": meta["status"], "cause": meta.get("cause", ""),
             "meta": {k: meta.get(k) for k in ("dt", "stages", "timing", "unbalanced_force", "kinetic_energy",
@@ -30,11 +59,9 @@ def extract_run(run, measurement, simulation):
     if not run.ok:
         return base
     box = meta["box"]
-    x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]
+    x_min, x_max = box["x_min"], box["x_max"]
     d = simulation["mean_diameter"]
-    xs, zs = cells.free_surface(run.x, run.h, run.r, x_min, x_max, column_width=d)
-    domain = cells.domain_polygon(x_min, x_max, floor_h, xs, zs)
-    area = cells.clipped_cell_areas(run.x, run.h, domain, x_min, x_max, floor_h)
+    zs, domain, area = _cells(run, box, d)
     vc = measurement["control_volume"]
 
     points = {}
@@ -44,27 +71,29 @@ def extract_run(run, measurement, simulation):
                         "cell_area": float(area[i]), **_stress_entry(run.stress[i], area[i], vc)}
 
     prof_cfg = measurement["profile"]
-    away = (run.x - x_min > prof_cfg["wall_clearance"]) & (x_max - run.x > prof_cfg["wall_clearance"])
-    surface = float(np.median(zs))
-    centres, sxx, szz, band_area = profile.band_profile(run.h, run.stress, area, away,
-                                                        prof_cfg["bin_height"], top=float(zs.max()))
-    half = 0.5 * prof_cfg["bin_height"]
-    fit_band = ((centres - half >= floor_h + prof_cfg["floor_clearance"])
-                & (centres + half <= surface - prof_cfg["surface_clearance"]) & (band_area > 0))
-    footing = meta.get("footing")
-    surcharge = footing["force"][1] / (x_max - x_min) if footing else 0.0
+    loaded = _profile(run, area, zs, box, prof_cfg)
+    unloaded = run.unloaded
+    if unloaded is run:
+        pre_zs, pre_area, pre = zs, area, loaded
+    else:
+        pre_zs, _, pre_area = _cells(unloaded, box, d)
+        pre = _profile(unloaded, pre_area, pre_zs, box, prof_cfg)
+    surface, centres, sxx, szz, fit_band = pre
     fit = profile.fit_gravity_profile(centres[fit_band], szz[fit_band], sxx[fit_band],
-                                      simulation["density"], simulation["gravity"], surcharge=surcharge)
+                                      simulation["density"], simulation["gravity"])
     fit["porosity_disks"] = float(1.0 - np.sum(np.pi * run.r ** 2) / ((x_max - x_min) * fit["H"]))
+    fit["surface_mean_top"] = float(np.mean(pre_zs))
     reactions = meta["reactions"]
+    footing = meta.get("footing")
     # forces by the grains on the boundaries balance the weight: Σ F_z = −W
     vertical = sum(reactions[k][1] for k in ("floor", "left_wall", "right_wall"))
     vertical += footing["force"][1] if footing else 0.0
     out = dict(base, domain_area=float(domain.area), cell_area_sum=float(area.sum()),
-               surface_h=surface, points=points, fit=fit, surcharge=surcharge,
+               surface_h=surface, points=points, fit=fit,
                force_balance_error=abs(vertical + meta["total_weight"]) / meta["total_weight"],
-               profile={"h": centres.tolist(), "sigma_xx": nan_to_none(sxx.tolist()),
-                        "sigma_zz": nan_to_none(szz.tolist()), "used_in_fit": fit_band.tolist()})
+               profile=_profile_entry(centres, sxx, szz, fit_band))
+    if unloaded is not run:
+        out["loaded_profile"] = _profile_entry(*loaded[1:])
     band = measurement.get("packing_sample")
     if band:
         ph = measurement["points"][band["point"]][1]

@@ -91,11 +91,17 @@ def profile_figure(scene_result, path):
         h = np.asarray(prof["profile_h"])
         used = np.asarray(prof["used"])
         # summary.json writes a band without grains as null: float arrays read it back as NaN
-        szz = np.asarray(prof["sigma_zz"], dtype=float) - prof["surcharge"]
-        sxx = np.asarray(prof["sigma_xx"], dtype=float) - prof["surcharge"]
-        ax.plot(szz[used], h[used], "ko", ms=4, label=r"$\langle\sigma_{zz}\rangle$ − q (fitted bands)")
+        szz = np.asarray(prof["sigma_zz"], dtype=float)
+        sxx = np.asarray(prof["sigma_xx"], dtype=float)
+        before = " before the load" if "loaded" in prof else ""
+        ax.plot(szz[used], h[used], "ko", ms=4, label=r"$\langle\sigma_{zz}\rangle$" + before + " (fitted bands)")
         ax.plot(szz[~used], h[~used], "o", mfc="none", mec="gray", ms=4, label="left out")
-        ax.plot(sxx[used], h[used], "s", color="C2", ms=3, label=r"$\langle\sigma_{xx}\rangle$ − q")
+        ax.plot(sxx[used], h[used], "s", color="C2", ms=3, label=r"$\langle\sigma_{xx}\rangle$" + before)
+        if "loaded" in prof:         # Case 2 diagnostic: the same bands under the footing's load
+            lzz, lxx = (np.asarray(prof["loaded"][c], dtype=float) for c in ("zz", "xx"))
+            k = min(len(lzz), len(h))
+            ax.plot(lzz[:k], h[:k], ".", color="C3", ms=3, label=r"$\langle\sigma_{zz}\rangle$ loaded (not fitted)")
+            ax.plot(lxx[:k], h[:k], ".", color="C1", ms=3, label=r"$\langle\sigma_{xx}\rangle$ loaded (not fitted)")
         hh = np.linspace(0, prof["H"], 50)
         ax.plot(prof["gamma"] * (prof["H"] - hh), hh, "C0-",
                 label=f"γ(H−h): H={prof['H']:.4f} m, γ={prof['gamma']:.4g} N/m³\n"

@@ -28,6 +28,11 @@ RUN_VARIABLES = {
     "footing_force": ("N/m", "vertical force on the footing", lambda e: e["meta"]["footing"]["force"][1]),
     "footing_x": ("m", "footing centre", lambda e: e["meta"]["footing"]["x_center"]),
     "footing_bottom_h": ("m", "height of the footing base", lambda e: e["meta"]["footing"]["bottom_h"]),
+    "footing_start_h": ("m", "height of the free surface under the footing before loading (its base at the start)",
+                        lambda e: e["meta"]["footing"]["start_bottom_h"]),
+    "settlement": ("m", "footing settlement: base before loading minus base at the end",
+                   lambda e: e["meta"]["footing"]["settlement"]),
+    "footing_force_x": ("N/m", "horizontal force on the footing", lambda e: e["meta"]["footing"]["force"][0]),
 }
 FIT_VARIABLES = {
     "H": ("m", "fitted free-surface height, sigma_zz = gamma (H - h)"),
@@ -39,7 +44,10 @@ FIT_VARIABLES = {
     "porosity_disks": ("1", "porosity 1 - sum(pi r^2) / (L H)"),
     "r2": ("1", "r^2 of the gravity regression"),
     "K0": ("1", "at-rest ratio sigma_xx / sigma_zz over the fitted bands"),
+    "surface_mean_top": ("m", "mean top of the free-surface columns of the unloaded packing"),
 }
+PROFILES = {"profile": "unloaded packing (the gravity fit's input)",
+            "loaded_profile": "loaded packing (Case 2, diagnostic; NaN in Case 1)"}
 
 
 def _value(read, extract):
@@ -79,8 +87,10 @@ class EnsembleWriter:
         self._var("cell_area", "f8", ("run", "point"), "m2", "clipped Voronoi cell area V^m")
         self._var("cell_grain", "i8", ("run", "point"), "1", "body id of the grain whose cell holds the point")
         self._var("profile_h", "f8", ("bin",), "m", "band centre height")
-        for name in ("profile_sigma_xx", "profile_sigma_zz"):
-            self._var(name, "f8", ("run", "bin"), "Pa", f"band-averaged {name[8:]}").coordinates = "profile_h"
+        for prefix, which in PROFILES.items():
+            for comp in ("sigma_xx", "sigma_zz"):
+                self._var(f"{prefix}_{comp}", "f8", ("run", "bin"), "Pa",
+                          f"band-averaged {comp}, {which}").coordinates = "profile_h"
         self._var("sample_stress", "f8", ("sample", "component"), "J/m", "packing-sample Sigma^c")
         self._var("sample_x", "f8", ("sample",), "m", "packing-sample grain centre, horizontal")
         self._var("sample_h", "f8", ("sample",), "m", "packing-sample grain centre, height")
@@ -134,13 +144,16 @@ class EnsembleWriter:
             nc["cell_stress"][i, j] = np.ravel(p["cell_stress"])
             nc["cell_area"][i, j] = p["cell_area"]
             nc["cell_grain"][i, j] = p["grain"]
-        prof = extract["profile"]
-        k = len(prof["h"])
-        if k > self.n_bins:
-            nc["profile_h"][self.n_bins:k] = prof["h"][self.n_bins:k]
-            self.n_bins = k
-        for name in ("sigma_xx", "sigma_zz"):       # null (a band without grains) -> NaN
-            nc["profile_" + name][i, :k] = np.array(prof[name], dtype=float)
+        for prefix in PROFILES:
+            prof = extract.get(prefix)
+            if prof is None:
+                continue
+            k = len(prof["h"])
+            if k > self.n_bins:
+                nc["profile_h"][self.n_bins:k] = prof["h"][self.n_bins:k]
+                self.n_bins = k
+            for name in ("sigma_xx", "sigma_zz"):       # null (a band without grains) -> NaN
+                nc[f"{prefix}_{name}"][i, :k] = np.array(prof[name], dtype=float)
         sample = extract.get("sample")
         if sample and sample["x"]:
             m, s = len(sample["x"]), self.n_samples

@@ -18,13 +18,13 @@ def band_profile(h, stress, area, keep, bin_height, top):
         return (np.arange(n_bins) + 0.5) * bin_height, sxx / a, szz / a, a
 
 
-def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity, surcharge=0.0):
-    """Regress σ_zz − q = γ (H − h) over the given bands (q: a surface load spread over the width,
-    e.g. footing force / box width; by equilibrium it adds q to the horizontal averages of both
-    σ_zz and σ_xx). Returns H, γ, porosity n = 1 − γ/(ρ_s g), their standard errors, r², K₀."""
+def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity):
+    """Regress σ_zz = γ (H − h) over the given bands of a packing under its own weight (Case 2: the
+    packing before the load, BRIEF step 4). Returns H, γ, porosity n = 1 − γ/(ρ_s g), their
+    standard errors, r², K₀ = Σ σ_xx / Σ σ_zz over the bands."""
     h = np.asarray(h, float)
-    szz = np.asarray(sigma_zz, float) - surcharge
-    sxx = np.asarray(sigma_xx, float) - surcharge
+    szz = np.asarray(sigma_zz, float)
+    sxx = np.asarray(sigma_xx, float)
     good = np.isfinite(h) & np.isfinite(szz) & np.isfinite(sxx)
     h, szz, sxx = h[good], szz[good], sxx[good]
     if len(h) < 3:

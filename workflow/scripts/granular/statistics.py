@@ -192,7 +192,7 @@ def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
             "predicted_in_ci": bool(lo <= predicted_theta <= hi)}
 
 
-def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, surcharge=0.0, use=None):
+def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, use=None):
     """σ_zz(h) regression of the ensemble-mean profile (mean over runs, NaN runs ignored) with
     granular.profile.fit_gravity_profile; `use` selects bands (default: finite, non-zero means)."""
     from .profile import fit_gravity_profile
@@ -201,6 +201,6 @@ def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, surcharg
     sxx = np.nanmean(np.asarray(sigma_xx_runs, float), axis=0)
     if use is None:
         use = np.isfinite(szz) & np.isfinite(sxx) & (szz != 0)
-    fit = fit_gravity_profile(np.asarray(h)[use], szz[use], sxx[use], density, gravity, surcharge=surcharge)
+    fit = fit_gravity_profile(np.asarray(h)[use], szz[use], sxx[use], density, gravity)
     return {**fit, "profile_h": np.asarray(h, float).tolist(), "sigma_zz": szz.tolist(),
             "sigma_xx": sxx.tolist(), "used": np.asarray(use, bool).tolist()}

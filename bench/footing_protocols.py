@@ -1,0 +1,102 @@
+"""Case 2 footing protocols side by side on the same packings (issue 11 part 4, issue 12).
+
+    yade -n -x -j1 bench/footing_protocols.py <plan.json> <seed> <out dir>
+
+plan.json: {"base": <scene config (simulation block)>,
+            "depositions": {name: <overrides of base>, ...},
+            "variants": {name: {"deposition": name, "loading": {<overrides of base.loading>},
+                                "stiffness_ratio": <k_s/k_n from the friction switch on>}, ...}}
+
+Each deposition runs once per seed; every variant that names it continues from a copy of that
+deposited packing (O.saveTmp/O.loadTmp), so variants are compared on identical packings (paired
+differences). Writes <out dir>/<variant>/<seed>.npz in the run-file format (yade/FORMAT.md, meta
+gains "protocol": variant name and "deposition_cpu_s"). Timing of each file: the footing stage is
+the variant's own, the deposition's is the shared one.
+"""
+import copy
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), os.pardir, "yade"))
+
+from yade import O  # noqa: E402
+
+import footing  # noqa: E402
+import record  # noqa: E402
+import scene_config  # noqa: E402
+import stages  # noqa: E402
+
+
+def merged(base, overrides):
+    out = copy.deepcopy(base)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merged(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def checked(raw, name):
+    path = f"/tmp/footing_protocols_{os.getpid()}_{name}.json"
+    with open(path, "w") as handle:
+        json.dump(dict(raw, name=name), handle)
+    cfg, raw = scene_config.load(path)
+    os.unlink(path)
+    return cfg, raw
+
+
+def set_stiffness_ratio(ratio):
+    """k_s/k_n on the materials (new contacts) and every existing contact."""
+    for mat in O.materials:
+        mat.poisson = ratio
+    for inter in O.interactions:
+        if inter.isReal:
+            inter.phys.ks = inter.phys.kn * ratio
+
+
+def main(plan_path, seed, out_dir):
+    with open(plan_path) as handle:
+        plan = json.load(handle)
+    for dep_name, dep_over in plan["depositions"].items():
+        users = {v: spec for v, spec in plan["variants"].items() if spec["deposition"] == dep_name}
+        todo = {v: s for v, s in users.items() if not os.path.exists(os.path.join(out_dir, v, f"{seed}.npz"))}
+        if not todo:
+            continue
+        O.reset()
+        cfg, raw = checked(merged(plan["base"], dep_over), dep_name)
+        scene = stages.Scene(cfg, seed)
+        stages.build(scene)
+        stages.deposition(scene)
+        dep_cpu = time.process_time() - scene.cpu0
+        preload = record.preload(scene)
+        saved = {k: copy.deepcopy(getattr(scene, k)) for k in ("records", "timing", "energy_input")}
+        O.saveTmp("deposited")
+        for variant, spec in todo.items():
+            O.loadTmp("deposited")
+            v_raw = merged(merged(plan["base"], dep_over), {"loading": spec.get("loading", {})})
+            if "stiffness_ratio" in spec:
+                v_raw["stiffness_ratio"] = spec["stiffness_ratio"]
+            scene.cfg, raw_v = checked(v_raw, variant)
+            for key, value in saved.items():
+                setattr(scene, key, copy.deepcopy(value))
+            scene.footing = None
+            scene.boundary_ids.pop("footing", None)
+            scene.wall0, scene.cpu0 = time.perf_counter(), time.process_time() - dep_cpu
+            stages.friction_switch(scene)
+            if "stiffness_ratio" in spec:
+                set_stiffness_ratio(spec["stiffness_ratio"])
+            try:
+                footing.footing_stage(scene)
+            except Exception as err:              # a guard or not-converged stop: record, go on
+                print(f"[protocols] {variant} seed {seed}: {err}", flush=True)
+                continue
+            os.makedirs(os.path.join(out_dir, variant), exist_ok=True)
+            record.write(scene, raw_v, os.path.join(out_dir, variant, f"{seed}.npz"), preload,
+                         extra={"protocol": variant, "deposition": dep_name, "deposition_cpu_s": dep_cpu})
+
+
+main(sys.argv[1], int(sys.argv[2]), sys.argv[3])
+sys.exit(0)
