@@ -36,10 +36,15 @@ def case1(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def case2(tmp_path_factory):
+def case2_file(tmp_path_factory):
     proc, out = run_scene(CASE2, 1, tmp_path_factory.mktemp("case2"), "case2")
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    return load(out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def case2(case2_file):
+    return load(case2_file)
 
 
 def force_balance(meta):
@@ -152,3 +157,96 @@ def test_time_cap_gives_stiff_grains_the_same_simulated_time(tmp_path):
         assert float(found.group(1)) == pytest.approx(0.004, rel=0.02)
         steps[young] = int(found.group(2))
     assert steps[1.0e12] / steps[1.0e10] == pytest.approx(10.0, rel=0.05)
+
+
+# a deeper column (~24 D, frictionless walls during the deposition: no Janssen arching) for the fit
+CASE2_LOAD = dict(CASE2, n_particles=600, box_width=0.2,
+                  loading=dict(CASE2["loading"], surface_load=5000.0, approach="load", ramp_time=0.2,
+                               footing_friction_deg=0.0))
+
+
+@pytest.fixture(scope="module")
+def case2_load_file(tmp_path_factory):
+    proc, out = run_scene(CASE2_LOAD, 1, tmp_path_factory.mktemp("case2_load"), "case2_load")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def case2_load(case2_load_file):
+    return load(case2_load_file)
+
+
+def test_case2_records_the_unloaded_packing_at_rest(case2, case1):
+    """The pre-load state (FORMAT.md) is a frictionless packing in static equilibrium under its own
+    weight: its grain stresses add up to the boundary moments plus the weight's moment (statics,
+    the identity of test_grain_stress_symmetric_and_additive), the floor and walls carry the whole
+    weight, and its surface is where the footing started."""
+    arrays, meta = case2
+    pre = meta["preload"]
+    assert pre["friction_deg_range"] == pytest.approx([0.0, 0.0], abs=1e-9)
+    assert pre["unbalanced_force"] < 0.01 and "footing" not in pre["reactions"]
+    mass = RHO * math.pi * arrays["r"] ** 2
+    body = np.einsum("mi,mj->ij", np.c_[arrays["preload_x"], arrays["preload_h"]], np.c_[0 * mass, mass * G])
+    boundary = sum(np.array(m) for m in pre["boundary_moments"].values())
+    total = arrays["preload_stress"].sum(axis=0)
+    assert np.abs(total - (boundary + body)).max() < 0.01 * np.abs(total).max()
+    fz = sum(f[1] for f in pre["reactions"].values())
+    assert -fz / meta["total_weight"] == pytest.approx(1.0, abs=0.01)
+    # the footing started on the highest grain point under |x| ≤ a of the pre-load packing
+    a = meta["footing"]["width"] / 2
+    x, h, r = arrays["preload_x"], arrays["preload_h"], arrays["r"]
+    dx = np.clip(np.abs(x) - a, 0, None)
+    under = dx < r
+    assert meta["footing"]["start_bottom_h"] == pytest.approx(np.max(h[under] + np.sqrt(r[under] ** 2 - dx[under] ** 2)))
+    assert meta["footing"]["settlement"] == pytest.approx(meta["footing"]["start_bottom_h"] - meta["footing"]["bottom_h"])
+    # the load moved the grains: the final state is not the pre-load one; Case 1 has no pre-load state
+    assert not np.allclose(arrays["h"], arrays["preload_h"])
+    assert "preload" not in case1["a"][1] and "preload_x" not in case1["a"][0]
+
+
+def test_extraction_fits_the_unloaded_packing(case2_load, case2_load_file):
+    """H, γ, K₀ of a Case 2 run come from the pre-load state: against a band regression done here on
+    the pre-load arrays (bands of solid area / solid fraction, test_vertical_stress_gradient's
+    estimator, not the pipeline's cells), and not from the loaded state (whose K₀ under a strip differs)."""
+    from granular.extraction import extract_run
+    from granular.runfile import read_run
+    arrays, meta = case2_load
+    run = read_run(case2_load_file)
+    measurement = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.1]},
+                   "profile": {"bin_height": 0.02, "wall_clearance": 0.04, "floor_clearance": 0.02,
+                               "surface_clearance": 0.04}}
+    fit = extract_run(run, measurement, {"mean_diameter": 0.01, "density": RHO, "gravity": G})["fit"]
+    x, h, r, s = arrays["preload_x"], arrays["preload_h"], arrays["r"], arrays["preload_stress"]
+    half = meta["box"]["x_max"]
+    inner = np.abs(x) < half - 0.04
+    top = np.sort(h + r)[-10:].mean()
+    solid = np.sum(math.pi * r[inner] ** 2) / (2 * (half - 0.04) * top)
+    centres, szz, sxx = [], [], []
+    for lo in np.arange(0.02, top - 0.04 - 0.02, 0.02):
+        band = inner & (h >= lo) & (h < lo + 0.02)
+        centres.append(h[band].mean())
+        area = np.sum(math.pi * r[band] ** 2) / solid
+        szz.append(s[band, 1, 1].sum() / area)
+        sxx.append(s[band, 0, 0].sum() / area)
+    slope, intercept = np.polyfit(centres, szz, 1)
+    assert fit["gamma"] == pytest.approx(-slope, rel=0.1)
+    assert fit["H"] == pytest.approx(-intercept / slope, abs=0.01)
+    assert fit["K0"] == pytest.approx(np.sum(sxx) / np.sum(szz), abs=0.1)
+
+
+
+def test_load_controlled_smooth_footing(case2_load):
+    """approach "load": a free footing under a ramped force ends at rest carrying 2a·p, without
+    moving sideways; footing_friction_deg 0 makes its contacts frictionless (the smaller of the two
+    materials' angles), the grains keep φ₁."""
+    _, meta = case2_load
+    foot = meta["footing"]
+    assert foot["approach"] == "load" and foot["friction_deg"] == 0.0
+    assert foot["force"][1] == pytest.approx(foot["target_force"], rel=0.005)
+    assert foot["x_center"] == 0.0
+    assert abs(foot["force"][0]) < 1e-9 * foot["target_force"]      # smooth: no horizontal reaction
+    assert meta["friction_deg_range"] == pytest.approx([0.0, 30.0], abs=1e-9)
+    assert foot["settlement"] > 0
+    fx, fz = force_balance(meta)
+    assert abs(fx) < 0.01 and abs(fz) < 0.01
