@@ -43,7 +43,9 @@ FIT_VARIABLES = {
     "porosity_se": ("1", "standard error of the porosity"),
     "porosity_disks": ("1", "porosity 1 - sum(pi r^2) / (L H)"),
     "r2": ("1", "r^2 of the gravity regression"),
-    "K0": ("1", "at-rest ratio sigma_xx / sigma_zz over the fitted bands"),
+    "K0": ("1", "at-rest ratio sum(sigma_xx) / sum(sigma_zz) over the fitted bands"),
+    "K0_band_mean": ("1", "mean over the fitted bands of sigma_xx / sigma_zz"),
+    "K0_slope": ("1", "slope of sigma_xx regressed on sigma_zz over the fitted bands"),
     "surface_mean_top": ("m", "mean top of the free-surface columns of the unloaded packing"),
 }
 PROFILES = {"profile": "unloaded packing (the gravity fit's input)",

@@ -1,0 +1,93 @@
+"""Table of the footing-protocol comparison written by bench/footing_protocols.py.
+
+    .venv/bin/python bench/footing_protocols_table.py <out dir> <reference variant> [points.json]
+
+Per variant: mean ± standard error over its packings of the settlement, the footing's final
+forces, the pre-load fit (porosity, H, K₀, through the pipeline's own extraction) and Σ at the
+control points (mirrors pooled after reflection), the footing-stage steps and CPU-s. Against the
+reference: the difference in units of its standard error, paired (same seeds, same deposition:
+SE of the mean paired difference) where the variant shares the reference's deposition, unpaired
+(combined SE) otherwise.
+"""
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
+from granular.extraction import extract_run  # noqa: E402
+from granular.runfile import read_run  # noqa: E402
+
+SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81}
+PROFILE = {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.02, "surface_clearance": 0.04}
+
+
+def measurement(points):
+    return {"control_volume": 2.5e-5, "points": points, "mirror": True, "profile": PROFILE}
+
+
+def quantities(run, meas):
+    e = extract_run(run, meas, SIMULATION)
+    foot = run.meta["footing"]
+    stages = {s["name"]: s for s in run.meta["stages"]}
+    out = {"settlement_mm": 1e3 * foot["settlement"], "force_z": foot["force"][1], "force_x": foot["force"][0],
+           "porosity": e["fit"]["porosity"], "H": e["fit"]["H"], "K0": e["fit"]["K0"],
+           "footing_steps": stages["footing"]["iterations"], "deposition_steps": stages["deposition"]["iterations"],
+           "footing_cpu_s": run.meta["timing"]["footing"]["cpu_s"],
+           "deposition_cpu_s": run.meta.get("deposition_cpu_s", run.meta["timing"]["deposition"]["cpu_s"])}
+    for name, p in e["points"].items():
+        if name.endswith("_m"):
+            continue
+        sig = np.array(p["extensive_stress"])
+        mirror = e["points"].get(f"{name}_m")
+        pooled = [sig] + ([np.array(mirror["extensive_stress"]) * np.array([[1, -1], [-1, 1]])] if mirror else [])
+        for comp, (i, j) in (("zz", (1, 1)), ("xx", (0, 0)), ("xz", (0, 1))):
+            out[f"S{comp}({name})"] = float(np.mean([s[i, j] for s in pooled]))
+    return out
+
+
+def load(out_dir, meas):
+    table = {}
+    for vdir in sorted(Path(out_dir).iterdir()):
+        if not vdir.is_dir():
+            continue
+        rows = {}
+        for f in sorted(vdir.glob("*.npz"), key=lambda p: int(p.stem)):
+            run = read_run(f)
+            rows[int(f.stem)] = (quantities(run, meas), run.meta.get("deposition"))
+        table[vdir.name] = rows
+    return table
+
+
+def main(out_dir, reference, points_path=None):
+    points = json.loads(Path(points_path).read_text()) if points_path else {
+        "O": [0.0, 0.095], "A": [0.08, 0.095], "B": [0.15, 0.095]}
+    table = load(out_dir, measurement(points))
+    ref = table[reference]
+    keys = list(next(iter(ref.values()))[0])
+    print(f"# {out_dir}: reference {reference}; mean ± SE (M packings); Δ/SE against the reference "
+          "(p = paired on shared depositions, u = unpaired)")
+    for variant, rows in table.items():
+        seeds = sorted(rows)
+        dep = rows[seeds[0]][1]
+        print(f"\n## {variant} (M = {len(seeds)}, deposition {dep})")
+        for k in keys:
+            v = np.array([rows[s][0][k] for s in seeds], float)
+            se = v.std(ddof=1) / np.sqrt(len(v)) if len(v) > 1 else float("nan")
+            line = f"  {k:18s} {v.mean():12.5g} ± {se:.3g}"
+            if variant != reference:
+                common = [s for s in seeds if s in ref]
+                if dep == ref[common[0]][1] if common else False:
+                    d = np.array([rows[s][0][k] - ref[s][0][k] for s in common])
+                    dse = d.std(ddof=1) / np.sqrt(len(d)) if len(d) > 1 else float("nan")
+                    line += f"   Δ = {d.mean():+.4g} ({d.mean() / dse if dse > 0 else float('nan'):+.2f} SE p, M={len(d)})"
+                else:
+                    r = np.array([ref[s][0][k] for s in ref], float)
+                    cse = np.hypot(se, r.std(ddof=1) / np.sqrt(len(r)))
+                    line += f"   Δ = {v.mean() - r.mean():+.4g} ({(v.mean() - r.mean()) / cse:+.2f} SE u)"
+            print(line)
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
