@@ -69,7 +69,9 @@ def main(plan_path, seed, out_dir):
         cfg, raw = checked(merged(plan["base"], dep_over), dep_name)
         scene = stages.Scene(cfg, seed)
         stages.build(scene)
-        stages.deposition(scene)
+        if stages.deposition(scene):          # loading.switch_ke_ratio: friction on, settle
+            stages.friction_switch(scene)
+            stages.settle(scene)
         dep_cpu = time.process_time() - scene.cpu0
         preload = record.preload(scene)
         saved = {k: copy.deepcopy(getattr(scene, k)) for k in ("records", "timing", "energy_input")}

@@ -250,3 +250,19 @@ def test_load_controlled_smooth_footing(case2_load):
     assert foot["settlement"] > 0
     fx, fz = force_balance(meta)
     assert abs(fx) < 0.01 and abs(fz) < 0.01
+
+
+def test_early_friction_switch_settles_before_the_preload_record(tmp_path):
+    """loading.switch_ke_ratio ends the frictionless deposition once the column has landed; the
+    packing then settles with friction, and the pre-load state is that frictional packing at rest."""
+    cfg = dict(CASE2, loading=dict(CASE2["loading"], switch_ke_ratio=1e-4))
+    proc, out = run_scene(cfg, 1, tmp_path, "early")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    arrays, meta = load(out)
+    names = [s["name"] for s in meta["stages"]]
+    assert names == ["deposition", "friction_switch", "settle", "footing"]
+    dep = meta["stages"][0]
+    assert dep["kinetic_energy"] / (meta["total_weight"] * 0.01) < 1e-4
+    assert meta["preload"]["friction_deg_range"] == pytest.approx([30.0, 30.0], abs=1e-9)
+    assert meta["preload"]["unbalanced_force"] < 0.01
+    assert meta["footing"]["force"][1] == pytest.approx(meta["footing"]["target_force"], rel=0.02)

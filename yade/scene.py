@@ -34,11 +34,15 @@ def run(cfg, raw, seed, out):
     stages.build(scene)
     print(f"[scene] {cfg['name']} seed={seed} N={len(scene.grain_ids)} dt={scene.dt:.4g}s "
           f"stages={scene.stage_names} cloud_height={scene.cloud_height:.4g}m", flush=True)
-    stages.deposition(scene)
+    early = stages.deposition(scene)
     preload = None
     if "loading" in cfg:
+        if early:                            # loading.switch_ke_ratio: friction on, then at rest
+            stages.friction_switch(scene)
+            stages.settle(scene)
         preload = record.preload(scene)      # the continuum is fitted on the packing before the load
-        stages.friction_switch(scene)
+        if not early:
+            stages.friction_switch(scene)
         footing.footing_stage(scene)
     record.write(scene, raw, out, preload)
 

@@ -18,7 +18,9 @@ class Scene:
 
     def __init__(self, cfg, seed):
         self.cfg, self.seed = cfg, seed
-        self.stage_names = ["deposition"] + (["friction_switch", "footing"] if "loading" in cfg else [])
+        early = "switch_ke_ratio" in cfg.get("loading", {})
+        self.stage_names = ["deposition"] + (
+            ["friction_switch"] + (["settle"] if early else []) + ["footing"] if "loading" in cfg else [])
         self.records, self.timing, self.footing = [], {}, None
         self.last_print = time.perf_counter()
         self.start = self.wall0 = self.last_print
@@ -124,13 +126,26 @@ def at_rest(scene, state):
 
 def deposition(scene):
     """Damping `damping` while the cloud falls; once the kinetic energy has dropped below
-    `settle_ke_fraction` × its running peak (the column has landed), `settle_damping` until rest."""
+    `settle_ke_fraction` × its running peak (the column has landed), `settle_damping` until rest.
+    Case 2 with `loading.switch_ke_ratio`: the stage ends early, once the column has landed and
+    KE/(W·D) is below that ratio (the slow frictionless creep that follows is cut short by the
+    friction switch; `settle` then brings the frictional packing to rest). Returns True if it
+    ended early."""
     dep = scene.cfg["deposition"]
     peak = {"ke": 0.0, "switched": dep["settle_damping"] == dep["damping"]}
+    early = scene.cfg.get("loading", {}).get("switch_ke_ratio")
+
+    def landed(state):
+        return peak["ke"] > 0 and state["kinetic_energy"] < dep["settle_ke_fraction"] * peak["ke"]
+
+    def done(state):
+        if at_rest(scene, state):
+            return True
+        return early is not None and landed(state) and state["ke_ratio"] < early
 
     def schedule(state):
         peak["ke"] = max(peak["ke"], state["kinetic_energy"])
-        if not peak["switched"] and state["kinetic_energy"] < dep["settle_ke_fraction"] * peak["ke"]:
+        if not peak["switched"] and landed(state):
             O.engines[-1].damping = dep["settle_damping"]
             peak["switched"] = True
             scene.settle_switch_iter = O.iter
@@ -138,8 +153,13 @@ def deposition(scene):
                   f"iter {O.iter}", flush=True)
 
     scene.settle_switch_iter = None
-    run_stage(scene, "deposition", dep["max_time"], lambda s: at_rest(scene, s),
-              on_check=schedule)
+    state = run_stage(scene, "deposition", dep["max_time"], done, on_check=schedule)
+    return not at_rest(scene, state)
+
+
+def settle(scene):
+    """After an early friction switch: the frictional packing comes to rest (Case 2)."""
+    run_stage(scene, "settle", scene.cfg["deposition"]["max_time"], lambda s: at_rest(scene, s))
 
 
 def friction_switch(scene):

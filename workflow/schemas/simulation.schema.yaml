@@ -164,6 +164,10 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.01
+      switch_ke_ratio:
+        description: 'absent (default) - the frictionless deposition runs to rest, as the study does. Set - it ends as soon as the column has landed (kinetic energy below deposition.settle_ke_fraction × its peak) and KE/(W·D) is below this ratio; friction φ₁ is then switched on and a stage "settle" brings the packing to rest before the pre-load record and the footing (a speed lever, PROTOCOL.md)'
+        type: number
+        exclusiveMinimum: 0
       approach:
         description: '"push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction); "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
         type: string
