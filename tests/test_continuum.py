@@ -35,28 +35,75 @@ def test_square_lattice_example():
     assert comp["13"] == pytest.approx(0.0, abs=1e-12)
 
 
-def flamant_strip(x, zp, p, a):
-    """Strip load as the integral of Flamant's line-load solution, P = p dξ at the surface point ξ:
-    σ_zz = 2P z'³/(π r⁴), σ_xx = 2P x² z'/(π r⁴), σ_xz = 2P x z'²/(π r⁴) (compression positive)."""
-    def f(kind):
+def flamant_strip_h_up(x, h, h_surface, p, a, x0=0.0):
+    """Strip load as the integral of Flamant's line-load solution, written directly in the data's
+    frame (x, h) with h UP (independent of continuum.py): a line load P = p dξ at the surface point
+    (ξ, h_surface) gives a purely radial stress σ_rr = 2P cos β/(π r) (compression positive) along
+    n = (x − ξ, h − h_surface)/r, cos β = z'/r with z' = h_surface − h, i.e. σ = σ_rr n ⊗ n:
+    σ_xx = 2P dx² z'/(π r⁴), σ_hh = 2P z'³/(π r⁴), σ_xh = 2P dx (−z') z'/(π r⁴)."""
+    zp = h_surface - h
+
+    def f(i, j):
         def integrand(xi):
-            dx = x - xi
-            r4 = (dx * dx + zp * zp) ** 2
-            num = {"xx": dx * dx * zp, "zz": zp ** 3, "xz": dx * zp * zp}[kind]
-            return 2 * p * num / (np.pi * r4)
-        return integrate.quad(integrand, -a, a, epsabs=1e-13 * p, epsrel=1e-9, limit=200)[0]
-    return f("xx"), f("zz"), f("xz")
+            n = np.array([x - xi, h - h_surface])
+            r2 = n @ n
+            return 2 * p * zp / (np.pi * r2 * r2) * n[i] * n[j]
+        return integrate.quad(integrand, x0 - a, x0 + a, epsabs=1e-13 * p, epsrel=1e-9, limit=200)[0]
+    return f(0, 0), f(1, 1), f(0, 1)
 
 
-POINTS = [(0.0, 0.1), (0.08, 0.12), (0.15, 0.12), (-0.08, 0.12), (0.01, 0.005), (0.5, 0.4), (0.0225, 0.03)]
+H_SURF = 0.45
+POINTS = [(0.0, 0.1), (0.08, 0.12), (0.15, 0.12), (-0.08, 0.12), (-0.15, 0.3), (0.01, 0.005), (0.5, 0.4),
+          (0.0225, 0.03), (-0.0225, 0.03)]
 
 
 @pytest.mark.parametrize("x, zp", POINTS)
-def test_strip_load_matches_flamant_integral(x, zp):
+def test_strip_load_matches_flamant_integral_in_the_data_frame(x, zp):
     p, a = 44400.0, 0.0225
+    h = H_SURF - zp
     got = continuum.strip_load_stress(x, zp, p, a)
-    want = flamant_strip(x, zp, p, a)
+    want = flamant_strip_h_up(x, h, H_SURF, p, a)
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * p)
+    # and through total_stress (no gravity), as the analysis calls it
+    T = continuum.total_stress(x, h, H_SURF, 0.0, 0.0, p, a)
+    np.testing.assert_allclose([T[0, 0], T[1, 1], T[0, 1]], want, rtol=1e-7, atol=1e-9 * p)
+    # physical sign in (x, h-up): the load pushes grains away from the footing, σ_xh < 0 right of it
+    if abs(x) > 1e-12:
+        assert np.sign(want[2]) == -np.sign(x)
+
+
+def _divergence(x, h, step, **kw):
+    """Central finite differences of continuum.total_stress in (x, h):
+    (∂σ_xx/∂x + ∂σ_xh/∂h, ∂σ_xh/∂x + ∂σ_hh/∂h)."""
+    def T(xx, hh):
+        return continuum.total_stress(xx, hh, **kw)
+    dTdx = (T(x + step, h) - T(x - step, h)) / (2 * step)
+    dTdh = (T(x, h + step) - T(x, h - step)) / (2 * step)
+    return dTdx[..., 0, 0] + dTdh[..., 0, 1], dTdx[..., 1, 0] + dTdh[..., 1, 1]
+
+
+@pytest.mark.parametrize("x0, h_load", [(0.0, None), (0.004, 0.43)], ids=["centred-at-surface", "offset-at-base"])
+def test_total_field_is_in_equilibrium_in_the_data_frame(x0, h_load):
+    """∂σ_xx/∂x + ∂σ_xh/∂h = 0 and ∂σ_xh/∂x + ∂σ_hh/∂h = −γ (compression positive, gravity along −h),
+    on a grid of 9 × 8 points for both signs of x, under and beside the footing, gravity + load.
+
+    Tolerance: 1e-6 of the local stress gradient scale γ + p/z'. The central-difference error at
+    step 1e-6 m is ~ step²·p/z'³ ≲ 1e-8 of that scale (z' ≥ 0.02 m) and rounding ~ 1e-16·σ/step
+    ≲ 1e-8 of it; the wrong (depth-frame) sign of σ_xh leaves residuals of order 2|∂σ_xh/∂h|,
+    i.e. ~0.1–1 of p/z' (checked: the flipped sign fails this test)."""
+    H, gamma, K0, p, a = 0.45, 2.05e4, 0.6, 44400.0, 0.0225
+    level = H if h_load is None else h_load
+    xs = np.array([-0.3, -0.12, -0.05, -0.015, 0.0, 0.015, 0.05, 0.12, 0.3]) + x0
+    depths = np.array([0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.4])
+    X, Zp = np.meshgrid(xs, depths)
+    Hh = level - Zp
+    rx, rh = _divergence(X, Hh, 1e-6, H=H, gamma=gamma, K0=K0, p=p, a=a, x0=x0, h_load=h_load)
+    scale = gamma + p / Zp
+    assert np.max(np.abs(rx) / scale) < 1e-6, np.max(np.abs(rx) / scale)
+    assert np.max(np.abs(rh + gamma) / scale) < 1e-6, np.max(np.abs(rh + gamma) / scale)
+    # both signs of x are on the grid, and the load's shear matters there (the test has power)
+    sxz = continuum.total_stress(X, Hh, H, gamma, K0, p, a, x0, h_load)[..., 0, 1]
+    assert np.any(sxz > 0.01 * p) and np.any(sxz < -0.01 * p)
 
 
 @pytest.mark.parametrize("x, zp", POINTS)

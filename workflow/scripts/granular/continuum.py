@@ -2,8 +2,10 @@
 
 Conventions (the same as the run files and ensemble.nc):
 
-* 2D, x horizontal, h height above the floor, depth z' = H − h below the free surface at height H;
-* compression positive;
+* 2D, x horizontal, h height above the floor (pointing UP), depth z' = H − h below the free surface
+  at height H; every tensor here is in the (x, h) frame, "z" in a component name means h (up);
+* compression positive; gravity acts along −h, so a field in this frame satisfies
+  ∂σ_xx/∂x + ∂σ_xz/∂h = 0 and ∂σ_xz/∂x + ∂σ_zz/∂h = −γ;
 * a stress tensor is an array (..., 2, 2) indexed (x, z): T[..., 0, 0] = σ_xx, T[..., 1, 1] = σ_zz,
   T[..., 0, 1] = σ_xz (first index: branch-vector direction, as in Σ_ij of the run file).
 
@@ -43,12 +45,22 @@ def gravity_stress(depth, gamma, K0):
 
 
 def strip_load_stress(x, depth, p, a, x0=0.0):
-    """Uniform strip load p on |x − x₀| < a on the surface of an elastic half-space (brief's formulas).
+    """Uniform strip load p on |x − x₀| < a on the surface of an elastic half-space, in the data's
+    frame (x, h) with h pointing UP (the run files, ensemble.nc and the analysis).
 
-    θ₁ = atan((x − x₀ + a)/z'), θ₂ = atan((x − x₀ − a)/z'), α = θ₁ − θ₂;
-    σ_zz = (p/π)[α + sin θ₁ cos θ₁ − sin θ₂ cos θ₂], σ_xx = (p/π)[α − sin θ₁ cos θ₁ + sin θ₂ cos θ₂],
-    σ_xz = (p/π)[sin² θ₁ − sin² θ₂]. Returns (σ_xx, σ_zz, σ_xz); points at or above the surface
-    (z' ≤ 0) get the limit just below it (zero outside the strip, p under it)."""
+    θ₁ = atan((x − x₀ + a)/z'), θ₂ = atan((x − x₀ − a)/z'), α = θ₁ − θ₂, z' = depth below the loaded
+    surface:
+
+        σ_xx = (p/π)[α − sin θ₁ cos θ₁ + sin θ₂ cos θ₂],
+        σ_zz = (p/π)[α + sin θ₁ cos θ₁ − sin θ₂ cos θ₂]   (σ_hh, vertical),
+        σ_xz = −(p/π)[sin² θ₁ − sin² θ₂]                  (σ_xh: negative right of the footing).
+
+    The textbook shear (p/π)[sin² θ₁ − sin² θ₂] is written in (x, z') axes with the depth pointing
+    down; flipping the vertical axis flips the sign of the mixed component, hence the minus here
+    (../shared/BRIEF.md, "Continuum solution"). With it the field satisfies equilibrium in (x, h):
+    ∂σ_xx/∂x + ∂σ_xh/∂h = 0, ∂σ_xh/∂x + ∂σ_hh/∂h = 0 (tests/test_continuum.py). Returns
+    (σ_xx, σ_zz, σ_xz); points at or above the surface (z' ≤ 0) get the limit just below it (zero
+    outside the strip, p under it)."""
     xr = np.asarray(x, float) - x0
     zp = np.clip(np.asarray(depth, float), 1e-300, None)
     t1 = np.arctan((xr + a) / zp)
@@ -56,7 +68,7 @@ def strip_load_stress(x, depth, p, a, x0=0.0):
     alpha = t1 - t2
     sc = np.sin(t1) * np.cos(t1) - np.sin(t2) * np.cos(t2)
     k = p / np.pi
-    return k * (alpha - sc), k * (alpha + sc), k * (np.sin(t1) ** 2 - np.sin(t2) ** 2)
+    return k * (alpha - sc), k * (alpha + sc), -k * (np.sin(t1) ** 2 - np.sin(t2) ** 2)
 
 
 def strip_load_principal(x, depth, p, a, x0=0.0):
