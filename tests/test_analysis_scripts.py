@@ -27,7 +27,7 @@ def analysis_config():
     schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "analysis.schema.yaml").read_text())
     cfg = {k: v["default"] for k, v in schema["properties"].items() if "default" in v}
     cfg["application"] = {k: v["default"] for k, v in schema["properties"]["application"]["properties"].items()}
-    cfg.update(ks_mc=49, expected_mc=1000, rotation_bootstrap=200)
+    cfg.update(ks_mc=49, rotation_bootstrap=200)
     cfg["application"].update(n_values=[1, 5, 20], trials=2000)
     return cfg
 
@@ -52,24 +52,102 @@ def results(ensembles):
 
 
 def test_scene_analysis_finds_the_hypothesis(results):
+    """The synthetic ensembles follow the hypothesis exactly (per packing, load at the surface, in the
+    physical (x, h-up) frame; tests/synthetic_ensemble.py, an implementation independent of
+    continuum.py), so with the default load_level "surface" every mean test must hold and the
+    predicted distributions must fit."""
+    assert results["case2"]["load_level"] == "surface" and results["case1"]["load_level"] is None
+    n_tests = 0
     for scene, res in results.items():
         assert res["n_ok"] == N_RUNS - 1 and res["failed_seeds"] == [3]
         assert res["H"] == pytest.approx(synth.TRUTH["H"], abs=0.002)
         assert res["profile"]["r2"] > 0.99 and res["profile"]["K0"] == pytest.approx(synth.TRUTH["K0"], abs=0.02)
+        assert res["parameters"]["correlation"]["H-gamma"] < -0.9          # γH fixed by the weight
         for name, p in res["points"].items():
+            for c in analysis.ALL_COMPONENTS:
+                t = p["components"][c]["mean_test"]
+                # 4 SE of the paired difference (|t| < 4); over the 54 tests here P(any |t| > 4) < 0.5 %
+                assert abs(t["t"]) < 4, (scene, name, c, t)
+                assert t["size"] == pytest.approx(0.05)
+                n_tests += 1
             for c in ("11", "33", "13"):
                 e = p["components"][c]
                 assert e["fit"]["predicted"]["ks_pvalue"] > 1e-3, (scene, name, c)
-                dev = abs(e["sample_mean"] - e["expected"])
-                assert dev < 4 * e["standard_error"] + (e["interval"][1] - e["interval"][0]), (scene, name, c)
             assert p["components"]["13"]["families"]["best"] == "laplace"
             assert abs(p["rotation"]["difference_deg"]) < 8, (scene, name)
+    assert n_tests == 54
     assert "O_packing" in results["case1"]["points"] and "A+A_m" in results["case2"]["points"]
-    # mirror: the continuum shear flips sign
     pts = results["case2"]["points"]
+    # mirror: the continuum shear flips sign
     assert pts["A_m"]["components"]["xz"]["expected"] == pytest.approx(-pts["A"]["components"]["xz"]["expected"],
                                                                        rel=0.05)
+    # the physical sign in the data's frame: right of the footing σ_xh < 0, the samples agree (4 SE)
+    for name, sign in (("A", -1), ("B", -1), ("A_m", 1), ("B_m", 1)):
+        e = pts[name]["components"]["xz"]
+        assert np.sign(e["expected"]) == sign and sign * e["sample_mean"] > 4 * e["standard_error"], name
     assert not results["case2"]["boundary_check"]["ok"]     # the brief's box: floor at ≈ 0.06 p
+    assert results["case1"]["settlement"] is None and results["case2"]["settlement"] is None
+
+
+def test_expected_values_are_per_packing(ensembles, results):
+    """Oracle: the per-run variables of ensemble.nc and the closed-form gravity stress. Case 1 at O:
+    one packing's expected Σ_zz is γ_i(H_i − h)V^c; the interval is the central 95 % of those, the
+    expected ensemble mean their mean with SE sd/√n."""
+    with xr.open_dataset(ensembles["case1"]) as ds:
+        ok = ds["status"].values == "ok"
+        zz = ds["gamma"].values[ok] * (ds["H"].values[ok] - 0.10) * synth.TRUTH["vc"]
+    e = results["case1"]["points"]["O"]["components"]["zz"]
+    assert e["expected"] == pytest.approx(zz.mean(), rel=1e-12)
+    assert e["expected_se"] == pytest.approx(zz.std(ddof=1) / np.sqrt(len(zz)), rel=1e-9)
+    assert e["interval"] == pytest.approx(list(np.quantile(zz, [0.025, 0.975])), rel=1e-12)
+    assert e["sd_expected"] == pytest.approx(zz.std(ddof=1), rel=1e-9)
+    # the one-packing interval is much wider than the ensemble mean's uncertainty
+    assert e["interval"][1] - e["interval"][0] > 10 * 2 * 1.96 * e["expected_se"]
+    assert "levels" not in e                              # Case 1: no load, no load level
+
+
+def test_load_level_base_side_by_side_and_selected(ensembles, results):
+    """Both load levels are in every Case 2 entry; `load_level: base` only changes which the tests use.
+    The synthetic load sits at the surface, the footing base 3 D below it: with the load at the base
+    the expected Σ_zz at O is about 30 % higher, far outside the sample mean (the test rejects)."""
+    cfg = dict(analysis_config(), load_level="base")
+    with xr.open_dataset(ensembles["case2"]) as ds:
+        ds.load()
+    base = analysis.scene_analysis(ds, cfg)
+    assert base["load_level"] == "base" and base["load_levels"] == ["surface", "base"]
+    surf = results["case2"]["points"]["O"]["components"]["zz"]
+    e = base["points"]["O"]["components"]["zz"]
+    assert e["levels"]["surface"]["expected"] == pytest.approx(surf["levels"]["surface"]["expected"], rel=1e-12)
+    assert e["levels"]["base"]["expected"] == pytest.approx(surf["levels"]["base"]["expected"], rel=1e-12)
+    assert e["expected"] == e["levels"]["base"]["expected"]
+    assert surf["expected"] == surf["levels"]["surface"]["expected"]
+    assert e["levels"]["base"]["expected"] > 1.2 * e["levels"]["surface"]["expected"]
+    assert e["mean_test"]["pass"] is False and e["mean_test"]["pvalue"] < 1e-3
+    assert surf["mean_test"]["pass"] is True and surf["levels"]["base"]["mean_test"]["pvalue"] < 1e-3
+    assert set(base["points"]["A"]["continuum_by_level"]) == {"surface", "base"}
+    rows = [r for r in analysis.component_rows({"case2": base}) if r["point"] == "O" and r["component"] == "zz"]
+    assert rows[0]["load_level"] == "base" and rows[0]["expected"] == rows[0]["expected_base"]
+    assert rows[0]["expected_surface"] == pytest.approx(surf["expected"])
+
+
+def test_settlement_block_when_the_variables_exist(ensembles):
+    with xr.open_dataset(ensembles["case2"]) as ds:
+        ds.load()
+    n = ds.sizes["run"]
+    start = ds["H"].values + 0.001
+    ds["footing_start_h"] = ("run", start)
+    ds["settlement"] = ("run", start - ds["footing_bottom_h"].values)
+    res = analysis.scene_analysis(ds, analysis_config())
+    ok = ds["status"].values == "ok"
+    want = (start - ds["footing_bottom_h"].values)[ok]
+    block = res["settlement"]["settlement"]
+    assert block["n"] == n - 1 and block["mean"] == pytest.approx(want.mean())
+    assert block["sd"] == pytest.approx(want.std(ddof=1))
+    assert block["interval"] == pytest.approx(list(np.quantile(want, [0.025, 0.975])))
+    assert res["settlement"]["mean_over_D"] == pytest.approx(want.mean() / 0.01)
+    assert res["settlement"]["footing_start_h"]["mean"] == pytest.approx(start[ok].mean())
+    row = analysis.scene_rows({"case2": res})[0]
+    assert row["settlement_mean"] == pytest.approx(want.mean()) and row["load_level"] == "surface"
 
 
 def test_study_summary_bp_regression(results):
@@ -122,8 +200,16 @@ def test_scripts_end_to_end(ensembles, tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())   # strict JSON: NaN written as null
     assert set(summary["scenes"]) == {"case1", "case2"}
     comp = summary["scenes"]["case2"]["points"]["A"]["components"]["11"]
-    for key in ("expected", "interval", "sample_mean", "standard_error", "n", "fit", "families"):
+    for key in ("expected", "expected_se", "interval", "sample_mean", "standard_error", "n", "fit", "families",
+                "mean_test", "levels"):
         assert key in comp
+    assert set(comp["levels"]) == {"surface", "base"} and summary["scenes"]["case2"]["load_level"] == "surface"
+    import pandas as pd
+    table = pd.read_csv(tables["components"])
+    for col in ("load_level", "expected", "expected_se", "t", "t_pvalue", "t_pass", "expected_surface",
+                "expected_base", "interval_lo_base", "t_pvalue_base"):
+        assert col in table.columns, col
+    assert "inside" not in table.columns
     assert len(summary["application"]) == 3
     figs = {"bp": str(tmp_path / "bp.png"), "application": str(tmp_path / "app.png")}
     _run("plot_study.py", _sm({"summary": str(tmp_path / "summary.json")}, figs, tmp_path / "study.log"))

@@ -164,22 +164,72 @@ def test_boundary_check():
     assert continuum.boundary_load_ratio(1.0, 0.45, 0.0, 0.0225)["max"] == 0.0
 
 
-def test_expected_extensive_interval():
-    vc = 2.5e-5
-    mean = {"H": 0.45, "gamma": 2.1e4, "K0": 0.6, "p": 44400.0, "x0": 0.0}
-    sd = {"H": 0.002, "gamma": 200.0, "K0": 0.02, "p": 500.0, "x0": 0.001}
-    res = continuum.expected_extensive(0.08, 0.35, vc, mean, sd, a=0.0225, n_mc=2000, seed=1)
-    T = continuum.total_stress(0.08, 0.35, 0.45, 2.1e4, 0.6, 44400.0, 0.0225) * vc
-    assert res["zz"]["expected"] == pytest.approx(T[1, 1])
-    assert res["xz"]["expected"] == pytest.approx(T[0, 1])
-    for k in ("xx", "zz", "xz", "11", "33", "13", "theta", "s"):
-        lo, hi = res[k]["interval"]
-        assert lo <= res[k]["expected"] <= hi
-    assert res["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * T[1, 1])
-    # linear propagation check for Σ_zz away from the load: ∂Σ_zz/∂H = γ V^c dominates
-    res1 = continuum.expected_extensive(0.0, 0.10, vc, {"H": 0.45, "gamma": 2.1e4, "K0": 0.6},
-                                        {"H": 0.002}, n_mc=20000, seed=2)
-    assert res1["zz"]["sd"] == pytest.approx(2.1e4 * vc * 0.002, rel=0.05)
-    # no uncertainty: a point interval
-    res0 = continuum.expected_extensive(0.0, 0.10, vc, {"H": 0.45, "gamma": 2.1e4, "K0": 0.6})
-    assert res0["zz"]["interval"] == pytest.approx([res0["zz"]["expected"]] * 2)
+def test_packing_tensors_one_continuum_per_packing():
+    rng = np.random.default_rng(3)
+    n, a = 50, 0.0225
+    params = {"H": 0.46 + rng.normal(0, 0.003, n), "gamma": 2.05e4 + rng.normal(0, 100, n),
+              "K0": 0.55 + rng.normal(0, 0.01, n), "p": 44400 * (1 + rng.normal(0, 0.01, n)),
+              "x0": rng.normal(0, 5e-4, n), "h_base": 0.43 + rng.normal(0, 0.002, n)}
+    for level, key in (("surface", "H"), ("base", "h_base")):
+        T = continuum.packing_tensors(0.08, 0.35, params, a, level)
+        for i in range(0, n, 7):
+            want = continuum.total_stress(0.08, 0.35, params["H"][i], params["gamma"][i], params["K0"][i],
+                                          params["p"][i], a, params["x0"][i], params[key][i])
+            np.testing.assert_allclose(T[i], want, rtol=1e-13)
+    # Case 1 (no load keys, or NaN load) and a NaN parameter
+    T1 = continuum.packing_tensors(0.0, 0.1, {k: params[k] for k in ("H", "gamma", "K0")})
+    np.testing.assert_allclose(T1[:, 1, 1], params["gamma"] * (params["H"] - 0.1))
+    bad = dict(params, gamma=np.where(np.arange(n) == 4, np.nan, params["gamma"]))
+    T = continuum.packing_tensors(0.0, 0.35, bad, a, "base")
+    assert np.isnan(T[4]).all() and np.isfinite(np.delete(T, 4, axis=0)).all()
+    with pytest.raises(ValueError, match="load_level"):
+        continuum.packing_tensors(0.0, 0.35, params, a, "footing")
+
+
+def test_expected_summary_joint_spread_against_closed_form():
+    """Case 1 at O with γH fixed by the weight (γ = W/H per packing): Σ_zz = γ(H − h)V^c =
+    W(1 − h/H)V^c, so one packing's expected value moves with H only, by W h V^c/H² per metre, far
+    less than drawing H and γ independently would say. Oracle: the closed form evaluated per packing
+    with numpy (quantiles, mean, sd/√n)."""
+    rng = np.random.default_rng(7)
+    n, vc, h, W = 400, 2.5e-5, 0.10, 2.05e4 * 0.46
+    H = 0.46 + rng.normal(0, 0.003, n)
+    params = {"H": H, "gamma": W / H, "K0": np.full(n, 0.55)}
+    E = continuum.packing_tensors(0.0, h, params) * vc
+    summary, comps, frame = continuum.expected_summary(E, 0.95)
+    zz = W * (1 - h / H) * vc
+    assert frame == pytest.approx(0.0, abs=1e-15)
+    assert summary["zz"]["expected"] == pytest.approx(zz.mean(), rel=1e-12)
+    assert summary["zz"]["expected_se"] == pytest.approx(zz.std(ddof=1) / np.sqrt(n), rel=1e-10)
+    assert summary["zz"]["interval"] == pytest.approx(list(np.quantile(zz, [0.025, 0.975])), rel=1e-12)
+    np.testing.assert_allclose(comps["11"], zz, rtol=1e-12)
+    # linearised width of the one-packing interval: 2·1.96·W h V^c sd(H)/H²; the independent-draw
+    # width would be ~ 2·1.96·V^c·sqrt((γ sd H)² + ((H − h) sd γ)²), several times larger
+    lin = 2 * 1.96 * W * h * vc * 0.003 / 0.46 ** 2
+    width = summary["zz"]["interval"][1] - summary["zz"]["interval"][0]
+    assert width == pytest.approx(lin, rel=0.15)        # 15 %: sampling error of two 2.5 % quantiles at n = 400
+    sd_gamma = np.std(W / H)
+    independent = 2 * 1.96 * vc * np.hypot(W / 0.46 * 0.003, (0.46 - h) * sd_gamma)
+    assert independent > 3 * width
+
+
+def test_expected_summary_fixed_frame_and_shear():
+    """The fixed frame is the principal frame of the mean expected tensor: there the mean expected
+    Σ₁₃ vanishes although one packing's E₁₃ need not; a frame given explicitly is used as is."""
+    rng = np.random.default_rng(11)
+    n, a, vc = 200, 0.0225, 2.5e-5
+    params = {"H": 0.46 + rng.normal(0, 0.003, n), "gamma": np.full(n, 2.05e4), "K0": np.full(n, 0.55),
+              "p": np.full(n, 44400.0), "x0": rng.normal(0, 0.003, n), "h_base": np.full(n, 0.43)}
+    E = continuum.packing_tensors(0.08, 0.35, params, a) * vc
+    summary, comps, frame = continuum.expected_summary(E, 0.95)
+    assert frame == pytest.approx(continuum.rotation_angle(E.mean(axis=0)))
+    assert summary["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * summary["11"]["expected"])
+    assert summary["13"]["sd"] > 1e-3 * summary["11"]["expected"]          # x0 moves the per-packing axes
+    assert summary["xz"]["expected"] < 0 and summary["theta"]["expected"] > 0      # right of the footing, h up
+    other, _, f2 = continuum.expected_summary(E, 0.95, theta=0.1)
+    assert f2 == 0.1 and other["theta"]["expected"] == pytest.approx(frame)
+    assert other["11"]["expected"] == pytest.approx(np.mean(continuum.rotate(E, 0.1)[0]))
+    # NaN tensors are left out; nothing left: NaN summary
+    E[3] = np.nan
+    assert continuum.expected_summary(E)[0]["zz"]["n"] == n - 1
+    assert np.isnan(continuum.expected_summary(np.full((2, 2, 2), np.nan))[0]["zz"]["expected"])

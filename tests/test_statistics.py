@@ -116,3 +116,25 @@ def test_ensemble_profile(rng):
     assert res["gamma"] == pytest.approx(gamma, abs=4 * res["gamma_se"])
     assert res["K0"] == pytest.approx(K0, rel=0.02) and res["r2"] > 0.99
     assert res["porosity"] == pytest.approx(1 - gamma / (2600 * 9.81), abs=0.01)
+
+
+def test_mean_difference_test_has_its_stated_size_and_power(rng):
+    """Paired differences d_i = Σ_i − E_i with Σ_i ~ Exp(E_i) (the hypothesis, each packing its own
+    expected value E_i): the one-sample t test rejects mean(d) = 0 at size α = 0.05. 2000 ensembles of
+    400 packings: the rejection rate's binomial SE is sqrt(0.05·0.95/2000) = 0.0049; the t test is a
+    little liberal on skewed differences (0.051 seen here), so allow 4 SE around 0.05."""
+    reps, n = 2000, 400
+    rejected = 0
+    for _ in range(reps):
+        E = 0.3 * (1 + rng.normal(0, 0.05, n))
+        res = st.mean_difference_test(rng.exponential(E) - E, level=0.95)
+        rejected += not res["pass"]
+    assert abs(rejected / reps - 0.05) < 4 * np.sqrt(0.05 * 0.95 / reps)
+    # a mean 20 % above the expected values is found at this n (the test has power); the report gives t, p
+    E = np.full(n, 0.3)
+    res = st.mean_difference_test(rng.exponential(1.2 * E) - E)
+    assert res["pass"] is False and res["t"] > 0 and res["size"] == pytest.approx(0.05)
+    assert res["mean_difference"] == pytest.approx(0.06, abs=4 * res["se_difference"])
+    # undefined: too few values or no spread
+    assert st.mean_difference_test([1.0])["pass"] is None
+    assert st.mean_difference_test(np.zeros(5))["pass"] is None

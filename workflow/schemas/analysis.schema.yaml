@@ -9,17 +9,23 @@ properties:
     exclusiveMinimum: 0
     exclusiveMaximum: 1
     default: 0.95
-    description: confidence level of every interval (expected values, fits, regressions)
+    description: confidence level of every interval (expected values, fits, regressions); the mean test's size is 1 − level
   seed:
     type: integer
     minimum: 0
     default: 20240501
     description: seed of every Monte Carlo / bootstrap draw of the analysis
-  expected_mc:
-    type: integer
-    minimum: 100
-    default: 4000
-    description: Monte Carlo parameter draws propagating the uncertainty of H, γ, K0 and the footing into the expected-value intervals
+  load_level:
+    type: string
+    enum: [surface, base]
+    default: surface
+    description: >
+      Case 2: where the continuum's strip load sits for the hypothesis tests (the mean test, the
+      predicted distributions, the principal frame, b-P and the rotation test). "surface": at each
+      packing's fitted free surface H, what the study does (it reports the footing's displacement as
+      very small); "base": at that packing's footing base. Both levels are always evaluated and
+      reported side by side (analysis.json "levels", components.csv expected_surface/expected_base);
+      this key only chooses which one the tests use.
   ks_mc:
     type: integer
     minimum: 0

@@ -3,20 +3,48 @@
 Conventions and choices (the report's captions point here):
 
 * Only runs with status "ok" and finite stresses are samples.
-* Continuum parameters come from the same packings: H, γ, K₀ are the means over the runs of the
-  per-run gravity regressions; their uncertainty (the sd fed to continuum.expected_extensive) is that
-  of one packing: sqrt(between-run variance + mean squared regression standard error), i.e. the
-  interval says where the continuum value of one packing of the ensemble lies. K₀ has no regression
-  error, only its between-run spread. Case 2 adds the footing's actual load p = F/(2a), centre x₀ and
-  base height (the load is applied there), each with its between-run spread.
-* Components: xx, zz, xz of Σ in x–z axes (Σ_xz = stress[..., 0, 1], branch index first, as stored),
-  and 11, 33, 13 in the principal frame of the central continuum solution at the point, after
-  symmetrising each sample tensor (continuum module docstring).
-* A sample mean is "inside" when its 95 % interval (mean ± z·se) overlaps the expected interval.
+* The continuum is evaluated PER PACKING, with that packing's own parameters (continuum.packing_tensors):
+  its gravity fit H, γ, K₀ and, in Case 2, its footing's load p = |F|/(2a), centre x₀ and base height.
+  No parameter is drawn at random: the parameters' joint spread between packings (corr(H, γ) is strongly
+  negative, γH is fixed by the weight) is carried by the packings themselves. Every sample i (one cell
+  of one packing) has its own expected tensor E_i; a mirror sample's E_i is that packing's continuum at
+  the mirror point, reflected like the sample.
+* Two expected quantities per point and component (continuum.expected_summary):
+  - "interval": where ONE packing's expected value lies (central `level` quantiles over the packings
+    of E_i), "sd_expected" its spread;
+  - "expected": the expected ENSEMBLE mean, mean_i E_i, with "expected_se" = sd(E_i)/√n.
+  A per-packing fit error is not added on top: it is part of the between-packing spread of the fitted
+  parameters, so it is already in the spread of E_i.
+* The test of the mean ("mean_test", statistics.mean_difference_test): the paired differences
+  d_i = Σ_i − E_i (sample minus its own packing's expected value, the same component in the same
+  frame), a one-sample t test of mean(d) = 0 (scipy.stats.ttest_1samp) of size α = 1 − `level`:
+  "pass" when p ≥ α. It tests whether the ensemble's mean stress equals the continuum's expected mean
+  given each packing's parameters; it assumes the d_i independent, which holds between packings (one
+  cell per packing and point) but not inside the packing sample (neighbouring grains of one packing are
+  correlated, ../shared/NOTES.md) nor fully for a pooled point + mirror pair (two cells of one packing).
+* Load level (Case 2; analysis key `load_level`, default "surface"): the strip load sits at each
+  packing's free surface H ("surface", what the study does) or at its footing's base ("base").
+  Both are evaluated side by side for every point ("levels"); the selected one gives "expected",
+  "interval", the frame, the mean test, the predicted distributions, b–P and the rotation test. The
+  other level's components are given in the same fixed frame (its own θ, σ₁, σ₃ under
+  "continuum_by_level"), so both compare with the same sample means.
+* Components: xx, zz, xz of Σ in x–h axes (Σ_xz = stress[..., 0, 1], branch index first, as stored;
+  h up, the continuum module's frame), and 11, 33, 13 in ONE FIXED FRAME per point: the principal frame
+  θ̄ of the expected ensemble-mean tensor Ē = mean_i E_i (selected load level), after symmetrising each
+  sample tensor (continuum module docstring). Not the per-packing frames: a pooled sample rotated
+  into frames that differ per packing would mix directions, and the mean tensor would have no single
+  frame to test. In the fixed frame mean_i E_i,13 = 0 exactly, though one packing's E_i,13 need not
+  be 0; the paired differences use E_i in the same frame.
+* Distribution fits of the pooled sample (KS against the predicted and the fitted exponential,
+  Laplace): the predicted mean (normal components) and location (shear) are the expected ensemble
+  mean in that frame.
 * Mirror points are analysed on their own (their expected value is evaluated at x → −x, where the
   continuum σ_xz has the opposite sign) and, pooled with their original after reflection
   (continuum.mirror), as "<point>+<point>_m".
-* b–P: b = E|Σ₁₃| (Laplace diversity about 0 in the principal frame), P = ½(mean Σ₁₁ + mean Σ₃₃).
+* b–P: b = E|Σ₁₃| in the fixed frame (Laplace diversity about the expected mean, 0), P = ½(mean Σ₁₁ +
+  mean Σ₃₃). Rotation test: the measured mean tensor's principal rotation against θ̄.
+* Settlement (Case 2, when ensemble.nc has `settlement` and `footing_start_h`): mean, sd and quantiles
+  over the ok runs; absent variables give `settlement: null`.
 """
 import json
 
@@ -58,7 +86,9 @@ def _spread(values, se=None):
 
 
 def continuum_parameters(ds):
-    """(mean, sd, footing half-width a) of the continuum parameters, from the ok runs."""
+    """(mean, sd, footing half-width a) of the continuum parameters over the ok runs: a description
+    of the ensemble (and the central solution of the application's frame and of the box check), not
+    the source of the expected values, which are evaluated per packing (packing_parameters)."""
     ok = ok_runs(ds)
     mean, sd = {}, {}
     for k, se in (("H", "H_se"), ("gamma", "gamma_se"), ("K0", None)):
@@ -72,25 +102,70 @@ def continuum_parameters(ds):
     return mean, sd, a
 
 
+def packing_parameters(ds):
+    """Per-packing continuum parameters of the ok runs (arrays over continuum.PARAMETERS, in ok-run
+    order) and the footing half-width a (0 in Case 1)."""
+    ok = ok_runs(ds)
+    params = {k: np.asarray(ds[k].values[ok], float) for k in ("H", "gamma", "K0")}
+    a = 0.0
+    if "footing_width" in ds.attrs:
+        a = 0.5 * float(ds.attrs["footing_width"])
+        params["p"] = np.abs(np.asarray(ds["footing_force"].values[ok], float)) / (2 * a)
+        params["x0"] = np.asarray(ds["footing_x"].values[ok], float)
+        params["h_base"] = np.asarray(ds["footing_bottom_h"].values[ok], float)
+    return params, a
+
+
+def parameter_correlation(params):
+    """Pearson correlation between runs of every pair of per-packing parameters (finite runs)."""
+    keys = [k for k in continuum.PARAMETERS if k in params]
+    out = {}
+    for i, k in enumerate(keys):
+        for m in keys[i + 1:]:
+            u, v = np.asarray(params[k], float), np.asarray(params[m], float)
+            good = np.isfinite(u) & np.isfinite(v)
+            if good.sum() > 2 and np.std(u[good]) > 0 and np.std(v[good]) > 0:
+                out[f"{k}-{m}"] = float(np.corrcoef(u[good], v[good])[0, 1])
+            else:
+                out[f"{k}-{m}"] = float("nan")
+    return out
+
+
 # ---------------------------------------------------------------------------------------------- #
 # one point
 # ---------------------------------------------------------------------------------------------- #
-def point_analysis(T, expected, cfg, seed=0):
-    """All statistics of the sample tensors T (n, 2, 2) at one point, against `expected` (from
-    continuum.expected_extensive). Returns {"components": {c: {...}}, "rotation": {...}, "b_P": {...}}."""
+def point_analysis(T, E_by_level, selected, cfg, seed=0):
+    """All statistics of the sample tensors T (n, 2, 2) at one point against their per-sample
+    continuum tensors E_by_level {level: (n, 2, 2) extensive, aligned with T} (module docstring);
+    `selected` names the level the tests use. Returns {"continuum", "continuum_by_level",
+    "components": {c: {...}}, "rotation", "b_P", "n_no_continuum"}."""
     level, n_mc = cfg["level"], cfg["ks_mc"]
-    T = T[np.all(np.isfinite(T), axis=(-2, -1))]
-    comps = continuum.components(T, expected["theta"]["expected"])
-    z = statistics._z(level)
+    T = np.asarray(T, float)
+    E_sel = np.asarray(E_by_level[selected], float)
+    finite_T = np.all(np.isfinite(T), axis=(-2, -1))
+    good = finite_T & np.all(np.isfinite(E_sel), axis=(-2, -1))
+    T, E = T[good], E_sel[good]
+    exp_sel, e_comps, frame = continuum.expected_summary(E, level)
+    by_level = {selected: (exp_sel, e_comps)}
+    for name, E_l in E_by_level.items():
+        if name != selected:
+            summary, comps_l, _ = continuum.expected_summary(np.asarray(E_l, float)[good], level, theta=frame)
+            by_level[name] = (summary, comps_l)
+    comps = continuum.components(T, frame)
     out = {}
     for j, c in enumerate(ALL_COMPONENTS):
         x = comps[c]
         m = statistics.sample_mean(x, level)
-        e = expected[c]
-        lo, hi = e["interval"]
-        entry = {"expected": e["expected"], "interval": e["interval"], "sample_mean": m["mean"],
-                 "standard_error": m["se"], "sd": m["sd"], "n": m["n"],
-                 "inside": bool(m["mean"] + z * m["se"] >= lo and m["mean"] - z * m["se"] <= hi)}
+        e = exp_sel[c]
+        entry = {"expected": e["expected"], "expected_se": e["expected_se"], "interval": e["interval"],
+                 "sd_expected": e["sd"], "sample_mean": m["mean"], "standard_error": m["se"], "sd": m["sd"],
+                 "n": m["n"], "load_level": selected,
+                 "mean_test": statistics.mean_difference_test(x - e_comps[c], level)}
+        if len(by_level) > 1:
+            entry["levels"] = {name: {"expected": summ[c]["expected"], "expected_se": summ[c]["expected_se"],
+                                      "interval": summ[c]["interval"],
+                                      "mean_test": statistics.mean_difference_test(x - cl[c], level)}
+                               for name, (summ, cl) in by_level.items()}
         if m["n"] >= 5:
             if c in NORMAL:
                 entry["fit"] = statistics.exponential_analysis(x, e["expected"], level, n_mc, seed + j)
@@ -100,15 +175,18 @@ def point_analysis(T, expected, cfg, seed=0):
                 entry["fit"] = statistics.laplace_analysis(x, e["expected"], level, n_mc, seed + j)
                 entry["families"] = statistics.compare_families(x, "shear")
         out[c] = entry
-    res = {"components": out}
+    keys = ("theta", "sigma1", "sigma3", "s")
+    res = {"continuum": {k: exp_sel[k] for k in keys},
+           "continuum_by_level": {name: {k: summ[k] for k in keys} for name, (summ, _) in by_level.items()},
+           "frame_theta": frame, "components": out,
+           "n_no_continuum": int(np.sum(finite_T & ~good))}
     if len(T) >= 5:
-        res["rotation"] = statistics.mean_tensor_rotation(T, expected["theta"]["expected"],
-                                                          cfg["rotation_bootstrap"], seed, level)
+        res["rotation"] = statistics.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level)
         b = out["13"]["fit"]["predicted"]
         P = 0.5 * (comps["11"] + comps["33"])
         res["b_P"] = {"b": b["scale"], "b_ci": b["scale_ci"], "P": float(np.mean(P)),
                       "P_se": float(np.std(P, ddof=1) / np.sqrt(len(P))),
-                      "b_xz": float(np.mean(np.abs(comps["xz"] - expected["xz"]["expected"])))}
+                      "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"])))}
     return res
 
 
@@ -120,14 +198,24 @@ def scene_analysis(ds, cfg):
     ok = ok_runs(ds)
     vc = float(ds.attrs["control_volume"])
     mean, sd, a = continuum_parameters(ds)
+    params, _ = packing_parameters(ds)
+    loaded = "footing_width" in ds.attrs
+    selected = cfg.get("load_level", "surface")
+    levels = list(continuum.LOAD_LEVELS) if loaded else ["surface"]
+    if selected not in levels:
+        selected = "surface"
     measurement = json.loads(ds.attrs.get("measurement_config", "{}"))
     seed = int(cfg["seed"])
     out = {"scene": str(ds.attrs.get("scene", "")), "case": int(ds.attrs.get("case", 0)),
            "n_runs": int(ds.sizes["run"]), "n_ok": int(ok.sum()),
            "failed_seeds": json.loads(ds.attrs.get("failed_seeds", "[]")),
-           "control_volume": vc, "parameters": {"mean": mean, "sd": sd, "footing_half_width": a},
+           "control_volume": vc, "load_level": selected if loaded else None,
+           "load_levels": levels if loaded else [],
+           "parameters": {"mean": mean, "sd": sd, "footing_half_width": a,
+                          "correlation": parameter_correlation(params)},
            "per_run": {k: _summary(ds[k].values[ok]) for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0")
                        if k in ds},
+           "settlement": settlement_summary(ds, ok, cfg["level"]),
            "points": {}}
     out["H"], out["porosity"], out["K0"] = mean["H"], out["per_run"]["porosity"]["mean"], mean["K0"]
     out["r2"] = out["per_run"]["r2"]["mean"]
@@ -135,38 +223,88 @@ def scene_analysis(ds, cfg):
     p_actual = mean.get("p", 0.0)
     out["boundary_check"] = continuum.boundary_load_ratio(float(ds.attrs["box_width"]), mean["H"], p_actual, a,
                                                           mean.get("x0", 0.0))
-    samples = collect_samples(ds, measurement)
-    for i, (name, (x, h, T)) in enumerate(samples.items()):
-        exp = continuum.expected_extensive(x, h, vc, mean, sd, a, cfg["expected_mc"], seed + 1000 * i, cfg["level"])
-        entry = {"x": x, "h": h, "pooled": "+" in name, "packing_sample": name.endswith("_packing"),
-                 "continuum": {k: exp[k] for k in ("theta", "sigma1", "sigma3", "s")}}
-        entry.update(point_analysis(T, exp, cfg, seed + 1000 * i))
+    for i, (name, smp) in enumerate(sample_sets(ds, measurement).items()):
+        E_by_level = {lvl: expected_tensors(smp, params, a, lvl) * vc for lvl in levels}
+        entry = {"x": smp["x"], "h": smp["h"], "pooled": "+" in name, "packing_sample": name.endswith("_packing")}
+        entry.update(point_analysis(smp["T"], E_by_level, selected, cfg, seed + 1000 * i))
         out["points"][name] = entry
     return out
 
 
-def collect_samples(ds, measurement=None):
-    """name → (x, h, sample tensors (n, 2, 2)) of the ok runs: every point, every pooled
-    point + mirror pair (the mirror's tensors reflected) and the packing sample, if any."""
+def expected_tensors(smp, params, a, load_level):
+    """Per-sample continuum tensors (n, 2, 2) (Pa) of a sample set (sample_sets): each part's point
+    evaluated with the parameters of the sample's packing, reflected for a mirror part; NaN for a
+    sample whose packing is not among the ok runs."""
+    out = []
+    n_ok = len(params["H"])
+    for px, ph, runs, reflect in smp["parts"]:
+        E = continuum.packing_tensors(px, ph, params, a, load_level)
+        runs = np.asarray(runs, int)
+        got = np.full((len(runs), 2, 2), np.nan)
+        have = (runs >= 0) & (runs < n_ok)
+        got[have] = E[runs[have]]
+        out.append(continuum.mirror(got) if reflect else got)
+    return np.concatenate(out) if out else np.zeros((0, 2, 2))
+
+
+def sample_sets(ds, measurement=None):
+    """name → {"x", "h", "T" (n, 2, 2), "parts": [(point x, point h, ok-run index per sample,
+    reflected)]} of the ok runs: every point, every pooled point + mirror pair (the mirror's tensors
+    reflected) and the packing sample, if any (its grains' packing found by sample_seed)."""
     if measurement is None:
         measurement = json.loads(ds.attrs.get("measurement_config", "{}"))
     ok = ok_runs(ds)
     comp_names = [str(c) for c in ds["component"].values]
     points = [str(p) for p in ds["point"].values]
     T_all = tensors(ds["extensive_stress"].values, comp_names)
-    samples = {}
+    runs_ok = np.arange(int(ok.sum()))
+    sets = {}
     for k, name in enumerate(points):
         x, h = float(ds["point_x"].values[k]), float(ds["point_h"].values[k])
-        samples[name] = (x, h, T_all[ok, k])
+        sets[name] = {"x": x, "h": h, "T": T_all[ok, k], "parts": [(x, h, runs_ok, False)]}
     for name in points:
-        if name.endswith("_m") and name[:-2] in samples:
-            x, h, T = samples[name[:-2]]
-            samples[f"{name[:-2]}+{name}"] = (x, h, np.concatenate([T, continuum.mirror(samples[name][2])]))
+        if name.endswith("_m") and name[:-2] in sets:
+            orig, mir = sets[name[:-2]], sets[name]
+            sets[f"{name[:-2]}+{name}"] = {
+                "x": orig["x"], "h": orig["h"], "T": np.concatenate([orig["T"], continuum.mirror(mir["T"])]),
+                "parts": [(orig["x"], orig["h"], runs_ok, False), (mir["x"], mir["h"], runs_ok, True)]}
     sample_point = measurement.get("packing_sample", {}).get("point")
-    if sample_point and ds.sizes.get("sample", 0) > 0 and sample_point in samples:
-        x, h, _ = samples[sample_point]
-        samples[f"{sample_point}_packing"] = (x, h, tensors(ds["sample_stress"].values, comp_names))
-    return samples
+    if sample_point and ds.sizes.get("sample", 0) > 0 and sample_point in sets:
+        x, h = sets[sample_point]["x"], sets[sample_point]["h"]
+        ok_seeds = {int(s): i for i, s in enumerate(np.asarray(ds["run"].values)[ok])}
+        seeds = np.asarray(ds["sample_seed"].values if "sample_seed" in ds else
+                           np.full(ds.sizes["sample"], -1), int)
+        runs = np.array([ok_seeds.get(int(s), -1) for s in seeds], int)
+        sets[f"{sample_point}_packing"] = {"x": x, "h": h, "T": tensors(ds["sample_stress"].values, comp_names),
+                                           "parts": [(x, h, runs, False)]}
+    return sets
+
+
+def collect_samples(ds, measurement=None):
+    """name → (x, h, sample tensors (n, 2, 2)) of the ok runs (sample_sets without the packings)."""
+    return {name: (s["x"], s["h"], s["T"]) for name, s in sample_sets(ds, measurement).items()}
+
+
+def settlement_summary(ds, ok, level=0.95):
+    """Case 2's footing settlement (footing_start_h − footing_bottom_h) and the start surface, over
+    the ok runs: mean, sd, median and the central `level` quantile range; None when ensemble.nc does
+    not carry the variables."""
+    if "settlement" not in ds:
+        return None
+    out = {}
+    D = float(ds.attrs.get("mean_diameter", float("nan")))
+    for k in ("settlement", "footing_start_h", "footing_bottom_h"):
+        if k in ds:
+            v = np.asarray(ds[k].values[ok], float)
+            v = v[np.isfinite(v)]
+            q = np.quantile(v, [(1 - level) / 2, 0.5, (1 + level) / 2]) if len(v) else [float("nan")] * 3
+            out[k] = {"n": int(len(v)), "mean": float(np.mean(v)) if len(v) else float("nan"),
+                      "sd": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"), "median": float(q[1]),
+                      "interval": [float(q[0]), float(q[2])],
+                      "min": float(np.min(v)) if len(v) else float("nan"),
+                      "max": float(np.max(v)) if len(v) else float("nan")}
+    out["mean_over_D"] = out["settlement"]["mean"] / D if D > 0 else float("nan")
+    return out
 
 
 def _summary(v):
@@ -211,7 +349,7 @@ def convergence_rows(ds, scene_result):
     for k, name in enumerate(str(p) for p in ds["point"].values):
         res = scene_result["points"][name]
         good = ok & np.all(np.isfinite(T_all[:, k]), axis=(-2, -1))
-        comps = continuum.components(T_all[good, k], res["continuum"]["theta"]["expected"])
+        comps = continuum.components(T_all[good, k], res.get("frame_theta", res["continuum"]["theta"]["expected"]))
         for c, x in comps.items():
             m = np.arange(1, len(x) + 1)
             mean = np.cumsum(x) / m
@@ -251,15 +389,29 @@ def study_summary(scene_results, application_rows, level=0.95):
 
 
 def component_rows(scene_results):
-    """Flat table: one row per (scene, point, component)."""
+    """Flat table: one row per (scene, point, component). The expected ensemble mean and the
+    one-packing interval are those of the load level the tests use (`load_level`); Case 2 rows also
+    carry both levels side by side (expected_surface, expected_base, with their SE, interval and
+    mean-test p-value)."""
     rows = []
     for scene, res in scene_results.items():
         for name, p in res["points"].items():
             for c, e in p["components"].items():
+                t = e["mean_test"]
                 row = {"scene": scene, "case": res["case"], "point": name, "component": c,
-                       "expected": e["expected"], "interval_lo": e["interval"][0], "interval_hi": e["interval"][1],
-                       "sample_mean": e["sample_mean"], "standard_error": e["standard_error"], "n": e["n"],
-                       "inside": e["inside"]}
+                       "load_level": res.get("load_level") or "", "expected": e["expected"],
+                       "expected_se": e["expected_se"], "interval_lo": e["interval"][0],
+                       "interval_hi": e["interval"][1], "sample_mean": e["sample_mean"],
+                       "standard_error": e["standard_error"], "n": e["n"],
+                       "mean_difference": t["mean_difference"], "se_difference": t["se_difference"],
+                       "t": t["t"], "t_pvalue": t["pvalue"], "t_size": t["size"], "t_pass": t["pass"]}
+                for lvl in ("surface", "base"):
+                    v = e.get("levels", {}).get(lvl)
+                    row[f"expected_{lvl}"] = v["expected"] if v else float("nan")
+                    row[f"expected_se_{lvl}"] = v["expected_se"] if v else float("nan")
+                    row[f"interval_lo_{lvl}"] = v["interval"][0] if v else float("nan")
+                    row[f"interval_hi_{lvl}"] = v["interval"][1] if v else float("nan")
+                    row[f"t_pvalue_{lvl}"] = v["mean_test"]["pvalue"] if v else float("nan")
                 fit = e.get("fit")
                 if fit:
                     for which in ("predicted", "fitted"):
@@ -280,12 +432,19 @@ def scene_rows(scene_results):
     rows = []
     for scene, res in scene_results.items():
         prof = res.get("profile", {})
+        settle = (res.get("settlement") or {}).get("settlement") or {}
         rows.append({"scene": scene, "case": res["case"], "n_runs": res["n_runs"], "n_ok": res["n_ok"],
                      "H": res["H"], "H_sd": res["parameters"]["sd"]["H"], "porosity": res["porosity"],
-                     "K0": res["K0"], "r2": res["r2"], "ensemble_H": prof.get("H"), "ensemble_gamma": prof.get("gamma"),
+                     "K0": res["K0"], "r2": res["r2"],
+                     "corr_H_gamma": res["parameters"].get("correlation", {}).get("H-gamma", float("nan")),
+                     "ensemble_H": prof.get("H"), "ensemble_gamma": prof.get("gamma"),
                      "ensemble_porosity": prof.get("porosity"), "ensemble_r2": prof.get("r2"),
                      "ensemble_K0": prof.get("K0"), "boundary_max_over_p": res["boundary_check"]["max"],
-                     "boundary_ok": res["boundary_check"]["ok"]})
+                     "boundary_ok": res["boundary_check"]["ok"], "load_level": res.get("load_level") or "",
+                     "settlement_mean": settle.get("mean", float("nan")),
+                     "settlement_sd": settle.get("sd", float("nan")),
+                     "settlement_lo": (settle.get("interval") or [float("nan")] * 2)[0],
+                     "settlement_hi": (settle.get("interval") or [float("nan")] * 2)[1]})
     return rows
 
 

@@ -164,59 +164,87 @@ def boundary_load_ratio(L, H, p, a, x0=0.0, n=401):
 
 
 # ---------------------------------------------------------------------------------------------- #
-# expected extensive stress with its interval
+# expected extensive stress: one continuum per packing
 # ---------------------------------------------------------------------------------------------- #
-PARAMETERS = ("H", "gamma", "K0", "p", "x0", "h_load")
+PARAMETERS = ("H", "gamma", "K0", "p", "x0", "h_base")
+LOAD_LEVELS = ("surface", "base")
 
 
-def expected_extensive(x, h, control_volume, mean, sd=None, a=0.0, n_mc=4000, seed=0, level=0.95):
-    """Expected Σ = σ·V^c at (x, h), in x–z axes and in the continuum principal axes, with intervals.
+def packing_tensors(x, h, params, a=0.0, load_level="surface"):
+    """The continuum stress tensor (n, 2, 2) (Pa) at (x, h) of each of n packings, each evaluated
+    with that packing's own parameters (no Monte Carlo: the joint spread of the parameters between
+    packings is carried by the packings themselves).
 
-    mean, sd: dicts over PARAMETERS (H, gamma, K0; Case 2 also p = footing force / 2a, x0 = footing
-    centre, h_load = footing base height, NaN/absent → H). The central value uses `mean`. The
-    interval propagates the uncertainty by Monte Carlo: n_mc parameter sets drawn independently from
-    normal distributions N(mean, sd) (seeded), the tensor evaluated for each, and the central
-    `level` quantile range of each component taken. The principal-axis components of every draw are
-    taken in the principal frame of the central solution (the fixed axes the samples are rotated
-    to), so Σ₁₃ has a non-zero interval when the parameters move the axes.
+    params: dict of arrays (n,) over PARAMETERS: H, gamma, K0 (the packing's gravity fit); Case 2
+    also p (= |footing force| / 2a), x0 (footing centre) and h_base (footing base height); p absent
+    or NaN means no load (Case 1). load_level: "surface" puts the strip load at that packing's free
+    surface H (the study), "base" at its footing base h_base. A packing with a NaN parameter that
+    the evaluation needs gets a NaN tensor."""
+    if load_level not in LOAD_LEVELS:
+        raise ValueError(f"load_level must be one of {LOAD_LEVELS}, not {load_level!r}")
+    H = np.atleast_1d(np.asarray(params["H"], float))
+    n = H.shape[0]
 
-    Returns {"theta", "sigma1", "sigma3", "s", "xx", "zz", "xz", "11", "33", "13"}, each
-    {"expected", "interval": [lo, hi], "sd"} (stresses as Σ in J/m, θ in rad, s dimensionless).
-    """
-    sd = sd or {}
-    h_load = mean.get("h_load")
-    load_at_surface = h_load is None or not np.isfinite(h_load)  # then the load level follows H
-    mean = _complete(mean)
-    T0 = total_stress(x, h, mean["H"], mean["gamma"], mean["K0"], mean["p"], a, mean["x0"], mean["h_load"])
-    s1, s3, theta = principal_stresses(T0)
-    rng = np.random.default_rng(seed)
-    draws = {}
-    for k in PARAMETERS:
-        spread = sd.get(k, 0.0)
-        spread = 0.0 if spread is None or not np.isfinite(spread) else float(spread)
-        draws[k] = mean[k] + spread * rng.standard_normal(n_mc)
-    if load_at_surface:
-        draws["h_load"] = draws["H"]
-    T = total_stress(x, h, draws["H"], draws["gamma"], draws["K0"], draws["p"], a, draws["x0"],
-                     draws["h_load"])
-    d1, d3, dtheta = principal_stresses(T)
-    central = {"theta": theta, "sigma1": s1 * control_volume, "sigma3": s3 * control_volume,
-               "s": shear_ratio(s1, s3)}
-    sampled = {"theta": dtheta, "sigma1": d1 * control_volume, "sigma3": d3 * control_volume,
-               "s": shear_ratio(d1, d3)}
-    for name, value in components(T0 * control_volume, theta).items():
-        central[name] = value
-    sampled.update(components(T * control_volume, theta))
+    def get(key, default):
+        v = params.get(key)
+        return np.full(n, default) if v is None else np.broadcast_to(np.asarray(v, float), (n,)).copy()
+
+    gamma, K0 = get("gamma", np.nan), get("K0", np.nan)
+    p, x0, h_base = get("p", np.nan), get("x0", np.nan), get("h_base", np.nan)
+    loaded = np.isfinite(p) & (p != 0)
+    level = H if load_level == "surface" else h_base
+    sxx, szz, sxz = gravity_stress(H - h, gamma, K0)
+    # h above the surface: gravity_stress clips to zero; a NaN H must stay NaN
+    bad = ~(np.isfinite(H) & np.isfinite(gamma) & np.isfinite(K0))
+    if np.any(loaded):
+        lxx, lzz, lxz = strip_load_stress(x, np.where(loaded, level, 1.0) - h, np.where(loaded, p, 0.0), a,
+                                          np.where(np.isfinite(x0), x0, 0.0))
+        sxx, szz, sxz = (sxx + np.where(loaded, lxx, 0.0), szz + np.where(loaded, lzz, 0.0),
+                         sxz + np.where(loaded, lxz, 0.0))
+        bad |= loaded & ~(np.isfinite(level) & np.isfinite(x0))
+    T = tensor(sxx, szz, sxz)
+    T[bad] = np.nan
+    return T
+
+
+def expected_summary(E, level=0.95, theta=None):
+    """Expected values from the per-sample continuum tensors E (n, 2, 2) (extensive, J/m; one per
+    sample, i.e. the continuum of the packing that sample comes from, reflected for a mirror sample).
+
+    The fixed frame: θ (if given) or θ̄, the principal frame of the expected ensemble mean Ē = mean E.
+    Every component (xx, zz, xz, 11, 33, 13; the principal ones in that frame) gets
+      * "expected": the expected ensemble mean (mean over the samples' packings of their expected
+        value) and "expected_se" its standard error (sd/√n over packings);
+      * "interval": the central `level` range of one packing's expected value (quantiles over the
+        packings), "sd" its spread.
+    θ, σ₁, σ₃ and s: "expected" of Ē, "interval" over the packings' own values. Returns (summary,
+    per-sample components {c: (n,)} in the frame, the frame θ). NaN tensors are left out."""
+    E = np.asarray(E, float)
+    good = np.all(np.isfinite(E), axis=(-2, -1))
+    Eg = E[good]
+    n = len(Eg)
+    if n == 0:
+        nan = {"expected": float("nan"), "expected_se": float("nan"), "interval": [float("nan")] * 2,
+               "sd": float("nan"), "n": 0}
+        keys = ("theta", "sigma1", "sigma3", "s") + COMPONENTS_XZ + COMPONENTS_PRINCIPAL
+        empty = {c: np.full(len(E), np.nan) for c in COMPONENTS_XZ + COMPONENTS_PRINCIPAL}
+        return {k: dict(nan) for k in keys}, empty, float("nan")
+    Ebar = Eg.mean(axis=0)
+    s1, s3, th_bar = principal_stresses(Ebar)
+    frame = float(th_bar if theta is None else theta)
+    d1, d3, dth = principal_stresses(Eg)
+    dth = frame + (dth - frame + np.pi / 2) % np.pi - np.pi / 2        # θ is defined modulo π
     q = [(1 - level) / 2, (1 + level) / 2]
-    return {k: {"expected": float(central[k]), "interval": [float(v) for v in np.quantile(sampled[k], q)],
-                "sd": float(np.std(sampled[k]))} for k in central}
 
+    def entry(central, values):
+        sd = float(np.std(values, ddof=1)) if n > 1 else 0.0
+        return {"expected": float(central), "expected_se": sd / np.sqrt(n), "interval":
+                [float(v) for v in np.quantile(values, q)], "sd": sd, "n": int(n)}
 
-def _complete(mean):
-    out = {"p": 0.0, "x0": 0.0, "h_load": np.nan, **{k: v for k, v in mean.items() if v is not None}}
-    if not np.isfinite(out["h_load"]):
-        out["h_load"] = out["H"]
-    for k in ("p", "x0"):
-        if not np.isfinite(out[k]):
-            out[k] = 0.0
-    return out
+    comps_all = components(E, frame)
+    out = {"theta": entry(th_bar, dth), "sigma1": entry(s1, d1), "sigma3": entry(s3, d3),
+           "s": entry(shear_ratio(s1, s3), shear_ratio(d1, d3))}
+    for c, v in comps_all.items():
+        out[c] = entry(np.mean(v[good]), v[good])
+    return out, comps_all, frame
+

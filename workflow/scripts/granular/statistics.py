@@ -35,6 +35,24 @@ def sample_mean(x, level=0.95):
             "ci": [mean - _z(level) * se, mean + _z(level) * se]}
 
 
+def mean_difference_test(d, level=0.95):
+    """One-sample t test (scipy.stats.ttest_1samp, two-sided) of mean(d) = 0, of size α = 1 − level.
+
+    d: paired differences d_i = Σ_i − E_i (a sample minus the expected value of its own packing).
+    Returns {"n", "mean_difference", "se_difference", "t", "df", "pvalue", "size", "pass"}; "pass"
+    is p ≥ α (None when the test is undefined: fewer than 2 values or zero spread)."""
+    d = _clean(d)
+    n = len(d)
+    out = {"n": int(n), "mean_difference": float(np.mean(d)) if n else float("nan"),
+           "se_difference": float(np.std(d, ddof=1) / np.sqrt(n)) if n > 1 else float("nan"),
+           "t": float("nan"), "df": int(max(n - 1, 0)), "pvalue": float("nan"), "size": round(1.0 - level, 12),
+           "pass": None}
+    if n > 1 and np.std(d) > 0:
+        res = stats.ttest_1samp(d, 0.0)
+        out.update(t=float(res.statistic), pvalue=float(res.pvalue), **{"pass": bool(res.pvalue >= 1 - level)})
+    return out
+
+
 def _ks(x, dist, args, fitted_names=(), known=None, n_mc=0, seed=0):
     """KS statistic and p-value; Monte-Carlo corrected when parameters were fitted."""
     res = stats.kstest(x, dist.cdf, args=args)
