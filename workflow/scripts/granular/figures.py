@@ -40,7 +40,7 @@ def pdf_figure(point_samples, scene_result, bins, path):
     fig, axes = plt.subplots(len(names), 6, figsize=(18, 2.8 * len(names)), squeeze=False)
     for row, name in zip(axes, names):
         res = scene_result["points"][name]
-        comps = continuum.components(point_samples[name], res["continuum"]["theta"]["expected"])
+        comps = continuum.components(point_samples[name], res.get("frame_theta", res["continuum"]["theta"]["expected"]))
         for ax, c in zip(row, analysis.ALL_COMPONENTS):
             x = comps[c][np.isfinite(comps[c])]
             e = res["components"][c]
@@ -71,6 +71,9 @@ def pdf_figure(point_samples, scene_result, bins, path):
             else:
                 p = np.nan
             ax.axvline(e["expected"], color="C0", lw=0.8)
+            for lvl, v in e.get("levels", {}).items():       # Case 2: the other load level, for comparison
+                if lvl != e.get("load_level"):
+                    ax.axvline(_num(v["expected"]), color="gray", lw=0.8, ls=":", label=f"expected, load at {lvl}")
             ax.set_title(f"{name} {LABELS[c]}  KS p={_num(p):.2g}", fontsize=9)
             ax.set_xlabel("J/m", fontsize=8)
             ax.set_ylim(bottom=max(dens[dens > 0].min() / 3, 1e-12))
