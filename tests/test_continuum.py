@@ -203,11 +203,13 @@ def test_expected_summary_joint_spread_against_closed_form():
     assert summary["zz"]["expected_se"] == pytest.approx(zz.std(ddof=1) / np.sqrt(n), rel=1e-10)
     assert summary["zz"]["interval"] == pytest.approx(list(np.quantile(zz, [0.025, 0.975])), rel=1e-12)
     np.testing.assert_allclose(comps["11"], zz, rtol=1e-12)
-    # linearised width of the one-packing interval: 2·1.96·W h V^c sd(H)/H²; the independent-draw
-    # width would be ~ 2·1.96·V^c·sqrt((γ sd H)² + ((H − h) sd γ)²), several times larger
-    lin = 2 * 1.96 * W * h * vc * 0.003 / 0.46 ** 2
+    # linearised width of the one-packing interval: 2·1.96·W h V^c sd(H)/H² (the sample's sd and mean
+    # of H); the independent-draw width would be ~ 2·1.96·V^c·sqrt((γ sd H)² + ((H − h) sd γ)²)
+    lin = 2 * 1.96 * W * h * vc * np.std(H, ddof=1) / np.mean(H) ** 2
     width = summary["zz"]["interval"][1] - summary["zz"]["interval"][0]
-    assert width == pytest.approx(lin, rel=0.15)        # 15 %: sampling error of two 2.5 % quantiles at n = 400
+    # the width between the 2.5 % and 97.5 % quantiles of 400 normal values scatters by 4.7 % (SE, by
+    # simulation) around 2·1.96 sd: allow 4 SE = 19 %
+    assert width == pytest.approx(lin, rel=4 * 0.047)
     sd_gamma = np.std(W / H)
     independent = 2 * 1.96 * vc * np.hypot(W / 0.46 * 0.003, (0.46 - h) * sd_gamma)
     assert independent > 3 * width
