@@ -14,6 +14,7 @@ log = start(sm)
 with xr.open_dataset(sm.input.ensemble) as ds:
     ds.load()
 result = analysis.scene_analysis(ds, sm.params.analysis)
-log.info("%s: %d of %d runs ok, %d points", sm.wildcards.scene, result["n_ok"], result["n_runs"], len(result["points"]))
+log.info("%s: %d of %d runs ok, %d points, load level of the tests: %s", sm.wildcards.scene, result["n_ok"],
+         result["n_runs"], len(result["points"]), result["load_level"] or "no load")
 write_json(result, sm.output.analysis)
 pd.DataFrame(analysis.convergence_rows(ds, result)).to_csv(sm.output.convergence, index=False)

@@ -98,7 +98,7 @@ def continuum_parameters(ds):
         a = 0.5 * float(ds.attrs["footing_width"])
         mean["p"], sd["p"] = _spread(np.abs(ds["footing_force"].values[ok]) / (2 * a))
         mean["x0"], sd["x0"] = _spread(ds["footing_x"].values[ok])
-        mean["h_load"], sd["h_load"] = _spread(ds["footing_bottom_h"].values[ok])
+        mean["h_base"], sd["h_base"] = _spread(ds["footing_bottom_h"].values[ok])
     return mean, sd, a
 
 
@@ -159,7 +159,7 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
         e = exp_sel[c]
         entry = {"expected": e["expected"], "expected_se": e["expected_se"], "interval": e["interval"],
                  "sd_expected": e["sd"], "sample_mean": m["mean"], "standard_error": m["se"], "sd": m["sd"],
-                 "n": m["n"], "load_level": selected,
+                 "n": m["n"], "load_level": selected if len(by_level) > 1 else None,
                  "mean_test": statistics.mean_difference_test(x - e_comps[c], level)}
         if len(by_level) > 1:
             entry["levels"] = {name: {"expected": summ[c]["expected"], "expected_se": summ[c]["expected_se"],

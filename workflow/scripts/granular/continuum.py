@@ -81,7 +81,8 @@ def strip_load_principal(x, depth, p, a, x0=0.0):
 
 def total_stress(x, h, H, gamma, K0, p=0.0, a=0.0, x0=0.0, h_load=None):
     """Superposed tensor (..., 2, 2): gravity below the surface at H plus the strip load applied at
-    height h_load (the footing's base; default H). p = 0 gives Case 1."""
+    height h_load (default H, the free surface; the footing's base for the load level "base"). p = 0 gives
+    Case 1."""
     sxx, szz, sxz = gravity_stress(H - np.asarray(h, float), gamma, K0)
     if np.any(p):
         level = H if h_load is None else h_load
