@@ -10,10 +10,11 @@ below outwards (+x) and, compression positive, σ_xh is negative. The DEM measur
 the mean over a region, not the magnitude (a granular packing under a footing is not elastic).
 
 Scene: Case 2 protocol (frictionless deposition, friction 30° for the loading), N = 600 disks in a
-box 0.28 m wide (about 0.2 m deep), footing 2a = 0.045 m at p = 3 kPa (well below the bearing
-capacity of ≈ 8 kPa for a 4.5-D strip at 30°, so it does not punch). Region: x ∈ [a, 4a] (and its
-mirror), from 2 D to 9 D below the footing's base, ≥ 5 D from the walls; about 50 grains per side
-per packing, two seeds pooled (each grain's Σ_xz is one sample; ≈ 35 CPU-s in all).
+box 0.28 m wide (about 0.2 m deep), footing 2a = 0.045 m at p = 3 kPa (below the bearing capacity
+½γB·N_γ ≈ 7–10 kPa of a 4.5-D strip on the surface at 30°, Meyerhof's to Vesić's N_γ, so it does
+not punch). Region: x ∈ [a, 4a] (and its mirror), from 2 D to 9 D below the footing's base, ≥ 5 D
+from the walls; about 50 grains per side per packing, two seeds pooled (each grain's Σ_xz is one
+sample; ≈ 35 CPU-s in all).
 """
 import numpy as np
 import pytest
@@ -54,7 +55,7 @@ def test_mean_shear_right_of_the_footing_has_the_continuum_sign(packings):
         values, predicted = [], []
         for arrays, meta in packings:
             sel = regions(arrays, meta, side)
-            assert meta["box"]["x_max"] - 4 * A > 5 * D
+            assert meta["box"]["x_max"] - 4 * A >= 5 * D - 1e-9
             values.append(arrays["stress"][sel, 0, 1])
             foot = meta["footing"]
             _, _, sxz = continuum.strip_load_stress(arrays["x"][sel], foot["bottom_h"] - arrays["h"][sel], P, A,
