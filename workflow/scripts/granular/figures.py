@@ -80,7 +80,8 @@ def pdf_figure(point_samples, scene_result, bins, path):
             ax.tick_params(labelsize=7)
         row[0].legend(fontsize=6)
         row[2].legend(fontsize=6)
-    fig.suptitle(f"{scene_result['scene']}: PDFs of the extensive stress (x–z and continuum principal axes)")
+    fig.suptitle(f"{scene_result['scene']}: PDFs of the extensive stress (x–h axes, h up, and the fixed principal frame "
+                 f"of the expected ensemble mean)")
     fig.tight_layout()
     _save(fig, path)
 
