@@ -35,28 +35,75 @@ def test_square_lattice_example():
     assert comp["13"] == pytest.approx(0.0, abs=1e-12)
 
 
-def flamant_strip(x, zp, p, a):
-    """Strip load as the integral of Flamant's line-load solution, P = p dξ at the surface point ξ:
-    σ_zz = 2P z'³/(π r⁴), σ_xx = 2P x² z'/(π r⁴), σ_xz = 2P x z'²/(π r⁴) (compression positive)."""
-    def f(kind):
+def flamant_strip_h_up(x, h, h_surface, p, a, x0=0.0):
+    """Strip load as the integral of Flamant's line-load solution, written directly in the data's
+    frame (x, h) with h UP (independent of continuum.py): a line load P = p dξ at the surface point
+    (ξ, h_surface) gives a purely radial stress σ_rr = 2P cos β/(π r) (compression positive) along
+    n = (x − ξ, h − h_surface)/r, cos β = z'/r with z' = h_surface − h, i.e. σ = σ_rr n ⊗ n:
+    σ_xx = 2P dx² z'/(π r⁴), σ_hh = 2P z'³/(π r⁴), σ_xh = 2P dx (−z') z'/(π r⁴)."""
+    zp = h_surface - h
+
+    def f(i, j):
         def integrand(xi):
-            dx = x - xi
-            r4 = (dx * dx + zp * zp) ** 2
-            num = {"xx": dx * dx * zp, "zz": zp ** 3, "xz": dx * zp * zp}[kind]
-            return 2 * p * num / (np.pi * r4)
-        return integrate.quad(integrand, -a, a, epsabs=1e-13 * p, epsrel=1e-9, limit=200)[0]
-    return f("xx"), f("zz"), f("xz")
+            n = np.array([x - xi, h - h_surface])
+            r2 = n @ n
+            return 2 * p * zp / (np.pi * r2 * r2) * n[i] * n[j]
+        return integrate.quad(integrand, x0 - a, x0 + a, epsabs=1e-13 * p, epsrel=1e-9, limit=200)[0]
+    return f(0, 0), f(1, 1), f(0, 1)
 
 
-POINTS = [(0.0, 0.1), (0.08, 0.12), (0.15, 0.12), (-0.08, 0.12), (0.01, 0.005), (0.5, 0.4), (0.0225, 0.03)]
+H_SURF = 0.45
+POINTS = [(0.0, 0.1), (0.08, 0.12), (0.15, 0.12), (-0.08, 0.12), (-0.15, 0.3), (0.01, 0.005), (0.5, 0.4),
+          (0.0225, 0.03), (-0.0225, 0.03)]
 
 
 @pytest.mark.parametrize("x, zp", POINTS)
-def test_strip_load_matches_flamant_integral(x, zp):
+def test_strip_load_matches_flamant_integral_in_the_data_frame(x, zp):
     p, a = 44400.0, 0.0225
+    h = H_SURF - zp
     got = continuum.strip_load_stress(x, zp, p, a)
-    want = flamant_strip(x, zp, p, a)
+    want = flamant_strip_h_up(x, h, H_SURF, p, a)
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * p)
+    # and through total_stress (no gravity), as the analysis calls it
+    T = continuum.total_stress(x, h, H_SURF, 0.0, 0.0, p, a)
+    np.testing.assert_allclose([T[0, 0], T[1, 1], T[0, 1]], want, rtol=1e-7, atol=1e-9 * p)
+    # physical sign in (x, h-up): the load pushes grains away from the footing, σ_xh < 0 right of it
+    if abs(x) > 1e-12:
+        assert np.sign(want[2]) == -np.sign(x)
+
+
+def _divergence(x, h, step, **kw):
+    """Central finite differences of continuum.total_stress in (x, h):
+    (∂σ_xx/∂x + ∂σ_xh/∂h, ∂σ_xh/∂x + ∂σ_hh/∂h)."""
+    def T(xx, hh):
+        return continuum.total_stress(xx, hh, **kw)
+    dTdx = (T(x + step, h) - T(x - step, h)) / (2 * step)
+    dTdh = (T(x, h + step) - T(x, h - step)) / (2 * step)
+    return dTdx[..., 0, 0] + dTdh[..., 0, 1], dTdx[..., 1, 0] + dTdh[..., 1, 1]
+
+
+@pytest.mark.parametrize("x0, h_load", [(0.0, None), (0.004, 0.43)], ids=["centred-at-surface", "offset-at-base"])
+def test_total_field_is_in_equilibrium_in_the_data_frame(x0, h_load):
+    """∂σ_xx/∂x + ∂σ_xh/∂h = 0 and ∂σ_xh/∂x + ∂σ_hh/∂h = −γ (compression positive, gravity along −h),
+    on a grid of 9 × 8 points for both signs of x, under and beside the footing, gravity + load.
+
+    Tolerance: 1e-6 of the local stress gradient scale γ + p/z'. The central-difference error at
+    step 1e-6 m is ~ step²·p/z'³ ≲ 1e-8 of that scale (z' ≥ 0.02 m) and rounding ~ 1e-16·σ/step
+    ≲ 1e-8 of it; the wrong (depth-frame) sign of σ_xh leaves residuals of order 2|∂σ_xh/∂h|,
+    i.e. ~0.1–1 of p/z' (checked: the flipped sign fails this test)."""
+    H, gamma, K0, p, a = 0.45, 2.05e4, 0.6, 44400.0, 0.0225
+    level = H if h_load is None else h_load
+    xs = np.array([-0.3, -0.12, -0.05, -0.015, 0.0, 0.015, 0.05, 0.12, 0.3]) + x0
+    depths = np.array([0.02, 0.03, 0.05, 0.08, 0.12, 0.2, 0.3, 0.4])
+    X, Zp = np.meshgrid(xs, depths)
+    Hh = level - Zp
+    rx, rh = _divergence(X, Hh, 1e-6, H=H, gamma=gamma, K0=K0, p=p, a=a, x0=x0, h_load=h_load)
+    scale = gamma + p / Zp
+    assert np.max(np.abs(rx) / scale) < 1e-6, np.max(np.abs(rx) / scale)
+    assert np.max(np.abs(rh + gamma) / scale) < 1e-6, np.max(np.abs(rh + gamma) / scale)
+    # both signs of x are on the grid, and the load's shear matters there (the test has power)
+    sxz = continuum.total_stress(X, Hh, H, gamma, K0, p, a, x0, h_load)[..., 0, 1]
+    assert np.any(sxz > 0.01 * p) and np.any(sxz < -0.01 * p)
 
 
 @pytest.mark.parametrize("x, zp", POINTS)
@@ -117,22 +164,74 @@ def test_boundary_check():
     assert continuum.boundary_load_ratio(1.0, 0.45, 0.0, 0.0225)["max"] == 0.0
 
 
-def test_expected_extensive_interval():
-    vc = 2.5e-5
-    mean = {"H": 0.45, "gamma": 2.1e4, "K0": 0.6, "p": 44400.0, "x0": 0.0}
-    sd = {"H": 0.002, "gamma": 200.0, "K0": 0.02, "p": 500.0, "x0": 0.001}
-    res = continuum.expected_extensive(0.08, 0.35, vc, mean, sd, a=0.0225, n_mc=2000, seed=1)
-    T = continuum.total_stress(0.08, 0.35, 0.45, 2.1e4, 0.6, 44400.0, 0.0225) * vc
-    assert res["zz"]["expected"] == pytest.approx(T[1, 1])
-    assert res["xz"]["expected"] == pytest.approx(T[0, 1])
-    for k in ("xx", "zz", "xz", "11", "33", "13", "theta", "s"):
-        lo, hi = res[k]["interval"]
-        assert lo <= res[k]["expected"] <= hi
-    assert res["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * T[1, 1])
-    # linear propagation check for Σ_zz away from the load: ∂Σ_zz/∂H = γ V^c dominates
-    res1 = continuum.expected_extensive(0.0, 0.10, vc, {"H": 0.45, "gamma": 2.1e4, "K0": 0.6},
-                                        {"H": 0.002}, n_mc=20000, seed=2)
-    assert res1["zz"]["sd"] == pytest.approx(2.1e4 * vc * 0.002, rel=0.05)
-    # no uncertainty: a point interval
-    res0 = continuum.expected_extensive(0.0, 0.10, vc, {"H": 0.45, "gamma": 2.1e4, "K0": 0.6})
-    assert res0["zz"]["interval"] == pytest.approx([res0["zz"]["expected"]] * 2)
+def test_packing_tensors_one_continuum_per_packing():
+    rng = np.random.default_rng(3)
+    n, a = 50, 0.0225
+    params = {"H": 0.46 + rng.normal(0, 0.003, n), "gamma": 2.05e4 + rng.normal(0, 100, n),
+              "K0": 0.55 + rng.normal(0, 0.01, n), "p": 44400 * (1 + rng.normal(0, 0.01, n)),
+              "x0": rng.normal(0, 5e-4, n), "h_base": 0.43 + rng.normal(0, 0.002, n)}
+    for level, key in (("surface", "H"), ("base", "h_base")):
+        T = continuum.packing_tensors(0.08, 0.35, params, a, level)
+        for i in range(0, n, 7):
+            want = continuum.total_stress(0.08, 0.35, params["H"][i], params["gamma"][i], params["K0"][i],
+                                          params["p"][i], a, params["x0"][i], params[key][i])
+            np.testing.assert_allclose(T[i], want, rtol=1e-13)
+    # Case 1 (no load keys, or NaN load) and a NaN parameter
+    T1 = continuum.packing_tensors(0.0, 0.1, {k: params[k] for k in ("H", "gamma", "K0")})
+    np.testing.assert_allclose(T1[:, 1, 1], params["gamma"] * (params["H"] - 0.1))
+    bad = dict(params, gamma=np.where(np.arange(n) == 4, np.nan, params["gamma"]))
+    T = continuum.packing_tensors(0.0, 0.35, bad, a, "base")
+    assert np.isnan(T[4]).all() and np.isfinite(np.delete(T, 4, axis=0)).all()
+    with pytest.raises(ValueError, match="load_level"):
+        continuum.packing_tensors(0.0, 0.35, params, a, "footing")
+
+
+def test_expected_summary_joint_spread_against_closed_form():
+    """Case 1 at O with γH fixed by the weight (γ = W/H per packing): Σ_zz = γ(H − h)V^c =
+    W(1 − h/H)V^c, so one packing's expected value moves with H only, by W h V^c/H² per metre, far
+    less than drawing H and γ independently would say. Oracle: the closed form evaluated per packing
+    with numpy (quantiles, mean, sd/√n)."""
+    rng = np.random.default_rng(7)
+    n, vc, h, W = 400, 2.5e-5, 0.10, 2.05e4 * 0.46
+    H = 0.46 + rng.normal(0, 0.003, n)
+    params = {"H": H, "gamma": W / H, "K0": np.full(n, 0.55)}
+    E = continuum.packing_tensors(0.0, h, params) * vc
+    summary, comps, frame = continuum.expected_summary(E, 0.95)
+    zz = W * (1 - h / H) * vc
+    assert frame == pytest.approx(0.0, abs=1e-15)
+    assert summary["zz"]["expected"] == pytest.approx(zz.mean(), rel=1e-12)
+    assert summary["zz"]["expected_se"] == pytest.approx(zz.std(ddof=1) / np.sqrt(n), rel=1e-10)
+    assert summary["zz"]["interval"] == pytest.approx(list(np.quantile(zz, [0.025, 0.975])), rel=1e-12)
+    np.testing.assert_allclose(comps["11"], zz, rtol=1e-12)
+    # linearised width of the one-packing interval: 2·1.96·W h V^c sd(H)/H² (the sample's sd and mean
+    # of H); the independent-draw width would be ~ 2·1.96·V^c·sqrt((γ sd H)² + ((H − h) sd γ)²)
+    lin = 2 * 1.96 * W * h * vc * np.std(H, ddof=1) / np.mean(H) ** 2
+    width = summary["zz"]["interval"][1] - summary["zz"]["interval"][0]
+    # the width between the 2.5 % and 97.5 % quantiles of 400 normal values scatters by 4.7 % (SE, by
+    # simulation) around 2·1.96 sd: allow 4 SE = 19 %
+    assert width == pytest.approx(lin, rel=4 * 0.047)
+    sd_gamma = np.std(W / H)
+    independent = 2 * 1.96 * vc * np.hypot(W / 0.46 * 0.003, (0.46 - h) * sd_gamma)
+    assert independent > 3 * width
+
+
+def test_expected_summary_fixed_frame_and_shear():
+    """The fixed frame is the principal frame of the mean expected tensor: there the mean expected
+    Σ₁₃ vanishes although one packing's E₁₃ need not; a frame given explicitly is used as is."""
+    rng = np.random.default_rng(11)
+    n, a, vc = 200, 0.0225, 2.5e-5
+    params = {"H": 0.46 + rng.normal(0, 0.003, n), "gamma": np.full(n, 2.05e4), "K0": np.full(n, 0.55),
+              "p": np.full(n, 44400.0), "x0": rng.normal(0, 0.003, n), "h_base": np.full(n, 0.43)}
+    E = continuum.packing_tensors(0.08, 0.35, params, a) * vc
+    summary, comps, frame = continuum.expected_summary(E, 0.95)
+    assert frame == pytest.approx(continuum.rotation_angle(E.mean(axis=0)))
+    assert summary["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * summary["11"]["expected"])
+    assert summary["13"]["sd"] > 1e-3 * summary["11"]["expected"]          # x0 moves the per-packing axes
+    assert summary["xz"]["expected"] < 0 and summary["theta"]["expected"] > 0      # right of the footing, h up
+    other, _, f2 = continuum.expected_summary(E, 0.95, theta=0.1)
+    assert f2 == 0.1 and other["theta"]["expected"] == pytest.approx(frame)
+    assert other["11"]["expected"] == pytest.approx(np.mean(continuum.rotate(E, 0.1)[0]))
+    # NaN tensors are left out; nothing left: NaN summary
+    E[3] = np.nan
+    assert continuum.expected_summary(E)[0]["zz"]["n"] == n - 1
+    assert np.isnan(continuum.expected_summary(np.full((2, 2, 2), np.nan))[0]["zz"]["expected"])
