@@ -61,7 +61,8 @@ def main(plan_path, seed, out_dir):
     with open(plan_path) as handle:
         plan = json.load(handle)
     for dep_name, dep_over in plan["depositions"].items():
-        users = {v: spec for v, spec in plan["variants"].items() if spec["deposition"] == dep_name}
+        users = {v: spec for v, spec in plan["variants"].items()
+                 if spec["deposition"] == dep_name and seed <= spec.get("max_seed", seed)}
         todo = {v: s for v, s in users.items() if not os.path.exists(os.path.join(out_dir, v, f"{seed}.npz"))}
         if not todo:
             continue
