@@ -90,7 +90,8 @@ def make_extract(rng, seed, measurement, loading, fail=False):
     x0, force = rng.normal(0, 0.0005), 2 * t["a"] * t["p"] * (1 + rng.normal(0, 0.01))
     p = force / (2 * t["a"]) if loading else 0.0
     if loading:
-        meta["footing"] = {"force": [0.0, -force], "x_center": x0, "bottom_h": H - SETTLEMENT}
+        meta["footing"] = {"force": [0.0, force], "x_center": x0, "bottom_h": H - SETTLEMENT,
+                           "start_bottom_h": H, "settlement": SETTLEMENT}
     points = {}
     for name, px, ph, sign in control_points(measurement):
         T_c = packing_stress(px, ph, H, gamma, K0, p, t["a"], x0)
@@ -100,14 +101,18 @@ def make_extract(rng, seed, measurement, loading, fail=False):
                         "cell_area": area, "extensive_stress": ext.tolist(), "cell_stress": (ext / t["vc"]).tolist()}
     hb = np.arange(0.01, 0.48, 0.02)
     q = force / t["L"] if loading else 0.0
-    szz = np.where(hb < H, gamma * (H - hb) + q + rng.normal(0, 30, hb.size), 0.0)
-    sxx = np.where(hb < H, K0 * gamma * (H - hb) + q + rng.normal(0, 30, hb.size), 0.0)
+    # the unloaded profile (the fit's input); the loaded one (a diagnostic) adds the load spread evenly
+    szz = np.where(hb < H, gamma * (H - hb) + rng.normal(0, 30, hb.size), 0.0)
+    sxx = np.where(hb < H, K0 * gamma * (H - hb) + rng.normal(0, 30, hb.size), 0.0)
     fit = {"H": H, "H_se": 0.001, "gamma": gamma, "gamma_se": 50.0, "porosity": 1 - gamma / (t["rho"] * t["g"]),
            "porosity_se": 0.002, "porosity_disks": 1 - gamma / (t["rho"] * t["g"]) + 0.002, "r2": 0.999,
            "K0": K0}
     out = {"seed": seed, "status": "ok", "cause": "", "meta": meta, "points": points, "fit": fit,
            "force_balance_error": 1e-4, "surface_h": H,
            "profile": {"h": hb.tolist(), "sigma_xx": sxx.tolist(), "sigma_zz": szz.tolist()}}
+    if loading:
+        out["loaded_profile"] = {"h": hb.tolist(), "sigma_xx": (sxx + q * (hb < H)).tolist(),
+                                 "sigma_zz": (szz + q * (hb < H)).tolist()}
     return out
 
 
@@ -127,7 +132,7 @@ def write_ensemble(path, scene, n_runs=200, seed=0, failed=(3,), packing_sample=
     rng = np.random.default_rng(seed)
     t = TRUTH
     simulation = {"box_width": t["L"], "density": t["rho"], "gravity": t["g"], "mean_diameter": 0.01}
-    attrs = {"format": "ensemble-1", "scene": scene, "case": spec["case"], "packages": "{}", "created": "synthetic",
+    attrs = {"format": "ensemble-2", "scene": scene, "case": spec["case"], "packages": "{}", "created": "synthetic",
              "control_volume": t["vc"], "density": t["rho"], "gravity": t["g"], "box_width": t["L"],
              "mean_diameter": 0.01, "simulation_config": json.dumps(simulation),
              "measurement_config": json.dumps(measurement)}

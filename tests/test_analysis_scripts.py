@@ -86,7 +86,8 @@ def test_scene_analysis_finds_the_hypothesis(results):
         e = pts[name]["components"]["xz"]
         assert np.sign(e["expected"]) == sign and sign * e["sample_mean"] > 4 * e["standard_error"], name
     assert not results["case2"]["boundary_check"]["ok"]     # the brief's box: floor at ≈ 0.06 p
-    assert results["case1"]["settlement"] is None and results["case2"]["settlement"] is None
+    assert results["case1"]["settlement"] is None
+    assert results["case2"]["settlement"]["settlement"]["mean"] == pytest.approx(synth.SETTLEMENT)
 
 
 def test_expected_values_are_per_packing(ensembles, results):
@@ -239,3 +240,13 @@ def test_packing_picture(tmp_path):
                                 {"measurement": {"points": {"O": [0.0, 0.1], "A": [0.08, 0.1]}, "mirror": True},
                                  "mean_diameter": 2 * r}, {"scene": "synthetic"}))
     assert png.stat().st_size > 10_000
+
+
+def test_a_footing_force_of_the_wrong_sign_is_refused(ensembles):
+    """The run file stores the force by the grains on the footing (> 0, yade/FORMAT.md); the analysis
+    must not take abs() of a file made with the other convention."""
+    with xr.open_dataset(ensembles["case2"]) as ds:
+        ds.load()
+    ds["footing_force"] = -ds["footing_force"]
+    with pytest.raises(ValueError, match="footing_force must be > 0"):
+        analysis.scene_analysis(ds, analysis_config())

@@ -97,10 +97,21 @@ def continuum_parameters(ds):
     a = 0.0
     if "footing_width" in ds.attrs:
         a = 0.5 * float(ds.attrs["footing_width"])
-        mean["p"], sd["p"] = _spread(np.abs(ds["footing_force"].values[ok]) / (2 * a))
+        mean["p"], sd["p"] = _spread(footing_pressure(ds, ok, a))
         mean["x0"], sd["x0"] = _spread(ds["footing_x"].values[ok])
         mean["h_base"], sd["h_base"] = _spread(ds["footing_bottom_h"].values[ok])
     return mean, sd, a
+
+
+def footing_pressure(ds, ok, a):
+    """p = F/(2a) of the ok runs. The run file stores the force by the grains on the footing, F > 0
+    (yade/FORMAT.md); a negative one means a file of another convention: refuse it, do not abs()."""
+    force = np.asarray(ds["footing_force"].values[ok], float)
+    if np.any(force[np.isfinite(force)] <= 0):
+        bad = np.asarray(ds["run"].values[ok])[np.isfinite(force) & (force <= 0)]
+        raise ValueError(f"footing_force must be > 0 (the grains push the footing up; yade/FORMAT.md), "
+                         f"got {force[np.isfinite(force) & (force <= 0)][:3].tolist()} in runs {bad[:10].tolist()}")
+    return force / (2 * a)
 
 
 def packing_parameters(ds):
@@ -111,7 +122,7 @@ def packing_parameters(ds):
     a = 0.0
     if "footing_width" in ds.attrs:
         a = 0.5 * float(ds.attrs["footing_width"])
-        params["p"] = np.abs(np.asarray(ds["footing_force"].values[ok], float)) / (2 * a)
+        params["p"] = footing_pressure(ds, ok, a)
         params["x0"] = np.asarray(ds["footing_x"].values[ok], float)
         params["h_base"] = np.asarray(ds["footing_bottom_h"].values[ok], float)
     return params, a
@@ -289,8 +300,8 @@ def collect_samples(ds, measurement=None):
 def settlement_summary(ds, ok, level=0.95):
     """Case 2's footing settlement (footing_start_h − footing_bottom_h) and the start surface, over
     the ok runs: mean, sd, median and the central `level` quantile range; None when ensemble.nc does
-    not carry the variables."""
-    if "settlement" not in ds:
+    not carry the variables or no run has a footing (Case 1)."""
+    if "settlement" not in ds or not np.isfinite(np.asarray(ds["settlement"].values[ok], float)).any():
         return None
     out = {}
     D = float(ds.attrs.get("mean_diameter", float("nan")))
