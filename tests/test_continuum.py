@@ -235,3 +235,12 @@ def test_expected_summary_fixed_frame_and_shear():
     E[3] = np.nan
     assert continuum.expected_summary(E)[0]["zz"]["n"] == n - 1
     assert np.isnan(continuum.expected_summary(np.full((2, 2, 2), np.nan))[0]["zz"]["expected"])
+
+
+def test_bearing_capacity_factors_against_tabulated_values():
+    """Oracle: the tabulated Prandtl N_q and Vesić N_γ (e.g. Das, Principles of Foundation
+    Engineering, table 4.2): φ = 30°: N_q = 18.40, N_γ = 22.40; φ = 20°: 6.40, 5.39."""
+    from granular.continuum import bearing_capacity
+    for phi, n_q, n_gamma in ((30.0, 18.40, 22.40), (20.0, 6.40, 5.39)):
+        assert bearing_capacity(1.0, 2.0, phi) == pytest.approx(n_gamma, rel=2e-3)      # ½ γ B N_γ, γB = 2
+        assert bearing_capacity(1.0, 0.0, phi, depth=1.0) == pytest.approx(n_q, rel=2e-3)

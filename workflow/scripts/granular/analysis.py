@@ -225,7 +225,8 @@ def scene_analysis(ds, cfg):
            "load_levels": levels if loaded else [],
            "parameters": {"mean": mean, "sd": sd, "footing_half_width": a,
                           "correlation": parameter_correlation(params)},
-           "per_run": {k: _summary(ds[k].values[ok]) for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0")
+           "per_run": {k: _summary(ds[k].values[ok]) for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0",
+                                                                  "K0_band_mean", "K0_slope")
                        if k in ds},
            "settlement": settlement_summary(ds, ok, cfg["level"]),
            "points": {}}
@@ -316,7 +317,27 @@ def settlement_summary(ds, ok, level=0.95):
                       "min": float(np.min(v)) if len(v) else float("nan"),
                       "max": float(np.max(v)) if len(v) else float("nan")}
     out["mean_over_D"] = out["settlement"]["mean"] / D if D > 0 else float("nan")
+    out["bearing"] = bearing_regime(ds, ok, out["settlement"]["mean"])
     return out
+
+
+def bearing_regime(ds, ok, settlement):
+    """Which regime the footing is in: the surface load against the strip's bearing capacity
+    (continuum.bearing_capacity) with the packing's mean γ and the contact friction φ₁ (an upper
+    bound of the packing's own friction angle only for loose packings: dense ones mobilise more),
+    at the surface and at the mean settlement's embedment."""
+    sim = json.loads(ds.attrs.get("simulation_config", "{}"))
+    load = sim.get("loading") or {}
+    if not load:
+        return None
+    gamma = float(np.nanmean(ds["gamma"].values[ok]))
+    B, p, phi = load["footing_width"], load["surface_load"], load["friction_deg"]
+    q0 = float(continuum.bearing_capacity(gamma, B, phi))
+    qs = float(continuum.bearing_capacity(gamma, B, phi, settlement)) if np.isfinite(settlement) else float("nan")
+    phi_needed = [float(f) for f in np.arange(20.0, 50.01, 0.5) if continuum.bearing_capacity(gamma, B, f) >= p]
+    return {"phi_deg": phi, "gamma": gamma, "q_ult_surface": q0, "load_over_q_ult_surface": p / q0,
+            "q_ult_at_settlement": qs, "phi_to_carry_at_surface_deg": phi_needed[0] if phi_needed else None,
+            "regime": "bearing failure (p > q_ult at the surface)" if p > q0 else "below the bearing capacity"}
 
 
 def _summary(v):
@@ -445,6 +466,7 @@ def scene_rows(scene_results):
     for scene, res in scene_results.items():
         prof = res.get("profile", {})
         settle = (res.get("settlement") or {}).get("settlement") or {}
+        bearing = (res.get("settlement") or {}).get("bearing")
         rows.append({"scene": scene, "case": res["case"], "n_runs": res["n_runs"], "n_ok": res["n_ok"],
                      "H": res["H"], "H_sd": res["parameters"]["sd"]["H"], "porosity": res["porosity"],
                      "K0": res["K0"], "r2": res["r2"],
@@ -456,7 +478,10 @@ def scene_rows(scene_results):
                      "settlement_mean": settle.get("mean", float("nan")),
                      "settlement_sd": settle.get("sd", float("nan")),
                      "settlement_lo": (settle.get("interval") or [float("nan")] * 2)[0],
-                     "settlement_hi": (settle.get("interval") or [float("nan")] * 2)[1]})
+                     "settlement_hi": (settle.get("interval") or [float("nan")] * 2)[1],
+                     "load_over_bearing_capacity": (bearing or {}).get("load_over_q_ult_surface", float("nan")),
+                     **{f"{k}_per_run": res["per_run"].get(k, {}).get("mean", float("nan"))
+                        for k in ("K0_band_mean", "K0_slope")}})
     return rows
 
 

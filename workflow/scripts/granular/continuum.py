@@ -165,6 +165,22 @@ def boundary_load_ratio(L, H, p, a, x0=0.0, n=401):
 
 
 # ---------------------------------------------------------------------------------------------- #
+# the footing's regime: bearing capacity of a strip (rigid-plastic, not the elastic solution above)
+# ---------------------------------------------------------------------------------------------- #
+def bearing_capacity(gamma, width, phi_deg, depth=0.0):
+    """Ultimate bearing pressure of a rough strip footing of width B on a cohesionless half-space of
+    unit weight γ and friction angle φ, its base at depth D_f below the surface (Terzaghi's
+    superposition with Prandtl–Reissner N_q and Vesić's N_γ):
+        q_ult = γ D_f N_q + ½ γ B N_γ,  N_q = e^{π tan φ} tan²(π/4 + φ/2),  N_γ = 2 (N_q + 1) tan φ.
+    A surface load p above q_ult(D_f = 0) cannot be carried without the footing sinking: the
+    packing fails in shear under it (bearing failure), and the settlement is plastic, not elastic."""
+    t = np.tan(np.radians(phi_deg))
+    n_q = np.exp(np.pi * t) * np.tan(np.pi / 4 + np.radians(phi_deg) / 2) ** 2
+    n_gamma = 2 * (n_q + 1) * t
+    return gamma * depth * n_q + 0.5 * gamma * width * n_gamma
+
+
+# ---------------------------------------------------------------------------------------------- #
 # expected extensive stress: one continuum per packing
 # ---------------------------------------------------------------------------------------------- #
 PARAMETERS = ("H", "gamma", "K0", "p", "x0", "h_base")
