@@ -1,7 +1,9 @@
-# Stability matrix (issue 6): the scene at small N on the cases nobody tuned it for. Each case must
-# either finish and pass its physics checks (force balance, kinetic energy at rest, overlap below
-# the guard, dt following the stiffness) or stop with a specific cause recorded as a failed run
-# (guard, not converged). Run it with
+# Stability matrix (issue 6): the scene at small N on the cases nobody tuned it for. Every case is a
+# physically valid input and must finish and pass its physics checks (force balance, kinetic energy
+# at rest, overlap below the guard, dt following the stiffness), except the cases built to fail,
+# which say so with `expect:` (guard, not converged) and must stop with that specific cause,
+# recorded as a failed run. The table's `expected` and `as_expected` columns compare (issue 17: a
+# guard on equal disks is a defect, not a verdict). Run it with
 #     .venv/bin/snakemake --cores 1 --configfile config/stability.yaml stability
 # → results/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
 # rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case
@@ -161,6 +163,7 @@ scenes:
   # must stop clearly: a time step 50× the stable one trips a guard (exit 3)
   unstable_dt:
     case: 1
+    expect: guard
     seeds: {first: 1, count: 1}
     simulation:
       <<: *grains
@@ -170,6 +173,7 @@ scenes:
   # must stop clearly: a simulated-time cap far below the settle time (exit 4, not converged)
   capped:
     case: 1
+    expect: not converged
     seeds: {first: 1, count: 1}
     simulation:
       <<: *grains

@@ -1,6 +1,8 @@
 """The stability matrix on its cheapest cases, for real (YADE + Snakemake in a scratch dir): a tiny
-packing at two stiffnesses finishes and passes every check with dt ∝ E^-1/2; a time step 50× the
-stable one and a simulated-time cap far below the settle time stop as failed runs with a specific cause;
+packing at two stiffnesses finishes and passes every check with dt ∝ E^-1/2; the matrix's own
+equal-disk case (300 disks, issue 17) finishes and passes; a time step 50× the stable one and a
+simulated-time cap far below the settle time stop as failed runs with the specific cause they
+expect; the same guard on a case that expects a pass is flagged as not as expected;
 results/tables/stability.csv says so."""
 import copy
 import csv
@@ -10,7 +12,7 @@ import pytest
 import yaml
 from workflow_util import REPO, snakemake, write_config
 
-CASES = ("tiny_n30", "unstable_dt", "capped")
+CASES = ("tiny_n30", "monodisperse", "unstable_dt", "capped")
 
 
 @pytest.fixture(scope="module")
@@ -25,6 +27,9 @@ def stability_table(tmp_path_factory):
         sim = scenes[name]["simulation"]
         sim.update(n_particles=30, box_width=0.06)
         scenes[name]["measurement"] = scenes["tiny_n30"]["measurement"]
+    unexpected = copy.deepcopy(scenes["unstable_dt"])      # a guard on a case that must pass
+    del unexpected["expect"]
+    scenes["guard_on_valid"] = unexpected
     config["scenes"] = scenes
     config["analysis"] = {"application": {"scene": "tiny_n30"}}
     configfile = write_config(workdir / "stability.yaml", config)
@@ -46,6 +51,24 @@ def test_finished_cases_pass_every_check(stability_table):
         assert int(row["N"]) == 30
 
 
+def test_equal_disks_finish_and_pass(stability_table):
+    # issue 17: the drop-and-roll start stacked equal disks on each other → NaN guard, once called
+    # a "clear failure"; the matrix's own case (300 disks, ΔD/D = 0), unchanged
+    row = stability_table["monodisperse"]
+    assert float(row["spread"]) == 0.0 and int(row["N"]) == 300
+    assert row["outcome"] == "ok" and row["verdict"] == "pass", row
+    assert row["expected"] == "pass" and row["as_expected"] == "True"
+
+
+def test_every_case_gets_its_expected_verdict_and_a_mismatch_is_flagged(stability_table):
+    for name, row in stability_table.items():
+        if name != "guard_on_valid":
+            assert row["as_expected"] == "True", row
+    row = stability_table["guard_on_valid"]
+    assert row["outcome"] == "failed" and row["expected"] == "pass" and row["as_expected"] == "False"
+    assert row["verdict"] == "NOT AS EXPECTED: clear failure (guard)", row
+
+
 def test_time_step_follows_the_stiffness(stability_table):
     stiff, soft = stability_table["tiny_n30"], stability_table["tiny_soft"]
     assert float(stiff["E"]) / float(soft["E"]) == pytest.approx(100.0)
@@ -56,6 +79,7 @@ def test_time_step_follows_the_stiffness(stability_table):
 def test_unstable_time_step_is_a_clear_guard_failure(stability_table):
     row = stability_table["unstable_dt"]
     assert row["outcome"] == "failed" and row["verdict"] == "clear failure (guard)", row
+    assert row["expected"] == "clear failure (guard)" and row["as_expected"] == "True"
     assert "stage deposition" in row["cause"]
     assert row["dt"] == "" and row["checks_passed"] == ""
     assert float(row["wall_s"]) < 60          # stopped at once, no hang
@@ -64,5 +88,6 @@ def test_unstable_time_step_is_a_clear_guard_failure(stability_table):
 def test_time_cap_is_a_clear_not_converged_failure(stability_table):
     row = stability_table["capped"]
     assert row["outcome"] == "failed" and row["verdict"] == "clear failure (not converged)", row
+    assert row["expected"] == "clear failure (not converged)" and row["as_expected"] == "True"
     found = re.search(r"not converged: .* after ([\d.]+) s simulated .*cap max_time", row["cause"])
     assert found and float(found.group(1)) == pytest.approx(0.07, rel=0.01), row["cause"]

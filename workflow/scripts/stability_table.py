@@ -4,6 +4,12 @@ A finished run passes when: force balance < 1 %, KE/(W·D) below the scene's equ
 max overlap/r below its guard, dt = safety · dt_factor · sqrt(m_min/k_max) from the run's own radii
 (so dt ∝ E^-1/2), and in Case 2 the footing load within 1 % of 2a·p. A failed run is a "clear failure"
 when the scene recorded a guard or not-converged exit with a non-empty cause.
+
+Each scene states the verdict it must get (`expect:`, default `pass`: every physically valid input
+must finish and pass; only a case built to fail expects a guard or not-converged stop). `expected`
+and `as_expected` compare (a mismatch also starts the verdict with "NOT AS EXPECTED"), and the log
+ends with the matrix's result: a NaN guard on a valid input (issue 17: equal disks) is a failure of
+the matrix, not a stability verdict.
 """
 import csv
 import math
@@ -24,7 +30,12 @@ DT_RTOL = 1e-9
 COLUMNS = ["case", "scene_case", "seed", "E", "phi_deg", "spread", "p", "load_factor", "N", "dt", "dt_expected",
            "dt_sqrtE", "steps", "wall_s", "cpu_s", "max_overlap_ratio", "overlap_limit", "force_balance_error",
            "ke_ratio", "ke_limit", "unbalanced_force", "footing_load_error", "footing_bottom_h", "outcome",
-           "cause", "checks_passed", "failed_checks", "verdict"]
+           "cause", "checks_passed", "failed_checks", "verdict", "expected", "as_expected"]
+
+
+def expected_verdict(cfg):
+    expect = cfg.get("expect", "pass")
+    return "pass" if expect == "pass" else f"clear failure ({expect})"
 
 
 def expected_dt(sim, r):
@@ -84,6 +95,10 @@ def scene_rows(scene, cfg, ds, p_ref):
             clear = bool(row["cause"].strip()) and run.meta.get("exit_code") in (3, 4)
             row["checks_passed"] = ""
             row["verdict"] = f"clear failure ({run.meta.get('kind')})" if clear else "UNCLEAR FAILURE"
+        row["expected"] = expected_verdict(cfg)
+        row["as_expected"] = row["verdict"] == row["expected"]
+        if not row["as_expected"]:
+            row["verdict"] = f"NOT AS EXPECTED: {row['verdict']}"
         yield row
 
 
@@ -104,7 +119,15 @@ def main(sm):
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) and np.isfinite(v) else
                                  "" if isinstance(v, float) else v) for k, v in row.items()})
     for row in rows:
-        log.info("%s seed %s: %s %s", row["case"], row["seed"], row["verdict"], row["cause"])
+        log.info("%s seed %s: %s %s (expected %s)", row["case"], row["seed"], row["verdict"], row["cause"],
+                 row["expected"])
+    wrong = [f"{row['case']} seed {row['seed']}: {row['verdict']} (expected {row['expected']})"
+             for row in rows if not row["as_expected"]]
+    if wrong:
+        log.error("stability matrix FAILED: %d of %d runs not as expected: %s", len(wrong), len(rows),
+                  "; ".join(wrong))
+    else:
+        log.info("stability matrix passed: all %d runs as expected", len(rows))
 
 
 main(snakemake)  # noqa: F821
