@@ -1,9 +1,10 @@
-"""Rule plot_packing: one packing, disks coloured by their Voronoi-cell stress, control points marked."""
+"""Rule plot_packing: one packing, disks coloured by their Voronoi-cell stress, control points marked;
+the title gives its hexatic order |ψ₆| (granular/order.py)."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular import cells, figures  # noqa: E402
+from granular import cells, figures, order  # noqa: E402
 from granular.extraction import control_points  # noqa: E402
 from granular.runfile import read_run  # noqa: E402
 from granular.smk import start  # noqa: E402
@@ -23,5 +24,7 @@ else:
     xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], sm.params.mean_diameter)
     domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
     area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
+    psi6, _ = order.hexatic_order(run.x, run.h, run.r, box["x_min"], box["x_max"], box["floor_h"])
     figures.packing_figure(run, area, points, sm.output.png,
-                           f"{sm.wildcards.scene}, seed {run.meta['seed']}: cell stress σ_zz = Σ_zz/V^m")
+                           f"{sm.wildcards.scene}, seed {run.meta['seed']}: cell stress σ_zz = Σ_zz/V^m, "
+                           f"hexatic order |ψ₆| = {psi6:.2f}")
