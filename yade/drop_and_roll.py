@@ -12,8 +12,8 @@ before it (disks placed later never count), that is when
    compressive contact forces: ẑ = f_a n_a + f_b n_b with f_a, f_b ≥ 0, where n is the unit normal
    from the contact partner's centre to the disk's centre (a wall's normal points into the box).
    In practice: two disks below its centre on either side of it; a wall and a disk below its
-   centre on the other side; or a disk below on one side and a steeper-overhanging disk above on
-   the other that wedges it; or
+   centre on the other side; or a disk below on one side and a disk above on the other that wedges
+   it (the upper contact's normal flatter than the lower one's); or
 3. it sits exactly on top of a disk (contact normal vertical) and touches something on each side,
    so that it can roll neither way (a column of disks between two walls).
 
@@ -46,10 +46,8 @@ def deposit(r, L, rng, max_moves=10000):
     return xs, hs
 
 
-def supported(nx, nz, on_floor=False):
-    """The rest test of the module docstring on the unit contact normals (nx, nz) of one disk."""
-    if on_floor:
-        return True
+def supported(nx, nz):
+    """Rules 2 and 3 of the module docstring on the unit contact normals (nx, nz) of one disk."""
     left, right = nx > NORMAL_TOL, nx < -NORMAL_TOL      # partner left / right of the centre
     if left.any() and right.any():
         cross = nx[left][:, None] * nz[right][None, :] - nz[left][:, None] * nx[right][None, :]
