@@ -92,7 +92,9 @@ def test_vertical_stress_gradient_is_bulk_unit_weight(case1):
         sigma.append(szz[band].sum() * solid / np.sum(math.pi * r[band] ** 2))
     slope = np.polyfit(centres, sigma, 1)[0]
     assert len(centres) >= 15
-    assert -slope == pytest.approx(solid * RHO * G, rel=0.05)
+    # one packing's gradient scatters between seeds: slope / (solid ρ g) over seeds 1-5 was
+    # 0.95-1.05 (SD 0.04) with the drop-and-roll start of issue 17, 0.93-1.02 before it
+    assert -slope == pytest.approx(solid * RHO * G, rel=0.10)
 
 
 def test_same_seed_identical_other_seed_differs(case1):
