@@ -1,5 +1,6 @@
 # Ensemble DEM study of stress statistics in a 2D granular half-space (../shared/BRIEF.md).
-# Scenes × seeds → YADE run files → per-run extracts → results/<scene>/ensemble.nc → analysis → report.
+# Scenes × seeds → YADE run files → per-run extracts → <scene>/ensemble.nc → analysis → report, all
+# under results/<study>/ (the config's `study:`).
 from snakemake.utils import min_version
 
 min_version("9.0")

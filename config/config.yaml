@@ -4,6 +4,8 @@
 #   simulation:  everything the YADE scene reads (schema: workflow/schemas/simulation.schema.yaml)
 #   measurement: what the extraction measures in each packing (control points, bands, V^c)
 
+study: default            # everything this config makes goes under results/default/
+
 yade:
   executable: yade          # Debian's yade (2023.02a); runs under /usr/bin/python3
   isolate_network: true     # run YADE in its own network namespace: YADE always opens an XMLRPC

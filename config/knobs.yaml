@@ -1,10 +1,12 @@
 # Error against cost of the numerical knobs (issue 6): Case 1, N = 500 disks in a 20-D-wide box,
 # the same seeds for every setting; one knob at a time is moved away from the defaults
-# (scene knob_default). Scenes named knob_* feed rule knob_study → results/tables/knobs.csv and
-# results/figures/knobs.png (report: Numerics): the change of porosity, K0 and mean Σ_zz at O against
+# (scene knob_default). Scenes named knob_* feed rule knob_study → results/knobs/tables/knobs.csv and
+# results/knobs/figures/knobs.png (report: Numerics): the change of porosity, K0 and mean Σ_zz at O against
 # each knob's tightest setting, in ensemble standard errors, against the mean CPU time per run.
 #     .venv/bin/snakemake --cores 1 --configfile config/knobs.yaml knobs
 # YAML 1.1: write floats as 1.0e-7, not 1e-7.
+
+study: knobs              # everything this config makes goes under results/knobs/
 
 yade:
   executable: yade

@@ -2,6 +2,8 @@
 # and the Case 1 packing sample (one L = 10 m, N = 50 000 packing).
 #   .venv/bin/snakemake --profile profiles/slurm --configfile config/paper.yaml
 
+study: paper              # everything this config makes goes under results/paper/
+
 yade:
   executable: yade
   isolate_network: true

@@ -2,6 +2,8 @@
 # sample, mirrors) in seconds. Same keys as config/config.yaml; physics values from the brief except
 # N, L, the footing load and the bands, which are scaled to a packing ~15 grains deep.
 
+study: smoke              # everything this config makes goes under results/smoke/
+
 yade:
   executable: yade
   isolate_network: true

@@ -3,9 +3,11 @@
 # the guard, dt following the stiffness) or stop with a specific cause recorded as a failed run
 # (guard, not converged). Run it with
 #     .venv/bin/snakemake --cores 1 --configfile config/stability.yaml stability
-# → results/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
+# → results/stability/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
 # rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case
 # varies (the scene name says which). YAML 1.1: write floats as 1.0e+11, not 1.0e11.
+
+study: stability          # everything this config makes goes under results/stability/
 
 stability_matrix: true
 

@@ -3,12 +3,12 @@
 
 rule analyse_scene:
     input:
-        ensemble="results/{scene}/ensemble.nc",
+        ensemble=study_path("{scene}/ensemble.nc"),
     output:
-        analysis="results/{scene}/analysis.json",
-        convergence="results/{scene}/tables/convergence.csv",
+        analysis=study_path("{scene}/analysis.json"),
+        convergence=study_path("{scene}/tables/convergence.csv"),
     log:
-        "results/{scene}/logs/analyse_scene.log",
+        study_path("{scene}/logs/analyse_scene.log"),
     params:
         analysis=config["analysis"],
     threads: 1
@@ -20,15 +20,15 @@ rule application:
     input:
         ensemble=application_ensemble(),
     output:
-        json="results/application.json",
+        json=study_path("application.json"),
         table=report(
-            "results/tables/application.csv",
+            study_path("tables/application.csv"),
             caption="../report/application_table.rst",
             category="Application",
             labels={"table": "CV95 against N"},
         ),
     log:
-        "results/logs/application.log",
+        study_path("logs/application.log"),
     params:
         analysis=config["analysis"],
     threads: 1
@@ -38,41 +38,41 @@ rule application:
 
 rule summary:
     input:
-        scenes=expand("results/{scene}/analysis.json", scene=SCENES),
-        application="results/application.json",
+        scenes=expand(study_path("{scene}/analysis.json"), scene=SCENES),
+        application=study_path("application.json"),
     output:
-        summary="results/summary.json",
+        summary=study_path("summary.json"),
         components=report(
-            "results/tables/components.csv",
+            study_path("tables/components.csv"),
             caption="../report/components.rst",
             category="Numerics",
             subcategory="Tables",
             labels={"table": "points and components"},
         ),
         scenes=report(
-            "results/tables/scenes.csv",
+            study_path("tables/scenes.csv"),
             caption="../report/scenes.rst",
             category="Numerics",
             subcategory="Tables",
             labels={"table": "scenes"},
         ),
         rotation=report(
-            "results/tables/rotation.csv",
+            study_path("tables/rotation.csv"),
             caption="../report/rotation.rst",
             category="Numerics",
             subcategory="Tables",
             labels={"table": "principal-axis rotation"},
         ),
-        bp_points="results/tables/bp_points.csv",
+        bp_points=study_path("tables/bp_points.csv"),
         bp_regression=report(
-            "results/tables/bp_regression.csv",
+            study_path("tables/bp_regression.csv"),
             caption="../report/bp_regression.rst",
             category="Numerics",
             subcategory="Tables",
             labels={"table": "b-P regression"},
         ),
     log:
-        "results/logs/summary.log",
+        study_path("logs/summary.log"),
     params:
         analysis=config["analysis"],
     threads: 1

@@ -1,6 +1,8 @@
 """Helpers shared by the rules: config validation, scene and seed lists, file names."""
+import glob
 import os
 
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 
@@ -13,6 +15,51 @@ for _scene in config["scenes"].values():
 validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 SCENES = list(config["scenes"])
+STUDY = config["study"]
+
+
+def results_dir():
+    """results/<study>: everything this config makes goes under it, so studies never share files."""
+    return f"results/{STUDY}"
+
+
+def study_path(path):
+    """`path` under results/<study>/, e.g. study_path("{scene}/runs/{seed}.npz") for a rule."""
+    return f"{results_dir()}/{path}"
+
+
+# Outputs of the layout before studies (everything straight under results/): a scene's folder
+# results/<scene>/ and the study's files. None of these paths exists in the layout of studies,
+# where results/ holds only study folders.
+OLD_LAYOUT_FILES = ("*/runs/*.npz", "*/extract/*.json", "*/ensemble.nc", "*/scene.json", "summary.json",
+                    "application.json", "report.html", "tables/*.csv", "figures/*.png", "logs/*.log")
+
+
+def old_layout_entries():
+    """The entries of results/ that belong to the layout before studies (sorted), e.g. results/case1."""
+    found = set()
+    for pattern in OLD_LAYOUT_FILES:
+        for path in glob.glob(os.path.join("results", pattern)):
+            found.add("/".join(path.split(os.sep)[:2]))
+    return sorted(found)
+
+
+def old_layout_message(entries):
+    target = results_dir()
+    return (
+        f"results/ is laid out the old way, without a study folder: {', '.join(entries)}.\n"
+        f"Every config now writes under results/<study>/ (this config's study: {STUDY!r} -> {target}/), "
+        "so these would be ignored and recomputed. Nothing was run, moved or deleted. Move them into "
+        "the folder of the study that made them (config/config.yaml: default, smoke.yaml: smoke, "
+        "stability.yaml: stability, knobs.yaml: knobs, paper.yaml: paper); if that is this config:\n"
+        f"    mkdir -p {target} && mv {' '.join(entries)} {target}/\n"
+        "then run the same command again (the moved files keep their times: nothing is redone)."
+    )
+
+
+_old_entries = old_layout_entries()
+if _old_entries:
+    raise WorkflowError(old_layout_message(_old_entries))
 
 
 wildcard_constraints:
@@ -47,15 +94,15 @@ def scene_measurement(scene):
 
 
 def run_file(scene, seed):
-    return f"results/{scene}/runs/{seed}.npz"
+    return study_path(f"{scene}/runs/{seed}.npz")
 
 
 def extract_file(scene, seed):
-    return f"results/{scene}/extract/{seed}.json"
+    return study_path(f"{scene}/extract/{seed}.json")
 
 
 def ensemble_path(scene):
-    return f"results/{scene}/ensemble.nc"
+    return study_path(f"{scene}/ensemble.nc")
 
 
 def scene_extracts(wildcards):
@@ -82,19 +129,19 @@ def case_category(wildcards):
 def analysis_targets():
     """Every final output of the analysis and the report (for rule all)."""
     per_scene = [
-        f"results/{scene}/figures/{name}.png"
+        study_path(f"{scene}/figures/{name}.png")
         for scene in SCENES
         for name in ("pdfs", "profile", "error_vs_cpu", "packing")
     ]
     return per_scene + [
-        "results/summary.json",
-        "results/tables/components.csv",
-        "results/tables/scenes.csv",
-        "results/tables/rotation.csv",
-        "results/tables/bp_points.csv",
-        "results/tables/bp_regression.csv",
-        "results/tables/application.csv",
-        "results/tables/failed_runs.csv",
-        "results/figures/b_vs_P.png",
-        "results/figures/application.png",
+        study_path("summary.json"),
+        study_path("tables/components.csv"),
+        study_path("tables/scenes.csv"),
+        study_path("tables/rotation.csv"),
+        study_path("tables/bp_points.csv"),
+        study_path("tables/bp_regression.csv"),
+        study_path("tables/application.csv"),
+        study_path("tables/failed_runs.csv"),
+        study_path("figures/b_vs_P.png"),
+        study_path("figures/application.png"),
     ]

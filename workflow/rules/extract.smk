@@ -1,12 +1,12 @@
 rule extract:
     input:
-        run="results/{scene}/runs/{seed}.npz",
+        run=study_path("{scene}/runs/{seed}.npz"),
     output:
-        "results/{scene}/extract/{seed}.json",
+        study_path("{scene}/extract/{seed}.json"),
     log:
-        "results/{scene}/logs/extract/{seed}.log",
+        study_path("{scene}/logs/extract/{seed}.log"),
     benchmark:
-        "results/{scene}/benchmarks/extract/{seed}.tsv"
+        study_path("{scene}/benchmarks/extract/{seed}.tsv")
     params:
         measurement=lambda w: scene_measurement(w.scene),
         simulation=lambda w: scene_simulation(w.scene),

@@ -2,13 +2,14 @@ rule gather:
     input:
         extracts=scene_extracts,
     output:
-        ensemble="results/{scene}/ensemble.nc",
-        failed="results/{scene}/failed_runs.tsv",
+        ensemble=study_path("{scene}/ensemble.nc"),
+        failed=study_path("{scene}/failed_runs.tsv"),
     log:
-        "results/{scene}/logs/gather.log",
+        study_path("{scene}/logs/gather.log"),
     benchmark:
-        "results/{scene}/benchmarks/gather.tsv"
+        study_path("{scene}/benchmarks/gather.tsv")
     params:
+        study=STUDY,
         simulation=lambda w: scene_simulation(w.scene),
         measurement=lambda w: scene_measurement(w.scene),
         case=lambda w: scene_case(w.scene),

@@ -1,8 +1,8 @@
 rule scene_config:
     output:
-        "results/{scene}/scene.json",
+        study_path("{scene}/scene.json"),
     log:
-        "results/{scene}/logs/scene_config.log",
+        study_path("{scene}/logs/scene_config.log"),
     params:
         simulation=lambda w: scene_simulation(w.scene),
     script:
@@ -11,14 +11,14 @@ rule scene_config:
 
 rule simulate:
     input:
-        config="results/{scene}/scene.json",
+        config=study_path("{scene}/scene.json"),
         scene=scene_script(),
     output:
-        run="results/{scene}/runs/{seed}.npz",
+        run=study_path("{scene}/runs/{seed}.npz"),
     log:
-        "results/{scene}/logs/simulate/{seed}.log",
+        study_path("{scene}/logs/simulate/{seed}.log"),
     benchmark:
-        "results/{scene}/benchmarks/simulate/{seed}.tsv"
+        study_path("{scene}/benchmarks/simulate/{seed}.tsv")
     params:
         yade=config["yade"]["executable"],
         isolate_network=config["yade"]["isolate_network"],

@@ -11,14 +11,14 @@ rule stability_table:
         runs=[run_file(scene, seed) for scene in SCENES for seed in scene_seeds(scene)],
     output:
         table=report(
-            "results/tables/stability.csv",
+            study_path("tables/stability.csv"),
             caption="../report/stability.rst",
             category="Numerics",
             subcategory="Stability",
             labels={"table": "stability matrix"},
         ),
     log:
-        "results/logs/stability_table.log",
+        study_path("logs/stability_table.log"),
     params:
         scenes={scene: scene_config(scene) for scene in SCENES},
     threads: 1
@@ -31,21 +31,21 @@ rule knob_study:
         ensembles=[ensemble_path(scene) for scene in knob_scenes()],
     output:
         table=report(
-            "results/tables/knobs.csv",
+            study_path("tables/knobs.csv"),
             caption="../report/knobs.rst",
             category="Numerics",
             subcategory="Knobs",
             labels={"table": "knobs: error vs cost"},
         ),
         figure=report(
-            "results/figures/knobs.png",
+            study_path("figures/knobs.png"),
             caption="../report/knobs.rst",
             category="Numerics",
             subcategory="Knobs",
             labels={"figure": "knobs: error vs cost"},
         ),
     log:
-        "results/logs/knob_study.log",
+        study_path("logs/knob_study.log"),
     params:
         scenes={scene: scene_simulation(scene) for scene in knob_scenes()},
         default_scene=f"{KNOB_PREFIX}default",
@@ -56,7 +56,7 @@ rule knob_study:
 
 rule stability:
     input:
-        "results/tables/stability.csv",
+        study_path("tables/stability.csv"),
 
 
 rule knobs:

@@ -5,7 +5,7 @@ KNOB_PREFIX = "knob_"
 
 def stability_targets():
     """The stability table, for rule all, when the config says its scenes are the matrix."""
-    return ["results/tables/stability.csv"] if config.get("stability_matrix") else []
+    return [study_path("tables/stability.csv")] if config.get("stability_matrix") else []
 
 
 def knob_scenes():
@@ -14,4 +14,4 @@ def knob_scenes():
 
 def knob_targets():
     """The knob study, for rule all, when the config has knob scenes (named knob_*)."""
-    return ["results/tables/knobs.csv", "results/figures/knobs.png"] if knob_scenes() else []
+    return [study_path("tables/knobs.csv"), study_path("figures/knobs.png")] if knob_scenes() else []

@@ -2,6 +2,10 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Configuration of the ensemble DEM stress-statistics workflow (config/*.yaml).
 type: object
 properties:
+  study:
+    type: string
+    pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    description: "name of the study: everything this config makes goes under results/<study>/ (run files, extracts, datasets, tables, figures, summary.json, logs, benchmarks, report.html), so two configs with different names never share a file. Letters, digits, _ and -, starting with a letter"
   yade:
     type: object
     description: How the YADE scenes are run.
@@ -35,10 +39,10 @@ properties:
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
   analysis: {$ref: "analysis.schema.yaml", default: {}}
-  stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/tables/stability.csv (workflow/rules/stability.smk)"}
+  stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (workflow/rules/stability.smk)"}
 patternProperties:
   "_defaults$":
     type: object
     description: YAML anchors holding values shared by several scenes (merged with `<<:`); not read directly.
-required: [scenes]
+required: [study, scenes]
 additionalProperties: false

@@ -35,10 +35,10 @@ def knob_values(sim):
     return {knob: sim[block][key] for knob, (block, key) in KNOBS.items()}
 
 
-def scene_stats(scene, ds):
+def scene_stats(scene_dir, ds):
     ok = ds["status"].values == "ok"
     cpu = np.where(ok, ds["cpu_time"].values,
-                   [simulate_benchmark(scene, int(seed))["cpu_s"] for seed in ds["run"].values])
+                   [simulate_benchmark(scene_dir, int(seed))["cpu_s"] for seed in ds["run"].values])
     values = {"porosity": ds["porosity"].values[ok], "K0": ds["K0"].values[ok],
               "sigma_zz_O": ds["extensive_stress"].sel(point="O", component="zz").values[ok]}
     out = {"n_ok": int(ok.sum()), "n_failed": int((~ok).sum()),
@@ -57,7 +57,7 @@ def main(sm):
     stats = {}
     for path in sm.input.ensembles:
         with xr.open_dataset(path) as ds:
-            stats[Path(path).parent.name] = scene_stats(Path(path).parent.name, ds)
+            stats[Path(path).parent.name] = scene_stats(Path(path).parent, ds)
     rows = []
     for knob in KNOBS:
         group = [s for s, v in settings.items()

@@ -48,13 +48,14 @@ def checks(row, sim, case):
     return failed
 
 
-def scene_rows(scene, cfg, ds, p_ref):
+def scene_rows(scene_dir, cfg, ds, p_ref):
+    scene = scene_dir.name      # scene_dir: results/<study>/<scene>, the folder of its ensemble.nc
     sim, case = cfg["simulation"], cfg["case"]
     loading = sim.get("loading")
     p = loading["surface_load"] if loading else math.nan
     for seed in ds["run"].values:
         run_ds = ds.sel(run=seed)
-        run = read_run(f"results/{scene}/runs/{int(seed)}.npz")
+        run = read_run(scene_dir / "runs" / f"{int(seed)}.npz")
         ok = str(run_ds["status"].values) == "ok"
         row = {"case": scene, "scene_case": case, "seed": int(seed), "E": sim["young_modulus"],
                "phi_deg": loading["friction_deg"] if loading else sim["deposition"]["friction_deg"],
@@ -80,7 +81,7 @@ def scene_rows(scene, cfg, ds, p_ref):
             row["failed_checks"] = ";".join(failed)
             row["verdict"] = "pass" if not failed else "CHECK FAILED: " + ", ".join(failed)
         else:
-            row.update(simulate_benchmark(scene, int(seed)))
+            row.update(simulate_benchmark(scene_dir, int(seed)))
             clear = bool(row["cause"].strip()) and run.meta.get("exit_code") in (3, 4)
             row["checks_passed"] = ""
             row["verdict"] = f"clear failure ({run.meta.get('kind')})" if clear else "UNCLEAR FAILURE"
@@ -94,9 +95,9 @@ def main(sm):
     p_ref = min(loads) if loads else math.nan
     rows = []
     for path in sm.input.ensembles:
-        scene = Path(path).parent.name
+        scene_dir = Path(path).parent
         with xr.open_dataset(path) as ds:
-            rows.extend(scene_rows(scene, scenes[scene], ds, p_ref))
+            rows.extend(scene_rows(scene_dir, scenes[scene_dir.name], ds, p_ref))
     with open(sm.output.table, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS, restval="")
         writer.writeheader()

@@ -4,9 +4,10 @@ import math
 from pathlib import Path
 
 
-def simulate_benchmark(scene, seed):
-    """{"wall_s", "cpu_s"} of results/<scene>/benchmarks/simulate/<seed>.tsv (NaN when absent)."""
-    path = Path(f"results/{scene}/benchmarks/simulate/{seed}.tsv")
+def simulate_benchmark(scene_dir, seed):
+    """{"wall_s", "cpu_s"} of <scene_dir>/benchmarks/simulate/<seed>.tsv (NaN when absent); scene_dir
+    is the scene's folder results/<study>/<scene>, the one that holds its ensemble.nc."""
+    path = Path(scene_dir) / "benchmarks" / "simulate" / f"{seed}.tsv"
     rows = list(csv.DictReader(path.open(), delimiter="\t")) if path.exists() else []
     if not rows:
         return {"wall_s": math.nan, "cpu_s": math.nan}
