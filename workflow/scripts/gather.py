@@ -1,4 +1,4 @@
-"""Gather the per-run extracts of one scene into results/<scene>/ensemble.nc (rule `gather`)."""
+"""Gather the per-run extracts of one scene into results/<study>/<scene>/ensemble.nc (rule `gather`)."""
 import csv
 import datetime
 import json
@@ -14,7 +14,7 @@ sm = snakemake  # noqa: F821
 simulation, measurement = sm.params.simulation, sm.params.measurement
 packages = {name: version(name) for name in ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")}
 attrs = {
-    "format": "ensemble-1", "scene": sm.wildcards.scene, "case": sm.params.case,
+    "format": "ensemble-1", "study": sm.params.study, "scene": sm.wildcards.scene, "case": sm.params.case,
     "packages": json.dumps(packages),
     "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     "control_volume": measurement["control_volume"], "density": simulation["density"],

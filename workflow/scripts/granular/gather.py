@@ -168,12 +168,42 @@ def read_extract(path):
     return extract
 
 
+def refuse_mixed_config_hashes(config_hashes, shown=10):
+    """Raise ValueError naming the files if the extracts come from more than one scene config.
+
+    `config_hashes`: extract path → the `config_hash` of its run (None for a run without one, e.g. a
+    failed run). An ensemble is the runs of one scene config: run files of another config with the
+    same study and scene name (copied in, or left by another config) must not be pooled silently.
+    """
+    groups = {}
+    for path, config_hash in config_hashes.items():
+        if config_hash is not None:
+            groups.setdefault(config_hash, []).append(str(path))
+    if len(groups) < 2:
+        return
+    lines = []
+    for config_hash, paths in sorted(groups.items(), key=lambda item: len(item[1])):
+        more = f" and {len(paths) - shown} more" if len(paths) > shown else ""
+        lines.append(f"  config_hash {config_hash}: {len(paths)} run(s): {' '.join(paths[:shown])}{more}")
+    raise ValueError(
+        f"the runs of this scene come from {len(groups)} different scene configs (config_hash in the "
+        "run files, via their extracts):\n" + "\n".join(lines) + "\n"
+        "An ensemble pools the runs of one scene config. Move away (or delete) the run files "
+        "(runs/<seed>.npz beside extract/) of the config that is not this one, or give the other config "
+        "its own `study:`; then run again. No run file or extract was deleted.")
+
+
 def gather(extract_paths, out_path, points, attrs):
-    """Write `out_path` from the extracts, one at a time; returns the failed runs."""
+    """Write `out_path` from the extracts, one at a time; returns the failed runs. Refuses extracts
+    of runs made with different scene configs (refuse_mixed_config_hashes)."""
     writer = EnsembleWriter(out_path, points, attrs)
+    config_hashes = {}
     try:
         for path in extract_paths:
-            writer.add(read_extract(path))
+            extract = read_extract(path)
+            config_hashes[path] = extract["meta"].get("config_hash")
+            writer.add(extract)
     finally:
         writer.close()
+    refuse_mixed_config_hashes(config_hashes)
     return writer.failed
