@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The study on the default config (config/config.yaml), on all cores, ending with results/report.html.
-# Extra arguments go to snakemake, e.g. ./run.sh --configfile config/smoke.yaml
+# The study on the default config (config/config.yaml), on all cores, ending with its report
+# results/<study>/report.html (results/default/report.html; the config's `study:` names the folder).
+# Extra arguments go to snakemake, e.g. ./run.sh --configfile config/smoke.yaml (→ results/smoke/)
 set -euo pipefail
 cd "$(dirname "$0")"
 tools/install.sh run
@@ -19,5 +20,7 @@ for pid in $(pgrep -f 'bin/snakemake' || true); do
 done
 [ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
 .venv/bin/snakemake --profile profiles/workstation "$@"
-.venv/bin/snakemake --profile profiles/workstation "$@" --report results/report.html
-echo "run.sh: report at $(pwd)/results/report.html"
+# the report goes beside the study's results: results/<study>/ of the config these arguments give
+results=$(.venv/bin/python tools/results_dir.py "$@")
+.venv/bin/snakemake --profile profiles/workstation "$@" --report "$results/report.html"
+echo "run.sh: report at $workdir/$results/report.html"
