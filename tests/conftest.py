@@ -2,6 +2,7 @@
 import os
 import shutil
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -31,3 +32,19 @@ def smoke_run(tmp_path_factory):
     configfile = write_config(workdir / "smoke.yaml", smoke_config())
     snakemake(workdir, configfile=configfile)
     return workdir, configfile
+
+
+@pytest.fixture(scope="session")
+def studies(tmp_path_factory):
+    """Two smoke-sized studies with the same scene name (case1) and different scene configs, run one
+    after the other in one directory with ./run.sh: A, then B. Returns (workdir, config A, config B,
+    A's files after A ran (file_states), run.sh's output for B)."""
+    from workflow_util import file_states, run_sh, study_config, write_config
+    workdir = tmp_path_factory.mktemp("studies")
+    study_a = write_config(workdir / "a.yaml", study_config("study_a", n_particles=200))
+    study_b = write_config(workdir / "b.yaml", study_config("study_b", n_particles=150))
+    run_sh(workdir, study_a)
+    a_files = file_states(workdir / "results" / "study_a")
+    time.sleep(1.0)   # a rewrite of A's files by B would show in their mtimes
+    b_output = run_sh(workdir, study_b).stdout
+    return workdir, study_a, study_b, a_files, b_output

@@ -25,6 +25,7 @@ def test_config_lints_clean(tmp_path, name):
 
 
 BAD_VALUES = [
+    (("study",), "../default", "study"),
     (("scenes", "case1", "simulation", "young_modulus"), "1e10 Pa", "young_modulus"),
     (("scenes", "case1", "simulation", "n_particles"), 0, "n_particles"),
     (("scenes", "case1", "seeds", "count"), -3, "count"),
@@ -47,3 +48,20 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
     message = result.stdout + result.stderr
     assert "Error validating config file" in message and named in message, message[-3000:]
     assert not (tmp_path / "results").exists()          # nothing ran
+
+
+def test_a_config_without_a_study_is_refused_naming_the_key(tmp_path):
+    config = smoke_config()
+    del config["study"]
+    result = snakemake(tmp_path, configfile=write_config(tmp_path / "bad.yaml", config), check=False)
+    message = result.stdout + result.stderr
+    assert result.returncode != 0
+    assert "Error validating config file" in message and "'study' is a required property" in message, message[-3000:]
+    assert not (tmp_path / "results").exists()
+
+
+def test_every_config_names_its_own_study():
+    import yaml
+    studies = {name: yaml.safe_load((REPO / "config" / name).read_text())["study"] for name in CONFIGS}
+    assert len(set(studies.values())) == len(studies), studies      # no two configs share a folder
+    assert studies["config.yaml"] == "default" and studies["smoke.yaml"] == "smoke"

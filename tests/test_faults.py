@@ -26,8 +26,8 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     config["scenes"]["case1"]["seeds"]["count"] = 6
     configfile = write_config(tmp_path / "kill.yaml", config)
     command = [str(REPO / "run.sh"), "--configfile", str(configfile), "--directory", str(tmp_path / "work"),
-               "results/case1/ensemble.nc"]
-    runs = tmp_path / "work" / "results" / "case1" / "runs"
+               "results/smoke/case1/ensemble.nc"]
+    runs = tmp_path / "work" / "results" / "smoke" / "case1" / "runs"
     first = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
     while time.time() < deadline and len(run_files(runs) if runs.exists() else {}) < 2:
@@ -45,7 +45,7 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     # A file Snakemake had recorded as finished is kept as it was; only incomplete ones are redone.
     kept = [name for name in finished if after[name] == finished[name]]
     assert len(kept) >= len(finished) - 2, (finished, after)   # at most the two jobs caught running
-    ds = xr.open_dataset(tmp_path / "work" / "results" / "case1" / "ensemble.nc")
+    ds = xr.open_dataset(tmp_path / "work" / "results" / "smoke" / "case1" / "ensemble.nc")
     assert list(ds["run"].values) == list(range(1, 7))      # every seed exactly once
     assert set(ds["status"].values) == {"ok"}
 
@@ -54,16 +54,16 @@ def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
     workdir, configfile = smoke_run
     subprocess.run(["cp", "-a", str(workdir), str(tmp_path / "copy")], check=True)
     copy = tmp_path / "copy"
-    victim = copy / "results" / "case1" / "runs" / "2.npz"
+    victim = copy / "results" / "smoke" / "case1" / "runs" / "2.npz"
     data = victim.read_bytes()
     victim.write_bytes(data[: len(data) // 3])               # truncated, and newer than its extract
-    result = snakemake(copy, "results/case1/ensemble.nc", configfile=configfile, check=False)
+    result = snakemake(copy, "results/smoke/case1/ensemble.nc", configfile=configfile, check=False)
     assert result.returncode != 0
-    assert "results/case1/runs/2.npz" in result.stdout + result.stderr
+    assert "results/smoke/case1/runs/2.npz" in result.stdout + result.stderr
     assert "not a readable run file" in result.stdout + result.stderr
     # nothing already computed is lost
-    assert (copy / "results" / "case1" / "runs" / "1.npz").exists()
-    assert (copy / "results" / "case1" / "extract" / "1.json").exists()
+    assert (copy / "results" / "smoke" / "case1" / "runs" / "1.npz").exists()
+    assert (copy / "results" / "smoke" / "case1" / "extract" / "1.json").exists()
 
 
 def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(tmp_path):
@@ -75,18 +75,18 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     config["scenes"]["case1"]["seeds"]["count"] = 2
     configfile = write_config(tmp_path / "unstable.yaml", config)
     snakemake(tmp_path, configfile=configfile)                    # the whole study, analysis included
-    ds = xr.open_dataset(tmp_path / "results" / "unstable" / "ensemble.nc")
+    ds = xr.open_dataset(tmp_path / "results" / "smoke" / "unstable" / "ensemble.nc")
     assert list(ds["status"].values) == ["failed"]
     assert "guard tripped" in str(ds["cause"].values[0])
     assert np.isnan(ds["extensive_stress"]).all()
-    failed = (tmp_path / "results" / "unstable" / "failed_runs.tsv").read_text()
+    failed = (tmp_path / "results" / "smoke" / "unstable" / "failed_runs.tsv").read_text()
     assert "guard tripped" in failed and failed.splitlines()[1].startswith("1\t")
     # excluded from the statistics: the scene's analysis counts no successful run
-    summary = json.loads((tmp_path / "results" / "summary.json").read_text())
+    summary = json.loads((tmp_path / "results" / "smoke" / "summary.json").read_text())
     assert summary["scenes"]["unstable"]["n_ok"] == 0
     assert summary["scenes"]["case1"]["n_ok"] == 2
     # listed in the report's table of failed runs, with the cause
-    listed = (tmp_path / "results" / "tables" / "failed_runs.csv").read_text().splitlines()
+    listed = (tmp_path / "results" / "smoke" / "tables" / "failed_runs.csv").read_text().splitlines()
     assert len(listed) == 2 and listed[1].startswith("unstable,1,") and "guard tripped" in listed[1]
     snakemake(tmp_path, "--report", str(tmp_path / "report.html"), configfile=configfile)
     assert "failed_runs.csv" in (tmp_path / "report.html").read_text()
@@ -107,8 +107,8 @@ def test_config_strings_reach_commands_without_a_shell(tmp_path):
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 1
     configfile = write_config(tmp_path / "odd.yaml", config)
-    snakemake(tmp_path / "work", "results/case1/ensemble.nc", configfile=configfile)
-    assert (tmp_path / "work" / "results" / "case1" / "runs" / "1.npz").exists()
+    snakemake(tmp_path / "work", "results/smoke/case1/ensemble.nc", configfile=configfile)
+    assert (tmp_path / "work" / "results" / "smoke" / "case1" / "runs" / "1.npz").exists()
     assert not list(tmp_path.rglob("PWNED"))
 
 
@@ -161,7 +161,7 @@ def ports_opened_by_a_run(tmp_path, isolate_network):
     config["scenes"]["case1"]["seeds"]["count"] = 2
     configfile = write_config(tmp_path / "ports.yaml", config)
     job = subprocess.Popen([str(REPO / ".venv" / "bin" / "snakemake"), "-s", str(REPO / "Snakefile"),
-                            "results/case1/ensemble.nc", "--directory", str(tmp_path), "--cores", "2",
+                            "results/smoke/case1/ensemble.nc", "--directory", str(tmp_path), "--cores", "2",
                             "--configfile", str(configfile)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     seen = set()
     yade_seen = False

@@ -8,7 +8,7 @@ import xarray as xr
 from handmade import lattice_run, write_run
 
 from granular.extraction import control_points, extract_run
-from granular.gather import gather
+from granular.gather import gather, refuse_mixed_config_hashes
 from granular.runfile import read_run
 from test_extract import MEASUREMENT, SIMULATION
 
@@ -55,6 +55,24 @@ def test_corrupt_extract_is_named(tmp_path):
     paths[1].write_text('{"seed": 2, "status": "ok", "me')
     with pytest.raises(ValueError, match="2.json"):
         gather(paths, tmp_path / "ensemble.nc", control_points(MEASUREMENT), {})
+
+
+def test_extracts_of_different_scene_configs_are_refused_and_named(tmp_path):
+    paths = make_extracts(tmp_path, [1, 2, 3, 4], failed=(4,))    # a failed run carries no hash
+    other = json.loads(paths[1].read_text())
+    other["meta"]["config_hash"] = "another"
+    paths[1].write_text(json.dumps(other))
+    with pytest.raises(ValueError, match="2 different scene configs") as refused:
+        gather(paths, tmp_path / "ensemble.nc", control_points(MEASUREMENT), {})
+    message = str(refused.value)
+    assert f"config_hash another: 1 run(s): {paths[1]}" in message
+    assert f"config_hash 0: 2 run(s): {paths[0]} {paths[2]}" in message
+    assert str(paths[3]) not in message
+    # one scene config (and runs without a hash) passes; long lists are cut
+    refuse_mixed_config_hashes({"1.json": "0", "2.json": "0", "3.json": None})
+    with pytest.raises(ValueError, match=r"30 run\(s\): 0.json 1.json 2.json 3.json 4.json 5.json 6.json 7.json "
+                                         r"8.json 9.json and 20 more"):
+        refuse_mixed_config_hashes({**{f"{i}.json": "a" for i in range(30)}, "x.json": "b"})
 
 
 def test_band_without_grains_is_nan_not_zero(tmp_path):

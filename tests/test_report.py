@@ -17,8 +17,8 @@ CATEGORIES = ("Case 1", "Case 2", "Application", "Numerics")
 @pytest.fixture(scope="module")
 def report(smoke_run):
     workdir, configfile = smoke_run
-    snakemake(workdir, "--report", str(workdir / "results" / "report.html"), configfile=configfile)
-    return workdir / "results" / "report.html"
+    snakemake(workdir, "--report", str(workdir / "results" / "smoke" / "report.html"), configfile=configfile)
+    return workdir / "results" / "smoke" / "report.html"
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from slurm_cluster import Cluster, unavailable_reason
-from workflow_util import REPO, SNAKEMAKE, smoke_config, write_config
+from workflow_util import REPO, SNAKEMAKE, file_states, job_counts, smoke_config, study_config, write_config
 
 SCENES = ("case1", "case2", "packing")
 TIMING_VARIABLES = ("wall_time", "cpu_time")  # per-run dataset variables that depend on the machine's load
@@ -50,7 +50,7 @@ def slurm_run(cluster, tmp_path_factory, request):
     an earlier test made it already."""
     workdir = tmp_path_factory.mktemp("slurm")
     configfile = write_config(workdir / "smoke.yaml", smoke_config())
-    targets = [f"results/{scene}/ensemble.nc" for scene in SCENES]
+    targets = [f"results/smoke/{scene}/ensemble.nc" for scene in SCENES]
     # targets first: --configfile takes every following word as another config file
     command = [SNAKEMAKE, *targets, "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
                "--profile", str(REPO / "profiles" / "slurm"),
@@ -120,12 +120,12 @@ def test_every_job_went_through_slurm(cluster, slurm_run):
 def test_run_files_equal_a_local_run(slurm_run, smoke_run, scene):
     workdir, _, _ = slurm_run
     local, _ = smoke_run
-    runs = sorted(p.name for p in (local / "results" / scene / "runs").glob("*.npz"))
-    assert runs == sorted(p.name for p in (workdir / "results" / scene / "runs").glob("*.npz"))
+    runs = sorted(p.name for p in (local / "results" / "smoke" / scene / "runs").glob("*.npz"))
+    assert runs == sorted(p.name for p in (workdir / "results" / "smoke" / scene / "runs").glob("*.npz"))
     assert len(runs) == smoke_config()["scenes"][scene]["seeds"]["count"]
     for name in runs:
-        with np.load(workdir / "results" / scene / "runs" / name, allow_pickle=False) as on_slurm, \
-                np.load(local / "results" / scene / "runs" / name, allow_pickle=False) as here:
+        with np.load(workdir / "results" / "smoke" / scene / "runs" / name, allow_pickle=False) as on_slurm, \
+                np.load(local / "results" / "smoke" / scene / "runs" / name, allow_pickle=False) as here:
             assert on_slurm.files == here.files
             for array in here.files:
                 if array == "meta":
@@ -143,11 +143,41 @@ def test_run_files_equal_a_local_run(slurm_run, smoke_run, scene):
 def test_datasets_equal_a_local_run(slurm_run, smoke_run, scene):
     workdir, _, _ = slurm_run
     local, _ = smoke_run
-    with xr.open_dataset(workdir / "results" / scene / "ensemble.nc") as on_slurm, \
-            xr.open_dataset(local / "results" / scene / "ensemble.nc") as here:
+    with xr.open_dataset(workdir / "results" / "smoke" / scene / "ensemble.nc") as on_slurm, \
+            xr.open_dataset(local / "results" / "smoke" / scene / "ensemble.nc") as here:
         on_slurm, here = (ds.drop_vars(TIMING_VARIABLES).load() for ds in (on_slurm, here))
     for ds in (on_slurm, here):
         for attr in TIMING_ATTRS:
             del ds.attrs[attr]
     # every data variable, coordinate and attribute, exactly (NaN equal to NaN)
     xr.testing.assert_identical(on_slurm, here)
+
+
+def slurm_dry_run(cluster, workdir, configfile):
+    """snakemake -n through profiles/slurm (+ slurm-test), as the cluster's login node would run it."""
+    command = [SNAKEMAKE, "-n", "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
+               "--profile", str(REPO / "profiles" / "slurm"), "--profile", str(REPO / "profiles" / "slurm-test"),
+               "--configfile", str(configfile)]
+    result = subprocess.run(command, cwd=workdir, env=cluster.env(), stdin=subprocess.DEVNULL,
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    return result.stdout + result.stderr
+
+
+def test_slurm_dry_run_of_a_study_after_another_plans_nothing_and_keeps_to_its_folder(cluster, studies):
+    """Issue 18 through the cluster profile: after study A and study B (the same scene name, another
+    scene config) ran, neither has anything left to do, and a third study plans only its own files."""
+    workdir, study_a, study_b, a_files, _ = studies
+    for configfile in (study_a, study_b):
+        planned = slurm_dry_run(cluster, workdir, configfile)
+        assert job_counts(planned) == {} and "Nothing to be done" in planned, planned[-3000:]
+    assert file_states(workdir / "results" / "study_a") == a_files
+    study_c = write_config(workdir / "c.yaml", study_config("study_c", n_particles=120))
+    planned = slurm_dry_run(cluster, workdir, study_c)
+    counts = job_counts(planned)
+    assert counts.get("simulate") == 2 and counts.get("gather") == 1, counts
+    files = re.findall(r"^\s+(?:output|log|benchmark): (.+)$", planned, re.M)
+    files = [f.strip() for line in files for f in line.split(",")]
+    assert files and all(f.startswith("results/study_c/") for f in files), files
+    assert file_states(workdir / "results" / "study_a") == a_files
+    assert not (workdir / "results" / "study_c").exists()        # a dry run writes nothing

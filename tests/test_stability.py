@@ -1,7 +1,7 @@
 """The stability matrix on its cheapest cases, for real (YADE + Snakemake in a scratch dir): a tiny
 packing at two stiffnesses finishes and passes every check with dt ∝ E^-1/2; a time step 50× the
 stable one and a simulated-time cap far below the settle time stop as failed runs with a specific cause;
-results/tables/stability.csv says so."""
+results/stability/tables/stability.csv says so."""
 import copy
 import csv
 import re
@@ -29,7 +29,7 @@ def stability_table(tmp_path_factory):
     config["analysis"] = {"application": {"scene": "tiny_n30"}}
     configfile = write_config(workdir / "stability.yaml", config)
     snakemake(workdir, "--cores", "1", "stability", configfile=configfile, timeout=300)
-    with open(workdir / "results" / "tables" / "stability.csv") as f:
+    with open(workdir / "results" / "stability" / "tables" / "stability.csv") as f:
         return {row["case"]: row for row in csv.DictReader(f)}
 
 

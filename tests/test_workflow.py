@@ -18,7 +18,7 @@ PER_RUN = ("status", "dt", "iterations", "wall_time", "cpu_time", "converged", "
 def test_every_scene_has_a_documented_dataset(smoke_run, scene):
     workdir, _ = smoke_run
     config = smoke_config()["scenes"][scene]
-    ds = xr.open_dataset(workdir / "results" / scene / "ensemble.nc")
+    ds = xr.open_dataset(workdir / "results" / "smoke" / scene / "ensemble.nc")
     assert ds.sizes["run"] == config["seeds"]["count"]
     assert list(ds["run"].values) == list(range(1, 1 + config["seeds"]["count"]))
     for name in PER_RUN:
@@ -48,9 +48,9 @@ def test_every_scene_has_a_documented_dataset(smoke_run, scene):
 def test_dataset_values_agree_with_the_run_files(smoke_run):
     workdir, _ = smoke_run
     scene = smoke_config()["scenes"]["case2"]
-    ds = xr.open_dataset(workdir / "results" / "case2" / "ensemble.nc")
+    ds = xr.open_dataset(workdir / "results" / "smoke" / "case2" / "ensemble.nc")
     for seed in ds["run"].values:
-        run = read_run(workdir / "results" / "case2" / "runs" / f"{seed}.npz")
+        run = read_run(workdir / "results" / "smoke" / "case2" / "runs" / f"{seed}.npz")
         fresh = extract_run(run, scene["measurement"], scene["simulation"])
         row = ds.sel(run=seed)
         assert float(row["dt"]) == run.meta["dt"]
@@ -74,11 +74,11 @@ def test_rerun_does_nothing_and_more_seeds_run_only_the_new_ones(smoke_run):
     config = json.loads(json.dumps(smoke_config()))
     config["scenes"]["case1"]["seeds"]["count"] += 1
     more = write_config(workdir / "more.yaml", config)
-    runs = workdir / "results" / "case1" / "runs"
+    runs = workdir / "results" / "smoke" / "case1" / "runs"
     before = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.npz")}
     counts = job_counts(snakemake(workdir, "-n", configfile=more).stdout)
     assert counts.get("simulate") == 1 and counts.get("extract") == 1, counts
-    snakemake(workdir, "results/case1/ensemble.nc", configfile=more)
+    snakemake(workdir, "results/smoke/case1/ensemble.nc", configfile=more)
     after = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.npz")}
     assert set(after) == set(before) | {"4.npz"}
     assert all(after[name] == before[name] for name in before)

@@ -30,6 +30,35 @@ def smoke_config():
     return yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
 
 
+def study_config(study, n_particles, seeds=2):
+    """A smoke-sized study: smoke's case1 scene only, `seeds` packings of `n_particles` grains."""
+    config = smoke_config()
+    config["study"] = study
+    scene = config["scenes"]["case1"]
+    scene["seeds"]["count"] = seeds
+    scene["simulation"]["n_particles"] = n_particles
+    config["scenes"] = {"case1": scene}
+    return config
+
+
+def run_sh(workdir, configfile, *args, timeout=900):
+    """./run.sh --configfile <configfile> --directory <workdir> (the study and its report)."""
+    command = [str(REPO / "run.sh"), "--configfile", str(configfile), "--directory", str(workdir), *args]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    if result.returncode != 0:
+        raise AssertionError(f"run.sh failed ({result.returncode}):\n{result.stdout[-3000:]}\n"
+                             f"{result.stderr[-6000:]}")
+    return result
+
+
+def file_states(directory):
+    """{path relative to directory: (size, mtime_ns, sha256)} of every file under it."""
+    import hashlib
+    return {str(p.relative_to(directory)): (p.stat().st_size, p.stat().st_mtime_ns,
+                                            hashlib.sha256(p.read_bytes()).hexdigest())
+            for p in sorted(Path(directory).rglob("*")) if p.is_file()}
+
+
 def job_counts(dry_run_output):
     """{rule: count} from the 'Job stats' table of a dry run."""
     counts, in_table = {}, False
