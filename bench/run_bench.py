@@ -33,6 +33,8 @@ CASE2 = {"deposition": {"friction_deg": 0.0},
          "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0}}
 BANDS = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
 RESULTS = {}
+BENCH_STUDY = "bench"                   # the bench configs' study: their Snakemake runs write here
+BENCH_RESULTS = f"results/{BENCH_STUDY}"  # (under each Snakemake work dir, e.g. <workdir>/smk/)
 
 
 def merge(a, b):
@@ -121,7 +123,7 @@ def item_floor(work, n, cost):
 
 def bench_config(n, width, seeds, protocols=(("bench_product", {}), ("bench_plain", PLAIN))):
     meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10]}, "mirror": False, "profile": BANDS}
-    return {"yade": {"executable": "yade", "isolate_network": True, "retries": 0},
+    return {"study": BENCH_STUDY, "yade": {"executable": "yade", "isolate_network": True, "retries": 0},
             "scenes": {name: {"case": 1, "seeds": {"first": 1, "count": seeds},
                               "simulation": scene(n, width, CASE1, extra), "measurement": meas}
                        for name, extra in protocols}}
@@ -134,7 +136,7 @@ def run_snakemake(smk, cfg, scenes):
     smk.mkdir(exist_ok=True)
     cfg_path = smk / "bench.yaml"
     cfg_path.write_text(yaml.safe_dump(cfg))
-    targets = [f"results/{s}/ensemble.nc" for s in scenes]
+    targets = [f"{BENCH_RESULTS}/{s}/ensemble.nc" for s in scenes]
     cmd = [str(Path(PY).parent / "snakemake"), *targets, "-s", str(REPO / "Snakefile"), "--directory", str(smk),
            "--cores", "1", "--workflow-profile", "none", "--configfile", str(cfg_path)]
     w0 = time.perf_counter()
@@ -143,7 +145,7 @@ def run_snakemake(smk, cfg, scenes):
     (smk / "snakemake.log").write_text(proc.stdout + proc.stderr)
     if proc.returncode:
         raise RuntimeError(f"snakemake failed: {proc.stderr[-2000:]}")
-    return smk_wall, {s: xr.open_dataset(smk / f"results/{s}/ensemble.nc") for s in scenes}
+    return smk_wall, {s: xr.open_dataset(smk / f"{BENCH_RESULTS}/{s}/ensemble.nc") for s in scenes}
 
 
 def yade_startup_s(repeats=3):
@@ -169,10 +171,10 @@ def report_overhead(name, smk, smk_wall, ds):
     yade_wall = scene_wall + startup * runs
     tsv = {}
     for kind in ("simulate", "extract"):
-        tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"results/*/benchmarks/{kind}/*.tsv")
+        tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/{kind}/*.tsv")
                         for l in f.read_text().splitlines()[1:])
     tsv["gather"] = sum(float(f.read_text().splitlines()[1].split("\t")[0])
-                        for f in smk.glob("results/*/benchmarks/gather.tsv"))
+                        for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/gather.tsv"))
     overhead = smk_wall - yade_wall
     say(name, f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
         f"per run: YADE {yade_wall / runs:.2f} s (start-up {startup:.2f} s + scene {scene_wall / runs:.2f} s), "
@@ -345,7 +347,7 @@ def main():
     overhead = RESULTS[f"5.pipeline_overhead.N{5000 if not q else ens_n}"]["ratio"]
     ns = [300, 600, 1000] if q else [1250, 2500, 5000]
     item_scaling(work, ns, 1 / 5000, {n1: cost["product"]["cpu_s"]} if cost else {})
-    run_file = next((smk / "results/bench_product/runs").glob("*.npz"))
+    run_file = next((smk / BENCH_RESULTS / "bench_product" / "runs").glob("*.npz"))
     item_gather(work, [100, 1000] if q else [1000, 10000], run_file,
                 {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": ens_width})
     c2_n, c2_width = (300, 0.15) if q else (1250, 0.25)     # full: column ≈ 0.5 m as at N = 5000
