@@ -53,7 +53,7 @@ def old_layout_message(entries):
         "the folder of the study that made them (config/config.yaml: default, smoke.yaml: smoke, "
         "stability.yaml: stability, knobs.yaml: knobs, paper.yaml: paper); if that is this config:\n"
         f"    mkdir -p {target} && mv {' '.join(entries)} {target}/\n"
-        "then run the same command again (the moved files keep their times: nothing is redone)."
+        "then run the same command again (mv keeps the files' times: finished runs are not redone)."
     )
 
 
