@@ -1,4 +1,4 @@
-"""Rule analyse_scene: results/<scene>/ensemble.nc → analysis.json + convergence table."""
+"""Rule analyse_scene: results/<study>/<scene>/ensemble.nc → analysis.json + convergence table."""
 import sys
 from pathlib import Path
 

@@ -1,4 +1,4 @@
-"""Rule summary: scene analyses + application → results/summary.json and results/tables/*.csv."""
+"""Rule summary: scene analyses + application → results/<study>/summary.json and tables/*.csv."""
 import json
 import sys
 from pathlib import Path
