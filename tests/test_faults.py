@@ -1,6 +1,7 @@
 """Faults: a killed run resumes without losing, duplicating or recomputing finished runs; a corrupt
 run file stops the pipeline naming it; a diverging run is recorded as failed with its cause; config
 strings reach commands without a shell; nothing the pipeline starts listens on a host port."""
+import hashlib
 import json
 import os
 import re
@@ -12,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 from workflow_util import REPO, smoke_config, snakemake, write_config
+
+from granular.runfile import read_run
 
 SEED_FILE = re.compile(r"^\d+\.npz$")
 
@@ -90,6 +93,12 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     assert len(listed) == 2 and listed[1].startswith("unstable,1,") and "guard tripped" in listed[1]
     snakemake(tmp_path, "--report", str(tmp_path / "report.html"), configfile=configfile)
     assert "failed_runs.csv" in (tmp_path / "report.html").read_text()
+    # a failed run names its scene config like a finished one, so the gather can refuse mixed configs
+    for scene, seed in (("unstable", 1), ("case1", 1)):
+        scene_json = json.loads((tmp_path / "results" / "smoke" / scene / "scene.json").read_text())
+        meta = read_run(tmp_path / "results" / "smoke" / scene / "runs" / f"{seed}.npz").meta
+        canonical = json.dumps(scene_json, sort_keys=True, separators=(",", ":"))    # yade/FORMAT.md
+        assert meta["config_hash"] == hashlib.sha256(canonical.encode()).hexdigest(), scene
     # recorded, so a rerun does not retry it
     again = snakemake(tmp_path, "-n", configfile=configfile)
     assert "Nothing to be done" in again.stdout + again.stderr

@@ -5,6 +5,7 @@ The scene's exit code decides what happens (yade/FORMAT.md):
 run file with status "failed" and the cause, so the ensemble goes on and the run is not retried;
 anything else (bad config, crash, kill) → this job fails, and Snakemake's `retries` try it again.
 """
+import hashlib
 import json
 import os
 import subprocess
@@ -22,6 +23,12 @@ def yade_command(params, scene_json, seed, out):
     if params.isolate_network:
         command = ["unshare", "--net", "--map-root-user"] + command
     return command
+
+
+def config_hash(scene):
+    """The run file's `config_hash` (yade/FORMAT.md, as yade/runfile.py computes it for a finished run):
+    sha256 of the scene config's canonical JSON, so the gather can tell a failed run's config too."""
+    return hashlib.sha256(json.dumps(scene, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def last_message(log_path):
@@ -42,7 +49,7 @@ def main(snakemake):
     if code in RECORDED_FAILURES:
         scene = json.loads(Path(snakemake.input.config).read_text())
         meta = {"format_version": 1, "status": "failed", "seed": seed, "scene": scene.get("name"),
-                "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log)}
+                "config_hash": config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log)}
         tmp = f"{out}.tmp"
         with open(tmp, "wb") as f:
             write_failed_run(f, meta)
