@@ -5,9 +5,11 @@
 # recorded as a failed run. The table's `expected` and `as_expected` columns compare (issue 17: a
 # guard on equal disks is a defect, not a verdict). Run it with
 #     .venv/bin/snakemake --cores 1 --configfile config/stability.yaml stability
-# → results/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
+# → results/stability/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
 # rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case
 # varies (the scene name says which). YAML 1.1: write floats as 1.0e+11, not 1.0e11.
+
+study: stability          # everything this config makes goes under results/stability/
 
 stability_matrix: true
 

@@ -413,7 +413,7 @@ def bp_points(scene_results):
 
 
 def study_summary(scene_results, application_rows, level=0.95):
-    """results/summary.json: scene → per-scene values and point → component; the b–P regression;
+    """results/<study>/summary.json: scene → per-scene values and point → component; the b–P regression;
     the application's table."""
     bp = bp_points(scene_results)
     regression = statistics.linear_regression([r["P"] for r in bp], [r["b"] for r in bp], level)
