@@ -34,7 +34,7 @@ properties:
           additionalProperties: false
         runtime_minutes: {type: integer, minimum: 1, description: "this scene's YADE job time limit (default: yade.runtime_minutes)"}
         mem_mb: {type: integer, minimum: 100, description: "this scene's YADE job memory (default: yade.mem_mb)"}
-        expect: {type: string, enum: [pass, guard, not converged], default: pass, description: "stability matrix only: the verdict this scene must get, `pass` for every physically valid input; `guard` or `not converged` for a case built to fail (results/tables/stability.csv flags any other outcome)"}
+        expect: {type: string, enum: [pass, guard, not converged], default: pass, description: "stability matrix only: the verdict this scene must get, `pass` for every physically valid input; `guard` or `not converged` for a case built to fail (results/<study>/tables/stability.csv flags any other outcome)"}
         simulation: {$ref: "simulation.schema.yaml"}
         measurement: {$ref: "measurement.schema.yaml"}
       required: [case, seeds, simulation, measurement]
