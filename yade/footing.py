@@ -16,6 +16,8 @@ import stages
 
 
 class Footing:
+    dynamic = False      # a kinematic box: YADE's unbalanced force and kinetic energy ignore it
+
     def __init__(self, scene):
         load = scene.cfg["loading"]
         self.load = load
@@ -95,6 +97,7 @@ class Loader(Footing):
     """Free rigid footing (vertical translation only, mass ρ_s · 2a · thickness) under a downward
     force ramped from 0 to the target over `ramp_time` s, a permanent force in YADE's container.
     Gravity acts on the footing too, so the applied force is the target minus its own weight."""
+    dynamic = True
 
     def __init__(self, scene):
         super().__init__(scene)

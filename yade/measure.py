@@ -22,9 +22,27 @@ def sample(scene):
             radii = [r for r in (_radius(scene, inter.id1), _radius(scene, inter.id2)) if r]
             worst = max(worst, inter.geom.penetrationDepth / min(radii))
     ke = utils.kineticEnergy()
-    uf = utils.unbalancedForce() if O.interactions.countReal() else math.inf
+    if not O.interactions.countReal():
+        uf = math.inf
+    elif getattr(scene.footing, "dynamic", False):
+        uf = grain_unbalanced_force(scene)
+    else:
+        uf = utils.unbalancedForce()
     return {"unbalanced_force": uf, "kinetic_energy": ke, "ke_ratio": ke / scene.ke_scale,
             "extent": (min(xs), max(xs), min(zs), max(zs)), "max_overlap_ratio": worst}
+
+
+def grain_unbalanced_force(scene):
+    """utils.unbalancedForce() over the grains only: mean |F + m g| of the grains / mean contact
+    force. YADE's own counts every dynamic body, and a free footing (approach "load") is dynamic with
+    its horizontal reaction held by a blocked DOF, which it would count as unbalanced for ever."""
+    g = scene.cfg["gravity"]
+    total = 0.0
+    for i in scene.grain_ids:
+        f, m = O.forces.f(i), O.bodies[i].state.mass
+        total += math.sqrt(f[0] ** 2 + f[1] ** 2 + (f[2] - m * g) ** 2)
+    contact = [(i.phys.normalForce + i.phys.shearForce).norm() for i in O.interactions if i.isReal]
+    return (total / len(scene.grain_ids)) / (sum(contact) / len(contact))
 
 
 def final(scene):
