@@ -11,14 +11,11 @@ import csv
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
+import numpy as np
+import xarray as xr
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular import figures  # noqa: E402
 from granular.benchmark import simulate_benchmark  # noqa: E402
 from granular.smk import start  # noqa: E402
 
@@ -28,7 +25,7 @@ KNOBS = {  # knob → (block, key) of the simulation config
     "kinetic_energy": ("equilibrium", "kinetic_energy"),
     "damping": ("deposition", "damping"),
 }
-QUANTITIES = {"porosity": "porosity", "K0": "K0", "sigma_zz_O": "Σ_zz at O"}
+QUANTITIES = {"porosity": "porosity n", "K0": "K₀ (at-rest stress ratio)", "sigma_zz_O": "Σ_zz at O (vertical, J/m)"}
 
 
 def knob_values(sim):
@@ -81,37 +78,7 @@ def main(sm):
         writer.writeheader()
         writer.writerows({k: f"{v:.6g}" if isinstance(v, float) else v for k, v in r.items()} for r in rows)
 
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(5 * len(QUANTITIES), 4.2))
-    markers = dict(zip(KNOBS, "osD^"))
-    for ax, (q, label) in zip(axes, QUANTITIES.items()):
-        for knob in KNOBS:
-            sel = [r for r in rows if r["knob"] == knob]
-            if not sel:
-                continue
-            x = [r["cpu_mean"] for r in sel]
-            y = [r[f"{q}_delta_over_se"] for r in sel]
-            ax.plot(x, y, marker=markers[knob], ls="-", label=knob)
-            for r, xi, yi in zip(sel, x, y):
-                failed = f" ({r['n_failed']}/{r['n_failed'] + r['n_ok']} failed)" if r["n_failed"] else ""
-                if not np.isfinite(yi):  # no finished run: marked below the axis at its cost
-                    ax.plot(xi, -0.5, "rx")
-                    yi = -0.5
-                ax.annotate(f"{r['value']:g}{failed}", (xi, yi), textcoords="offset points", xytext=(4, 4),
-                            fontsize=7, color="red" if failed else "black")
-        for level in (1.0, 2.0):
-            ax.axhline(level, color="grey", lw=0.8, ls=":" if level == 1 else "--")
-        ax.set_xscale("log")
-        finite = [r[f"{q}_delta_over_se"] for r in rows if np.isfinite(r[f"{q}_delta_over_se"])]
-        ax.set_ylim(-1.0, max(3.0, 1.15 * max(finite, default=0.0)))
-        ax.set_xlabel("mean CPU time per run (s)")
-        ax.set_title(f"{label}: |Δ| vs tightest setting")
-    axes[0].set_ylabel("|Δ| / standard error of Δ")
-    axes[0].legend(fontsize=8)
-    m = max(stats[s]["n_ok"] + stats[s]["n_failed"] for s in stats)
-    fig.suptitle(f"Numerical knobs, one at a time around the defaults (M = {m} seeds per setting, "
-                 "value labels; reference at 0)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(sm.output.figure, dpi=120)
+    figures.knob_figure(rows, QUANTITIES, sm.output.figure)
 
 
 main(sm=snakemake)  # noqa: F821

@@ -11,7 +11,9 @@ sm = snakemake  # noqa: F821
 start(sm)
 with open(sm.input.summary) as f:
     summary = json.load(f)
-figures.bp_figure(summary["b_P"], sm.output.bp)
+m = {scene: res["n_ok"] for scene, res in summary["scenes"].items()}
+figures.bp_figure(summary["b_P"], sm.output.bp, m=m)
 src = summary["application_source"]
 figures.application_figure(summary["application"], sm.output.application,
-                           f"{src['scene']}:{src['point']} Σ_{src['component']}")
+                           f"{src['scene']}:{src['point']} Σ_{src['component']}, "
+                           f"M = {m.get(src['scene'], '?')} packings")
