@@ -22,6 +22,7 @@ from matplotlib import ticker  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Patch  # noqa: E402
+from matplotlib.text import Text  # noqa: E402
 from matplotlib.transforms import Bbox  # noqa: E402
 from scipy import stats  # noqa: E402
 
@@ -35,6 +36,7 @@ DPI = 110
 WIDTH = 10.5                 # in: 1155 px at DPI
 PDF_MIN_SAMPLES = 200        # below this a binned PDF is a few dots: only the tail plot is drawn
 DKW_LEVEL = 0.95
+GAP = 2.0                    # px: labels closer than this read as one
 matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "xtick.labelsize": 8,
                             "ytick.labelsize": 8, "legend.fontsize": 8, "figure.titlesize": 10})
 
@@ -102,8 +104,8 @@ def _place_labels(fig, ax, items, obstacles=(), fontsize=7.5):
     def cost(box, own):
         out = 0.0 if (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1) else 1e6
         for other in taken + [p for k, p in enumerate(pts) if k != own]:
-            w = min(box.x1, other.x1) - max(box.x0, other.x0)
-            h = min(box.y1, other.y1) - max(box.y0, other.y0)
+            w = min(box.x1, other.x1) - max(box.x0, other.x0) + 2 * GAP
+            h = min(box.y1, other.y1) - max(box.y0, other.y0) + 2 * GAP
             if w > 0 and h > 0:
                 out += w * h
         return out
@@ -111,16 +113,19 @@ def _place_labels(fig, ax, items, obstacles=(), fontsize=7.5):
     placed = []
     for k, (x, y, text, color, coords) in enumerate(items):
         best = None
-        for r in (5, 11, 18, 28, 40):
+        for r in (5, 11, 18, 28, 40, 55, 75):
             for dx, dy, ha, va in ((r, 0.5 * r, "left", "bottom"), (r, -0.5 * r, "left", "top"),
                                    (-r, 0.5 * r, "right", "bottom"), (-r, -0.5 * r, "right", "top"),
                                    (0, r, "center", "bottom"), (0, -r, "center", "top"),
-                                   (r, 0, "left", "center"), (-r, 0, "right", "center")):
+                                   (r, 0, "left", "center"), (-r, 0, "right", "center"),
+                                   (0.5 * r, r, "left", "bottom"), (-0.5 * r, r, "right", "bottom"),
+                                   (0.5 * r, -r, "left", "top"), (-0.5 * r, -r, "right", "top")):
                 arrow = dict(arrowstyle="-", lw=0.5, color="0.5", shrinkA=0, shrinkB=3) if r > 15 else None
                 a = ax.annotate(text, (x, y), xycoords=coords or "data", xytext=(dx, dy), textcoords="offset points",
                                 ha=ha, va=va, fontsize=fontsize, color=color, arrowprops=arrow, annotation_clip=False)
                 a.set_in_layout(False)
-                box = a.get_window_extent(renderer)
+                a.update_positions(renderer)
+                box = Text.get_window_extent(a, renderer)        # the text, without its leader line
                 c = cost(box, k)
                 if best is None or c < best[0]:
                     if best is not None:
@@ -212,7 +217,7 @@ def _tail_panel(ax, x, c, e, name, count):
     shear = c in analysis.SHEAR
     centre = float(e["expected"]) if shear else -np.inf
     xs, ys, (mx, my) = _tail_steps(x, centre)
-    floor = 0.5 / n
+    floor = 0.4 / n               # below the last step (1/n) and off a decade (its label would sit in the corner)
     eps = np.sqrt(np.log(2 / (1 - DKW_LEVEL)) / (2 * n))
     lo, hi = (min(x[0], 0.0) if not shear else x[0]), x[-1]
     if np.isfinite(_num(e["expected"])):         # the continuum value is always in view
