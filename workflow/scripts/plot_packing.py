@@ -24,4 +24,5 @@ else:
     domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
     area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
     figures.packing_figure(run, area, points, sm.output.png,
-                           f"{sm.wildcards.scene}, seed {run.meta['seed']}: cell stress σ_zz = Σ_zz/V^m")
+                           f"{sm.wildcards.scene}, seed {run.meta['seed']} (one packing): "
+                           r"cell stress $\sigma_{zz} = \Sigma_{zz}/V^m$")

@@ -18,7 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib import ticker  # noqa: E402
+from matplotlib import patheffects, ticker  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Patch  # noqa: E402
@@ -431,9 +431,11 @@ def packing_figure(run, area, points, path, title=""):
     col.set_clim(max(lo, 0), hi)
     ax.add_collection(col)
     fig.colorbar(col, ax=ax, label=r"cell stress $\sigma_{zz}$ [Pa] (1st–99th percentile)", shrink=0.8)
+    halo = [patheffects.withStroke(linewidth=2, foreground="white")]    # readable on dark and bright disks
     for name, px, ph in points:
-        ax.plot(px, ph, "r+", ms=12, mew=2)
-        ax.annotate(name, (px, ph), xytext=(5, 5), textcoords="offset points", color="r")
+        ax.plot(px, ph, "r+", ms=12, mew=2, path_effects=halo)
+        ax.annotate(name, (px, ph), xytext=(5, 5), textcoords="offset points", color="r", fontweight="bold",
+                    path_effects=halo)
     box = run.meta["box"]
     ax.set_xlim(box["x_min"], box["x_max"])
     ax.set_ylim(box["floor_h"], float(np.max(run.h + run.r)) * 1.02)
@@ -542,8 +544,9 @@ def knob_figure(rows, quantities, path):
                     items.append((xi, yi, text, "C3" if r["n_failed"] else colour, None))
                 else:
                     ax.plot(xi, 0.9, "X", color="C3", ms=8, transform=ax.get_xaxis_transform(), clip_on=False)
-                    items.append((xi, 0.9, f"{_value(r['value'])}: 0/{n} runs finished", "C3",
-                                  ax.get_xaxis_transform()))
+                    note = (f"{_value(r['value'])}: 0/{n} runs finished" if not r["n_ok"] else
+                            f"{_value(r['value'])}: no |Δ|/SE ({r['n_ok']}/{n} finished)")
+                    items.append((xi, 0.9, note, "C3", ax.get_xaxis_transform()))
             for level in (1.0, 2.0):
                 ax.axhline(level, color="grey", lw=0.8, ls=":" if level == 1 else "--")
             ax.set_xscale("log")
