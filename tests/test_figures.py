@@ -335,3 +335,13 @@ def test_tiny_ensembles(M, rendered):
     check(rendered(f"profile_M{M}", figures.profile_figure, study.scene), "profile_figure")
     check(rendered(f"error_vs_cpu_M{M}", figures.convergence_figure, study.conv, "case2"), "convergence_figure",
           count=M >= 3)
+
+
+def test_one_packing_scene(rendered):
+    """A stability scene (one packing, no packing sample): notices, not empty grids."""
+    study = make_study(1)
+    samples = {k: v for k, v in study.samples.items() if not k.endswith("_packing")}
+    scene = dict(study.scene, points={k: v for k, v in study.scene["points"].items() if k in samples})
+    fig = rendered("pdfs_one_packing", figures.pdf_figure, samples, scene, 40)
+    check(fig, "pdf_figure", count=False)
+    assert not data_axes(fig) and "too few" in fig.axes[0].texts[0].get_text()

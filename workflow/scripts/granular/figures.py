@@ -297,7 +297,10 @@ def pdf_figure(point_samples, scene_result, bins, path):
         rows += [(name, "tail", f) for f in frames]
         if n >= PDF_MIN_SAMPLES:
             rows += [(name, "pdf", f) for f in frames]
-    rows = rows or [("", "few", frames[0])]
+    if all(kind == "few" for _, kind, _ in rows):      # e.g. a stability scene of one packing
+        notice_figure(f"{scene_result['scene']}: {_count(scene_result.get('n_ok', 0))}, too few samples at "
+                      "every control point for a distribution (it needs M ≥ 2)", path)
+        return
     heights = [0.3 if kind == "few" else 1.0 for _, kind, _ in rows]
     fig, axes = plt.subplots(len(rows), 3, figsize=(WIDTH, 2.55 * sum(heights) + 0.9), squeeze=False,
                              layout="constrained", gridspec_kw={"height_ratios": heights})
@@ -421,27 +424,40 @@ def convergence_figure(table, scene, path):
 
 
 def packing_figure(run, area, points, path, title=""):
-    """Disks coloured by their cell stress σ_zz = Σ_zz / V^m (Pa), control points marked."""
+    """Disks coloured by their cell stress σ_zz = Σ_zz / V^m (Pa), control points marked. A box much
+    wider than the packing is deep (the packing sample's) is shown in a window around the control
+    points, so that the disks stay visible at the report's width; the x label says so."""
     sigma = run.stress[:, 1, 1] / area
-    fig, ax = plt.subplots(figsize=(WIDTH, 5), layout="constrained")
-    patches = [Circle((x, h), r) for x, h, r in zip(run.x, run.h, run.r)]
-    lo, hi = np.percentile(sigma, [1, 99])
+    box = run.meta["box"]
+    x0, x1 = box["x_min"], box["x_max"]
+    top = float(np.max(run.h + run.r)) * 1.02
+    depth = top - box["floor_h"]
+    window = ""
+    if x1 - x0 > 4.5 * depth:
+        centre = float(np.mean([px for _, px, _ in points])) if points else 0.5 * (x0 + x1)
+        lo = min(max(centre - 2.25 * depth, x0), x1 - 4.5 * depth)
+        window = f" (window of the {x1 - x0:g} m wide box around the control points)"
+        x0, x1 = lo, lo + 4.5 * depth
+    shown = (run.x + run.r >= x0) & (run.x - run.r <= x1)
+    height = float(np.clip(0.8 * WIDTH * depth / (x1 - x0) + 1.3, 2.6, 6.5))
+    fig, ax = plt.subplots(figsize=(WIDTH, height), layout="constrained")
+    patches = [Circle((x, h), r) for x, h, r in zip(run.x[shown], run.h[shown], run.r[shown])]
+    lo, hi = np.percentile(sigma[shown], [1, 99])
     col = PatchCollection(patches, cmap="viridis", linewidths=0)
-    col.set_array(sigma)
+    col.set_array(sigma[shown])
     col.set_clim(max(lo, 0), hi)
     ax.add_collection(col)
-    fig.colorbar(col, ax=ax, label=r"cell stress $\sigma_{zz}$ [Pa] (1st–99th percentile)", shrink=0.8)
+    fig.colorbar(col, ax=ax, label=r"cell stress $\sigma_{zz}$ [Pa]" + "\n(1st–99th percentile)", shrink=0.9)
     halo = [patheffects.withStroke(linewidth=2, foreground="white")]    # readable on dark and bright disks
     for name, px, ph in points:
         ax.plot(px, ph, "r+", ms=12, mew=2, path_effects=halo)
         ax.annotate(name, (px, ph), xytext=(5, 5), textcoords="offset points", color="r", fontweight="bold",
                     path_effects=halo)
-    box = run.meta["box"]
-    ax.set_xlim(box["x_min"], box["x_max"])
-    ax.set_ylim(box["floor_h"], float(np.max(run.h + run.r)) * 1.02)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(box["floor_h"], top)
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("h [m] (height above the floor)")
+    ax.set_xlabel("x [m]" + window)
+    ax.set_ylabel("h [m]\n(height above the floor)")
     ax.set_title(title)
     _save(fig, path)
 
