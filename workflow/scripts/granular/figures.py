@@ -545,7 +545,7 @@ def knob_figure(rows, quantities, path):
     labels = {}
     for i, knob in enumerate(knobs):
         sel = [r for r in rows if r["knob"] == knob]
-        colour = f"C{i}"
+        colour = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")[i % 8]     # red (C3) is for failures
         for ax, (q, label) in zip(axes[i], quantities.items()):
             x = [r["cpu_mean"] for r in sel]
             y = [_num(r[f"{q}_delta_over_se"]) for r in sel]
