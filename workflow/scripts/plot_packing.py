@@ -13,11 +13,8 @@ log = start(sm)
 run = read_run(sm.input.run)
 points = [(name, x, h) for name, x, h, _ in control_points(sm.params.measurement)]
 if not run.ok:
-    log.warning("run %s failed (%s): drawing an empty frame", sm.input.run, run.meta.get("cause"))
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots()
-    ax.text(0.5, 0.5, f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", ha="center", wrap=True)
-    fig.savefig(sm.output.png)
+    log.warning("run %s failed (%s): drawing a notice", sm.input.run, run.meta.get("cause"))
+    figures.notice_figure(f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", sm.output.png)
 else:
     box = run.meta["box"]
     xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], sm.params.mean_diameter)

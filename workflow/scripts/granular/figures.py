@@ -226,8 +226,7 @@ def _tail_panel(ax, x, c, e, name, count):
     lo, hi = (lo - pad if (shear or lo < 0) else lo), hi + pad
     band_x = np.concatenate([[lo] if not shear else [lo, xs[0]], xs, [hi]])
     band_y = np.concatenate([[1.0] if not shear else [0.0, 0.0], ys, [0.0]])
-    ax.fill_between(band_x, np.maximum(band_y - eps, floor), np.minimum(band_y + eps, 1.0), color="0.8", lw=0,
-                    step=None)
+    ax.fill_between(band_x, np.maximum(band_y - eps, floor), np.minimum(band_y + eps, 1.0), color="0.8", lw=0)
     ax.plot(xs, np.maximum(ys, floor * 1e-3), "-", color="k", lw=1.0 if n <= PDF_MIN_SAMPLES else 1.3)
     if n <= PDF_MIN_SAMPLES:
         ax.plot(mx, my, "o", color="k", ms=3.5 if n <= 50 else 2)
