@@ -14,11 +14,8 @@ log = start(sm)
 run = read_run(sm.input.run)
 points = [(name, x, h) for name, x, h, _ in control_points(sm.params.measurement)]
 if not run.ok:
-    log.warning("run %s failed (%s): drawing an empty frame", sm.input.run, run.meta.get("cause"))
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots()
-    ax.text(0.5, 0.5, f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", ha="center", wrap=True)
-    fig.savefig(sm.output.png)
+    log.warning("run %s failed (%s): drawing a notice", sm.input.run, run.meta.get("cause"))
+    figures.notice_figure(f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", sm.output.png)
 else:
     box = run.meta["box"]
     xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], sm.params.mean_diameter)
@@ -26,5 +23,5 @@ else:
     area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
     psi6, _ = order.hexatic_order(run.x, run.h, run.r, box["x_min"], box["x_max"], box["floor_h"])
     figures.packing_figure(run, area, points, sm.output.png,
-                           f"{sm.wildcards.scene}, seed {run.meta['seed']}: cell stress σ_zz = Σ_zz/V^m, "
-                           f"hexatic order |ψ₆| = {psi6:.2f}")
+                           f"{sm.wildcards.scene}, seed {run.meta['seed']} (one packing): "
+                           r"cell stress $\sigma_{zz} = \Sigma_{zz}/V^m$, " f"hexatic order |ψ₆| = {psi6:.2f}")
