@@ -49,16 +49,6 @@ def draw_tensors(rng, T_c, n, b_over_P=0.3):
             + t13[:, None, None] * (np.outer(e1, e3) + np.outer(e3, e1)))
 
 
-def expected_of(T_c):
-    T_c = np.asarray(T_c, float)
-    theta = float(continuum.principal_stresses(T_c)[2])
-    comps = continuum.components(T_c[None], theta)
-    out = {c: {"expected": float(v[0]), "interval": sorted([0.95 * float(v[0]), 1.05 * float(v[0])])}
-           for c, v in comps.items()}
-    out["theta"] = {"expected": theta, "interval": [theta, theta]}
-    return out
-
-
 def make_study(M, seed=0):
     """Everything the figure functions take, for an ensemble of M packings."""
     rng = np.random.default_rng([seed, M])
@@ -67,11 +57,10 @@ def make_study(M, seed=0):
         n = 2 * M if name.endswith("_packing") else M
         T = draw_tensors(rng, T_c, n)
         samples[name] = T
-        exp = expected_of(T_c)
-        entry = {"x": x, "h": h, "pooled": False, "packing_sample": name.endswith("_packing"),
-                 "continuum": {"theta": exp["theta"], "sigma1": {"expected": 1.0}, "sigma3": {"expected": 0.5},
-                               "s": {"expected": 0.3}}}
-        entry.update(analysis.point_analysis(T, exp, CFG, seed))
+        # per-sample continuum tensors (analysis.point_analysis): the same state for every packing
+        E = np.broadcast_to(np.asarray(T_c, float), (n, 2, 2))
+        entry = {"x": x, "h": h, "pooled": False, "packing_sample": name.endswith("_packing")}
+        entry.update(analysis.point_analysis(T, {"surface": E}, "surface", CFG, seed))
         points[name] = entry
     hb = np.arange(0.01, 0.48, 0.02)
     H, gamma, K0 = 0.46, 2.05e4, 0.55
