@@ -70,6 +70,8 @@ def main(out_dir, reference, points_path=None):
           "(p = paired on shared depositions, u = unpaired)")
     for variant, rows in table.items():
         seeds = sorted(rows)
+        if not seeds:
+            continue
         dep = rows[seeds[0]][1]
         print(f"\n## {variant} (M = {len(seeds)}, deposition {dep})")
         for k in keys:
