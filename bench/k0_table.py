@@ -19,7 +19,7 @@ from granular.runfile import read_run  # noqa: E402
 
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81}
 PROFILE = {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.03, "surface_clearance": 0.05}
-KEYS = ("K0", "K0_band_mean", "K0_slope", "porosity", "H")
+KEYS = ("K0", "K0_band_mean", "K0_slope", "porosity", "porosity_disks", "H", "surface_mean_top")
 
 
 def fit(run, **profile):
