@@ -6,9 +6,10 @@ Per variant: mean ± standard error over its packings of the settlement, the foo
 forces, the pre-load fit (porosity, H, K₀, through the pipeline's own extraction) and Σ at the
 control points (mirrors pooled after reflection), the footing-stage steps and CPU-s. Against the
 reference: the difference in units of its standard error, paired (same seeds, same deposition:
-SE of the mean paired difference) where the variant shares the reference's deposition, unpaired
-(combined SE) otherwise.
+SE of the mean paired difference) over the seeds whose pre-load packing is identical to the
+reference's (at least 3), unpaired (combined SE) otherwise.
 """
+import hashlib
 import json
 import sys
 from pathlib import Path
@@ -55,7 +56,9 @@ def load(out_dir, meas):
         rows = {}
         for f in sorted(vdir.glob("*.npz"), key=lambda p: int(p.stem)):
             run = read_run(f)
-            rows[int(f.stem)] = (quantities(run, meas), run.meta.get("deposition"))
+            # the deposition's identity: its pre-load packing (the same name made with other code
+            # differs, e.g. runs made before and after a change of the start packing)
+            rows[int(f.stem)] = (quantities(run, meas), hashlib.sha1(run.preload.x.tobytes()).hexdigest())
         table[vdir.name] = rows
     return table
 
@@ -72,16 +75,15 @@ def main(out_dir, reference, points_path=None):
         seeds = sorted(rows)
         if not seeds:
             continue
-        dep = rows[seeds[0]][1]
-        print(f"\n## {variant} (M = {len(seeds)}, deposition {dep})")
+        paired = [s for s in seeds if s in ref and rows[s][1] == ref[s][1]]
+        print(f"\n## {variant} (M = {len(seeds)}, seeds {seeds}; paired with the reference on {paired})")
         for k in keys:
             v = np.array([rows[s][0][k] for s in seeds], float)
             se = v.std(ddof=1) / np.sqrt(len(v)) if len(v) > 1 else float("nan")
             line = f"  {k:18s} {v.mean():12.5g} ± {se:.3g}"
             if variant != reference:
-                common = [s for s in seeds if s in ref]
-                if dep == ref[common[0]][1] if common else False:
-                    d = np.array([rows[s][0][k] - ref[s][0][k] for s in common])
+                if len(paired) >= 3:
+                    d = np.array([rows[s][0][k] - ref[s][0][k] for s in paired])
                     dse = d.std(ddof=1) / np.sqrt(len(d)) if len(d) > 1 else float("nan")
                     line += f"   Δ = {d.mean():+.4g} ({d.mean() / dse if dse > 0 else float('nan'):+.2f} SE p, M={len(d)})"
                 else:
@@ -91,5 +93,38 @@ def main(out_dir, reference, points_path=None):
             print(line)
 
 
+def markdown(out_dir, reference, keys=("settlement_mm", "force_x", "porosity", "H", "K0", "Szz(O)", "Sxz(A)",
+                                      "footing_steps", "deposition_steps", "footing_cpu_s", "deposition_cpu_s")):
+    """One markdown row per variant: mean ± SE, and Δ/SE against the reference (p paired, u unpaired)."""
+    table = load(out_dir, measurement({"O": [0.0, 0.095], "A": [0.08, 0.095], "B": [0.15, 0.095]}))
+    ref = table[reference]
+    print("| variant | M (paired) | " + " | ".join(keys) + " |")
+    print("|---" * (len(keys) + 2) + "|")
+    for variant, rows in table.items():
+        seeds = sorted(rows)
+        if not seeds:
+            continue
+        paired = [s for s in seeds if s in ref and rows[s][1] == ref[s][1]]
+        cells = []
+        for k in keys:
+            v = np.array([rows[s][0][k] for s in seeds], float)
+            se = v.std(ddof=1) / np.sqrt(len(v)) if len(v) > 1 else float("nan")
+            cell = f"{v.mean():.4g} ± {se:.2g}"
+            if variant != reference and len(v) > 1:
+                if len(paired) >= 3:
+                    d = np.array([rows[s][0][k] - ref[s][0][k] for s in paired])
+                    dse = d.std(ddof=1) / np.sqrt(len(d))
+                    cell += f" ({d.mean() / dse:+.1f} p)" if dse > 0 else " (= p)"
+                else:
+                    r = np.array([ref[s][0][k] for s in ref], float)
+                    cse = np.hypot(se, r.std(ddof=1) / np.sqrt(len(r)))
+                    cell += f" ({(v.mean() - r.mean()) / cse:+.1f} u)"
+            cells.append(cell)
+        print(f"| {variant} | {len(seeds)} ({len(paired) if len(paired) >= 3 else 0}) | " + " | ".join(cells) + " |")
+
+
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    if sys.argv[1] == "--markdown":
+        markdown(*sys.argv[2:])
+    else:
+        main(*sys.argv[1:])

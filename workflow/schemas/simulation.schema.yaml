@@ -160,10 +160,10 @@ properties:
         exclusiveMinimum: 0
         default: 44400.0
       footing_thickness:
-        description: footing height (m); rigid, fixed box, only its bottom face touches grains
+        description: footing height (m) of the rigid box. It must stand above the surface after the settlement, so that no grain lands on its top (a footing loaded from above carries none); 0.01 was buried in every run at the brief's load (settlement 4-8 D), and a smooth 0.01 footing never came to rest (a grain spinning freely on its top). 0.1 against 0.01 moved the settlement by -0.4 SE (PROTOCOL.md, "Footing settlement")
         type: number
         exclusiveMinimum: 0
-        default: 0.01
+        default: 0.1
       switch_ke_ratio:
         description: 'absent (default) - the frictionless deposition runs to rest, as the study does. Set - it ends as soon as the column has landed (kinetic energy below deposition.settle_ke_fraction × its peak) and KE/(W·D) is below this ratio; friction φ₁ is then switched on and a stage "settle" brings the packing to rest before the pre-load record and the footing (a speed lever, PROTOCOL.md)'
         type: number
