@@ -1,4 +1,6 @@
 """The continuum module against hand results and independent integrations."""
+import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -7,32 +9,83 @@ import pytest
 from scipy import integrate
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from granular import continuum  # noqa: E402
 
 
-def extensive_stress(centre, contact_points, forces):
-    """Σ_ij = −Σ_c (x^c − x^m)_i F^c_j, F on the grain: the run file's formula (yade/FORMAT.md)."""
-    branch = np.asarray(contact_points, float) - np.asarray(centre, float)
-    return -np.einsum("ci,cj->ij", branch, np.asarray(forces, float))
+HANDMADE = Path(__file__).resolve().parent / "yade_handmade_contacts.py"
 
 
-def test_square_lattice_example():
-    # one grain of radius 1 m at the centre of a square cell of side 2 m; its four neighbours push
-    # on it with opposite pairs: 1.0 N vertically, 0.5 N horizontally (compression)
-    contacts = [(0, 1), (0, -1), (1, 0), (-1, 0)]
-    forces = [(0, -1.0), (0, 1.0), (-0.5, 0), (0.5, 0)]
-    sigma_ext = extensive_stress((0, 0), contacts, forces)
-    assert sigma_ext[1, 1] == pytest.approx(2.0)
-    assert sigma_ext[0, 0] == pytest.approx(1.0)
-    assert sigma_ext[0, 1] == pytest.approx(0.0) and sigma_ext[1, 0] == pytest.approx(0.0)
-    cell = sigma_ext / 2.0 ** 2
-    assert cell[1, 1] == pytest.approx(0.5)
-    assert cell[0, 0] == pytest.approx(0.25)
+def measure_handmade(tmp_path, young, grains, floor=False, poisson=0.5):
+    """yade/measure.final on a hand-made YADE configuration (tests/yade_handmade_contacts.py): the
+    disks `grains` [(x, z, r)] placed as given, one force computation, nothing moves."""
+    from scene_util import YADE, have_yade
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+    spec, out = tmp_path / "spec.json", tmp_path / "out.json"
+    spec.write_text(json.dumps({"young": young, "poisson": poisson, "grains": grains, "floor": floor}))
+    proc = subprocess.run(YADE + [str(HANDMADE), str(spec), str(out)], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
+    res = json.loads(out.read_text())
+    assert res["moved"] == 0.0
+    return res
+
+
+def test_square_lattice_from_yade_contacts(tmp_path):
+    """3 × 3 equal disks of radius R in a square arrangement: horizontal neighbours overlap by δx,
+    vertical ones by δz (diagonals are 0.4 R apart: no contact), the bottom row on a floor wall by δw.
+    The law is linear, F = k_n δ along the line of centres with k_n = 2E·R·R/(R + R) = E·R (disk–disk)
+    and E·R (disk–wall), and a disk–disk contact point is δ/2 inside each disk. So the centre
+    grain has Σ_xx = 2 (R − δx/2) k_n δx = E R δx (2R − δx), Σ_zz = E R δz (2R − δz), Σ_xz = Σ_zx = 0,
+    compression positive; the floor carries −3 E R δw. Computed here by hand, measured by measure.py."""
+    E, R, dx, dz, dw = 1e9, 0.005, 1e-5, 2e-5, 3e-6
+    x0 = 0.3                                        # away from the origin: branch vectors, not positions
+    grains = [[x0 + i * (2 * R - dx), R - dw + j * (2 * R - dz), R] for j in range(3) for i in range(3)]
+    res = measure_handmade(tmp_path, E, grains, floor=True)
+    sigma = np.array(res["stress"])
+    centre = sigma[4]
+    want_xx, want_zz = E * R * dx * (2 * R - dx), E * R * dz * (2 * R - dz)
+    scale = max(want_xx, want_zz)
+    # positions of ~0.3 m differenced to ~1e-5 m overlaps lose ~5 digits of 16: allow 1e-9 of the scale
+    np.testing.assert_allclose(centre, [[want_xx, 0], [0, want_zz]], rtol=1e-9, atol=1e-9 * scale)
+    assert res["n_contacts"] == [3, 4, 3, 3, 4, 3, 2, 3, 2]
+    # a corner grain on the floor: one horizontal, one vertical neighbour, and the floor below it.
+    # Ig2_Wall_Sphere_ScGeom puts the contact point on the wall plane (h = 0), so that branch is
+    # (0, −(R − δw)) ⊗ force (0, E R δw) and adds (R − δw)·E R δw to Σ_zz
+    want_corner = np.diag([E * R * dx * (R - dx / 2), E * R * dz * (R - dz / 2) + E * R * dw * (R - dw)])
+    np.testing.assert_allclose(sigma[0], want_corner, rtol=1e-9, atol=1e-9 * scale)
+    assert res["reactions"]["floor"] == pytest.approx([0.0, -3 * E * R * dw], rel=1e-9, abs=1e-9)
     # and it is already in principal axes (θ = 0), 11 = zz, 33 = xx
-    comp = continuum.components(sigma_ext, continuum.rotation_angle(sigma_ext))
-    assert comp["11"] == pytest.approx(2.0) and comp["33"] == pytest.approx(1.0)
-    assert comp["13"] == pytest.approx(0.0, abs=1e-12)
+    comp = continuum.components(centre, continuum.rotation_angle(centre))
+    assert comp["11"] == pytest.approx(want_zz, rel=1e-9) and comp["33"] == pytest.approx(want_xx, rel=1e-9)
+    assert comp["13"] == pytest.approx(0.0, abs=1e-9 * scale)
+
+
+def test_triangular_cluster_from_yade_contacts(tmp_path):
+    """A centre disk (R0) and six smaller ones (Rk, 0.8 R0) around it at 60° steps, the ring turned by
+    10° and every overlap δk different, so the centre's Σ has shear components; the ring's disks are
+    0.8·2R0·sin 30° ≈ 1.1 (2 Rk) apart and do not touch. By hand, for any grain m and each contact
+    with j: F on m = −k_n δ n (n from m to j), k_n = 2E Rm Rj/(Rm + Rj), branch (Rm − δ/2) n, so
+    Σ^m = Σ_c k_n δ (Rm − δ/2) n ⊗ n (symmetric; compression positive)."""
+    E, R0, Rk = 1e9, 0.005, 0.004
+    deltas = np.array([1.0, 2.5, 0.5, 3.0, 1.5, 2.0]) * 1e-5
+    angles = np.radians(10 + 60 * np.arange(6))
+    c = np.array([0.02, 0.1])
+    grains = [[*c, R0]] + [[*(c + (R0 + Rk - d) * np.array([np.cos(a), np.sin(a)])), Rk]
+                           for d, a in zip(deltas, angles)]
+    res = measure_handmade(tmp_path, E, grains)
+    sigma = np.array(res["stress"])
+    kn = 2 * E * R0 * Rk / (R0 + Rk)
+    want = np.zeros((7, 2, 2))
+    for k, (d, a) in enumerate(zip(deltas, angles), start=1):
+        n = np.array([np.cos(a), np.sin(a)])
+        want[0] += kn * d * (R0 - d / 2) * np.outer(n, n)
+        want[k] += kn * d * (Rk - d / 2) * np.outer(n, n)
+    scale = np.abs(want).max()
+    assert abs(want[0, 0, 1]) > 0.05 * scale                     # the check has shear to get right
+    np.testing.assert_allclose(sigma, want, rtol=1e-9, atol=1e-9 * scale)
+    assert res["n_contacts"] == [6] + [1] * 6
 
 
 def flamant_strip_h_up(x, h, h_surface, p, a, x0=0.0):
