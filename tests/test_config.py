@@ -65,3 +65,69 @@ def test_every_config_names_its_own_study():
     studies = {name: yaml.safe_load((REPO / "config" / name).read_text())["study"] for name in CONFIGS}
     assert len(set(studies.values())) == len(studies), studies      # no two configs share a folder
     assert studies["config.yaml"] == "default" and studies["smoke.yaml"] == "smoke"
+
+
+def _set(config, keys, value):
+    node = config
+    for key in keys[:-1]:
+        node = node[key]
+    node[keys[-1]] = value
+
+
+def _case2_without_loading(config):
+    del config["scenes"]["case2"]["simulation"]["loading"]
+
+
+def _case1_with_loading(config):
+    config["scenes"]["case1"]["simulation"]["loading"] = dict(config["scenes"]["case2"]["simulation"]["loading"])
+
+
+# smoke's case1: N = 200, D = 0.01 m, L = 0.12 m: H_max = 200·π·0.005²·(1 + 0.05²/3)/(0.12·0.5) = 0.262 m
+WRONG_BUT_VALID = [
+    ("case2 without loading", _case2_without_loading, "scenes.case2.simulation.loading"),
+    ("case1 with loading", _case1_with_loading, "scenes.case1.simulation.loading"),
+    ("point outside the box", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.06, 0.05]),
+     "scenes.case1.measurement.points.O"),
+    ("point below the floor", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, -0.01]),
+     "scenes.case1.measurement.points.O"),
+    ("point above any surface", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, 0.27]),
+     "scenes.case1.measurement.points.O"),
+    ("mirror point outside the box", lambda c: _set(c, ("scenes", "case2", "measurement", "points", "A"), [-0.1, 0.05]),
+     "scenes.case2.measurement.points.A"),
+    ("footing wider than the box",
+     lambda c: _set(c, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.2),
+     "scenes.case2.simulation.loading.footing_width"),
+    ("packing sample point missing",
+     lambda c: _set(c, ("scenes", "packing", "measurement", "packing_sample", "point"), "Q"),
+     "scenes.packing.measurement.packing_sample.point"),
+    ("application scene missing", lambda c: _set(c, ("analysis",), {"application": {"scene": "case3"}}),
+     "analysis.application.scene"),
+    ("application point missing", lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
+     "analysis.application.point"),
+    ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"),
+     "yade.executable"),
+]
+
+
+@pytest.mark.parametrize("change,named", [w[1:] for w in WRONG_BUT_VALID], ids=[w[0] for w in WRONG_BUT_VALID])
+def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
+    """Each passes the schema (the smoke config with one change) but cannot be run: the dry run stops
+    at start with an error that names the key (workflow/rules/common.smk's checks)."""
+    config = smoke_config()
+    change(config)
+    result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "wrong.yaml", config), check=False)
+    message = result.stdout + result.stderr
+    assert result.returncode != 0, message[-3000:]
+    assert named + ":" in message, message[-3000:]
+    assert "Error validating config file" not in message          # the schema did accept it
+    assert not (tmp_path / "results").exists()
+
+
+def test_points_near_the_limits_are_accepted(tmp_path):
+    """The checks are not stricter than they say: a point just inside the wall, one below the height
+    bound (0.262 m), a footing just narrower than the box all dry-run."""
+    config = smoke_config()
+    _set(config, ("scenes", "case1", "measurement", "points", "O"), [0.059, 0.26])
+    _set(config, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.19)
+    result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "edge.yaml", config), check=False)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]

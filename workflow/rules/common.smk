@@ -1,6 +1,8 @@
 """Helpers shared by the rules: config validation, scene and seed lists, file names."""
 import glob
+import math
 import os
+import shutil
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
@@ -16,6 +18,100 @@ validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 SCENES = list(config["scenes"])
 STUDY = config["study"]
+
+
+# Values the schema accepts but that cannot describe a runnable study: each check names the key and
+# stops the run before any job (tests/test_config.py).
+SOLID_FRACTION_FLOOR = 0.5   # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
+
+
+def max_settled_height(sim):
+    """Upper bound of the settled height: N mean disk areas π r²(1 + (ΔD/D)²/3) over L × 0.5."""
+    r = sim["mean_diameter"] / 2
+    area = sim["n_particles"] * math.pi * r ** 2 * (1 + sim["diameter_spread"] ** 2 / 3)
+    return area / (sim["box_width"] * SOLID_FRACTION_FLOOR)
+
+
+def check_case_matches_loading(scenes):
+    """Case 2 is the footing case: its scene needs simulation.loading, and a Case 1 scene must not
+    have one (else a `case: 2` scene would silently run as Case 1, or the reverse)."""
+    for name, scene in scenes.items():
+        has = "loading" in scene["simulation"]
+        if scene["case"] == 2 and not has:
+            raise WorkflowError(f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
+                                "footing case and needs loading (friction_deg, footing_width, surface_load)")
+        if scene["case"] == 1 and has:
+            raise WorkflowError(f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; "
+                                "remove loading or set case: 2")
+
+
+def check_points_inside_packing(scenes):
+    """Every control point (and its mirror) strictly inside the box and below the highest surface
+    the N grains could make."""
+    for name, scene in scenes.items():
+        sim = scene["simulation"]
+        half, top = sim["box_width"] / 2, max_settled_height(sim)
+        for point, (x, h) in scene["measurement"]["points"].items():
+            key = f"scenes.{name}.measurement.points.{point}"
+            if not abs(x) < half:
+                raise WorkflowError(f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, "
+                                    "simulation.box_width)")
+            if not h > 0:
+                raise WorkflowError(f"{key}: h = {h} m is not above the floor (h = 0)")
+            if not h < top:
+                raise WorkflowError(
+                    f"{key}: h = {h} m is above any possible surface: {sim['n_particles']} grains of "
+                    f"D = {sim['mean_diameter']:g} m in a box {sim['box_width']:g} m wide settle below "
+                    f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}")
+
+
+def check_footing_fits_box(scenes):
+    for name, scene in scenes.items():
+        loading = scene["simulation"].get("loading")
+        if loading and not loading["footing_width"] < scene["simulation"]["box_width"]:
+            raise WorkflowError(
+                f"scenes.{name}.simulation.loading.footing_width: {loading['footing_width']} m is not "
+                f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)")
+
+
+def check_named_references(cfg):
+    """Names that point at other parts of the config: the packing sample's control point and the
+    application's scene and point."""
+    for name, scene in cfg["scenes"].items():
+        sample = scene["measurement"].get("packing_sample")
+        if sample and sample["point"] not in scene["measurement"]["points"]:
+            raise WorkflowError(
+                f"scenes.{name}.measurement.packing_sample.point: {sample['point']!r} is not a control "
+                f"point of scene {name!r} (measurement.points: {', '.join(scene['measurement']['points'])})")
+    app = cfg["analysis"]["application"]          # filled with the schema's defaults by validate
+    scene = app["scene"]
+    if scene not in cfg["scenes"]:
+        raise WorkflowError(f"analysis.application.scene: {scene!r} is not a scene of this config "
+                            f"(scenes: {', '.join(cfg['scenes'])})")
+    point = app["point"]
+    if point not in cfg["scenes"][scene]["measurement"]["points"]:
+        raise WorkflowError(f"analysis.application.point: {point!r} is not a control point of scene "
+                            f"{scene!r} (measurement.points: "
+                            f"{', '.join(cfg['scenes'][scene]['measurement']['points'])})")
+
+
+def check_yade_found(yade_cfg):
+    """The YADE launcher (and unshare, when the network is isolated) must be on PATH here: the jobs
+    run it by that name (on a cluster, the login node needs the same PATH as the nodes)."""
+    exe = yade_cfg["executable"]
+    if shutil.which(exe) is None:
+        raise WorkflowError(f"yade.executable: {exe!r} is not found on PATH (nor as an executable file); "
+                            "install YADE (tools/install.sh) or give its full path")
+    if yade_cfg["isolate_network"] and shutil.which("unshare") is None:
+        raise WorkflowError("yade.isolate_network: true needs `unshare` (util-linux) on PATH; "
+                            "install it or set isolate_network: false")
+
+
+check_case_matches_loading(config["scenes"])
+check_footing_fits_box(config["scenes"])
+check_points_inside_packing(config["scenes"])
+check_named_references(config)
+check_yade_found(config["yade"])
 
 
 def results_dir():
