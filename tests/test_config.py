@@ -1,8 +1,9 @@
 """Every config dry-runs and lints; a bad value stops the run before any job, naming the key."""
 import re
+from collections import Counter
 
 import pytest
-from workflow_util import REPO, smoke_config, snakemake, write_config
+from workflow_util import REPO, dry_run_jobs, job_counts, smoke_config, snakemake, write_config
 
 CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 # The software of every rule is Debian's YADE + the pinned .venv (ENVIRONMENT.md), not conda or a
@@ -10,10 +11,61 @@ CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 
 
+# The seeds each scene must get, written out for the two configs users run (the brief's M = 1812
+# and 5324 and the one packing sample; the workstation default); every config is also checked
+# against its own YAML's seed counts.
+SEEDS = {"paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1},
+         "config.yaml": {"case1": 16, "case2": 1}}
+
+
+def seeds_in_yaml(name):
+    import yaml
+    scenes = yaml.safe_load((REPO / "config" / name).read_text())["scenes"]
+    return {scene: range(s["seeds"]["first"], s["seeds"]["first"] + s["seeds"]["count"])
+            for scene, s in scenes.items()}
+
+
+def check_planned_jobs(output, name):
+    """One simulate and one extract job per (scene, seed) of the config, exactly those seeds, one
+    gather per scene, one report's worth of study jobs; returns the simulate jobs."""
+    counts, jobs = job_counts(output), dry_run_jobs(output)
+    seeds = seeds_in_yaml(name)
+    if name in SEEDS:
+        assert {scene: len(r) for scene, r in seeds.items()} == SEEDS[name]
+    total = sum(len(r) for r in seeds.values())
+    assert counts["simulate"] == counts["extract"] == total, counts
+    assert counts["gather"] == counts["scene_config"] == len(seeds), counts
+    assert counts["summary"] == counts["all"] == 1, counts
+    simulate = [j for j in jobs if j["rule"] == "simulate"]
+    assert len(simulate) == total
+    for rule in ("simulate", "extract"):
+        planned = Counter((j["wildcards"]["scene"], int(j["wildcards"]["seed"])) for j in jobs if j["rule"] == rule)
+        assert planned == Counter((scene, seed) for scene, r in seeds.items() for seed in r), rule
+    return simulate
+
+
 @pytest.mark.parametrize("name", CONFIGS)
-def test_config_dry_runs(tmp_path, name):
-    result = snakemake(tmp_path, "-n", "--quiet", "rules", configfile=REPO / "config" / name)
-    assert "simulate" in result.stdout
+def test_config_dry_run_plans_one_job_per_seed(tmp_path, name):
+    result = snakemake(tmp_path, "-n", configfile=REPO / "config" / name)
+    check_planned_jobs(result.stdout, name)
+
+
+@pytest.mark.parametrize("name", ["paper.yaml", "config.yaml"])
+def test_slurm_profile_dry_run_plans_the_same_jobs_with_the_scenes_limits(tmp_path, name):
+    """The login node's dry run through profiles/slurm (no scheduler needed: a dry run submits and
+    polls nothing) plans the same jobs, and each simulate job asks SLURM for its scene's
+    runtime_minutes and mem_mb (else yade:'s)."""
+    import yaml
+    result = snakemake(tmp_path, "-n", "--profile", str(REPO / "profiles" / "slurm"),
+                       configfile=REPO / "config" / name)
+    assert f"Using profile {REPO / 'profiles' / 'slurm'} " in result.stdout + result.stderr
+    simulate = check_planned_jobs(result.stdout, name)
+    cfg = yaml.safe_load((REPO / "config" / name).read_text())
+    for job in simulate:
+        scene = cfg["scenes"][job["wildcards"]["scene"]]
+        want_runtime = scene.get("runtime_minutes", cfg["yade"].get("runtime_minutes", 30))
+        want_mem = scene.get("mem_mb", cfg["yade"].get("mem_mb", 1000))
+        assert (int(job["resources"]["runtime"]), int(job["resources"]["mem_mb"])) == (want_runtime, want_mem), job
 
 
 @pytest.mark.parametrize("name", CONFIGS)

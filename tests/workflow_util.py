@@ -72,3 +72,21 @@ def job_counts(dry_run_output):
         elif in_table and parts and parts[0] == "total":
             break
     return counts
+
+
+def dry_run_jobs(dry_run_output):
+    """The jobs a dry run lists: [{"rule", "wildcards": {name: value}, "resources": {name: value}}],
+    one per "rule <name>:" / "localrule <name>:" block."""
+    jobs, job = [], None
+    for line in dry_run_output.splitlines():
+        words = line.split()
+        if len(words) == 2 and words[0] in ("rule", "localrule") and words[1].endswith(":"):
+            job = {"rule": words[1][:-1], "wildcards": {}, "resources": {}}
+            jobs.append(job)
+        elif job is not None and line.startswith("    ") and ": " in line:
+            field, _, value = line.strip().partition(": ")
+            if field in ("wildcards", "resources"):
+                job[field] = dict(item.split("=", 1) for item in value.split(", ") if "=" in item)
+        elif not line.strip():
+            job = None
+    return jobs
