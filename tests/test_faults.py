@@ -5,14 +5,16 @@ import hashlib
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from workflow_util import REPO, smoke_config, snakemake, write_config
+from workflow_util import REPO, SNAKEMAKE, smoke_config, snakemake, write_config
 
 from granular.runfile import read_run
 
@@ -104,21 +106,58 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     assert "Nothing to be done" in again.stdout + again.stderr
 
 
-def test_config_strings_reach_commands_without_a_shell(tmp_path):
-    # no rule runs a shell command: every rule is a script, and YADE is started from an argument list
-    for rules in (REPO / "workflow" / "rules").glob("*.smk"):
-        assert not re.search(r"^\s+shell:", rules.read_text(), re.M), rules
-    odd = tmp_path / "my yade; touch PWNED"
-    odd.mkdir()
-    (odd / "yade").symlink_to("/usr/bin/yade")
+# Shell payloads in the one free-form config string that reaches a command line, yade.executable
+# (scene and study names are restricted to [A-Za-z0-9_-] by the schema): directory names that are
+# harmless as a path but create a marker file in the job's working directory if a shell ever parses
+# the command. Two forms: command separators and command substitution.
+MARKERS = ("PWNED_SEMICOLON", "PWNED_SUBSTITUTION")
+PAYLOAD_DIRS = ("x;touch PWNED_SEMICOLON;y", "$(touch PWNED_SUBSTITUTION)")
+
+
+def run_with_shell_payloads(tmp_path, snakefile):
+    """One smoke case1 seed with yade.executable = <tmp>/x;touch …;y/$(touch …)/yade (a symlink to
+    the real yade), through the given Snakefile. Returns (snakemake result, markers found anywhere
+    under tmp_path or in the current directory)."""
+    odd = tmp_path.joinpath(*PAYLOAD_DIRS)
+    odd.mkdir(parents=True)
+    (odd / "yade").symlink_to(shutil.which("yade"))
     config = smoke_config()
     config["yade"]["executable"] = str(odd / "yade")
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 1
     configfile = write_config(tmp_path / "odd.yaml", config)
-    snakemake(tmp_path / "work", "results/smoke/case1/ensemble.nc", configfile=configfile)
+    result = subprocess.run([SNAKEMAKE, "-s", str(snakefile), "--directory", str(tmp_path / "work"),
+                             "--cores", "1", "results/smoke/case1/runs/1.npz", "--configfile", str(configfile)],
+                            capture_output=True, text=True, timeout=600)
+    found = sorted({p.name for m in MARKERS for p in [*tmp_path.rglob(m), Path.cwd() / m] if p.exists()})
+    return result, found
+
+
+def test_config_strings_reach_commands_without_a_shell(tmp_path):
+    # no rule runs a shell command: every rule is a script, and YADE is started from an argument list
+    for rules in (REPO / "workflow" / "rules").glob("*.smk"):
+        assert not re.search(r"^\s+shell:", rules.read_text(), re.M), rules
+    result, found = run_with_shell_payloads(tmp_path, REPO / "Snakefile")
+    assert found == [], f"a shell ran a config value: {found}"
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-4000:]
     assert (tmp_path / "work" / "results" / "smoke" / "case1" / "runs" / "1.npz").exists()
-    assert not list(tmp_path.rglob("PWNED"))
+
+
+def test_the_shell_payload_check_fails_when_a_command_goes_through_a_shell(tmp_path):
+    """The check above has power: in a scratch copy of the workflow whose run_scene.py joins the YADE
+    command into one string for `shell=True`, the same run leaves both markers behind."""
+    copy = tmp_path / "repo"
+    shutil.copytree(REPO, copy, symlinks=True,
+                    ignore=shutil.ignore_patterns(".git", ".venv", "results", ".snakemake", "__pycache__"))
+    script = copy / "workflow" / "scripts" / "run_scene.py"
+    text = script.read_text()
+    routed = text.replace("code = subprocess.run(yade_command(snakemake.params, snakemake.input.config, seed, out),",
+                          "code = subprocess.run(' '.join(yade_command(snakemake.params, snakemake.input.config, "
+                          "seed, out)), shell=True,")
+    assert routed != text, "run_scene.py changed: update the shell-routing edit of this test"
+    script.write_text(routed)
+    _, found = run_with_shell_payloads(tmp_path / "run", copy / "Snakefile")
+    assert found == sorted(MARKERS), found
 
 
 def listening_inodes():
@@ -163,6 +202,39 @@ def listening_ports_of(root):
     return ports
 
 
+def yade_scene_under(root):
+    """Whether `root` or one of its descendants runs yade/scene.py (not any YADE on the machine: other
+    jobs' and other tests' YADE processes are not ours)."""
+    for pid in descendants(root):
+        try:
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if any(arg.endswith(b"yade/scene.py") for arg in argv):
+            return True
+    return False
+
+
+def test_the_yade_watch_sees_only_its_own_process_tree():
+    """A process whose command line names yade/scene.py outside the watched tree is not seen (a
+    machine-wide pgrep would see it); one inside it is."""
+    sleeper = [sys.executable, "-c", "import time; time.sleep(20)", "/x/yade/scene.py"]
+    decoy = subprocess.Popen(sleeper)
+    root = subprocess.Popen(["sh", "-c", "sleep 20"])
+    inside = subprocess.Popen(["sh", "-c", " ".join(sleeper[:1] + ["-c", "'import time; time.sleep(20)'"] +
+                                                   sleeper[3:]) + " & wait"], start_new_session=True)
+    try:
+        time.sleep(0.5)
+        assert subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
+        assert not yade_scene_under(root.pid)
+        assert yade_scene_under(inside.pid)
+    finally:
+        os.killpg(inside.pid, signal.SIGKILL)          # its own session: the shell and its python child
+        for proc in (decoy, root, inside):
+            proc.kill()
+            proc.wait()
+
+
 def ports_opened_by_a_run(tmp_path, isolate_network):
     config = smoke_config()
     config["yade"]["isolate_network"] = isolate_network
@@ -176,7 +248,7 @@ def ports_opened_by_a_run(tmp_path, isolate_network):
     yade_seen = False
     while job.poll() is None:
         seen |= listening_ports_of(job.pid)
-        yade_seen = yade_seen or subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
+        yade_seen = yade_seen or yade_scene_under(job.pid)
         time.sleep(0.1)
     assert job.returncode == 0
     assert yade_seen, "YADE never ran while we watched"
