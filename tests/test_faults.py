@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from workflow_util import REPO, SNAKEMAKE, smoke_config, snakemake, write_config
+from workflow_util import (REPO, SNAKEMAKE, dry_run_jobs, file_states, run_sh, smoke_config, snakemake,
+                           write_config)
 
 from granular.runfile import read_run
 
@@ -53,6 +54,100 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     ds = xr.open_dataset(tmp_path / "work" / "results" / "smoke" / "case1" / "ensemble.nc")
     assert list(ds["run"].values) == list(range(1, 7))      # every seed exactly once
     assert set(ds["status"].values) == {"ok"}
+
+
+def same_run(path, reference):
+    """Bit-identical arrays (dtype included) and header, except the header's timing."""
+    with np.load(path, allow_pickle=False) as got, np.load(reference, allow_pickle=False) as want:
+        if got.files != want.files:
+            return False
+        for name in want.files:
+            if name != "meta" and not (got[name].dtype == want[name].dtype and np.array_equal(got[name], want[name])):
+                return False
+        metas = [json.loads(str(f["meta"][()])) for f in (got, want)]
+    for meta in metas:
+        meta.pop("timing", None)
+    return metas[0] == metas[1]
+
+
+def simulate_jobs_in_log(text):
+    """({jobid: seed} of the simulate jobs the log shows started, {jobids it shows finished})."""
+    started = {int(m.group(1)): int(m.group(2)) for m in re.finditer(
+        r"^(?:local)?rule simulate:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)", text, re.M)}
+    finished = {int(j) for j in re.findall(r"^Finished jobid: (\d+) \(Rule: simulate\)", text, re.M)}
+    return started, finished
+
+
+def process_identity(pid):
+    """(start time, command line) of a live (not zombie) process, else None: a pid reused by another
+    process has another start time."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        argv = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return None
+    return None if fields[0] in ("Z", "X") else (fields[19], argv)
+
+
+def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
+    """SIGKILL to the Snakemake of a run (only that process: it cannot pass the signal on) in the
+    middle of simulate, then the same command again. Held to 0 lost, 0 duplicated, 0 recomputed:
+    no YADE or job process of the killed run survives it (none writes a run file afterwards); every
+    run file of a job the log had finished is untouched (bytes and mtime); the rerun does exactly the
+    jobs that were running at the kill and those not started; every run file, redone or kept, is
+    bit-identical to an uninterrupted run's; the ensemble holds every seed once. The rerun is
+    ./run.sh (it lifts the lock the killed Snakemake left)."""
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 6
+    config["scenes"]["case1"]["simulation"]["n_particles"] = 300
+    configfile = write_config(tmp_path / "kill.yaml", config)
+    target = "results/smoke/case1/ensemble.nc"
+    snakemake(tmp_path / "reference", target, configfile=configfile)          # uninterrupted
+    work = tmp_path / "work"
+    runs = work / "results" / "smoke" / "case1" / "runs"
+    # what ./run.sh runs (the workstation profile), minus its report
+    command = [SNAKEMAKE, target, "-s", str(REPO / "Snakefile"), "--directory", str(work),
+               "--profile", str(REPO / "profiles" / "workstation"), "--configfile", str(configfile)]
+    log_path = tmp_path / "killed.log"
+    with open(log_path, "w") as log:
+        first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while True:
+        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
+        started, finished = simulate_jobs_in_log(log_path.read_text())
+        running = {started[j] for j in started if j not in finished}
+        tree = {pid: process_identity(pid) for pid in descendants(first.pid) - {first.pid}}
+        if len(finished) >= 2 and running and yade_scene_under(first.pid):
+            break
+        time.sleep(0.05)
+    finished_seeds = {started[j] for j in finished}
+    kept = {f"{seed}.npz": file_states(runs)[f"{seed}.npz"] for seed in finished_seeds}
+    first.kill()                                   # SIGKILL, to the Snakemake process alone
+    first.wait()
+    time.sleep(3.0)                                # the job processes notice within 0.2 s
+    survivors = {pid: ident for pid, ident in tree.items() if ident and process_identity(pid) == ident}
+    assert not survivors, f"processes of the killed run survive it: {survivors}"
+    assert {p.name for p in runs.glob("*.npz")} <= set(kept) | {f"{s}.npz" for s in running}
+    # only what was running or not started is planned, and then done
+    planned = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(snakemake(work, target, "-n",
+                                                                           configfile=configfile).stdout)
+               if j["rule"] == "simulate"}
+    assert planned == set(range(1, 7)) - finished_seeds, (planned, finished_seeds, running)
+    assert running <= planned
+    time.sleep(1.0)                                # a rewrite would show in the mtimes
+    rerun = run_sh(work, configfile, target)         # the documented recovery: the same command again
+    redone = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(rerun.stdout + rerun.stderr) if j["rule"] == "simulate"}
+    assert redone == planned
+    after = file_states(runs)
+    assert {name: after[name] for name in kept} == kept
+    assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]
+    reference = tmp_path / "reference" / "results" / "smoke" / "case1" / "runs"
+    for name in after:
+        assert same_run(runs / name, reference / name), name
+    assert not same_run(runs / "1.npz", reference / "2.npz")         # the comparison can tell runs apart
+    with xr.open_dataset(work / target) as ds:
+        assert list(ds["run"].values) == list(range(1, 7)) and set(ds["status"].values) == {"ok"}
 
 
 def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
@@ -151,9 +246,7 @@ def test_the_shell_payload_check_fails_when_a_command_goes_through_a_shell(tmp_p
                     ignore=shutil.ignore_patterns(".git", ".venv", "results", ".snakemake", "__pycache__"))
     script = copy / "workflow" / "scripts" / "run_scene.py"
     text = script.read_text()
-    routed = text.replace("code = subprocess.run(yade_command(snakemake.params, snakemake.input.config, seed, out),",
-                          "code = subprocess.run(' '.join(yade_command(snakemake.params, snakemake.input.config, "
-                          "seed, out)), shell=True,")
+    routed = text.replace("proc = subprocess.Popen(command, ", "proc = subprocess.Popen(' '.join(command), shell=True, ")
     assert routed != text, "run_scene.py changed: update the shell-routing edit of this test"
     script.write_text(routed)
     _, found = run_with_shell_payloads(tmp_path / "run", copy / "Snakefile")

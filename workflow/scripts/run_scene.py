@@ -5,12 +5,16 @@ The scene's exit code decides what happens (yade/FORMAT.md):
 run file with status "failed" and the cause, so the ensemble goes on and the run is not retried;
 anything else (bad config, crash, kill) → this job fails, and Snakemake's `retries` try it again.
 """
-import hashlib
-import json
 import os
-import subprocess
-import sys
-from pathlib import Path
+
+SNAKEMAKE_PID = os.getppid()      # first thing: the Snakemake that started this job (see run_yade)
+
+import hashlib  # noqa: E402
+import json  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
@@ -36,14 +40,43 @@ def last_message(log_path):
     return lines[-1] if lines else "no message"
 
 
+def orphaned():
+    """Whether the Snakemake that started this job is gone: this process was re-parented since it
+    started, or it was already (to PID 1) when it started, before SNAKEMAKE_PID was read. (Not "the
+    parent is no snakemake": under SLURM a job step's parent may be srun or slurmstepd.)"""
+    return SNAKEMAKE_PID == 1 or os.getppid() != SNAKEMAKE_PID
+
+
+def run_yade(command, log_file, env, poll_s=0.2):
+    """Run YADE to its end and return its exit code, but never leave it behind: if the Snakemake that
+    started this job dies (even by SIGKILL, which it cannot pass on), this process is re-parented and
+    kills YADE; a SIGTERM to this job does the same. An orphaned YADE would go on computing and write
+    a run file after the killed run, under the rerun's feet."""
+    previous = signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+    if orphaned():                   # Snakemake died before this job got here: do not start YADE
+        sys.exit("the Snakemake that started this job is gone: YADE not started")
+    proc = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env)
+    try:
+        while True:
+            try:
+                return proc.wait(timeout=poll_s)
+            except subprocess.TimeoutExpired:
+                if orphaned():
+                    sys.exit(f"the Snakemake that started this job is gone: YADE (pid {proc.pid}) stopped")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(snakemake):
     out, log = snakemake.output.run, snakemake.log[0]
     seed = int(snakemake.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, OMP_NUM_THREADS="1")
     with open(log, "w") as log_file:
-        code = subprocess.run(yade_command(snakemake.params, snakemake.input.config, seed, out),
-                              stdout=log_file, stderr=subprocess.STDOUT, env=env).returncode
+        code = run_yade(yade_command(snakemake.params, snakemake.input.config, seed, out), log_file, env)
     if code == 0 and Path(out).exists():
         return
     if code in RECORDED_FAILURES:
