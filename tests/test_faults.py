@@ -150,6 +150,51 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
         assert list(ds["run"].values) == list(range(1, 7)) and set(ds["status"].values) == {"ok"}
 
 
+CRASH_ONCE = """#!/bin/sh
+# a YADE that crashes (SIGKILL, as the OOM killer would) the first time it is started, then is YADE
+marker="$(dirname "$0")/crashed-once"
+if [ ! -e "$marker" ]; then : > "$marker"; kill -KILL $$; fi
+exec yade "$@"
+"""
+
+
+def crash_once_config(tmp_path, retries):
+    wrapper = tmp_path / "bin" / "yade-crash-once"
+    wrapper.parent.mkdir(parents=True, exist_ok=True)
+    wrapper.write_text(CRASH_ONCE)
+    wrapper.chmod(0o755)
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 1
+    config["yade"].update(executable=str(wrapper), retries=retries)
+    return write_config(tmp_path / f"crash{retries}.yaml", config), wrapper
+
+
+def test_a_crashed_yade_is_retried_and_the_retry_is_the_run(tmp_path):
+    """A transient crash (YADE killed by a signal) is not a recorded failure: the job fails, Snakemake's
+    retry (yade.retries: 1) runs it again, and the run file equals a run that never crashed."""
+    configfile, wrapper = crash_once_config(tmp_path, retries=1)
+    target = "results/smoke/case1/runs/1.npz"
+    result = snakemake(tmp_path / "work", target, configfile=configfile)
+    assert (wrapper.parent / "crashed-once").exists()                 # it did crash once
+    assert "YADE exited with code -9 for seed 1" in result.stdout + result.stderr
+    plain = smoke_config()
+    plain["scenes"] = {"case1": plain["scenes"]["case1"]}
+    plain["scenes"]["case1"]["seeds"]["count"] = 1
+    snakemake(tmp_path / "plain", target, configfile=write_config(tmp_path / "plain.yaml", plain))
+    assert read_run(tmp_path / "work" / target).meta["status"] == "ok"
+    assert same_run(tmp_path / "work" / target, tmp_path / "plain" / target)
+
+
+def test_a_crashed_yade_without_retries_fails_the_job_and_records_nothing(tmp_path):
+    configfile, _ = crash_once_config(tmp_path, retries=0)
+    target = "results/smoke/case1/runs/1.npz"
+    result = snakemake(tmp_path / "work", target, configfile=configfile, check=False)
+    assert result.returncode != 0
+    assert "YADE exited with code -9 for seed 1" in result.stdout + result.stderr
+    assert not (tmp_path / "work" / target).exists()                  # not recorded as a failed run
+
+
 def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
     workdir, configfile = smoke_run
     subprocess.run(["cp", "-a", str(workdir), str(tmp_path / "copy")], check=True)
