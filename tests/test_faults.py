@@ -70,12 +70,13 @@ def same_run(path, reference):
     return metas[0] == metas[1]
 
 
-def simulate_jobs_in_log(text):
-    """({jobid: seed} of the simulate jobs the log shows started, {jobids it shows finished})."""
+def simulate_jobs_in_log(text, rule="simulate"):
+    """({jobid: seed} of the `rule` jobs the log shows started, {jobids it shows finished})."""
     started = {int(m.group(1)): int(m.group(2)) for m in re.finditer(
-        r"^(?:local)?rule simulate:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)", text, re.M)}
-    finished = {int(j) for j in re.findall(r"^Finished jobid: (\d+) \(Rule: simulate\)", text, re.M)}
-    return started, finished
+        rf"^(?:local)?rule {rule}:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)",
+        text, re.M)}
+    finished = {int(j) for j in re.findall(rf"^Finished jobid: (\d+) \(Rule: {rule}\)", text, re.M)}
+    return started, {j for j in finished if j in started}
 
 
 def process_identity(pid):
@@ -148,6 +149,61 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
     assert not same_run(runs / "1.npz", reference / "2.npz")         # the comparison can tell runs apart
     with xr.open_dataset(work / target) as ds:
         assert list(ds["run"].values) == list(range(1, 7)) and set(ds["status"].values) == {"ok"}
+
+
+def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
+    """The same kill during extract (every run file already there): the run files are all untouched,
+    so is every extract the log had finished; the rerun does only the extracts that were running or
+    not started, no simulate; the ensemble equals an uninterrupted run's (timing values aside)."""
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 6
+    configfile = write_config(tmp_path / "kill.yaml", config)
+    target = "results/smoke/case1/ensemble.nc"
+    run_targets = [f"results/smoke/case1/runs/{seed}.npz" for seed in range(1, 7)]
+    snakemake(tmp_path / "reference", target, configfile=configfile)          # uninterrupted
+    work = tmp_path / "work"
+    snakemake(work, *run_targets, configfile=configfile)                       # simulate only
+    scene_dir = work / "results" / "smoke" / "case1"
+    runs_before = file_states(scene_dir / "runs")
+    command = [SNAKEMAKE, target, "-s", str(REPO / "Snakefile"), "--directory", str(work),
+               "--profile", str(REPO / "profiles" / "workstation"), "--configfile", str(configfile)]
+    log_path = tmp_path / "killed.log"
+    with open(log_path, "w") as log:
+        first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while True:
+        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
+        started, finished = simulate_jobs_in_log(log_path.read_text(), "extract")
+        running = {started[j] for j in started if j not in finished}
+        if finished and running:
+            break
+        time.sleep(0.02)
+    finished_seeds = {started[j] for j in finished}
+    extracts = file_states(scene_dir / "extract")
+    kept = {f"{seed}.json": extracts[f"{seed}.json"] for seed in finished_seeds}
+    first.kill()
+    first.wait()
+    time.sleep(3.0)
+    planned = dry_run_jobs(snakemake(work, target, "-n", configfile=configfile).stdout)
+    assert not [j for j in planned if j["rule"] == "simulate"]
+    planned_seeds = {int(j["wildcards"]["seed"]) for j in planned if j["rule"] == "extract"}
+    assert planned_seeds == set(range(1, 7)) - finished_seeds, (planned_seeds, finished_seeds, running)
+    time.sleep(1.0)
+    rerun = run_sh(work, configfile, target)
+    done = dry_run_jobs(rerun.stdout + rerun.stderr)
+    assert {int(j["wildcards"]["seed"]) for j in done if j["rule"] == "extract"} == planned_seeds
+    assert not [j for j in done if j["rule"] == "simulate"]
+    assert file_states(scene_dir / "runs") == runs_before
+    after = file_states(scene_dir / "extract")
+    assert {name: after[name] for name in kept} == kept
+    timing = ("wall_time", "cpu_time")
+    with xr.open_dataset(work / target) as got, \
+            xr.open_dataset(tmp_path / "reference" / target) as want:
+        got, want = got.drop_vars(timing), want.drop_vars(timing)
+        got.attrs.pop("created", None), want.attrs.pop("created", None)
+        xr.testing.assert_identical(got, want)
+        assert list(got["run"].values) == list(range(1, 7))
 
 
 CRASH_ONCE = """#!/bin/sh
