@@ -1,8 +1,9 @@
 """Every config dry-runs and lints; a bad value stops the run before any job, naming the key."""
 import re
+from collections import Counter
 
 import pytest
-from workflow_util import REPO, smoke_config, snakemake, write_config
+from workflow_util import REPO, dry_run_jobs, job_counts, smoke_config, snakemake, write_config
 
 CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 # The software of every rule is Debian's YADE + the pinned .venv (ENVIRONMENT.md), not conda or a
@@ -10,10 +11,61 @@ CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 
 
+# The seeds each scene must get, written out for the two configs users run (the brief's M = 1812
+# and 5324 and the one packing sample; the workstation default); every config is also checked
+# against its own YAML's seed counts.
+SEEDS = {"paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1},
+         "config.yaml": {"case1": 16, "case2": 1}}
+
+
+def seeds_in_yaml(name):
+    import yaml
+    scenes = yaml.safe_load((REPO / "config" / name).read_text())["scenes"]
+    return {scene: range(s["seeds"]["first"], s["seeds"]["first"] + s["seeds"]["count"])
+            for scene, s in scenes.items()}
+
+
+def check_planned_jobs(output, name):
+    """One simulate and one extract job per (scene, seed) of the config, exactly those seeds, one
+    gather per scene, one report's worth of study jobs; returns the simulate jobs."""
+    counts, jobs = job_counts(output), dry_run_jobs(output)
+    seeds = seeds_in_yaml(name)
+    if name in SEEDS:
+        assert {scene: len(r) for scene, r in seeds.items()} == SEEDS[name]
+    total = sum(len(r) for r in seeds.values())
+    assert counts["simulate"] == counts["extract"] == total, counts
+    assert counts["gather"] == counts["scene_config"] == len(seeds), counts
+    assert counts["summary"] == counts["all"] == 1, counts
+    simulate = [j for j in jobs if j["rule"] == "simulate"]
+    assert len(simulate) == total
+    for rule in ("simulate", "extract"):
+        planned = Counter((j["wildcards"]["scene"], int(j["wildcards"]["seed"])) for j in jobs if j["rule"] == rule)
+        assert planned == Counter((scene, seed) for scene, r in seeds.items() for seed in r), rule
+    return simulate
+
+
 @pytest.mark.parametrize("name", CONFIGS)
-def test_config_dry_runs(tmp_path, name):
-    result = snakemake(tmp_path, "-n", "--quiet", "rules", configfile=REPO / "config" / name)
-    assert "simulate" in result.stdout
+def test_config_dry_run_plans_one_job_per_seed(tmp_path, name):
+    result = snakemake(tmp_path, "-n", configfile=REPO / "config" / name)
+    check_planned_jobs(result.stdout, name)
+
+
+@pytest.mark.parametrize("name", ["paper.yaml", "config.yaml"])
+def test_slurm_profile_dry_run_plans_the_same_jobs_with_the_scenes_limits(tmp_path, name):
+    """The login node's dry run through profiles/slurm (no scheduler needed: a dry run submits and
+    polls nothing) plans the same jobs, and each simulate job asks SLURM for its scene's
+    runtime_minutes and mem_mb (else yade:'s)."""
+    import yaml
+    result = snakemake(tmp_path, "-n", "--profile", str(REPO / "profiles" / "slurm"),
+                       configfile=REPO / "config" / name)
+    assert f"Using profile {REPO / 'profiles' / 'slurm'} " in result.stdout + result.stderr
+    simulate = check_planned_jobs(result.stdout, name)
+    cfg = yaml.safe_load((REPO / "config" / name).read_text())
+    for job in simulate:
+        scene = cfg["scenes"][job["wildcards"]["scene"]]
+        want_runtime = scene.get("runtime_minutes", cfg["yade"].get("runtime_minutes", 30))
+        want_mem = scene.get("mem_mb", cfg["yade"].get("mem_mb", 1000))
+        assert (int(job["resources"]["runtime"]), int(job["resources"]["mem_mb"])) == (want_runtime, want_mem), job
 
 
 @pytest.mark.parametrize("name", CONFIGS)
@@ -65,3 +117,69 @@ def test_every_config_names_its_own_study():
     studies = {name: yaml.safe_load((REPO / "config" / name).read_text())["study"] for name in CONFIGS}
     assert len(set(studies.values())) == len(studies), studies      # no two configs share a folder
     assert studies["config.yaml"] == "default" and studies["smoke.yaml"] == "smoke"
+
+
+def _set(config, keys, value):
+    node = config
+    for key in keys[:-1]:
+        node = node[key]
+    node[keys[-1]] = value
+
+
+def _case2_without_loading(config):
+    del config["scenes"]["case2"]["simulation"]["loading"]
+
+
+def _case1_with_loading(config):
+    config["scenes"]["case1"]["simulation"]["loading"] = dict(config["scenes"]["case2"]["simulation"]["loading"])
+
+
+# smoke's case1: N = 200, D = 0.01 m, L = 0.12 m: H_max = 200·π·0.005²·(1 + 0.05²/3)/(0.12·0.5) = 0.262 m
+WRONG_BUT_VALID = [
+    ("case2 without loading", _case2_without_loading, "scenes.case2.simulation.loading"),
+    ("case1 with loading", _case1_with_loading, "scenes.case1.simulation.loading"),
+    ("point outside the box", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.06, 0.05]),
+     "scenes.case1.measurement.points.O"),
+    ("point below the floor", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, -0.01]),
+     "scenes.case1.measurement.points.O"),
+    ("point above any surface", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, 0.27]),
+     "scenes.case1.measurement.points.O"),
+    ("mirror point outside the box", lambda c: _set(c, ("scenes", "case2", "measurement", "points", "A"), [-0.1, 0.05]),
+     "scenes.case2.measurement.points.A"),
+    ("footing wider than the box",
+     lambda c: _set(c, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.2),
+     "scenes.case2.simulation.loading.footing_width"),
+    ("packing sample point missing",
+     lambda c: _set(c, ("scenes", "packing", "measurement", "packing_sample", "point"), "Q"),
+     "scenes.packing.measurement.packing_sample.point"),
+    ("application scene missing", lambda c: _set(c, ("analysis",), {"application": {"scene": "case3"}}),
+     "analysis.application.scene"),
+    ("application point missing", lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
+     "analysis.application.point"),
+    ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"),
+     "yade.executable"),
+]
+
+
+@pytest.mark.parametrize("change,named", [w[1:] for w in WRONG_BUT_VALID], ids=[w[0] for w in WRONG_BUT_VALID])
+def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
+    """Each passes the schema (the smoke config with one change) but cannot be run: the dry run stops
+    at start with an error that names the key (workflow/rules/common.smk's checks)."""
+    config = smoke_config()
+    change(config)
+    result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "wrong.yaml", config), check=False)
+    message = result.stdout + result.stderr
+    assert result.returncode != 0, message[-3000:]
+    assert named + ":" in message, message[-3000:]
+    assert "Error validating config file" not in message          # the schema did accept it
+    assert not (tmp_path / "results").exists()
+
+
+def test_points_near_the_limits_are_accepted(tmp_path):
+    """The checks are not stricter than they say: a point just inside the wall, one below the height
+    bound (0.262 m), a footing just narrower than the box all dry-run."""
+    config = smoke_config()
+    _set(config, ("scenes", "case1", "measurement", "points", "O"), [0.059, 0.26])
+    _set(config, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.19)
+    result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "edge.yaml", config), check=False)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]

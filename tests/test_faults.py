@@ -5,14 +5,17 @@ import hashlib
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from workflow_util import REPO, smoke_config, snakemake, write_config
+from workflow_util import (REPO, SNAKEMAKE, dry_run_jobs, file_states, run_sh, smoke_config, snakemake,
+                           write_config)
 
 from granular.runfile import read_run
 
@@ -51,6 +54,201 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     ds = xr.open_dataset(tmp_path / "work" / "results" / "smoke" / "case1" / "ensemble.nc")
     assert list(ds["run"].values) == list(range(1, 7))      # every seed exactly once
     assert set(ds["status"].values) == {"ok"}
+
+
+def same_run(path, reference):
+    """Bit-identical arrays (dtype included) and header, except the header's timing."""
+    with np.load(path, allow_pickle=False) as got, np.load(reference, allow_pickle=False) as want:
+        if got.files != want.files:
+            return False
+        for name in want.files:
+            if name != "meta" and not (got[name].dtype == want[name].dtype and np.array_equal(got[name], want[name])):
+                return False
+        metas = [json.loads(str(f["meta"][()])) for f in (got, want)]
+    for meta in metas:
+        meta.pop("timing", None)
+    return metas[0] == metas[1]
+
+
+def simulate_jobs_in_log(text, rule="simulate"):
+    """({jobid: seed} of the `rule` jobs the log shows started, {jobids it shows finished})."""
+    started = {int(m.group(1)): int(m.group(2)) for m in re.finditer(
+        rf"^(?:local)?rule {rule}:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)",
+        text, re.M)}
+    finished = {int(j) for j in re.findall(rf"^Finished jobid: (\d+) \(Rule: {rule}\)", text, re.M)}
+    return started, {j for j in finished if j in started}
+
+
+def process_identity(pid):
+    """(start time, command line) of a live (not zombie) process, else None: a pid reused by another
+    process has another start time."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        argv = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return None
+    return None if fields[0] in ("Z", "X") else (fields[19], argv)
+
+
+def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
+    """SIGKILL to the Snakemake of a run (only that process: it cannot pass the signal on) in the
+    middle of simulate, then the same command again. Held to 0 lost, 0 duplicated, 0 recomputed:
+    no YADE or job process of the killed run survives it (none writes a run file afterwards); every
+    run file of a job the log had finished is untouched (bytes and mtime); the rerun does exactly the
+    jobs that were running at the kill and those not started; every run file, redone or kept, is
+    bit-identical to an uninterrupted run's; the ensemble holds every seed once. The rerun is
+    ./run.sh (it lifts the lock the killed Snakemake left)."""
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 6
+    config["scenes"]["case1"]["simulation"]["n_particles"] = 300
+    configfile = write_config(tmp_path / "kill.yaml", config)
+    target = "results/smoke/case1/ensemble.nc"
+    snakemake(tmp_path / "reference", target, configfile=configfile)          # uninterrupted
+    work = tmp_path / "work"
+    runs = work / "results" / "smoke" / "case1" / "runs"
+    # what ./run.sh runs (the workstation profile), minus its report
+    command = [SNAKEMAKE, target, "-s", str(REPO / "Snakefile"), "--directory", str(work),
+               "--profile", str(REPO / "profiles" / "workstation"), "--configfile", str(configfile)]
+    log_path = tmp_path / "killed.log"
+    with open(log_path, "w") as log:
+        first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while True:
+        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
+        started, finished = simulate_jobs_in_log(log_path.read_text())
+        running = {started[j] for j in started if j not in finished}
+        tree = {pid: process_identity(pid) for pid in descendants(first.pid) - {first.pid}}
+        if len(finished) >= 2 and running and yade_scene_under(first.pid):
+            break
+        time.sleep(0.05)
+    finished_seeds = {started[j] for j in finished}
+    kept = {f"{seed}.npz": file_states(runs)[f"{seed}.npz"] for seed in finished_seeds}
+    first.kill()                                   # SIGKILL, to the Snakemake process alone
+    first.wait()
+    time.sleep(3.0)                                # the job processes notice within 0.2 s
+    survivors = {pid: ident for pid, ident in tree.items() if ident and process_identity(pid) == ident}
+    assert not survivors, f"processes of the killed run survive it: {survivors}"
+    assert {p.name for p in runs.glob("*.npz")} <= set(kept) | {f"{s}.npz" for s in running}
+    # only what was running or not started is planned, and then done
+    planned = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(snakemake(work, target, "-n",
+                                                                           configfile=configfile).stdout)
+               if j["rule"] == "simulate"}
+    assert planned == set(range(1, 7)) - finished_seeds, (planned, finished_seeds, running)
+    assert running <= planned
+    time.sleep(1.0)                                # a rewrite would show in the mtimes
+    rerun = run_sh(work, configfile, target)         # the documented recovery: the same command again
+    redone = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(rerun.stdout + rerun.stderr) if j["rule"] == "simulate"}
+    assert redone == planned
+    after = file_states(runs)
+    assert {name: after[name] for name in kept} == kept
+    assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]
+    reference = tmp_path / "reference" / "results" / "smoke" / "case1" / "runs"
+    for name in after:
+        assert same_run(runs / name, reference / name), name
+    assert not same_run(runs / "1.npz", reference / "2.npz")         # the comparison can tell runs apart
+    with xr.open_dataset(work / target) as ds:
+        assert list(ds["run"].values) == list(range(1, 7)) and set(ds["status"].values) == {"ok"}
+
+
+def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
+    """The same kill during extract (every run file already there): the run files are all untouched,
+    so is every extract the log had finished; the rerun does only the extracts that were running or
+    not started, no simulate; the ensemble equals an uninterrupted run's (timing values aside)."""
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 6
+    configfile = write_config(tmp_path / "kill.yaml", config)
+    target = "results/smoke/case1/ensemble.nc"
+    run_targets = [f"results/smoke/case1/runs/{seed}.npz" for seed in range(1, 7)]
+    snakemake(tmp_path / "reference", target, configfile=configfile)          # uninterrupted
+    work = tmp_path / "work"
+    snakemake(work, *run_targets, configfile=configfile)                       # simulate only
+    scene_dir = work / "results" / "smoke" / "case1"
+    runs_before = file_states(scene_dir / "runs")
+    command = [SNAKEMAKE, target, "-s", str(REPO / "Snakefile"), "--directory", str(work),
+               "--profile", str(REPO / "profiles" / "workstation"), "--configfile", str(configfile)]
+    log_path = tmp_path / "killed.log"
+    with open(log_path, "w") as log:
+        first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while True:
+        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
+        started, finished = simulate_jobs_in_log(log_path.read_text(), "extract")
+        running = {started[j] for j in started if j not in finished}
+        if finished and running:
+            break
+        time.sleep(0.02)
+    finished_seeds = {started[j] for j in finished}
+    extracts = file_states(scene_dir / "extract")
+    kept = {f"{seed}.json": extracts[f"{seed}.json"] for seed in finished_seeds}
+    first.kill()
+    first.wait()
+    time.sleep(3.0)
+    planned = dry_run_jobs(snakemake(work, target, "-n", configfile=configfile).stdout)
+    assert not [j for j in planned if j["rule"] == "simulate"]
+    planned_seeds = {int(j["wildcards"]["seed"]) for j in planned if j["rule"] == "extract"}
+    assert planned_seeds == set(range(1, 7)) - finished_seeds, (planned_seeds, finished_seeds, running)
+    time.sleep(1.0)
+    rerun = run_sh(work, configfile, target)
+    done = dry_run_jobs(rerun.stdout + rerun.stderr)
+    assert {int(j["wildcards"]["seed"]) for j in done if j["rule"] == "extract"} == planned_seeds
+    assert not [j for j in done if j["rule"] == "simulate"]
+    assert file_states(scene_dir / "runs") == runs_before
+    after = file_states(scene_dir / "extract")
+    assert {name: after[name] for name in kept} == kept
+    timing = ("wall_time", "cpu_time")
+    with xr.open_dataset(work / target) as got, \
+            xr.open_dataset(tmp_path / "reference" / target) as want:
+        got, want = got.drop_vars(timing), want.drop_vars(timing)
+        got.attrs.pop("created", None), want.attrs.pop("created", None)
+        xr.testing.assert_identical(got, want)
+        assert list(got["run"].values) == list(range(1, 7))
+
+
+CRASH_ONCE = """#!/bin/sh
+# a YADE that crashes (SIGKILL, as the OOM killer would) the first time it is started, then is YADE
+marker="$(dirname "$0")/crashed-once"
+if [ ! -e "$marker" ]; then : > "$marker"; kill -KILL $$; fi
+exec yade "$@"
+"""
+
+
+def crash_once_config(tmp_path, retries):
+    wrapper = tmp_path / "bin" / "yade-crash-once"
+    wrapper.parent.mkdir(parents=True, exist_ok=True)
+    wrapper.write_text(CRASH_ONCE)
+    wrapper.chmod(0o755)
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 1
+    config["yade"].update(executable=str(wrapper), retries=retries)
+    return write_config(tmp_path / f"crash{retries}.yaml", config), wrapper
+
+
+def test_a_crashed_yade_is_retried_and_the_retry_is_the_run(tmp_path):
+    """A transient crash (YADE killed by a signal) is not a recorded failure: the job fails, Snakemake's
+    retry (yade.retries: 1) runs it again, and the run file equals a run that never crashed."""
+    configfile, wrapper = crash_once_config(tmp_path, retries=1)
+    target = "results/smoke/case1/runs/1.npz"
+    result = snakemake(tmp_path / "work", target, configfile=configfile)
+    assert (wrapper.parent / "crashed-once").exists()                 # it did crash once
+    assert "YADE exited with code -9 for seed 1" in result.stdout + result.stderr
+    plain = smoke_config()
+    plain["scenes"] = {"case1": plain["scenes"]["case1"]}
+    plain["scenes"]["case1"]["seeds"]["count"] = 1
+    snakemake(tmp_path / "plain", target, configfile=write_config(tmp_path / "plain.yaml", plain))
+    assert read_run(tmp_path / "work" / target).meta["status"] == "ok"
+    assert same_run(tmp_path / "work" / target, tmp_path / "plain" / target)
+
+
+def test_a_crashed_yade_without_retries_fails_the_job_and_records_nothing(tmp_path):
+    configfile, _ = crash_once_config(tmp_path, retries=0)
+    target = "results/smoke/case1/runs/1.npz"
+    result = snakemake(tmp_path / "work", target, configfile=configfile, check=False)
+    assert result.returncode != 0
+    assert "YADE exited with code -9 for seed 1" in result.stdout + result.stderr
+    assert not (tmp_path / "work" / target).exists()                  # not recorded as a failed run
 
 
 def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
@@ -104,21 +302,56 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     assert "Nothing to be done" in again.stdout + again.stderr
 
 
-def test_config_strings_reach_commands_without_a_shell(tmp_path):
-    # no rule runs a shell command: every rule is a script, and YADE is started from an argument list
-    for rules in (REPO / "workflow" / "rules").glob("*.smk"):
-        assert not re.search(r"^\s+shell:", rules.read_text(), re.M), rules
-    odd = tmp_path / "my yade; touch PWNED"
-    odd.mkdir()
-    (odd / "yade").symlink_to("/usr/bin/yade")
+# Shell payloads in the one free-form config string that reaches a command line, yade.executable
+# (scene and study names are restricted to [A-Za-z0-9_-] by the schema): directory names that are
+# harmless as a path but create a marker file in the job's working directory if a shell ever parses
+# the command. Two forms: command separators and command substitution.
+MARKERS = ("PWNED_SEMICOLON", "PWNED_SUBSTITUTION")
+PAYLOAD_DIRS = ("x;touch PWNED_SEMICOLON;y", "$(touch PWNED_SUBSTITUTION)")
+
+
+def run_with_shell_payloads(tmp_path, snakefile):
+    """One smoke case1 seed with yade.executable = <tmp>/x;touch …;y/$(touch …)/yade (a symlink to
+    the real yade), through the given Snakefile. Returns (snakemake result, markers found anywhere
+    under tmp_path or in the current directory)."""
+    odd = tmp_path.joinpath(*PAYLOAD_DIRS)
+    odd.mkdir(parents=True)
+    (odd / "yade").symlink_to(shutil.which("yade"))
     config = smoke_config()
     config["yade"]["executable"] = str(odd / "yade")
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 1
     configfile = write_config(tmp_path / "odd.yaml", config)
-    snakemake(tmp_path / "work", "results/smoke/case1/ensemble.nc", configfile=configfile)
+    result = subprocess.run([SNAKEMAKE, "-s", str(snakefile), "--directory", str(tmp_path / "work"),
+                             "--cores", "1", "results/smoke/case1/runs/1.npz", "--configfile", str(configfile)],
+                            capture_output=True, text=True, timeout=600)
+    found = sorted({p.name for m in MARKERS for p in [*tmp_path.rglob(m), Path.cwd() / m] if p.exists()})
+    return result, found
+
+
+def test_config_strings_reach_commands_without_a_shell(tmp_path):
+    # no rule runs a shell command: every rule is a script, and YADE is started from an argument list
+    for rules in (REPO / "workflow" / "rules").glob("*.smk"):
+        assert not re.search(r"^\s+shell:", rules.read_text(), re.M), rules
+    result, found = run_with_shell_payloads(tmp_path, REPO / "Snakefile")
+    assert found == [], f"a shell ran a config value: {found}"
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-4000:]
     assert (tmp_path / "work" / "results" / "smoke" / "case1" / "runs" / "1.npz").exists()
-    assert not list(tmp_path.rglob("PWNED"))
+
+
+def test_the_shell_payload_check_fails_when_a_command_goes_through_a_shell(tmp_path):
+    """The check above has power: in a scratch copy of the workflow whose run_scene.py joins the YADE
+    command into one string for `shell=True`, the same run leaves both markers behind."""
+    copy = tmp_path / "repo"
+    shutil.copytree(REPO, copy, symlinks=True,
+                    ignore=shutil.ignore_patterns(".git", ".venv", "results", ".snakemake", "__pycache__"))
+    script = copy / "workflow" / "scripts" / "run_scene.py"
+    text = script.read_text()
+    routed = text.replace("proc = subprocess.Popen(command, ", "proc = subprocess.Popen(' '.join(command), shell=True, ")
+    assert routed != text, "run_scene.py changed: update the shell-routing edit of this test"
+    script.write_text(routed)
+    _, found = run_with_shell_payloads(tmp_path / "run", copy / "Snakefile")
+    assert found == sorted(MARKERS), found
 
 
 def listening_inodes():
@@ -163,6 +396,39 @@ def listening_ports_of(root):
     return ports
 
 
+def yade_scene_under(root):
+    """Whether `root` or one of its descendants runs yade/scene.py (not any YADE on the machine: other
+    jobs' and other tests' YADE processes are not ours)."""
+    for pid in descendants(root):
+        try:
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if any(arg.endswith(b"yade/scene.py") for arg in argv):
+            return True
+    return False
+
+
+def test_the_yade_watch_sees_only_its_own_process_tree():
+    """A process whose command line names yade/scene.py outside the watched tree is not seen (a
+    machine-wide pgrep would see it); one inside it is."""
+    sleeper = [sys.executable, "-c", "import time; time.sleep(20)", "/x/yade/scene.py"]
+    decoy = subprocess.Popen(sleeper)
+    root = subprocess.Popen(["sh", "-c", "sleep 20"])
+    inside = subprocess.Popen(["sh", "-c", " ".join(sleeper[:1] + ["-c", "'import time; time.sleep(20)'"] +
+                                                   sleeper[3:]) + " & wait"], start_new_session=True)
+    try:
+        time.sleep(0.5)
+        assert subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
+        assert not yade_scene_under(root.pid)
+        assert yade_scene_under(inside.pid)
+    finally:
+        os.killpg(inside.pid, signal.SIGKILL)          # its own session: the shell and its python child
+        for proc in (decoy, root, inside):
+            proc.kill()
+            proc.wait()
+
+
 def ports_opened_by_a_run(tmp_path, isolate_network):
     config = smoke_config()
     config["yade"]["isolate_network"] = isolate_network
@@ -176,7 +442,7 @@ def ports_opened_by_a_run(tmp_path, isolate_network):
     yade_seen = False
     while job.poll() is None:
         seen |= listening_ports_of(job.pid)
-        yade_seen = yade_seen or subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
+        yade_seen = yade_seen or yade_scene_under(job.pid)
         time.sleep(0.1)
     assert job.returncode == 0
     assert yade_seen, "YADE never ran while we watched"
