@@ -268,3 +268,42 @@ def test_early_friction_switch_settles_before_the_preload_record(tmp_path):
     assert meta["preload"]["friction_deg_range"] == pytest.approx([30.0, 30.0], abs=1e-9)
     assert meta["preload"]["unbalanced_force"] < 0.01
     assert meta["footing"]["force"][1] == pytest.approx(meta["footing"]["target_force"], rel=0.02)
+
+
+def _column_top(x, h, r, half, width=0.01):
+    """Mean over D-wide columns (away from the walls) of the highest grain top: the free surface,
+    computed here from positions alone."""
+    tops = []
+    for lo in np.arange(-half + 2 * width, half - 2 * width, width):
+        inside = (x >= lo) & (x < lo + width)
+        if inside.any():
+            tops.append(np.max(h[inside] + r[inside]))
+    return float(np.mean(tops))
+
+
+@pytest.mark.parametrize("which", ["case1", "case2_preload"])
+def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_load_file, tmp_path):
+    """Through the pipeline's own cells and profile code: the fitted H lies within 2 D of the free
+    surface measured here (mean column top), and the porosity from γ within 0.06 of the disks' own
+    area fraction (the fit sees the stress, which walls and the surface layer bias: in a 50-D-wide
+    Case 1 box the two differed by 0.04, yade/PROTOCOL.md "What sets K₀"; 2 D and 0.06 are the
+    stated tolerances)."""
+    from granular.extraction import extract_run
+    from granular.runfile import read_run
+    if which == "case1":
+        arrays, meta = case1["a"]
+        path = tmp_path / "case1.npz"
+        np.savez(path, meta=np.array(__import__("json").dumps(meta)), **arrays)
+        run, x, h = read_run(path), arrays["x"], arrays["h"]
+    else:
+        arrays, meta = case2_load
+        run, x, h = read_run(case2_load_file), arrays["preload_x"], arrays["preload_h"]
+    measurement = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.05]},
+                   "profile": {"bin_height": 0.02, "wall_clearance": 0.04, "floor_clearance": 0.02,
+                               "surface_clearance": 0.04}}
+    fit = extract_run(run, measurement, {"mean_diameter": 0.01, "density": RHO, "gravity": G})["fit"]
+    half = meta["box"]["x_max"]
+    top = _column_top(x, h, arrays["r"], half)
+    assert abs(fit["H"] - top) < 0.02, (fit["H"], top)
+    solid = np.sum(math.pi * arrays["r"] ** 2) / (2 * half * top)
+    assert abs(fit["porosity"] - (1 - solid)) < 0.06, (fit["porosity"], 1 - solid)
