@@ -307,3 +307,8 @@ def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_lo
     assert abs(fit["H"] - top) < 0.02, (fit["H"], top)
     solid = np.sum(math.pi * arrays["r"] ** 2) / (2 * half * top)
     assert abs(fit["porosity"] - (1 - solid)) < 0.06, (fit["porosity"], 1 - solid)
+    # K₀ against a band average made here: Σ Σ_xx / Σ Σ_zz of the grains in the fitted height range,
+    # away from the walls (grain sums, no cells); the same bands, so within 0.05
+    s = arrays["stress"] if which == "case1" else arrays["preload_stress"]
+    band = (np.abs(x) < half - 0.04) & (h >= 0.02) & (h < fit["H"] - 0.04)
+    assert fit["K0"] == pytest.approx(s[band, 0, 0].sum() / s[band, 1, 1].sum(), abs=0.05)
