@@ -35,11 +35,16 @@ def case1(tmp_path_factory):
     return runs
 
 
-@pytest.fixture(scope="module")
-def case2_file(tmp_path_factory):
-    proc, out = run_scene(CASE2, 1, tmp_path_factory.mktemp("case2"), "case2")
+def scene_file(tmp_path_factory, cfg, name, seed=1):
+    """Run a scene that must succeed; its run file's path."""
+    proc, out = run_scene(cfg, seed, tmp_path_factory.mktemp(name), name)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return out
+
+
+@pytest.fixture(scope="module")
+def case2_file(tmp_path_factory):
+    return scene_file(tmp_path_factory, CASE2, "case2")
 
 
 @pytest.fixture(scope="module")
@@ -169,9 +174,7 @@ CASE2_LOAD = dict(CASE2, n_particles=600, box_width=0.2,
 
 @pytest.fixture(scope="module")
 def case2_load_file(tmp_path_factory):
-    proc, out = run_scene(CASE2_LOAD, 1, tmp_path_factory.mktemp("case2_load"), "case2_load")
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return out
+    return scene_file(tmp_path_factory, CASE2_LOAD, "case2_load")
 
 
 @pytest.fixture(scope="module")
