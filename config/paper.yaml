@@ -47,8 +47,8 @@ scenes:
   packing:
     case: 1
     seeds: {first: 1, count: 1}
-    runtime_minutes: 1440       # one N = 50 000, L = 10 m packing: ~10× a 5000-disk run, with margin
-    mem_mb: 8000
+    runtime_minutes: 120        # one N = 50 000, L = 10 m packing took 36 min wall (1 873 CPU-s) here, 2026-12-15 (bench/RESULTS.md)
+    mem_mb: 1500                # its YADE job peaked at 452 MB RSS, the extraction (50 000 Voronoi cells) at 490 MB
     simulation:
       <<: *grains
       n_particles: 50000
