@@ -99,15 +99,15 @@ def set_disk_mass(body, radius, density):
     body.state.blockedDOFs = "yXZ"
 
 
-def time_step(cfg, r):
+def time_step(cfg, r, young=None):
     """mode "safety": dt = safety · sqrt(m_min / k_max): k_max = E r_max · max(1, k_s/k_n) bounds every
     contact's stiffness (grain-grain 2E R1R2/(R1+R2), walls and footing E R in YADE); mode "pwave":
     pwave_factor · utils.PWaveTimeStep() (the plain protocol; needs the bodies in O.bodies).
-    Both × the test-only factor."""
+    Both × the test-only factor. `young` (default E) for a deposition at softer grains."""
     ts = cfg["time_step"]
     if ts["mode"] == "pwave":
         from yade import utils
         return ts["pwave_factor"] * utils.PWaveTimeStep() * cfg["testing"]["dt_factor"]
     m_min = cfg["density"] * math.pi * r.min() ** 2
-    k_max = cfg["young_modulus"] * r.max() * max(1.0, cfg["stiffness_ratio"])
+    k_max = (cfg["young_modulus"] if young is None else young) * r.max() * max(1.0, cfg["stiffness_ratio"])
     return cfg["time_step"]["safety_factor"] * math.sqrt(m_min / k_max) * cfg["testing"]["dt_factor"]

@@ -35,6 +35,7 @@ class Footing:
         scene.boundary_ids["footing"] = self.id
         self.history = []
         self.holding = False
+        self.iter0, self.hold_iter = O.iter, None    # hold_iter: first step in "hold" (the approach ends)
 
     def bottom(self):
         return O.bodies[self.id].state.pos[2] - self.half_thick
@@ -51,6 +52,11 @@ class Footing:
     def state(self):
         return "hold" if self.holding else "push"
 
+    def note_hold(self):
+        """Called after every step: the approach ends at the first step in "hold"."""
+        if self.hold_iter is None and self.state() == "hold":
+            self.hold_iter = O.iter
+
     def summary(self):
         tail = self.history[-max(1, len(self.history) // 10):] or [float("nan")]
         fx, fz = self.force()
@@ -58,6 +64,8 @@ class Footing:
                 "bottom_h": self.bottom(), "start_bottom_h": self.start_bottom,
                 "settlement": self.start_bottom - self.bottom(), "approach": self.load["approach"],
                 "friction_deg": self.friction_deg, "force": [fx, fz], "target_force": self.target,
+                "approach_steps": (O.iter if self.hold_iter is None else self.hold_iter) - self.iter0,
+                "hold_steps": 0 if self.hold_iter is None else O.iter - self.hold_iter,
                 "force_history": {"n": len(self.history), "min": min(self.history, default=float("nan")),
                                   "max": max(self.history, default=float("nan")),
                                   "mean_last_10pct": sum(tail) / len(tail)}}
@@ -155,5 +163,8 @@ def footing_stage(scene):
         loaded = abs(foot.force()[1] - foot.target) < tol * foot.target
         return loaded and (kind is Pusher or foot.ramped()) and stages.at_rest(scene, state)
 
-    stages.run_stage(scene, "footing", scene.cfg["loading"]["max_time"], done,
-                     each_step=foot.step)
+    def each_step():
+        foot.step()
+        foot.note_hold()
+
+    stages.run_stage(scene, "footing", scene.cfg["loading"]["max_time"], done, each_step=each_step)

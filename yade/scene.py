@@ -34,12 +34,14 @@ def run(cfg, raw, seed, out):
     stages.build(scene)
     print(f"[scene] {cfg['name']} seed={seed} N={len(scene.grain_ids)} dt={scene.dt:.4g}s "
           f"stages={scene.stage_names} cloud_height={scene.cloud_height:.4g}m", flush=True)
-    early = stages.deposition(scene)
+    early = stages.deposition(scene) and "loading" in cfg
+    if "stiffen" in scene.stage_names:       # deposition.stiffness_factor < 1: back to E, frictionless
+        stages.stiffen(scene, to_rest=not early)
+    if early:                                # loading.switch_ke_ratio: friction on once landed
+        stages.friction_switch(scene)
+        stages.settle(scene)
     preload = None
     if "loading" in cfg:
-        if early:                            # loading.switch_ke_ratio: friction on, then at rest
-            stages.friction_switch(scene)
-            stages.settle(scene)
         preload = record.preload(scene)      # the continuum is fitted on the packing before the load
         if not early:
             stages.friction_switch(scene)

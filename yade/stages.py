@@ -13,14 +13,22 @@ import guards
 import measure
 
 
+STIFFEN_RATIO = 2.0     # largest stiffness step of `stiffen` (a contact's force jumps by at most ×2)
+
+
 class Scene:
     """What the stages share: config, body ids, scales, per-stage records."""
 
     def __init__(self, cfg, seed):
         self.cfg, self.seed = cfg, seed
         early = "switch_ke_ratio" in cfg.get("loading", {})
-        self.stage_names = ["deposition"] + (
-            ["friction_switch"] + (["settle"] if early else []) + ["footing"] if "loading" in cfg else [])
+        soft = ["stiffen"] if cfg["deposition"]["stiffness_factor"] < 1 else []
+        if "loading" not in cfg:
+            self.stage_names = ["deposition"] + soft
+        elif early:                                                 # order as in scene.run
+            self.stage_names = ["deposition"] + soft + ["friction_switch", "settle", "footing"]
+        else:
+            self.stage_names = ["deposition"] + soft + ["friction_switch", "footing"]
         self.records, self.timing, self.footing = [], {}, None
         self.last_print = time.perf_counter()
         self.start = self.wall0 = self.last_print
@@ -31,7 +39,8 @@ def build(scene):
     cfg = scene.cfg
     x, z, r, height = disks.cloud(cfg, scene.seed)
     phi0 = math.radians(cfg["deposition"]["friction_deg"])
-    mat = dict(young=cfg["young_modulus"], poisson=cfg["stiffness_ratio"], density=cfg["density"],
+    young = cfg["young_modulus"] * cfg["deposition"]["stiffness_factor"]   # E·f until `stiffen`
+    mat = dict(young=young, poisson=cfg["stiffness_ratio"], density=cfg["density"],
                frictionAngle=phi0)
     grain_mat = O.materials.append(FrictMat(label="grains", **mat))
     wall_mat = O.materials.append(FrictMat(label="walls", **mat))
@@ -53,7 +62,8 @@ def build(scene):
     scene.energy_input = float((masses * cfg["gravity"] * z).sum())
     scene.cloud_height = float(height)
     scene.ceiling = 2 * height + cfg["mean_diameter"]
-    O.dt = scene.dt = disks.time_step(cfg, r)
+    O.dt = disks.time_step(cfg, r, young)             # dt ∝ 1/√E in both modes, so at E:
+    scene.dt = O.dt * math.sqrt(cfg["deposition"]["stiffness_factor"])   # every later stage
     O.engines = engines(scene)
     scene.engine_names = [type(e).__name__ + (f":{e.label}" if e.label else "") for e in O.engines]
     scene.functor_names = [type(f).__name__ for f in O.engines[1].boundDispatcher.functors
@@ -103,7 +113,7 @@ def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
 
 
 def finish_stage(scene, name, state, iterations, sim_time, wall0, cpu0):
-    scene.records.append({"name": name, "iterations": iterations, "sim_time": sim_time,
+    scene.records.append({"name": name, "iterations": iterations, "sim_time": sim_time, "dt": O.dt,
                           "unbalanced_force": state["unbalanced_force"],
                           "kinetic_energy": state["kinetic_energy"]})
     scene.timing[name] = {"wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0}
@@ -155,6 +165,39 @@ def deposition(scene):
     scene.settle_switch_iter = None
     state = run_stage(scene, "deposition", dep["max_time"], done, on_check=schedule)
     return not at_rest(scene, state)
+
+
+def stiffen(scene, to_rest=True):
+    """After a deposition at E·f (`deposition.stiffness_factor` f < 1, dt larger by 1/√f): every
+    material and every contact's k_n, k_s back to E in geometric levels of at most ×2
+    (STIFFEN_RATIO), one check interval each, dt following 1/√k; then, if `to_rest`, at E until at
+    rest. Run before the friction switch: a frictionless packing carries no self-stress, which
+    a uniform stiffening would scale by 1/f. The overlaps shrink by f; the packing expands by
+    ≈ (1 − f)·(σ/E)·H (tens of µm at the brief's E)."""
+    f = scene.cfg["deposition"]["stiffness_factor"]
+    levels = max(1, math.ceil(math.log(1 / f) / math.log(STIFFEN_RATIO)))
+    ratio = (1 / f) ** (1 / levels)
+    level = {"n": 0, "settled": False}    # settled: the last level has run one interval
+
+    def raise_level(state):
+        if level["n"] == levels:
+            level["settled"] = True
+            return
+        level["n"] += 1
+        last = level["n"] == levels
+        for mat in O.materials:
+            mat.young = scene.cfg["young_modulus"] if last else mat.young * ratio
+        for inter in O.interactions:
+            if inter.isReal:
+                inter.phys.kn *= ratio
+                inter.phys.ks *= ratio
+        O.dt = scene.dt if last else O.dt / math.sqrt(ratio)
+
+    def done(state):
+        return level["settled"] and (not to_rest or at_rest(scene, state))
+
+    raise_level(None)
+    run_stage(scene, "stiffen", scene.cfg["deposition"]["max_time"], done, on_check=raise_level)
 
 
 def settle(scene):

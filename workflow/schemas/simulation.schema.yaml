@@ -133,6 +133,12 @@ properties:
         description: whether the local damping also damps gravity (YADE dampGravity); false lets grains fall freely (about half the steps) but the unbalanced-force ratio was seen to stall at 0.014-0.024 (PROTOCOL.md)
         type: boolean
         default: true
+      stiffness_factor:
+        description: speed lever (issue 12) - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition")
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 1.0
       max_time:
         description: cap on the stage's simulated time (s); reaching it without equilibrium exits 4 (not converged). A time, not a step count, so stiffer grains (dt ∝ 1/√E) get the same physical time; 10 s ≈ 280 000 steps at the brief's E, about 3× the slowest deposition seen (Case 2, φ₀ = 0)
         type: number
