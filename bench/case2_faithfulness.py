@@ -1,0 +1,84 @@
+"""Case 2 protocols against a reference ensemble (issue 12), through the workflow's own datasets.
+
+    .venv/bin/python bench/case2_faithfulness.py [--markdown] <reference ensemble.nc> <protocol ensemble.nc>...
+
+For each quantity: mean ± standard error per protocol and the difference to the reference in units
+of the combined SE (unpaired: different depositions). Pre-load porosity, H and K₀ (fitted on the
+unloaded packing), the footing's settlement and final load, and Σ_zz, Σ_xx, Σ_xz at O, A, B, each run's
+point and its mirror averaged first (Σ_xz of the mirror with the sign flipped, `mirror_sign`), so that
+every run gives one independent value. Then steps and CPU seconds per packing and their ratio."""
+import argparse
+import sys
+
+import numpy as np
+import xarray as xr
+
+QUANTITIES = ["porosity", "H", "K0", "settlement", "footing_force"]
+COMPONENTS = {"zz": 1.0, "xx": 1.0, "xz": None}      # None: the mirror's sign flips
+
+
+def pooled_point(ds, name, component):
+    """Per-run Σ at a point, averaged with its mirror (if any)."""
+    values = ds["extensive_stress"].sel(component=component)
+    own = values.sel(point=name)
+    mirror = f"{name}_m"
+    if mirror not in ds["point"].values:
+        return own.values
+    sign = float(ds["mirror_sign"].sel(point=mirror)) if COMPONENTS[component] is None else 1.0
+    return 0.5 * (own.values + sign * values.sel(point=mirror).values)
+
+
+def columns(ds):
+    ok = ds["status"].values == "ok"
+    out = {q: ds[q].values[ok] for q in QUANTITIES}
+    for point in [p for p in ds["point"].values if not str(p).endswith("_m")]:
+        for comp in COMPONENTS:
+            out[f"S{comp}({point})"] = pooled_point(ds, point, comp)[ok]
+    out["iterations"] = ds["iterations"].values[ok]
+    out["cpu_time"] = ds["cpu_time"].values[ok]
+    return out
+
+
+def mean_se(x):
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    return x.mean(), x.std(ddof=1) / np.sqrt(len(x)), len(x)
+
+
+def table(reference, protocols):
+    ref = columns(reference)
+    rows = []
+    for name, ds in protocols:
+        cols = columns(ds)
+        for key, values in cols.items():
+            m, se, n = mean_se(values)
+            mr, ser, nr = mean_se(ref[key])
+            z = (m - mr) / np.hypot(se, ser)
+            rows.append({"protocol": name, "quantity": key, "mean": m, "se": se, "M": n,
+                         "ref_mean": mr, "ref_se": ser, "ref_M": nr, "diff_se": z,
+                         "ratio": m / mr if mr else np.nan})
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--markdown", action="store_true")
+    ap.add_argument("reference")
+    ap.add_argument("protocols", nargs="+")
+    args = ap.parse_args(argv)
+    reference = xr.open_dataset(args.reference)
+    datasets = [xr.open_dataset(p) for p in args.protocols]
+    protocols = [(f"{ds.attrs['study']}/{ds.attrs['scene']}", ds) for ds in datasets]
+    rows = table(reference, protocols)
+    if args.markdown:
+        print("| protocol | quantity | mean ± SE (M) | reference mean ± SE (M) | difference / combined SE | ratio |")
+        print("|---|---|---|---|---|---|")
+        fmt = "| {protocol} | {quantity} | {mean:.4g} ± {se:.2g} ({M}) | {ref_mean:.4g} ± {ref_se:.2g} ({ref_M}) | {diff_se:+.2f} | {ratio:.3g} |"
+    else:
+        fmt = "{protocol} {quantity}: {mean:.4g} ± {se:.2g} (M={M}) vs {ref_mean:.4g} ± {ref_se:.2g} (M={ref_M}): {diff_se:+.2f} SE, ratio {ratio:.3g}"
+    for row in rows:
+        print(fmt.format(**row))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
