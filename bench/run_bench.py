@@ -31,6 +31,11 @@ PLAIN = {"deposition": {"start": "makecloud", "cloud_height_factor": 2.0, "dampi
          "equilibrium": {"check_interval": 1000}}
 CASE2 = {"deposition": {"friction_deg": 0.0},
          "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0}}
+# Case 2 protocols side by side (issue 12): the default of main 4ec6b86 (its 0.01 m footing; every
+# other key as today's defaults), and the speed levers under test (yade/PROTOCOL.md, "Soft deposition")
+PREVIOUS_DEFAULT = {"loading": {"footing_thickness": 0.01}}
+FAST = {"deposition": {"stiffness_factor": 0.03},
+        "loading": {"approach": "load", "ramp_time": 0.25, "switch_ke_ratio": 1.0e-4}}
 BANDS = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
 RESULTS = {}
 BENCH_STUDY = "bench"                   # the bench configs' study: their Snakemake runs write here
@@ -304,6 +309,37 @@ def item_case2(work, n, width):
     return cpu
 
 
+def stage_steps(meta):
+    """Steps per stage of a Case 2 packing: deposition (with stiffen and settle), footing approach
+    (push or load ramp) and footing hold (FORMAT.md footing.approach_steps, hold_steps)."""
+    foot = meta["footing"]
+    dep = sum(s["iterations"] for s in meta["stages"] if s["name"] != "footing")
+    approach = foot.get("approach_steps", steps_of(meta, "footing"))
+    return {"deposition": dep, "approach": approach, "hold": steps_of(meta, "footing") - approach}
+
+
+def item_case2_cost(work, n, width, seed=1):
+    """(9) one Case 2 packing per protocol at the brief's geometry, side by side: the fast protocol
+    against the previous default (target >= 10×) and the plain protocol (target >= 20×)."""
+    runs = {}
+    for tag, extra in (("fast", FAST), ("previous_default", PREVIOUS_DEFAULT), ("plain", PLAIN)):
+        meta, wall, cpu = run_yade(scene(n, width, CASE2, extra), seed, work / f"case2cost_{tag}.npz")
+        runs[tag] = {"cpu_s": cpu, "wall_s": wall, "steps": stage_steps(meta),
+                     "settlement_mm": 1e3 * meta["footing"]["settlement"]}
+    new = runs["fast"]
+
+    def describe(r):
+        st = r["steps"]
+        return (f"{r['cpu_s']:.1f} CPU-s (deposition {st['deposition']} + approach {st['approach']} + hold "
+                f"{st['hold']} steps, settlement {r['settlement_mm']:.1f} mm)")
+
+    for tag, target in (("previous_default", 10), ("plain", 20)):
+        ratio = runs[tag]["cpu_s"] / new["cpu_s"]
+        say(f"9.case2.vs_{tag}", f"N={n} L={width} m seed {seed}: fast {describe(new)}; {tag} "
+            f"{describe(runs[tag])}; speed-up {ratio:.2f}× (target >= {target})",
+            speedup=ratio, fast=new, other=runs[tag])
+
+
 def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio, exponent):
     import yaml
     paper = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())["scenes"]
@@ -324,10 +360,18 @@ def main():
     ap.add_argument("--seeds", type=int, help="ensemble size per protocol (default 12, quick 3)")
     ap.add_argument("--packing-n", type=int, help="N of the side-by-side packing (default 5000, quick 1000)")
     ap.add_argument("--skip-packing", action="store_true", help="debugging: skip figures 1, 3, 4")
+    ap.add_argument("--case2-only", action="store_true",
+                    help="only figure 9: Case 2 protocols side by side (≈ 45 min of one core at N = 5000)")
     args = ap.parse_args()
     work = args.workdir or Path(tempfile.mkdtemp(prefix="bench-"))
     work.mkdir(parents=True, exist_ok=True)
     q = args.quick
+    if args.case2_only:
+        n = args.packing_n or (600 if q else 5000)
+        print(f"# bench case2 workdir={work} N={n} L={n / 5000}; {time.strftime('%Y-%m-%d %H:%M')}", flush=True)
+        item_case2_cost(work, n, n / 5000)
+        (work / "bench.json").write_text(json.dumps(RESULTS, indent=1, default=float))
+        return
     n1 = args.packing_n or (1000 if q else 5000)
     width1 = n1 / 5000                     # L ∝ N: the column stays ≈ 0.5 m high like N = 5000, L = 1 m
     seeds = args.seeds or (3 if q else 12)
@@ -352,6 +396,7 @@ def main():
                 {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": ens_width})
     c2_n, c2_width = (300, 0.15) if q else (1250, 0.25)     # full: column ≈ 0.5 m as at N = 5000
     c2 = item_case2(work, c2_n, c2_width)
+    item_case2_cost(work, 600 if q else 5000, 0.12 if q else 1.0)
     fit = RESULTS["7.cost_vs_N"]
     c1_5000 = fit["cpu"].get(5000) or max(fit["cpu"].items())[1] * (5000 / max(fit["cpu"])) ** fit["exponent"]
     item_core_hours(c1_5000, c2, c2_n, overhead, fit["exponent"])
