@@ -1,7 +1,8 @@
 # Default workstation ensemble: both cases of ../shared/BRIEF.md at the brief's geometry and N.
 # Every scene has three parts:
 #   seeds:       which packings to make (first, count)
-#   simulation:  everything the YADE scene reads (schema: workflow/schemas/simulation.schema.yaml)
+#   simulation:  the physics YADE builds and runs (schema: workflow/schemas/simulation.schema.yaml);
+#                it is the run's identity (scene.json, config_hash): a change reruns the scene's packings
 #   measurement: what the extraction measures in each packing (control points, bands, V^c)
 
 study: default            # everything this config makes goes under results/default/
@@ -10,6 +11,7 @@ yade:
   executable: yade          # Debian's yade (2023.02a); runs under /usr/bin/python3
   isolate_network: true     # run YADE in its own network namespace: YADE always opens an XMLRPC
                             # and a telnet port; there they are unreachable from the host
+  progress_interval_s: 10.0 # seconds between YADE's progress lines (a print setting: changing it reruns nothing)
 
 grain_defaults: &grains
   n_particles: 5000         # N

@@ -12,6 +12,7 @@ yade:
   executable: yade
   isolate_network: true
   retries: 1
+  progress_interval_s: 10.0
 
 grain_defaults: &grains
   n_particles: 500
@@ -22,7 +23,6 @@ grain_defaults: &grains
   stiffness_ratio: 0.5
   density: 2600.0
   gravity: 9.81
-  progress_interval_s: 10.0
   # the defaults of the study, pinned (the schema defaults may move); each knob scene overrides one block
   time_step: {safety_factor: 0.5}
   equilibrium: {unbalanced_force: 0.01, kinetic_energy: 1.0e-6}

@@ -10,6 +10,7 @@ yade:
   retries: 2
   runtime_minutes: 60
   mem_mb: 2000
+  progress_interval_s: 30.0
 
 grain_defaults: &grains
   n_particles: 5000
@@ -20,7 +21,6 @@ grain_defaults: &grains
   stiffness_ratio: 0.5
   density: 2600.0
   gravity: 9.81
-  progress_interval_s: 30.0
 
 scenes:
   case1:

@@ -8,6 +8,7 @@ yade:
   executable: yade
   isolate_network: true
   retries: 1
+  progress_interval_s: 2.0
 
 grain_defaults: &grains
   n_particles: 200
@@ -18,7 +19,6 @@ grain_defaults: &grains
   stiffness_ratio: 0.5
   density: 2600.0
   gravity: 9.81
-  progress_interval_s: 2.0
 
 band_defaults: &bands
   bin_height: 0.01

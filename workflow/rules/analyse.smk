@@ -10,7 +10,7 @@ rule analyse_scene:
     log:
         study_path("{scene}/logs/analyse_scene.log"),
     params:
-        analysis=config["analysis"],
+        analysis=analysis_keys("level", "seed", "ks_mc", "rotation_bootstrap", "load_level"),
     threads: 1
     script:
         "../scripts/analyse_scene.py"
@@ -30,7 +30,7 @@ rule application:
     log:
         study_path("logs/application.log"),
     params:
-        analysis=config["analysis"],
+        analysis=analysis_keys("application", "seed", "level"),
     threads: 1
     script:
         "../scripts/run_application.py"
@@ -74,7 +74,7 @@ rule summary:
     log:
         study_path("logs/summary.log"),
     params:
-        analysis=config["analysis"],
+        analysis=analysis_keys("level"),
     threads: 1
     script:
         "../scripts/summarise.py"

@@ -1,4 +1,6 @@
-"""Helpers shared by the rules: config validation, scene and seed lists, file names."""
+# Helpers shared by the rules: config validation, scene and seed lists, file names, and the config
+# keys each rule is given as params. A job reruns when its params change, so each gets only the keys
+# it reads.
 import glob
 import math
 import os
@@ -11,9 +13,31 @@ from snakemake.utils import validate
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
 validate(config, "../schemas/config.schema.yaml")
+
+# A scene's `simulation:` block is its physics and the run's identity: it is written to scene.json,
+# which every simulate job reads and whose hash each run file records (config_hash). Print settings
+# are not part of it: they live under `yade:` and reach YADE outside the scene config, so changing
+# one reruns nothing. simulation.schema.yaml still gives YADE a default for these keys (YADE fills
+# it for a scene config without them); the workflow removes that default again below.
+PRINT_SETTINGS = ("progress_interval_s",)
+
+
+def check_no_print_settings_in_scenes(scenes):
+    for name, scene in scenes.items():
+        for key in PRINT_SETTINGS:
+            if key in scene["simulation"]:
+                raise WorkflowError(
+                    f"scenes.{name}.simulation.{key}: a print setting, not part of the scene (it would "
+                    f"make every packing rerun when changed); set yade.{key} instead"
+                )
+
+
+check_no_print_settings_in_scenes(config["scenes"])
 for _scene in config["scenes"].values():
     validate(_scene["simulation"], "../schemas/simulation.schema.yaml")
     validate(_scene["measurement"], "../schemas/measurement.schema.yaml")
+    for _key in PRINT_SETTINGS:
+        _scene["simulation"].pop(_key, None)
 validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 SCENES = list(config["scenes"])
@@ -182,11 +206,30 @@ def simulate_resource(scene, name):
 
 
 def scene_simulation(scene):
+    """The scene's physics: what scene.json holds (and config_hash covers), without `name`."""
     return scene_config(scene)["simulation"]
 
 
 def scene_measurement(scene):
     return scene_config(scene)["measurement"]
+
+
+def simulation_keys(scene, *keys):
+    """{key: value} of the scene's `simulation:` block, for a job that reads only these keys."""
+    return {key: scene_simulation(scene)[key] for key in keys}
+
+
+def control_point_keys(scene):
+    """The measurement keys that name the control points (points, mirror), for the packing picture."""
+    measurement = scene_measurement(scene)
+    return {key: measurement[key] for key in ("points", "mirror") if key in measurement}
+
+
+def analysis_keys(*keys):
+    """{key: value} of the `analysis:` block, for a job that reads only these keys (a job reruns when
+    its params change, and the PDF bins must not rerun the analysis, nor the application's trials the
+    plots)."""
+    return {key: config["analysis"][key] for key in keys}
 
 
 def run_file(scene, seed):

@@ -9,7 +9,7 @@ rule extract:
         study_path("{scene}/benchmarks/extract/{seed}.tsv")
     params:
         measurement=lambda w: scene_measurement(w.scene),
-        simulation=lambda w: scene_simulation(w.scene),
+        simulation=lambda w: simulation_keys(w.scene, "mean_diameter", "density", "gravity"),
     threads: 1
     script:
         "../scripts/extract.py"

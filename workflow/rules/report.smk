@@ -31,7 +31,7 @@ rule plot_scene:
     log:
         study_path("{scene}/logs/plot_scene.log"),
     params:
-        analysis=config["analysis"],
+        analysis=analysis_keys("pdf_bins"),
     threads: 1
     script:
         "../scripts/plot_scene.py"
@@ -51,7 +51,7 @@ rule plot_packing:
     log:
         study_path("{scene}/logs/plot_packing.log"),
     params:
-        measurement=lambda w: scene_measurement(w.scene),
+        measurement=lambda w: control_point_keys(w.scene),
         mean_diameter=lambda w: scene_simulation(w.scene)["mean_diameter"],
     threads: 1
     script:

@@ -1,3 +1,6 @@
+# Simulation: the scene's physics → results/<study>/<scene>/scene.json → one YADE run file per seed.
+
+
 rule scene_config:
     output:
         study_path("{scene}/scene.json"),
@@ -9,6 +12,9 @@ rule scene_config:
         "../scripts/write_scene_config.py"
 
 
+# No params: the scene (scene.json) and the seed are the run's whole identity. How YADE is started
+# and how often it prints (config `yade:`) are read by run_scene.py from the config, because a
+# params change reruns the job and none of them changes a packing.
 rule simulate:
     input:
         config=study_path("{scene}/scene.json"),
@@ -19,10 +25,6 @@ rule simulate:
         study_path("{scene}/logs/simulate/{seed}.log"),
     benchmark:
         study_path("{scene}/benchmarks/simulate/{seed}.tsv")
-    params:
-        yade=config["yade"]["executable"],
-        isolate_network=config["yade"]["isolate_network"],
-        scene_script=lambda w, input: input.scene,
     threads: 1
     # longest jobs first (their time limit is the estimate), so a long Case 2 packing does not start
     # last and leave the other cores idle at the end

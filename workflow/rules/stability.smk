@@ -20,7 +20,7 @@ rule stability_table:
     log:
         study_path("logs/stability_table.log"),
     params:
-        scenes={scene: scene_config(scene) for scene in SCENES},
+        scenes={scene: stability_keys(scene) for scene in SCENES},
     threads: 1
     script:
         "../scripts/stability_table.py"

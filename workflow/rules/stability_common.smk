@@ -8,6 +8,12 @@ def stability_targets():
     return [study_path("tables/stability.csv")] if config.get("stability_matrix") else []
 
 
+def stability_keys(scene):
+    """What the stability table reads of a scene: its case, its expected verdict and its physics."""
+    cfg = scene_config(scene)
+    return {key: cfg[key] for key in ("case", "expect", "simulation") if key in cfg}
+
+
 def knob_scenes():
     return [scene for scene in SCENES if scene.startswith(KNOB_PREFIX)]
 

@@ -8,13 +8,14 @@ properties:
     description: "name of the study: everything this config makes goes under results/<study>/ (run files, extracts, datasets, tables, figures, summary.json, logs, benchmarks, report.html), so two configs with different names never share a file. Letters, digits, _ and -, starting with a letter"
   yade:
     type: object
-    description: How the YADE scenes are run.
+    description: "How the YADE scenes are run: none of these keys is part of a scene (scene.json, config_hash), so changing one reruns no finished packing (a different YADE too: the run files record yade_version; use --forcerun simulate to redo them)"
     properties:
       executable: {type: string, default: yade, minLength: 1, description: "yade launcher (Debian's yade runs under /usr/bin/python3)"}
       isolate_network: {type: boolean, default: true, description: "run YADE under `unshare --net --map-root-user`, so the ports YADE always opens are unreachable"}
       retries: {type: integer, minimum: 0, maximum: 5, default: 1, description: "Snakemake retries of a YADE job that crashed (guard and not-converged exits are recorded, never retried)"}
       runtime_minutes: {type: integer, minimum: 1, default: 30, description: "SLURM time limit per YADE job"}
       mem_mb: {type: integer, minimum: 100, default: 1000, description: "memory per YADE job"}
+      progress_interval_s: {type: number, exclusiveMinimum: 0, default: 10.0, description: "wall-clock seconds between YADE's progress lines in a simulate log. A print setting, not part of any scene: it is kept out of scene.json and the run files' config_hash, so changing it reruns nothing"}
     additionalProperties: false
     default: {}
   scenes:

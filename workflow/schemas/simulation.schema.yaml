@@ -260,7 +260,7 @@ properties:
         exclusiveMinimum: 0
         default: 1.0
   progress_interval_s:
-    description: wall-clock seconds between progress lines on stdout
+    description: "YADE's own default interval (s) between progress lines, for a scene config without the key. Not a scene setting: the workflow never writes it into scene.json (set yade.progress_interval_s)"
     type: number
     exclusiveMinimum: 0
     default: 10.0

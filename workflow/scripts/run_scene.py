@@ -22,9 +22,15 @@ from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 
 
-def yade_command(params, scene_json, seed, out):
-    command = [params.yade, "-n", "-x", "-j1", params.scene_script, scene_json, str(seed), out]
-    if params.isolate_network:
+# How often YADE prints is not part of the scene (config_hash covers the scene config only): it is
+# passed outside it, in the environment.
+PROGRESS_ENV = "SCENE_PROGRESS_INTERVAL_S"
+
+
+def yade_command(yade, scene_script, scene_json, seed, out):
+    """`yade`: the config's `yade:` block (launcher, network isolation)."""
+    command = [yade["executable"], "-n", "-x", "-j1", scene_script, scene_json, str(seed), out]
+    if yade["isolate_network"]:
         command = ["unshare", "--net", "--map-root-user"] + command
     return command
 
@@ -74,9 +80,13 @@ def main(snakemake):
     out, log = snakemake.output.run, snakemake.log[0]
     seed = int(snakemake.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
+    # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
+    # neither the launcher nor the print interval changes a packing
+    yade = snakemake.config["yade"]
+    env = dict(os.environ, OMP_NUM_THREADS="1", **{PROGRESS_ENV: str(yade["progress_interval_s"])})
+    command = yade_command(yade, snakemake.input.scene, snakemake.input.config, seed, out)
     with open(log, "w") as log_file:
-        code = run_yade(yade_command(snakemake.params, snakemake.input.config, seed, out), log_file, env)
+        code = run_yade(command, log_file, env)
     if code == 0 and Path(out).exists():
         return
     if code in RECORDED_FAILURES:
