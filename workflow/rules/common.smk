@@ -236,6 +236,17 @@ def run_file(scene, seed):
     return study_path(f"{scene}/runs/{seed}.npz")
 
 
+def simulate_benchmark_file(scene, seed):
+    """The simulate job's Snakemake benchmark: the only timing a failed run has."""
+    return study_path(f"{scene}/benchmarks/simulate/{seed}.tsv")
+
+
+def per_run_files(path_of, scenes):
+    """path_of(scene, seed) for every seed of every scene, scene by scene, seed by seed: the order
+    granular.smk.per_run reads them back in."""
+    return [path_of(scene, seed) for scene in scenes for seed in scene_seeds(scene)]
+
+
 def extract_file(scene, seed):
     return study_path(f"{scene}/extract/{seed}.json")
 

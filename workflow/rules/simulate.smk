@@ -24,7 +24,7 @@ rule simulate:
     log:
         study_path("{scene}/logs/simulate/{seed}.log"),
     benchmark:
-        study_path("{scene}/benchmarks/simulate/{seed}.tsv")
+        simulate_benchmark_file("{scene}", "{seed}")
     threads: 1
     # longest jobs first (their time limit is the estimate), so a long Case 2 packing does not start
     # last and leave the other cores idle at the end

@@ -1,6 +1,7 @@
 # Numerical checks of the scene (issue 6): the stability matrix (config/stability.yaml) and the
 # error-against-cost study of the numerical knobs (config/knobs.yaml). Both read every scene's
-# ensemble.nc (and the run files, for the radii and weight that the checks need).
+# ensemble.nc (and the run files, for the radii and weight that the checks need, and the simulate
+# benchmarks, the only timing of a failed run).
 
 include: "stability_common.smk"
 
@@ -8,7 +9,8 @@ include: "stability_common.smk"
 rule stability_table:
     input:
         ensembles=all_ensembles(),
-        runs=[run_file(scene, seed) for scene in SCENES for seed in scene_seeds(scene)],
+        runs=per_run_files(run_file, SCENES),
+        benchmarks=per_run_files(simulate_benchmark_file, SCENES),
     output:
         table=report(
             study_path("tables/stability.csv"),
@@ -21,6 +23,7 @@ rule stability_table:
         study_path("logs/stability_table.log"),
     params:
         scenes={scene: stability_keys(scene) for scene in SCENES},
+        seeds={scene: scene_seeds(scene) for scene in SCENES},
     threads: 1
     script:
         "../scripts/stability_table.py"
@@ -29,6 +32,8 @@ rule stability_table:
 rule knob_study:
     input:
         ensembles=[ensemble_path(scene) for scene in knob_scenes()],
+        # the CPU time of a failed run, which its run file does not have
+        benchmarks=per_run_files(simulate_benchmark_file, knob_scenes()),
     output:
         table=report(
             study_path("tables/knobs.csv"),
@@ -48,6 +53,7 @@ rule knob_study:
         study_path("logs/knob_study.log"),
     params:
         scenes={scene: scene_simulation(scene) for scene in knob_scenes()},
+        seeds={scene: scene_seeds(scene) for scene in knob_scenes()},
         default_scene=f"{KNOB_PREFIX}default",
     threads: 1
     script:

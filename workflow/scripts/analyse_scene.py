@@ -1,20 +1,21 @@
 """Rule analyse_scene: results/<study>/<scene>/ensemble.nc → analysis.json + convergence table."""
-import sys
-from pathlib import Path
 
 import pandas as pd
 import xarray as xr
+from granular import analysis
+from granular.outputs import write_json
+from granular.smk import start
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular import analysis  # noqa: E402
-from granular.smk import start, write_json  # noqa: E402
 
-sm = snakemake  # noqa: F821
-log = start(sm)
-with xr.open_dataset(sm.input.ensemble) as ds:
-    ds.load()
-result = analysis.scene_analysis(ds, sm.params.analysis)
-log.info("%s: %d of %d runs ok, %d points, load level of the tests: %s", sm.wildcards.scene, result["n_ok"],
-         result["n_runs"], len(result["points"]), result["load_level"] or "no load")
-write_json(result, sm.output.analysis)
-pd.DataFrame(analysis.convergence_rows(ds, result)).to_csv(sm.output.convergence, index=False)
+def main(sm):
+    log = start(sm)
+    with xr.open_dataset(sm.input.ensemble) as ds:
+        ds.load()
+    result = analysis.scene_analysis(ds, sm.params.analysis)
+    log.info("%s: %d of %d runs ok, %d points, load level of the tests: %s", sm.wildcards.scene, result["n_ok"],
+             result["n_runs"], len(result["points"]), result["load_level"] or "no load")
+    write_json(result, sm.output.analysis)
+    pd.DataFrame(analysis.convergence_rows(ds, result)).to_csv(sm.output.convergence, index=False)
+
+
+main(snakemake)

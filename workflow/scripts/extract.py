@@ -1,14 +1,22 @@
-"""Per-run extraction (rule `extract`): run file → JSON extract (workflow/DATASET.md)."""
+"""Rule extract: one run file → its JSON extract (workflow/DATASET.md), written atomically."""
+
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular.extraction import extract_run  # noqa: E402
-from granular.runfile import read_run  # noqa: E402
+from granular.extraction import extract_run
+from granular.runfile import read_run
+from granular.smk import start
 
-run = read_run(snakemake.input.run)  # noqa: F821
-extract = extract_run(run, snakemake.params.measurement, snakemake.params.simulation)  # noqa: F821
-tmp = Path(snakemake.output[0] + ".tmp")  # noqa: F821
-tmp.write_text(json.dumps(extract))
-tmp.replace(snakemake.output[0])  # noqa: F821
+
+def main(sm):
+    log = start(sm)
+    run = read_run(sm.input.run)
+    extract = extract_run(run, sm.params.measurement, sm.params.simulation)
+    out = Path(sm.output[0])
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(json.dumps(extract))
+    tmp.replace(out)
+    log.info("%s: %s run, %d control points", sm.input.run, extract["status"], len(extract.get("points", {})))
+
+
+main(snakemake)

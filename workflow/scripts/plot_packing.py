@@ -1,22 +1,20 @@
 """Rule plot_packing: one packing, disks coloured by their Voronoi-cell stress, control points marked;
 the title gives its hexatic order |ψ₆| (granular/order.py)."""
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular import cells, figures, order  # noqa: E402
-from granular.extraction import control_points  # noqa: E402
-from granular.runfile import read_run  # noqa: E402
-from granular.smk import start  # noqa: E402
+from granular import cells, figures, order
+from granular.extraction import control_points
+from granular.runfile import read_run
+from granular.smk import start
 
-sm = snakemake  # noqa: F821
-log = start(sm)
-run = read_run(sm.input.run)
-points = [(name, x, h) for name, x, h, _ in control_points(sm.params.measurement)]
-if not run.ok:
-    log.warning("run %s failed (%s): drawing a notice", sm.input.run, run.meta.get("cause"))
-    figures.notice_figure(f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", sm.output.png)
-else:
+
+def main(sm):
+    log = start(sm)
+    run = read_run(sm.input.run)
+    points = [(name, x, h) for name, x, h, _ in control_points(sm.params.measurement)]
+    if not run.ok:
+        log.warning("run %s failed (%s): drawing a notice", sm.input.run, run.meta.get("cause"))
+        figures.notice_figure(f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", sm.output.png)
+        return
     box = run.meta["box"]
     xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], sm.params.mean_diameter)
     domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
@@ -25,3 +23,6 @@ else:
     figures.packing_figure(run, area, points, sm.output.png,
                            f"{sm.wildcards.scene}, seed {run.meta['seed']} (one packing): "
                            r"cell stress $\sigma_{zz} = \Sigma_{zz}/V^m$, " f"hexatic order |ψ₆| = {psi6:.2f}")
+
+
+main(snakemake)

@@ -1,19 +1,21 @@
 """Rule plot_study: b against P over all (scene, point) pairs and the buried-frame curves."""
+
 import json
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular import figures  # noqa: E402
-from granular.smk import start  # noqa: E402
+from granular import figures
+from granular.smk import start
 
-sm = snakemake  # noqa: F821
-start(sm)
-with open(sm.input.summary) as f:
-    summary = json.load(f)
-m = {scene: res["n_ok"] for scene, res in summary["scenes"].items()}
-figures.bp_figure(summary["b_P"], sm.output.bp, m=m)
-src = summary["application_source"]
-figures.application_figure(summary["application"], sm.output.application,
-                           f"{src['scene']}:{src['point']} Σ_{src['component']}, "
-                           f"M = {m.get(src['scene'], '?')} packings")
+
+def main(sm):
+    start(sm)
+    with open(sm.input.summary) as f:
+        summary = json.load(f)
+    m = {scene: res["n_ok"] for scene, res in summary["scenes"].items()}
+    figures.bp_figure(summary["b_P"], sm.output.bp, m=m)
+    src = summary["application_source"]
+    figures.application_figure(summary["application"], sm.output.application,
+                               f"{src['scene']}:{src['point']} Σ_{src['component']}, "
+                               f"M = {m.get(src['scene'], '?')} packings")
+
+
+main(snakemake)

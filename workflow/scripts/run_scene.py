@@ -16,8 +16,8 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
+from granular.smk import start  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 
@@ -76,21 +76,24 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
-def main(snakemake):
-    out, log = snakemake.output.run, snakemake.log[0]
-    seed = int(snakemake.wildcards.seed)
+def main(sm):
+    logger = start(sm)
+    out, log = sm.output.run, sm.log[0]
+    seed = int(sm.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
     # neither the launcher nor the print interval changes a packing
-    yade = snakemake.config["yade"]
+    yade = sm.config["yade"]
     env = dict(os.environ, OMP_NUM_THREADS="1", **{PROGRESS_ENV: str(yade["progress_interval_s"])})
-    command = yade_command(yade, snakemake.input.scene, snakemake.input.config, seed, out)
-    with open(log, "w") as log_file:
-        code = run_yade(command, log_file, env)
+    command = yade_command(yade, sm.input.scene, sm.input.config, seed, out)
+    logger.info("running %s", command)
+    log_file = sys.stderr  # the job's log (start): YADE's output follows this line in it
+    log_file.flush()
+    code = run_yade(command, log_file, env)
     if code == 0 and Path(out).exists():
         return
     if code in RECORDED_FAILURES:
-        scene = json.loads(Path(snakemake.input.config).read_text())
+        scene = json.loads(Path(sm.input.config).read_text())
         meta = {"format_version": FORMAT_VERSION, "status": "failed", "seed": seed, "scene": scene.get("name"),
                 "config_hash": config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log)}
         tmp = f"{out}.tmp"
@@ -101,4 +104,4 @@ def main(snakemake):
     sys.exit(f"YADE exited with code {code} for seed {seed}: {last_message(log)} (log: {log})")
 
 
-main(snakemake)  # noqa: F821
+main(snakemake)

@@ -1,32 +1,33 @@
 """Rule summary: scene analyses + application → results/<study>/summary.json and tables/*.csv."""
+
 import json
-import sys
-from pathlib import Path
 
 import pandas as pd
+from granular import analysis
+from granular.outputs import write_json
+from granular.smk import start
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from granular import analysis  # noqa: E402
-from granular.smk import start, write_json  # noqa: E402
 
-sm = snakemake  # noqa: F821
-log = start(sm)
-scenes = {}
-for path in sm.input.scenes:
-    with open(path) as f:
-        res = json.load(f)
-    scenes[res["scene"]] = res
-with open(sm.input.application) as f:
-    app = json.load(f)
-summary = analysis.study_summary(scenes, app["rows"], sm.params.analysis["level"])
-summary["application_source"] = app["source"]
-write_json(summary, sm.output.summary)
-pd.DataFrame(analysis.component_rows(scenes)).to_csv(sm.output.components, index=False)
-pd.DataFrame(analysis.scene_rows(scenes)).to_csv(sm.output.scenes, index=False)
-pd.DataFrame(analysis.rotation_rows(scenes)).to_csv(sm.output.rotation, index=False)
-bp = pd.DataFrame(summary["b_P"]["points"])
-reg = summary["b_P"]["regression"]
-bp.to_csv(sm.output.bp_points, index=False)
-pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in reg.items()}]).to_csv(
-    sm.output.bp_regression, index=False)
-log.info("b-P regression over %d points: %s", reg["n"], reg)
+def main(sm):
+    log = start(sm)
+    scenes = {}
+    for path in sm.input.scenes:
+        with open(path) as f:
+            res = json.load(f)
+        scenes[res["scene"]] = res
+    with open(sm.input.application) as f:
+        app = json.load(f)
+    summary = analysis.study_summary(scenes, app["rows"], sm.params.analysis["level"])
+    summary["application_source"] = app["source"]
+    write_json(summary, sm.output.summary)
+    pd.DataFrame(analysis.component_rows(scenes)).to_csv(sm.output.components, index=False)
+    pd.DataFrame(analysis.scene_rows(scenes)).to_csv(sm.output.scenes, index=False)
+    pd.DataFrame(analysis.rotation_rows(scenes)).to_csv(sm.output.rotation, index=False)
+    reg = summary["b_P"]["regression"]
+    pd.DataFrame(summary["b_P"]["points"]).to_csv(sm.output.bp_points, index=False)
+    pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in reg.items()}]).to_csv(
+        sm.output.bp_regression, index=False)
+    log.info("b-P regression over %d points: %s", reg["n"], reg)
+
+
+main(snakemake)

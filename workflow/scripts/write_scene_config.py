@@ -1,6 +1,17 @@
-"""Write a scene's simulation config as the JSON the YADE scene reads (rule `scene_config`)."""
+"""Rule scene_config: a scene's physics (its `simulation:` block) as the JSON the YADE scene reads,
+results/<study>/<scene>/scene.json (yade/FORMAT.md); its hash is the run files' config_hash."""
+
 import json
 
-scene = dict(snakemake.params.simulation, name=snakemake.wildcards.scene)  # noqa: F821
-with open(snakemake.output[0], "w") as f:  # noqa: F821
-    json.dump(scene, f, indent=1, sort_keys=True)
+from granular.smk import start
+
+
+def main(sm):
+    log = start(sm)
+    scene = dict(sm.params.simulation, name=sm.wildcards.scene)
+    with open(sm.output[0], "w") as f:
+        json.dump(scene, f, indent=1, sort_keys=True)
+    log.info("wrote %s (%d keys)", sm.output[0], len(scene))
+
+
+main(snakemake)

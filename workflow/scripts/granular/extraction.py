@@ -5,7 +5,7 @@ Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see work
 import numpy as np
 
 from . import cells, profile
-from .smk import nan_to_none
+from .outputs import nan_to_none
 
 
 def control_points(measurement):

@@ -42,7 +42,7 @@ matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "axes.labelsize
 
 
 def _num(v):
-    """JSON null (a NaN written by smk.write_json) → NaN."""
+    """JSON null (a NaN written by outputs.write_json) → NaN."""
     return float("nan") if v is None else float(v)
 
 

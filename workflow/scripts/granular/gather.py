@@ -3,7 +3,10 @@
 One extract is in memory at a time; `run`, `bin` and `sample` are unlimited dimensions, so memory
 does not grow with the number of runs.
 """
+import csv
+import datetime
 import json
+from importlib.metadata import version
 
 import netCDF4
 import numpy as np
@@ -206,6 +209,42 @@ def refuse_mixed_config_hashes(config_hashes, shown=10):
         "An ensemble pools the runs of one scene config. Move away (or delete) the run files "
         "(runs/<seed>.npz beside extract/) of the config that is not this one, or give the other config "
         "its own `study:`; then run again. No run file or extract was deleted.")
+
+
+FORMAT = "ensemble-2"
+PACKAGES = ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")
+
+
+def ensemble_attrs(study, scene, case, simulation, measurement):
+    """The global attributes of a scene's ensemble.nc (workflow/DATASET.md): what made it, and the
+    scene's physical constants and configs."""
+    attrs = {
+        "format": FORMAT,
+        "study": study,
+        "scene": scene,
+        "case": case,
+        "packages": json.dumps({name: version(name) for name in PACKAGES}),
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "control_volume": measurement["control_volume"],
+        "density": simulation["density"],
+        "gravity": simulation["gravity"],
+        "box_width": simulation["box_width"],
+        "mean_diameter": simulation["mean_diameter"],
+        "simulation_config": json.dumps(simulation, sort_keys=True),
+        "measurement_config": json.dumps(measurement, sort_keys=True),
+    }
+    if "loading" in simulation:
+        attrs["footing_width"] = simulation["loading"]["footing_width"]
+        attrs["surface_load"] = simulation["loading"]["surface_load"]
+    return attrs
+
+
+def write_failed_runs(failed, path):
+    """The failed runs (seed, cause) as the scene's failed_runs.tsv."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=["seed", "cause"], delimiter="\t")
+        writer.writeheader()
+        writer.writerows(failed)
 
 
 def gather(extract_paths, out_path, points, attrs):

@@ -1,0 +1,47 @@
+"""Writing the workflow's JSON and CSV files: strict JSON (NaN as null), tables of %.6g numbers."""
+
+import csv
+import json
+import math
+
+import numpy as np
+
+
+def _default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def write_json(obj, path):
+    """JSON with NaN written as null (strict JSON, readable by any client)."""
+    with open(path, "w") as f:
+        json.dump(nan_to_none(obj), f, indent=1, default=_default, allow_nan=False)
+
+
+def nan_to_none(o):
+    """o with every non-finite float replaced by None (JSON has no NaN: it becomes null)."""
+    if isinstance(o, dict):
+        return {k: nan_to_none(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [nan_to_none(v) for v in o]
+    if isinstance(o, (float, np.floating)) and not np.isfinite(o):
+        return None
+    return o
+
+
+def write_table(rows, path, fieldnames=None, nan="nan"):
+    """CSV of `rows` (dicts; columns `fieldnames`, default the first row's keys, a missing value
+    empty): floats as %.6g, a non-finite float as `nan`."""
+
+    def cell(v):
+        if isinstance(v, float):
+            return f"{v:.6g}" if math.isfinite(v) else nan
+        return v
+
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fieldnames or list(rows[0]), restval="")
+        writer.writeheader()
+        writer.writerows({k: cell(v) for k, v in row.items()} for row in rows)
