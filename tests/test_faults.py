@@ -262,6 +262,9 @@ def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
     assert result.returncode != 0
     assert "results/smoke/case1/runs/2.npz" in result.stdout + result.stderr
     assert "not a readable run file" in result.stdout + result.stderr
+    # and the extract's log has the traceback (every script sets up its log with granular.smk.start)
+    log = (copy / "results" / "smoke" / "case1" / "logs" / "extract" / "2.log").read_text()
+    assert "Traceback" in log and "RunFileError" in log and "not a readable run file" in log
     # nothing already computed is lost
     assert (copy / "results" / "smoke" / "case1" / "runs" / "1.npz").exists()
     assert (copy / "results" / "smoke" / "case1" / "extract" / "1.json").exists()

@@ -52,6 +52,7 @@ def test_gather_refuses_runs_of_another_scene_config_and_names_them(studies, tmp
     message = result.stdout + result.stderr
     assert result.returncode != 0
     assert "come from 2 different scene configs" in message, message[-4000:]
+    assert "come from 2 different scene configs" in (copy / "results/study_a/case1/logs/gather.log").read_text()
     # both groups named, each with its file
     assert re.search(r"config_hash \w+: 1 run\(s\): results/study_a/case1/extract/1.json", message), message[-4000:]
     assert re.search(r"config_hash \w+: 1 run\(s\): results/study_a/case1/extract/2.json", message), message[-4000:]

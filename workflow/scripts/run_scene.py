@@ -17,7 +17,7 @@ import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
-from granular.smk import start  # noqa: E402
+from granular.smk import fail, start  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 
@@ -41,8 +41,12 @@ def config_hash(scene):
     return hashlib.sha256(json.dumps(scene, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def last_message(log_path):
-    lines = [line.strip() for line in Path(log_path).read_text(errors="replace").splitlines() if line.strip()]
+def last_message(log_path, offset=0):
+    """The last non-empty line of the log from byte `offset` on (YADE's part of it)."""
+    with open(log_path, "rb") as f:
+        f.seek(offset)
+        text = f.read().decode(errors="replace")
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
     return lines[-1] if lines else "no message"
 
 
@@ -60,7 +64,7 @@ def run_yade(command, log_file, env, poll_s=0.2):
     a run file after the killed run, under the rerun's feet."""
     previous = signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     if orphaned():                   # Snakemake died before this job got here: do not start YADE
-        sys.exit("the Snakemake that started this job is gone: YADE not started")
+        fail("the Snakemake that started this job is gone: YADE not started")
     proc = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env)
     try:
         while True:
@@ -68,7 +72,7 @@ def run_yade(command, log_file, env, poll_s=0.2):
                 return proc.wait(timeout=poll_s)
             except subprocess.TimeoutExpired:
                 if orphaned():
-                    sys.exit(f"the Snakemake that started this job is gone: YADE (pid {proc.pid}) stopped")
+                    fail(f"the Snakemake that started this job is gone: YADE (pid {proc.pid}) stopped")
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -89,19 +93,20 @@ def main(sm):
     logger.info("running %s", command)
     log_file = sys.stderr  # the job's log (start): YADE's output follows this line in it
     log_file.flush()
+    yade_output = log_file.tell()
     code = run_yade(command, log_file, env)
     if code == 0 and Path(out).exists():
         return
     if code in RECORDED_FAILURES:
         scene = json.loads(Path(sm.input.config).read_text())
         meta = {"format_version": FORMAT_VERSION, "status": "failed", "seed": seed, "scene": scene.get("name"),
-                "config_hash": config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log)}
+                "config_hash": config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log, yade_output)}
         tmp = f"{out}.tmp"
         with open(tmp, "wb") as f:
             write_failed_run(f, meta)
         os.replace(tmp, out)
         return
-    sys.exit(f"YADE exited with code {code} for seed {seed}: {last_message(log)} (log: {log})")
+    fail(f"YADE exited with code {code} for seed {seed}: {last_message(log, yade_output)} (log: {log})")
 
 
 main(snakemake)

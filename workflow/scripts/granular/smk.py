@@ -7,12 +7,28 @@ import sys
 
 def start(sm):
     """Send warnings, logging and uncaught errors of the script to its log file; returns a logger
-    named after the rule."""
+    named after the rule. An uncaught error's traceback goes to the log, and its message (with the
+    log's path) also to the job's own stderr, where Snakemake's console shows it."""
     log = open(sm.log[0], "w")  # noqa: SIM115 - stays open as the script's stderr until it exits
     sys.stderr = log
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s", force=True)
     logging.captureWarnings(True)
-    return logging.getLogger(sm.rule)
+    logger = logging.getLogger(sm.rule)
+
+    def report(kind, error, traceback):
+        logger.error("stopped by an error", exc_info=(kind, error, traceback))
+        print(f"{kind.__name__}: {error}\n(log: {sm.log[0]})", file=sys.__stderr__, flush=True)
+
+    sys.excepthook = report
+    return logger
+
+
+def fail(message):
+    """Stop the job with `message` in its log (start) and on the job's own stderr, where Snakemake's
+    console shows it."""
+    logging.getLogger().error("%s", message)
+    sys.stderr = sys.__stderr__
+    sys.exit(message)
 
 
 def per_run(paths, seeds):
