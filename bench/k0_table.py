@@ -4,7 +4,7 @@
 
 Per variant (a folder of run files of the same geometry and seeds), through the pipeline's own
 extraction (cells, bands, fit): mean ± SE over the packings of K₀ by its three definitions
-(granular.profile.fit_gravity_profile), porosity, H and the steps; against the variant "default"
+(granular.gravity_fit.fit_gravity_profile), porosity, H and the steps; against the variant "default"
 the difference in units of the combined SE. Then, on the "default" runs, K₀ (ratio of band sums)
 at several wall clearances and fitted depth ranges.
 """

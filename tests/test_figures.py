@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
-from granular import analysis, application, continuum, figures, statistics  # noqa: E402
+from granular import analysis, application, continuum, figures, gravity_fit  # noqa: E402
 
 # continuum tensors (J/m, compression positive) of a Case-2-like scene: O under the footing, A and B
 # off-axis with their mirrors (σ_xz flips sign), and a packing sample at O
@@ -69,7 +69,7 @@ def make_study(M, seed=0):
     use = (hb > 0.03) & (hb < H - 0.05)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)           # the band above the surface is all NaN
-        prof = statistics.ensemble_profile(hb, szz, sxx, 2600.0, 9.81, use)
+        prof = gravity_fit.ensemble_profile(hb, szz, sxx, 2600.0, 9.81, use)
         prof["loaded"] = {"zz": (np.nanmean(szz, 0) + 4e3 * np.exp(-(H - hb) / 0.1)).tolist(),
                           "xx": (np.nanmean(sxx, 0) + 1e3 * np.exp(-(H - hb) / 0.1)).tolist()}
     scene = {"scene": "case2", "case": 2, "n_runs": M, "n_ok": M, "failed_seeds": [], "points": points,

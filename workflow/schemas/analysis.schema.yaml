@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   The `analysis:` block of config/*.yaml (workflow/rules/analyse.smk validates it and fills the
-  defaults). Statistics in workflow/scripts/granular/{continuum,statistics,application,analysis}.py.
+  defaults). Statistics in workflow/scripts/granular/{continuum,sample_stats,application,analysis}.py.
 type: object
 properties:
   level:

@@ -15,7 +15,7 @@ Conventions and choices (the report's captions point here):
   - "expected": the expected ENSEMBLE mean, mean_i E_i, with "expected_se" = sd(E_i)/√n.
   A per-packing fit error is not added on top: it is part of the between-packing spread of the fitted
   parameters, so it is already in the spread of E_i.
-* The test of the mean ("mean_test", statistics.mean_difference_test): the paired differences
+* The test of the mean ("mean_test", sample_stats.mean_difference_test): the paired differences
   d_i = Σ_i − E_i (sample minus its own packing's expected value, the same component in the same
   frame), a one-sample t test of mean(d) = 0 (scipy.stats.ttest_1samp) of size α = 1 − `level`:
   "pass" when p ≥ α. It tests whether the ensemble's mean stress equals the continuum's expected mean
@@ -51,7 +51,7 @@ import warnings
 
 import numpy as np
 
-from . import continuum, statistics
+from . import continuum, gravity_fit, sample_stats
 
 NORMAL = ("xx", "zz", "11", "33")
 SHEAR = ("xz", "13")
@@ -73,19 +73,6 @@ def ok_runs(ds):
     return np.asarray(ds["status"].values == "ok")
 
 
-def _spread(values, se=None):
-    v = np.asarray(values, float)
-    v = v[np.isfinite(v)]
-    if len(v) == 0:
-        return float("nan"), float("nan")
-    var = np.var(v, ddof=1) if len(v) > 1 else 0.0
-    if se is not None:
-        se = np.asarray(se, float)
-        se = se[np.isfinite(se)]
-        var += np.mean(se ** 2) if len(se) else 0.0
-    return float(np.mean(v)), float(np.sqrt(var))
-
-
 def continuum_parameters(ds):
     """(mean, sd, footing half-width a) of the continuum parameters over the ok runs: a description
     of the ensemble (and the central solution of the application's frame and of the box check), not
@@ -93,13 +80,13 @@ def continuum_parameters(ds):
     ok = ok_runs(ds)
     mean, sd = {}, {}
     for k, se in (("H", "H_se"), ("gamma", "gamma_se"), ("K0", None)):
-        mean[k], sd[k] = _spread(ds[k].values[ok], ds[se].values[ok] if se else None)
+        mean[k], sd[k] = sample_stats.mean_and_spread(ds[k].values[ok], ds[se].values[ok] if se else None)
     a = 0.0
     if "footing_width" in ds.attrs:
         a = 0.5 * float(ds.attrs["footing_width"])
-        mean["p"], sd["p"] = _spread(footing_pressure(ds, ok, a))
-        mean["x0"], sd["x0"] = _spread(ds["footing_x"].values[ok])
-        mean["h_base"], sd["h_base"] = _spread(ds["footing_bottom_h"].values[ok])
+        mean["p"], sd["p"] = sample_stats.mean_and_spread(footing_pressure(ds, ok, a))
+        mean["x0"], sd["x0"] = sample_stats.mean_and_spread(ds["footing_x"].values[ok])
+        mean["h_base"], sd["h_base"] = sample_stats.mean_and_spread(ds["footing_bottom_h"].values[ok])
     return mean, sd, a
 
 
@@ -167,25 +154,25 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
     out = {}
     for j, c in enumerate(ALL_COMPONENTS):
         x = comps[c]
-        m = statistics.sample_mean(x, level)
+        m = sample_stats.sample_mean(x, level)
         e = exp_sel[c]
         entry = {"expected": e["expected"], "expected_se": e["expected_se"], "interval": e["interval"],
                  "sd_expected": e["sd"], "sample_mean": m["mean"], "standard_error": m["se"], "sd": m["sd"],
                  "n": m["n"], "load_level": selected if len(by_level) > 1 else None,
-                 "mean_test": statistics.mean_difference_test(x - e_comps[c], level)}
+                 "mean_test": sample_stats.mean_difference_test(x - e_comps[c], level)}
         if len(by_level) > 1:
             entry["levels"] = {name: {"expected": summ[c]["expected"], "expected_se": summ[c]["expected_se"],
                                       "interval": summ[c]["interval"],
-                                      "mean_test": statistics.mean_difference_test(x - cl[c], level)}
+                                      "mean_test": sample_stats.mean_difference_test(x - cl[c], level)}
                                for name, (summ, cl) in by_level.items()}
         if m["n"] >= 5:
             if c in NORMAL:
-                entry["fit"] = statistics.exponential_analysis(x, e["expected"], level, n_mc, seed + j)
-                entry["gamma"] = statistics.gamma_fit(x, level)
-                entry["families"] = statistics.compare_families(x, "normal")
+                entry["fit"] = sample_stats.exponential_analysis(x, e["expected"], level, n_mc, seed + j)
+                entry["gamma"] = sample_stats.gamma_fit(x, level)
+                entry["families"] = sample_stats.compare_families(x, "normal")
             else:
-                entry["fit"] = statistics.laplace_analysis(x, e["expected"], level, n_mc, seed + j)
-                entry["families"] = statistics.compare_families(x, "shear")
+                entry["fit"] = sample_stats.laplace_analysis(x, e["expected"], level, n_mc, seed + j)
+                entry["families"] = sample_stats.compare_families(x, "shear")
         out[c] = entry
     keys = ("theta", "sigma1", "sigma3", "s")
     res = {"continuum": {k: exp_sel[k] for k in keys},
@@ -193,7 +180,7 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
            "frame_theta": frame, "components": out,
            "n_no_continuum": int(np.sum(finite_T & ~good))}
     if len(T) >= 5:
-        res["rotation"] = statistics.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level)
+        res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level)
         b = out["13"]["fit"]["predicted"]
         P = 0.5 * (comps["11"] + comps["33"])
         res["b_P"] = {"b": b["scale"], "b_ci": b["scale_ci"], "P": float(np.mean(P)),
@@ -225,7 +212,7 @@ def scene_analysis(ds, cfg):
            "load_levels": levels if loaded else [],
            "parameters": {"mean": mean, "sd": sd, "footing_half_width": a,
                           "correlation": parameter_correlation(params)},
-           "per_run": {k: _summary(ds[k].values[ok]) for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0",
+           "per_run": {k: sample_stats.sample_mean(ds[k].values[ok], cfg["level"]) for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0",
                                                                   "K0_band_mean", "K0_slope")
                        if k in ds},
            "settlement": settlement_summary(ds, ok, cfg["level"]),
@@ -340,13 +327,6 @@ def bearing_regime(ds, ok, settlement):
             "regime": "bearing failure (p > q_ult at the surface)" if p > q0 else "below the bearing capacity"}
 
 
-def _summary(v):
-    v = np.asarray(v, float)
-    v = v[np.isfinite(v)]
-    return {"mean": float(np.mean(v)) if len(v) else float("nan"),
-            "sd": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"), "n": int(len(v))}
-
-
 def _profile(ds, ok, measurement, mean):
     prof = measurement.get("profile", {})
     h = ds["profile_h"].values
@@ -355,7 +335,7 @@ def _profile(ds, ok, measurement, mean):
     szz, sxx = ds["profile_sigma_zz"].values[ok], ds["profile_sigma_xx"].values[ok]
     use &= np.isfinite(np.nanmean(szz, axis=0)) if len(szz) else False
     try:
-        fit = statistics.ensemble_profile(h, szz, sxx, float(ds.attrs["density"]), float(ds.attrs["gravity"]), use)
+        fit = gravity_fit.ensemble_profile(h, szz, sxx, float(ds.attrs["density"]), float(ds.attrs["gravity"]), use)
     except ValueError as err:
         return {"error": str(err)}
     if "loaded_profile_sigma_zz" in ds and np.isfinite(ds["loaded_profile_sigma_zz"].values[ok]).any():
@@ -416,7 +396,7 @@ def study_summary(scene_results, application_rows, level=0.95):
     """results/<study>/summary.json: scene → per-scene values and point → component; the b–P regression;
     the application's table."""
     bp = bp_points(scene_results)
-    regression = statistics.linear_regression([r["P"] for r in bp], [r["b"] for r in bp], level)
+    regression = sample_stats.linear_regression([r["P"] for r in bp], [r["b"] for r in bp], level)
     return {"scenes": scene_results, "b_P": {"points": bp, "regression": regression},
             "application": application_rows}
 

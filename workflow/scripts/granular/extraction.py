@@ -4,7 +4,7 @@ Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see work
 """
 import numpy as np
 
-from . import cells, profile
+from . import cells, gravity_fit
 from .outputs import nan_to_none
 
 
@@ -34,7 +34,7 @@ def _profile(run, area, zs, box, prof_cfg):
     x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]
     away = (run.x - x_min > prof_cfg["wall_clearance"]) & (x_max - run.x > prof_cfg["wall_clearance"])
     surface = float(np.median(zs))
-    centres, sxx, szz, band_area = profile.band_profile(run.h, run.stress, area, away,
+    centres, sxx, szz, band_area = gravity_fit.band_profile(run.h, run.stress, area, away,
                                                         prof_cfg["bin_height"], top=float(zs.max()))
     half = 0.5 * prof_cfg["bin_height"]
     fit_band = ((centres - half >= floor_h + prof_cfg["floor_clearance"])
@@ -79,7 +79,7 @@ def extract_run(run, measurement, simulation):
         pre_zs, _, pre_area = _cells(unloaded, box, d)
         pre = _profile(unloaded, pre_area, pre_zs, box, prof_cfg)
     surface, centres, sxx, szz, fit_band = pre
-    fit = profile.fit_gravity_profile(centres[fit_band], szz[fit_band], sxx[fit_band],
+    fit = gravity_fit.fit_gravity_profile(centres[fit_band], szz[fit_band], sxx[fit_band],
                                       simulation["density"], simulation["gravity"])
     fit["porosity_disks"] = float(1.0 - np.sum(np.pi * run.r ** 2) / ((x_max - x_min) * fit["H"]))
     fit["surface_mean_top"] = float(np.mean(pre_zs))

@@ -1,4 +1,5 @@
-"""Horizontal-band stress profile of one packing and its gravity regression σ_zz = γ (H − h)."""
+"""Horizontal-band stress profile of a packing and its gravity regression σ_zz = γ (H − h), for one
+packing (extraction) and for the ensemble-mean profile (analysis)."""
 import numpy as np
 from scipy import stats
 
@@ -51,3 +52,15 @@ def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity):
         "K0_slope": float(stats.linregress(szz, sxx).slope),
         "n_bands": int(len(h)),
     }
+
+
+def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, use=None):
+    """σ_zz(h) regression of the ensemble-mean profile (mean over runs, NaN runs ignored) with
+    fit_gravity_profile; `use` selects bands (default: finite, non-zero means)."""
+    szz = np.nanmean(np.asarray(sigma_zz_runs, float), axis=0)
+    sxx = np.nanmean(np.asarray(sigma_xx_runs, float), axis=0)
+    if use is None:
+        use = np.isfinite(szz) & np.isfinite(sxx) & (szz != 0)
+    fit = fit_gravity_profile(np.asarray(h)[use], szz[use], sxx[use], density, gravity)
+    return {**fit, "profile_h": np.asarray(h, float).tolist(), "sigma_zz": szz.tolist(),
+            "sigma_xx": sxx.tolist(), "used": np.asarray(use, bool).tolist()}

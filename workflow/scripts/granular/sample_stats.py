@@ -24,6 +24,19 @@ def _z(level):
     return stats.norm.ppf(0.5 + level / 2)
 
 
+def mean_and_spread(values, se=None):
+    """(mean, sd) of the finite values; with `se` (each value's own standard error, e.g. of a fit),
+    the sd also carries their mean square: sqrt(var + mean(se²)). NaN, NaN for no finite value."""
+    v = _clean(values)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    var = np.var(v, ddof=1) if len(v) > 1 else 0.0
+    if se is not None:
+        se = _clean(se)
+        var += np.mean(se**2) if len(se) else 0.0
+    return float(np.mean(v)), float(np.sqrt(var))
+
+
 def sample_mean(x, level=0.95):
     """Sample mean with standard error sd/√n and its normal-theory interval."""
     x = _clean(x)
@@ -208,17 +221,3 @@ def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
             "measured_ci_deg": [float(np.degrees(lo)), float(np.degrees(hi))],
             "predicted_deg": float(np.degrees(predicted_theta)), "difference_deg": float(np.degrees(diff)),
             "predicted_in_ci": bool(lo <= predicted_theta <= hi)}
-
-
-def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, use=None):
-    """σ_zz(h) regression of the ensemble-mean profile (mean over runs, NaN runs ignored) with
-    granular.profile.fit_gravity_profile; `use` selects bands (default: finite, non-zero means)."""
-    from .profile import fit_gravity_profile
-
-    szz = np.nanmean(np.asarray(sigma_zz_runs, float), axis=0)
-    sxx = np.nanmean(np.asarray(sigma_xx_runs, float), axis=0)
-    if use is None:
-        use = np.isfinite(szz) & np.isfinite(sxx) & (szz != 0)
-    fit = fit_gravity_profile(np.asarray(h)[use], szz[use], sxx[use], density, gravity)
-    return {**fit, "profile_h": np.asarray(h, float).tolist(), "sigma_zz": szz.tolist(),
-            "sigma_xx": sxx.tolist(), "used": np.asarray(use, bool).tolist()}

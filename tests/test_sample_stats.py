@@ -1,13 +1,11 @@
-"""Fits and tests on synthetic samples with known parameters."""
-import sys
-from pathlib import Path
+"""Fits and tests (granular/sample_stats.py) on synthetic samples with known parameters, and the
+ensemble profile's gravity regression (granular/gravity_fit.py)."""
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-
-from granular import statistics as st  # noqa: E402
+from granular import gravity_fit
+from granular import sample_stats as st
 
 
 @pytest.fixture
@@ -106,12 +104,19 @@ def test_mean_tensor_rotation(rng):
     assert not st.mean_tensor_rotation(T, 0.0, n_boot=300, seed=5)["predicted_in_ci"]
 
 
+def test_mean_and_spread_adds_the_values_own_errors():
+    mean, sd = st.mean_and_spread([1.0, 3.0, np.nan], se=[0.5, 0.5, np.nan])
+    assert mean == 2.0 and sd == pytest.approx(np.sqrt(2.0 + 0.25))
+    assert st.mean_and_spread([4.0]) == (4.0, 0.0)
+    assert all(np.isnan(st.mean_and_spread([np.nan])))
+
+
 def test_ensemble_profile(rng):
     h = np.linspace(0.0125, 0.4375, 18)
     gamma, H, K0 = 2.1e4, 0.46, 0.55
     szz = gamma * (H - h) + rng.normal(0, 50, (6, h.size))
     sxx = K0 * gamma * (H - h) + rng.normal(0, 50, (6, h.size))
-    res = st.ensemble_profile(h, szz, sxx, 2600.0, 9.81)
+    res = gravity_fit.ensemble_profile(h, szz, sxx, 2600.0, 9.81)
     assert res["H"] == pytest.approx(H, abs=4 * res["H_se"] + 1e-4)
     assert res["gamma"] == pytest.approx(gamma, abs=4 * res["gamma_se"])
     assert res["K0"] == pytest.approx(K0, rel=0.02) and res["r2"] > 0.99
