@@ -14,14 +14,13 @@ MEASUREMENT = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.04], "A": [0.02
                "profile": {"bin_height": 0.01, "wall_clearance": 0.0, "floor_clearance": 0.0,
                            "surface_clearance": 0.0}}
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": 0.1}
+BOX = {"x_min": -0.05, "x_max": 0.05, "floor_h": 0.0}
 
 
 def test_cells_of_a_lattice_tile_the_box_and_interior_cells_are_squares(tmp_path):
     run = read_run(write_run(tmp_path / "1.npz", lattice_run()))
-    xs, zs = cells.free_surface(run.x, run.h, run.r, -0.05, 0.05, 0.01)
+    zs, domain, area = cells.packing_cells(run.x, run.h, run.r, BOX, column_width=0.01)
     assert np.allclose(zs, 0.08)                      # flat top at rows · D
-    domain = cells.domain_polygon(-0.05, 0.05, 0.0, xs, zs)
-    area = cells.clipped_cell_areas(run.x, run.h, domain, -0.05, 0.05, 0.0)
     assert area.sum() == pytest.approx(domain.area, rel=1e-12)
     assert domain.area == pytest.approx(0.1 * 0.08, rel=1e-12)
     assert np.allclose(area, 1e-4, rtol=1e-9)         # every cell is a D × D square here
@@ -33,9 +32,7 @@ def test_cells_clip_to_an_uneven_free_surface(tmp_path):
     for key in ("id", "x", "h", "r", "stress", "n_contacts"):
         arrays[key] = arrays[key][keep]
     run = read_run(write_run(tmp_path / "1.npz", arrays))
-    xs, zs = cells.free_surface(run.x, run.h, run.r, -0.05, 0.05, 0.01)
-    domain = cells.domain_polygon(-0.05, 0.05, 0.0, xs, zs)
-    area = cells.clipped_cell_areas(run.x, run.h, domain, -0.05, 0.05, 0.0)
+    _, domain, area = cells.packing_cells(run.x, run.h, run.r, BOX, column_width=0.01)
     assert area.sum() == pytest.approx(domain.area, rel=1e-12)
     assert 0.1 * 0.07 < domain.area < 0.1 * 0.08
 

@@ -16,9 +16,7 @@ def main(sm):
         figures.notice_figure(f"run {run.meta.get('seed')} failed: {run.meta.get('cause')}", sm.output.png)
         return
     box = run.meta["box"]
-    xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], sm.params.mean_diameter)
-    domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
-    area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
+    _, _, area = cells.packing_cells(run.x, run.h, run.r, box, column_width=sm.params.mean_diameter)
     psi6, _ = order.hexatic_order(run.x, run.h, run.r, box["x_min"], box["x_max"], box["floor_h"])
     figures.packing_figure(run, area, points, sm.output.png,
                            f"{sm.wildcards.scene}, seed {run.meta['seed']} (one packing): "

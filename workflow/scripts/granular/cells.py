@@ -53,6 +53,16 @@ def clipped_cell_areas(x, h, domain, x_min, x_max, floor_h):
     return areas
 
 
+def packing_cells(x, h, r, box, column_width):
+    """The cells of one packing in its box (run file `meta["box"]`): the free surface's heights (one
+    per column of `column_width`, plus the two wall ends), the domain polygon and the clipped cell
+    area of each grain."""
+    x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]
+    xs, zs = free_surface(x, h, r, x_min, x_max, column_width)
+    domain = domain_polygon(x_min, x_max, floor_h, xs, zs)
+    return zs, domain, clipped_cell_areas(x, h, domain, x_min, x_max, floor_h)
+
+
 def cell_containing(x, h, px, ph):
     """Index of the grain whose (unclipped) Voronoi cell contains point (px, ph): the nearest centre."""
     tree = cKDTree(np.column_stack([x, h]))

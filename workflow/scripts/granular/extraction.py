@@ -22,11 +22,8 @@ def _stress_entry(stress, area, control_volume):
 
 
 def _cells(run, box, mean_diameter):
-    """Free surface (column tops), domain polygon and clipped Voronoi cell areas of one packing."""
-    xs, zs = cells.free_surface(run.x, run.h, run.r, box["x_min"], box["x_max"], column_width=mean_diameter)
-    domain = cells.domain_polygon(box["x_min"], box["x_max"], box["floor_h"], xs, zs)
-    area = cells.clipped_cell_areas(run.x, run.h, domain, box["x_min"], box["x_max"], box["floor_h"])
-    return zs, domain, area
+    """Free surface (column tops of width D), domain polygon and clipped Voronoi cell areas."""
+    return cells.packing_cells(run.x, run.h, run.r, box, column_width=mean_diameter)
 
 
 def _profile(run, area, zs, box, prof_cfg):
