@@ -9,7 +9,6 @@ import os
 
 SNAKEMAKE_PID = os.getppid()      # first thing: the Snakemake that started this job (see run_yade)
 
-import hashlib  # noqa: E402
 import json  # noqa: E402
 import signal  # noqa: E402
 import subprocess  # noqa: E402
@@ -17,6 +16,7 @@ import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
+from granular.scene_code import scene_module  # noqa: E402
 from granular.smk import fail, start  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
@@ -33,12 +33,6 @@ def yade_command(yade, scene_script, scene_json, seed, out):
     if yade["isolate_network"]:
         command = ["unshare", "--net", "--map-root-user"] + command
     return command
-
-
-def config_hash(scene):
-    """The run file's `config_hash` (yade/FORMAT.md, as yade/runfile.py computes it for a finished run):
-    sha256 of the scene config's canonical JSON, so the gather can tell a failed run's config too."""
-    return hashlib.sha256(json.dumps(scene, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def last_message(log_path, offset=0):
@@ -98,9 +92,10 @@ def main(sm):
     if code == 0 and Path(out).exists():
         return
     if code in RECORDED_FAILURES:
+        # the scene's own config_hash (yade/runfile.py), so the gather can tell a failed run's config too
         scene = json.loads(Path(sm.input.config).read_text())
         meta = {"format_version": FORMAT_VERSION, "status": "failed", "seed": seed, "scene": scene.get("name"),
-                "config_hash": config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log, yade_output)}
+                "config_hash": scene_module("runfile").config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log, yade_output)}
         tmp = f"{out}.tmp"
         with open(tmp, "wb") as f:
             write_failed_run(f, meta)

@@ -12,10 +12,9 @@ and `as_expected` compare (a mismatch also starts the verdict with "NOT AS EXPEC
 a valid input (issue 17: equal disks) is a failure of the matrix, not a stability verdict.
 """
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
+
+from .scene_code import scene_module
 
 FORCE_BALANCE = 0.01
 FOOTING_LOAD = 0.01
@@ -24,25 +23,13 @@ COLUMNS = ["case", "scene_case", "seed", "E", "phi_deg", "spread", "p", "load_fa
            "dt_sqrtE", "steps", "wall_s", "cpu_s", "max_overlap_ratio", "overlap_limit", "force_balance_error",
            "ke_ratio", "ke_limit", "unbalanced_force", "footing_load_error", "footing_bottom_h", "outcome",
            "cause", "checks_passed", "failed_checks", "verdict", "expected", "as_expected"]
-YADE_DIR = Path(__file__).resolve().parents[3] / "yade"
-
-
-def _scene_module(name):
-    """A module of the YADE scene (yade/<name>.py) that needs numpy only, loaded from its folder: the
-    check uses the scene's own formula instead of a copy of it."""
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, YADE_DIR / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
 
 
 def expected_dt(sim, r):
     """The time step the scene sets for radii r (yade/disks.py time_step; the "safety" mode: "pwave"
     needs YADE's bodies)."""
-    _scene_module("drop_and_roll")  # disks.py imports its sibling
-    return float(_scene_module("disks").time_step(sim, r))
+    scene_module("drop_and_roll")  # disks.py imports its sibling
+    return float(scene_module("disks").time_step(sim, r))
 
 
 def expected_verdict(cfg):
