@@ -193,7 +193,11 @@ def test_scripts_end_to_end(ensembles, tmp_path):
         for f in figs.values():
             assert Path(f).stat().st_size > 10_000
     app = {"json": str(tmp_path / "application.json"), "table": str(tmp_path / "application.csv")}
-    _run("run_application.py", _sm({"ensemble": str(ensembles["case1"])}, app, tmp_path / "app.log", {"analysis": cfg}))
+    _run("run_application.py", _sm({"ensemble": str(ensembles["case1"]), "analysis": analyses[0]}, app,
+                                   tmp_path / "app.log", {"analysis": cfg}))
+    # the measured sample is taken in the frame the scene's analysis uses at that point
+    point = json.loads(Path(analyses[0]).read_text())["points"][cfg["application"]["point"]]
+    assert json.loads(Path(app["json"]).read_text())["frame_theta"] == point["frame_theta"]
     tables = {k: str(tmp_path / f"{k}.csv") for k in ("components", "scenes", "rotation", "bp_points", "bp_regression")}
     _run("summarise.py", _sm({"scenes": analyses, "application": app["json"]},
                              {"summary": str(tmp_path / "summary.json"), **tables}, tmp_path / "sum.log",

@@ -106,7 +106,7 @@ ANALYSIS_KEYS = {
                            Counter({("application", None): 1, ("summary", None): 1, ("plot_study", None): 1})),
     "ks_mc": ((("analysis", "ks_mc"), 19),
               Counter({**{(rule, s): 1 for rule in ("analyse_scene", "plot_scene") for s in SCENES},
-                       ("summary", None): 1, ("plot_study", None): 1})),
+                       ("application", None): 1, ("summary", None): 1, ("plot_study", None): 1})),
 }
 
 

@@ -19,6 +19,8 @@ rule analyse_scene:
 rule application:
     input:
         ensemble=application_ensemble(),
+        # the scene's analysis: the fixed principal frame of the point (one θ for analysis and application)
+        analysis=application_analysis(),
     output:
         json=study_path("application.json"),
         table=report(

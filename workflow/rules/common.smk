@@ -272,6 +272,10 @@ def application_ensemble():
     return ensemble_path(config["analysis"]["application"]["scene"])
 
 
+def application_analysis():
+    return study_path(f"{config['analysis']['application']['scene']}/analysis.json")
+
+
 def case_category(wildcards):
     return f"Case {scene_case(wildcards.scene)}"
 
