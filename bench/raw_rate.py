@@ -28,7 +28,7 @@ wm = O.materials.append(FrictMat(label="walls", **mat))
 half = cfg["box_width"] / 2
 for c, ax in (((0, 0, 0), 2), ((-half, 0, 0), 0), ((half, 0, 0), 0)):
     O.bodies.append(utils.wall(c, axis=ax, material=wm))
-for x, h, r in zip(data["x"], data["h"], data["r"]):
+for x, h, r in zip(data["x"], data["h"], data["r"], strict=True):
     b = utils.sphere((float(x), 0, float(h)), float(r), material=gm)
     disks.set_disk_mass(b, float(r), cfg["density"])
     O.bodies.append(b)

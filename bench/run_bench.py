@@ -171,8 +171,8 @@ def report_overhead(name, smk, smk_wall, ds):
     yade_wall = scene_wall + startup * runs
     tsv = {}
     for kind in ("simulate", "extract"):
-        tsv[kind] = sum(float(l.split("\t")[0]) for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/{kind}/*.tsv")
-                        for l in f.read_text().splitlines()[1:])
+        tsv[kind] = sum(float(line.split("\t")[0]) for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/{kind}/*.tsv")
+                        for line in f.read_text().splitlines()[1:])
     tsv["gather"] = sum(float(f.read_text().splitlines()[1].split("\t")[0])
                         for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/gather.tsv"))
     overhead = smk_wall - yade_wall

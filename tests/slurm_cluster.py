@@ -210,7 +210,7 @@ class Cluster:
         a list of dicts with id, state, name (the Snakemake run id) and comment (rule_<name>…)."""
         out = self.run("squeue", "--states=all", "--noheader", "--array",
                        "--format=%i|%T|%j|%k").stdout
-        return [dict(zip(("id", "state", "name", "comment"), line.split("|", 3)))
+        return [dict(zip(("id", "state", "name", "comment"), line.split("|", 3), strict=False))
                 for line in out.splitlines() if line.strip()]
 
     def logs(self, tail=3000):

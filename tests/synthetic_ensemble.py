@@ -45,7 +45,7 @@ def flamant_strip(x, h, h_surface, p, a, x0=0.0):
     zp = h_surface - h
     out = np.empty((2, 2))
     for i, j in ((0, 0), (1, 1), (0, 1)):
-        def integrand(xi):
+        def integrand(xi, i=i, j=j):
             n = np.array([x - xi, h - h_surface])
             r2 = n @ n
             return 2 * p * zp / (np.pi * r2 * r2) * n[i] * n[j]

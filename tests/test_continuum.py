@@ -73,12 +73,12 @@ def test_triangular_cluster_from_yade_contacts(tmp_path):
     angles = np.radians(10 + 60 * np.arange(6))
     c = np.array([0.02, 0.1])
     grains = [[*c, R0]] + [[*(c + (R0 + Rk - d) * np.array([np.cos(a), np.sin(a)])), Rk]
-                           for d, a in zip(deltas, angles)]
+                           for d, a in zip(deltas, angles, strict=True)]
     res = measure_handmade(tmp_path, E, grains)
     sigma = np.array(res["stress"])
     kn = 2 * E * R0 * Rk / (R0 + Rk)
     want = np.zeros((7, 2, 2))
-    for k, (d, a) in enumerate(zip(deltas, angles), start=1):
+    for k, (d, a) in enumerate(zip(deltas, angles, strict=True), start=1):
         n = np.array([np.cos(a), np.sin(a)])
         want[0] += kn * d * (R0 - d / 2) * np.outer(n, n)
         want[k] += kn * d * (Rk - d / 2) * np.outer(n, n)

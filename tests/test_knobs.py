@@ -52,7 +52,7 @@ def expected_stats(scene_dir):
                   "sigma_zz_O": ds["extensive_stress"].sel(point="O", component="zz").values[ok]}
         runs = [int(r) for r in ds["run"].values]
     cpu = []
-    for seed, good in zip(runs, ok):
+    for seed, good in zip(runs, ok, strict=True):
         if good:
             cpu.append(read_run(scene_dir / "runs" / f"{seed}.npz").meta["timing"]["total"]["cpu_s"])
         else:
@@ -90,7 +90,7 @@ def test_knob_study_table_on_smoke_scenes(tmp_path):
              ("knob_default", "knob_safety_0p3", "knob_damping_0p4", "knob_kinetic_1em5")}
     assert stats["knob_kinetic_1em5"]["n_ok"] == 0 and stats["knob_kinetic_1em5"]["n_failed"] == SEEDS
     assert all(stats[s]["n_ok"] == SEEDS for s in ("knob_default", "knob_safety_0p3", "knob_damping_0p4"))
-    for row, (knob, scene, value) in zip(rows, want_order):
+    for row, (knob, scene, value) in zip(rows, want_order, strict=True):
         reference = next(w[1] for w in want_order if w[0] == knob)
         assert row["reference"] == reference and close(row["value"], value), row
         assert row["is_default"] == str(scene == "knob_default"), row

@@ -23,7 +23,7 @@ def test_sample_mean(rng):
 
 def test_exponential_recovers_mean_and_tests(rng):
     hits = 0
-    for i in range(40):                # the 95 % interval covers the true mean about 38 times in 40
+    for _ in range(40):                # the 95 % interval covers the true mean about 38 times in 40
         x = rng.exponential(2.5, 300)
         res = st.exponential_analysis(x, 2.5, n_mc=0)
         hits += res["predicted_in_ci"]

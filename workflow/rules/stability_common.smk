@@ -1,4 +1,4 @@
-"""Helpers of workflow/rules/stability.smk: its targets for rule all, the knob-study scenes."""
+# Helpers of workflow/rules/stability.smk: its targets for rule all, the knob-study scenes.
 
 KNOB_PREFIX = "knob_"
 

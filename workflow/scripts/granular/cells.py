@@ -27,7 +27,7 @@ def free_surface(x, h, r, x_min, x_max, column_width):
 
 
 def domain_polygon(x_min, x_max, floor_h, surface_xs, surface_zs):
-    ring = [(x_min, floor_h), (x_max, floor_h)] + list(zip(surface_xs[::-1], surface_zs[::-1]))
+    ring = [(x_min, floor_h), (x_max, floor_h)] + list(zip(surface_xs[::-1], surface_zs[::-1], strict=True))
     return shapely.Polygon(ring)
 
 

@@ -313,7 +313,7 @@ def pdf_figure(point_samples, scene_result, bins, path):
     fig, axes = plt.subplots(len(rows), 3, figsize=(WIDTH, 2.55 * sum(heights) + 0.9), squeeze=False,
                              layout="constrained", gridspec_kw={"height_ratios": heights})
     comps_of = {}
-    for row, (name, kind, frame) in zip(axes, rows):
+    for row, (name, kind, frame) in zip(axes, rows, strict=True):
         if kind == "few":
             for ax in row:
                 ax.set_axis_off()
@@ -325,17 +325,17 @@ def pdf_figure(point_samples, scene_result, bins, path):
         res = scene_result["points"][name]
         if name not in comps_of:
             comps_of[name] = continuum.components(point_samples[name], res.get("frame_theta", res["continuum"]["theta"]["expected"]))
-        count_of = lambda n: _count(n, res.get("packing_sample", False))  # noqa: E731
-        for ax, c in zip(row, frame):
+        packing_sample = res.get("packing_sample", False)
+        for ax, c in zip(row, frame, strict=True):
             x = np.sort(comps_of[name][c][np.isfinite(comps_of[name][c])])
             if len(x) < 2:
-                ax.text(0.5, 0.5, f"{name}: {LABELS[c]}\n{count_of(len(x))}: too few samples", ha="center",
+                ax.text(0.5, 0.5, f"{name}: {LABELS[c]}\n{_count(len(x), packing_sample)}: too few samples", ha="center",
                         va="center", transform=ax.transAxes)
                 ax.set_axis_off()
             elif kind == "tail":
-                _tail_panel(ax, x, c, res["components"][c], name, count_of(len(x)))
+                _tail_panel(ax, x, c, res["components"][c], name, _count(len(x), packing_sample))
             else:
-                _pdf_panel(ax, x, c, res["components"][c], name, count_of(len(x)), bins)
+                _pdf_panel(ax, x, c, res["components"][c], name, _count(len(x), packing_sample), bins)
     handles = [Line2D([], [], color="k", marker="o", ms=3.5, label="measured (every sample; PDF: bins)"),
                Patch(color="0.8", label=f"{DKW_LEVEL:.0%} DKW band of the measured tail"),
                Line2D([], [], color="C0", label="predicted: Exp / Laplace from the continuum"),
@@ -398,7 +398,7 @@ def convergence_figure(table, scene, path):
         notice_figure(f"{scene}: {_count(m_max)}, too few for a convergence curve (it needs M ≥ 3)", path)
         return
     fig, axes = plt.subplots(2, 2, figsize=(WIDTH, 7.6), squeeze=False, layout="constrained")
-    for ax, c in zip(axes.ravel(), comps):
+    for ax, c in zip(axes.ravel(), comps, strict=True):
         drawn = False
         for i, p in enumerate(points):
             t = table[(table["point"] == p) & (table["component"] == c)]
@@ -451,7 +451,7 @@ def packing_figure(run, area, points, path, title=""):
     shown = (run.x + run.r >= x0) & (run.x - run.r <= x1)
     height = float(np.clip(0.8 * WIDTH * depth / (x1 - x0) + 1.3, 2.6, 6.5))
     fig, ax = plt.subplots(figsize=(WIDTH, height), layout="constrained")
-    patches = [Circle((x, h), r) for x, h, r in zip(run.x[shown], run.h[shown], run.r[shown])]
+    patches = [Circle((x, h), r) for x, h, r in zip(run.x[shown], run.h[shown], run.r[shown], strict=True)]
     lo, hi = np.percentile(sigma[shown], [1, 99])
     col = PatchCollection(patches, cmap="viridis", linewidths=0)
     col.set_array(sigma[shown])
@@ -556,12 +556,12 @@ def knob_figure(rows, quantities, path):
     for i, knob in enumerate(knobs):
         sel = [r for r in rows if r["knob"] == knob]
         colour = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")[i % 8]     # red (C3) is for failures
-        for ax, (q, label) in zip(axes[i], quantities.items()):
+        for ax, (q, label) in zip(axes[i], quantities.items(), strict=True):
             x = [r["cpu_mean"] for r in sel]
             y = [_num(r[f"{q}_delta_over_se"]) for r in sel]
             ax.plot(x, y, "o-", color=colour, ms=5, clip_on=False)
             items = []
-            for r, xi, yi in zip(sel, x, y):
+            for r, xi, yi in zip(sel, x, y, strict=True):
                 n = r["n_failed"] + r["n_ok"]
                 if np.isfinite(yi):
                     text = _value(r["value"]) + ("*" if r.get("is_default") else "")

@@ -142,7 +142,7 @@ class EnsembleWriter:
     def _add_measurements(self, i, extract):
         nc = self.nc
         for name in FIT_VARIABLES:
-            nc[name][i] = _value(lambda e: e["fit"][name], extract)
+            nc[name][i] = _value(lambda e, key=name: e["fit"][key], extract)
         for j, pname in enumerate(self.point_names):
             p = extract["points"][pname]
             nc["extensive_stress"][i, j] = np.ravel(p["extensive_stress"])
