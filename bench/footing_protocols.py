@@ -13,6 +13,7 @@ differences). Writes <out dir>/<variant>/<seed>.npz in the run-file format (yade
 gains "protocol": variant name and "deposition_cpu_s"). Timing of each file: the footing stage is
 the variant's own, the deposition's is the shared one.
 """
+
 import copy
 import json
 import os
@@ -21,12 +22,12 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), os.pardir, "yade"))
 
-from yade import O  # noqa: E402
+import footing
+import record
+import scene_config
+import stages
 
-import footing  # noqa: E402
-import record  # noqa: E402
-import scene_config  # noqa: E402
-import stages  # noqa: E402
+from yade import O
 
 
 def merged(base, overrides):
@@ -61,8 +62,11 @@ def main(plan_path, seed, out_dir):
     with open(plan_path) as handle:
         plan = json.load(handle)
     for dep_name, dep_over in plan["depositions"].items():
-        users = {v: spec for v, spec in plan["variants"].items()
-                 if spec["deposition"] == dep_name and seed <= spec.get("max_seed", seed)}
+        users = {
+            v: spec
+            for v, spec in plan["variants"].items()
+            if spec["deposition"] == dep_name and seed <= spec.get("max_seed", seed)
+        }
         todo = {v: s for v, s in users.items() if not os.path.exists(os.path.join(out_dir, v, f"{seed}.npz"))}
         if not todo:
             continue
@@ -70,7 +74,7 @@ def main(plan_path, seed, out_dir):
         cfg, raw = checked(merged(plan["base"], dep_over), dep_name)
         scene = stages.Scene(cfg, seed)
         stages.build(scene)
-        if stages.deposition(scene):          # loading.switch_ke_ratio: friction on, settle
+        if stages.deposition(scene):  # loading.switch_ke_ratio: friction on, settle
             stages.friction_switch(scene)
             stages.settle(scene)
         dep_cpu = time.process_time() - scene.cpu0
@@ -93,12 +97,17 @@ def main(plan_path, seed, out_dir):
                 set_stiffness_ratio(spec["stiffness_ratio"])
             try:
                 footing.footing_stage(scene)
-            except Exception as err:              # a guard or not-converged stop: record, go on
+            except Exception as err:  # a guard or not-converged stop: record, go on
                 print(f"[protocols] {variant} seed {seed}: {err}", flush=True)
                 continue
             os.makedirs(os.path.join(out_dir, variant), exist_ok=True)
-            record.write(scene, raw_v, os.path.join(out_dir, variant, f"{seed}.npz"), preload,
-                         extra={"protocol": variant, "deposition": dep_name, "deposition_cpu_s": dep_cpu})
+            record.write(
+                scene,
+                raw_v,
+                os.path.join(out_dir, variant, f"{seed}.npz"),
+                preload,
+                extra={"protocol": variant, "deposition": dep_name, "deposition_cpu_s": dep_cpu},
+            )
 
 
 main(sys.argv[1], int(sys.argv[2]), sys.argv[3])

@@ -9,6 +9,7 @@ reference: the difference in units of its standard error, paired (same seeds, sa
 SE of the mean paired difference) over the seeds whose pre-load packing is identical to the
 reference's (at least 3), unpaired (combined SE) otherwise.
 """
+
 import hashlib
 import json
 import sys
@@ -17,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-from granular.extraction import extract_run  # noqa: E402
-from granular.runfile import read_run  # noqa: E402
+from granular.extraction import extract_run
+from granular.runfile import read_run
 
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81}
 PROFILE = {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.02, "surface_clearance": 0.04}
@@ -32,11 +33,18 @@ def quantities(run, meas):
     e = extract_run(run, meas, SIMULATION)
     foot = run.meta["footing"]
     stages = {s["name"]: s for s in run.meta["stages"]}
-    out = {"settlement_mm": 1e3 * foot["settlement"], "force_z": foot["force"][1], "force_x": foot["force"][0],
-           "porosity": e["fit"]["porosity"], "H": e["fit"]["H"], "K0": e["fit"]["K0"],
-           "footing_steps": stages["footing"]["iterations"], "deposition_steps": stages["deposition"]["iterations"],
-           "footing_cpu_s": run.meta["timing"]["footing"]["cpu_s"],
-           "deposition_cpu_s": run.meta.get("deposition_cpu_s", run.meta["timing"]["deposition"]["cpu_s"])}
+    out = {
+        "settlement_mm": 1e3 * foot["settlement"],
+        "force_z": foot["force"][1],
+        "force_x": foot["force"][0],
+        "porosity": e["fit"]["porosity"],
+        "H": e["fit"]["H"],
+        "K0": e["fit"]["K0"],
+        "footing_steps": stages["footing"]["iterations"],
+        "deposition_steps": stages["deposition"]["iterations"],
+        "footing_cpu_s": run.meta["timing"]["footing"]["cpu_s"],
+        "deposition_cpu_s": run.meta.get("deposition_cpu_s", run.meta["timing"]["deposition"]["cpu_s"]),
+    }
     for name, p in e["points"].items():
         if name.endswith("_m"):
             continue
@@ -64,13 +72,18 @@ def load(out_dir, meas):
 
 
 def main(out_dir, reference, points_path=None):
-    points = json.loads(Path(points_path).read_text()) if points_path else {
-        "O": [0.0, 0.095], "A": [0.08, 0.095], "B": [0.15, 0.095]}
+    points = (
+        json.loads(Path(points_path).read_text())
+        if points_path
+        else {"O": [0.0, 0.095], "A": [0.08, 0.095], "B": [0.15, 0.095]}
+    )
     table = load(out_dir, measurement(points))
     ref = table[reference]
     keys = list(next(iter(ref.values()))[0])
-    print(f"# {out_dir}: reference {reference}; mean ± SE (M packings); Δ/SE against the reference "
-          "(p = paired on shared depositions, u = unpaired)")
+    print(
+        f"# {out_dir}: reference {reference}; mean ± SE (M packings); Δ/SE against the reference "
+        "(p = paired on shared depositions, u = unpaired)"
+    )
     for variant, rows in table.items():
         seeds = sorted(rows)
         if not seeds:
@@ -85,7 +98,9 @@ def main(out_dir, reference, points_path=None):
                 if len(paired) >= 3:
                     d = np.array([rows[s][0][k] - ref[s][0][k] for s in paired])
                     dse = d.std(ddof=1) / np.sqrt(len(d)) if len(d) > 1 else float("nan")
-                    line += f"   Δ = {d.mean():+.4g} ({d.mean() / dse if dse > 0 else float('nan'):+.2f} SE p, M={len(d)})"
+                    line += (
+                        f"   Δ = {d.mean():+.4g} ({d.mean() / dse if dse > 0 else float('nan'):+.2f} SE p, M={len(d)})"
+                    )
                 else:
                     r = np.array([ref[s][0][k] for s in ref], float)
                     cse = np.hypot(se, r.std(ddof=1) / np.sqrt(len(r)))
@@ -93,8 +108,23 @@ def main(out_dir, reference, points_path=None):
             print(line)
 
 
-def markdown(out_dir, reference, keys=("settlement_mm", "force_x", "porosity", "H", "K0", "Szz(O)", "Sxz(A)",
-                                      "footing_steps", "deposition_steps", "footing_cpu_s", "deposition_cpu_s")):
+def markdown(
+    out_dir,
+    reference,
+    keys=(
+        "settlement_mm",
+        "force_x",
+        "porosity",
+        "H",
+        "K0",
+        "Szz(O)",
+        "Sxz(A)",
+        "footing_steps",
+        "deposition_steps",
+        "footing_cpu_s",
+        "deposition_cpu_s",
+    ),
+):
     """One markdown row per variant: mean ± SE, and Δ/SE against the reference (p paired, u unpaired)."""
     table = load(out_dir, measurement({"O": [0.0, 0.095], "A": [0.08, 0.095], "B": [0.15, 0.095]}))
     ref = table[reference]

@@ -1,6 +1,7 @@
 """YADE's raw rate on a dense packing: rebuild a settled run file's disks (same materials, disk
 masses, engines as yade/scene.py) and run `steps` steps in one O.run with no Python checks.
 Usage: yade -n -x -j1 bench/raw_rate.py <scene.json> <run.npz> <steps>   (prints one JSON line)"""
+
 import json
 import math
 import os
@@ -9,20 +10,24 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), os.pardir, "yade"))
 
-import numpy as np  # noqa: E402
-from yade import O, utils  # noqa: E402
-from yade.wrapper import FrictMat  # noqa: E402
+import disks
+import numpy as np
+import scene_config
+import stages
+from yade.wrapper import FrictMat
 
-import disks  # noqa: E402
-import scene_config  # noqa: E402
-import stages  # noqa: E402
+from yade import O, utils
 
 cfg, _ = scene_config.load(sys.argv[1])
 data = np.load(sys.argv[2], allow_pickle=False)
 steps = int(sys.argv[3])
 scene = stages.Scene(cfg, 0)
-mat = dict(young=cfg["young_modulus"], poisson=cfg["stiffness_ratio"], density=cfg["density"],
-           frictionAngle=math.radians(cfg["deposition"]["friction_deg"]))
+mat = dict(
+    young=cfg["young_modulus"],
+    poisson=cfg["stiffness_ratio"],
+    density=cfg["density"],
+    frictionAngle=math.radians(cfg["deposition"]["friction_deg"]),
+)
 gm = O.materials.append(FrictMat(label="grains", **mat))
 wm = O.materials.append(FrictMat(label="walls", **mat))
 half = cfg["box_width"] / 2
@@ -34,11 +39,21 @@ for x, h, r in zip(data["x"], data["h"], data["r"], strict=True):
     O.bodies.append(b)
 O.dt = disks.time_step(cfg, data["r"])
 O.engines = stages.engines(scene)
-O.run(200, True)                      # contacts form, collider settles
+O.run(200, True)  # contacts form, collider settles
 cpu0, wall0 = time.process_time(), time.perf_counter()
 O.run(steps, True)
 cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
 n = len(data["x"])
-print(json.dumps({"n": n, "steps": steps, "cpu_s": cpu, "wall_s": wall,
-                  "particle_steps_per_cpu_s": n * steps / cpu,
-                  "contacts": O.interactions.countReal()}), flush=True)
+print(
+    json.dumps(
+        {
+            "n": n,
+            "steps": steps,
+            "cpu_s": cpu,
+            "wall_s": wall,
+            "particle_steps_per_cpu_s": n * steps / cpu,
+            "contacts": O.interactions.countReal(),
+        }
+    ),
+    flush=True,
+)

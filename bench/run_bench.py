@@ -5,6 +5,7 @@
 Runs YADE (one process at a time, -j1, isolated network) and a real Snakemake run on a bench config
 in a scratch directory; prints one line per figure: `name: value ... ratio ...`; writes the figures
 as JSON to <workdir>/bench.json. See bench/README.md."""
+
 import argparse
 import json
 import math
@@ -21,19 +22,36 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 PY = sys.executable
 YADE = ["unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
-GRAINS = {"mean_diameter": 0.01, "diameter_spread": 0.05, "young_modulus": 1.0e10, "stiffness_ratio": 0.5,
-          "density": 2600.0, "gravity": 9.81, "progress_interval_s": 60.0}
+GRAINS = {
+    "mean_diameter": 0.01,
+    "diameter_spread": 0.05,
+    "young_modulus": 1.0e10,
+    "stiffness_ratio": 0.5,
+    "density": 2600.0,
+    "gravity": 9.81,
+    "progress_interval_s": 60.0,
+}
 CASE1 = {"deposition": {"friction_deg": 30.0}}
 # The plain protocol of issue 5, as scene config values of the same builder
-PLAIN = {"deposition": {"start": "makecloud", "cloud_height_factor": 2.0, "damping": 0.2, "damp_gravity": True,
-                        "settle_damping": 0.2, "max_time": 20.0},
-         "time_step": {"mode": "pwave", "pwave_factor": 0.5},
-         "equilibrium": {"check_interval": 1000}}
-CASE2 = {"deposition": {"friction_deg": 0.0},
-         "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0}}
+PLAIN = {
+    "deposition": {
+        "start": "makecloud",
+        "cloud_height_factor": 2.0,
+        "damping": 0.2,
+        "damp_gravity": True,
+        "settle_damping": 0.2,
+        "max_time": 20.0,
+    },
+    "time_step": {"mode": "pwave", "pwave_factor": 0.5},
+    "equilibrium": {"check_interval": 1000},
+}
+CASE2 = {
+    "deposition": {"friction_deg": 0.0},
+    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0},
+}
 BANDS = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
 RESULTS = {}
-BENCH_STUDY = "bench"                   # the bench configs' study: their Snakemake runs write here
+BENCH_STUDY = "bench"  # the bench configs' study: their Snakemake runs write here
 BENCH_RESULTS = f"results/{BENCH_STUDY}"  # (under each Snakemake work dir, e.g. <workdir>/smk/)
 
 
@@ -89,14 +107,28 @@ def packing_cost(work, n, width, seed, plain_too=True):
     """(1) and (3): one Case 1 packing with each protocol."""
     prod_cfg = scene(n, width, CASE1)
     meta_p, wall_p, cpu_p = run_yade(prod_cfg, seed, work / f"product_{n}.npz")
-    line = {"product": {"wall_s": wall_p, "cpu_s": cpu_p, "steps": steps_of(meta_p), "dt": meta_p["dt"],
-                        "sim_time": meta_p["stages"][0]["sim_time"], "cloud_height": meta_p["cloud_height"],
-                        "meta": meta_p}}
+    line = {
+        "product": {
+            "wall_s": wall_p,
+            "cpu_s": cpu_p,
+            "steps": steps_of(meta_p),
+            "dt": meta_p["dt"],
+            "sim_time": meta_p["stages"][0]["sim_time"],
+            "cloud_height": meta_p["cloud_height"],
+            "meta": meta_p,
+        }
+    }
     if plain_too:
         meta_q, wall_q, cpu_q = run_yade(scene(n, width, CASE1, PLAIN), seed, work / f"plain_{n}.npz")
-        line["plain"] = {"wall_s": wall_q, "cpu_s": cpu_q, "steps": steps_of(meta_q), "dt": meta_q["dt"],
-                         "sim_time": meta_q["stages"][0]["sim_time"], "cloud_height": meta_q["cloud_height"],
-                         "meta": meta_q}
+        line["plain"] = {
+            "wall_s": wall_q,
+            "cpu_s": cpu_q,
+            "steps": steps_of(meta_q),
+            "dt": meta_q["dt"],
+            "sim_time": meta_q["stages"][0]["sim_time"],
+            "cloud_height": meta_q["cloud_height"],
+            "meta": meta_q,
+        }
     return line
 
 
@@ -115,30 +147,57 @@ def item_floor(work, n, cost):
         fall = max(c["cloud_height"] - H, 0.0)
         t_ff = math.sqrt(2 * fall / GRAINS["gravity"])
         floor = t_ff / c["dt"]
-        say(f"3.steps_vs_floor.{proto}", f"{c['steps']} steps, free-fall floor {floor:.0f} steps "
+        say(
+            f"3.steps_vs_floor.{proto}",
+            f"{c['steps']} steps, free-fall floor {floor:.0f} steps "
             f"(cloud {c['cloud_height']:.3f} m -> H {H:.3f} m, t_ff {t_ff:.3f} s, dt {c['dt']:.3g} s); "
-            f"ratio {c['steps'] / floor:.2f} (target <= 2)", steps=c["steps"], floor=floor,
-            ratio=c["steps"] / floor)
+            f"ratio {c['steps'] / floor:.2f} (target <= 2)",
+            steps=c["steps"],
+            floor=floor,
+            ratio=c["steps"] / floor,
+        )
 
 
 def bench_config(n, width, seeds, protocols=(("bench_product", {}), ("bench_plain", PLAIN))):
     meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10]}, "mirror": False, "profile": BANDS}
-    return {"study": BENCH_STUDY, "yade": {"executable": "yade", "isolate_network": True, "retries": 0},
-            "scenes": {name: {"case": 1, "seeds": {"first": 1, "count": seeds},
-                              "simulation": scene(n, width, CASE1, extra), "measurement": meas}
-                       for name, extra in protocols}}
+    return {
+        "study": BENCH_STUDY,
+        "yade": {"executable": "yade", "isolate_network": True, "retries": 0},
+        "scenes": {
+            name: {
+                "case": 1,
+                "seeds": {"first": 1, "count": seeds},
+                "simulation": scene(n, width, CASE1, extra),
+                "measurement": meas,
+            }
+            for name, extra in protocols
+        },
+    }
 
 
 def run_snakemake(smk, cfg, scenes):
     """A real Snakemake run (one core) of the bench config in smk; returns (wall s, datasets)."""
     import xarray as xr
     import yaml
+
     smk.mkdir(exist_ok=True)
     cfg_path = smk / "bench.yaml"
     cfg_path.write_text(yaml.safe_dump(cfg))
     targets = [f"{BENCH_RESULTS}/{s}/ensemble.nc" for s in scenes]
-    cmd = [str(Path(PY).parent / "snakemake"), *targets, "-s", str(REPO / "Snakefile"), "--directory", str(smk),
-           "--cores", "1", "--workflow-profile", "none", "--configfile", str(cfg_path)]
+    cmd = [
+        str(Path(PY).parent / "snakemake"),
+        *targets,
+        "-s",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(smk),
+        "--cores",
+        "1",
+        "--workflow-profile",
+        "none",
+        "--configfile",
+        str(cfg_path),
+    ]
     w0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=smk)
     smk_wall = time.perf_counter() - w0
@@ -171,20 +230,35 @@ def report_overhead(name, smk, smk_wall, ds):
     yade_wall = scene_wall + startup * runs
     tsv = {}
     for kind in ("simulate", "extract"):
-        tsv[kind] = sum(float(line.split("\t")[0]) for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/{kind}/*.tsv")
-                        for line in f.read_text().splitlines()[1:])
-    tsv["gather"] = sum(float(f.read_text().splitlines()[1].split("\t")[0])
-                        for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/gather.tsv"))
+        tsv[kind] = sum(
+            float(line.split("\t")[0])
+            for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/{kind}/*.tsv")
+            for line in f.read_text().splitlines()[1:]
+        )
+    tsv["gather"] = sum(
+        float(f.read_text().splitlines()[1].split("\t")[0])
+        for f in smk.glob(f"{BENCH_RESULTS}/*/benchmarks/gather.tsv")
+    )
     overhead = smk_wall - yade_wall
-    say(name, f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
+    say(
+        name,
+        f"snakemake wall {smk_wall:.1f} s for {runs} runs, YADE wall {yade_wall:.1f} s; "
         f"per run: YADE {yade_wall / runs:.2f} s (start-up {startup:.2f} s + scene {scene_wall / runs:.2f} s), "
         f"extraction {tsv['extract'] / runs:.2f} s, gather {tsv['gather'] / runs:.3f} s, simulate-job "
         f"wrapper {(tsv['simulate'] - yade_wall) / runs:.2f} s, all non-YADE {overhead / runs:.2f} s; "
         f"ratio {overhead / yade_wall:.3f} (target <= 0.05); counting YADE's start-up as overhead too "
         f"{(smk_wall - scene_wall) / scene_wall:.3f}",
-        snakemake_wall=smk_wall, yade_wall=yade_wall, yade_startup_s=startup, scene_wall=scene_wall,
-        runs=runs, extract_s=tsv["extract"], gather_s=tsv["gather"], simulate_job_s=tsv["simulate"],
-        ratio=overhead / yade_wall, ratio_with_startup=(smk_wall - scene_wall) / scene_wall)
+        snakemake_wall=smk_wall,
+        yade_wall=yade_wall,
+        yade_startup_s=startup,
+        scene_wall=scene_wall,
+        runs=runs,
+        extract_s=tsv["extract"],
+        gather_s=tsv["gather"],
+        simulate_job_s=tsv["simulate"],
+        ratio=overhead / yade_wall,
+        ratio_with_startup=(smk_wall - scene_wall) / scene_wall,
+    )
 
 
 def item_overhead_full_size(work, n, width, seeds):
@@ -198,21 +272,30 @@ def item_ensemble(work, n, width, seeds):
     """(2) faithfulness and (5) overhead from one real Snakemake run of both protocols."""
     smk = work / "smk"
     smk_wall, ds = run_snakemake(smk, bench_config(n, width, seeds), ["bench_product", "bench_plain"])
-    for label, get in (("porosity", lambda d: d["porosity"].values),
-                       ("H", lambda d: d["H"].values),
-                       ("K0", lambda d: d["K0"].values),
-                       ("Sigma_zz_O", lambda d: d["extensive_stress"].sel(point="O", component="zz").values),
-                       ("steps", lambda d: d["iterations"].values),
-                       ("cpu_s", lambda d: d["cpu_time"].values)):
+    for label, get in (
+        ("porosity", lambda d: d["porosity"].values),
+        ("H", lambda d: d["H"].values),
+        ("K0", lambda d: d["K0"].values),
+        ("Sigma_zz_O", lambda d: d["extensive_stress"].sel(point="O", component="zz").values),
+        ("steps", lambda d: d["iterations"].values),
+        ("cpu_s", lambda d: d["cpu_time"].values),
+    ):
         a, b = (np.asarray(get(ds[s]), float) for s in ("bench_product", "bench_plain"))
         se_a, se_b = a.std(ddof=1) / math.sqrt(len(a)), b.std(ddof=1) / math.sqrt(len(b))
         se = math.hypot(se_a, se_b)
         z = (a.mean() - b.mean()) / se if se > 0 else float("nan")
         tag = "faithfulness" if label not in ("steps", "cpu_s") else "ensemble_cost"
         extra = "(target |d| <= 1 SE)" if tag == "faithfulness" else f"plain/product {b.mean() / a.mean():.2f}"
-        say(f"2.{tag}.{label}", f"product {a.mean():.5g} ± {se_a:.2g}, plain {b.mean():.5g} ± {se_b:.2g} "
+        say(
+            f"2.{tag}.{label}",
+            f"product {a.mean():.5g} ± {se_a:.2g}, plain {b.mean():.5g} ± {se_b:.2g} "
             f"(M = {len(a)}, {len(b)}); difference {z:+.2f} SE {extra}",
-            product=a.mean(), product_se=se_a, plain=b.mean(), plain_se=se_b, diff_in_se=z)
+            product=a.mean(),
+            product_se=se_a,
+            plain=b.mean(),
+            plain_se=se_b,
+            diff_in_se=z,
+        )
     report_overhead(f"5.pipeline_overhead.N{n}", smk, smk_wall, ds)
     return smk
 
@@ -221,13 +304,23 @@ def item_raw_rate(work, n, width, cost):
     """(4) particle-steps per CPU second: product scene (deposition) vs a settled packing with no checks."""
     c = cost["product"]
     prod_rate = n * c["steps"] / c["meta"]["timing"]["deposition"]["cpu_s"]
-    out, _, _ = run_yade(scene(n, width, CASE1), 0, work / f"raw_{n}.npz", script=REPO / "bench" / "raw_rate.py",
-                         extra=[str(work / f"product_{n}.npz"), str(max(2000, 10_000_000 // n))])
+    out, _, _ = run_yade(
+        scene(n, width, CASE1),
+        0,
+        work / f"raw_{n}.npz",
+        script=REPO / "bench" / "raw_rate.py",
+        extra=[str(work / f"product_{n}.npz"), str(max(2000, 10_000_000 // n))],
+    )
     raw = json.loads(out.strip().splitlines()[-1])
-    say("4.yade_rate", f"product deposition {prod_rate:.3g} particle-steps/CPU-s, raw dense packing "
+    say(
+        "4.yade_rate",
+        f"product deposition {prod_rate:.3g} particle-steps/CPU-s, raw dense packing "
         f"{raw['particle_steps_per_cpu_s']:.3g} (N = {n}, {raw['steps']} steps, {raw['contacts']} contacts); "
         f"ratio {prod_rate / raw['particle_steps_per_cpu_s']:.2f} (target >= 0.8)",
-        product=prod_rate, raw=raw["particle_steps_per_cpu_s"], ratio=prod_rate / raw["particle_steps_per_cpu_s"])
+        product=prod_rate,
+        raw=raw["particle_steps_per_cpu_s"],
+        ratio=prod_rate / raw["particle_steps_per_cpu_s"],
+    )
 
 
 GATHER_CHILD = r"""
@@ -250,8 +343,8 @@ def item_gather(work, sizes, template_run, simulation):
     sys.path.insert(0, str(REPO / "workflow" / "scripts"))
     from granular.extraction import extract_run
     from granular.runfile import read_run
-    meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10], "A": [0.05, 0.10]}, "mirror": True,
-            "profile": BANDS}
+
+    meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10], "A": [0.05, 0.10]}, "mirror": True, "profile": BANDS}
     base = extract_run(read_run(template_run), meas, simulation)
     size_kb = len(json.dumps(base)) / 1024
     rows = []
@@ -266,19 +359,30 @@ def item_gather(work, sizes, template_run, simulation):
             for p in e["points"].values():
                 p["extensive_stress"] = (np.asarray(p["extensive_stress"]) * rng.exponential()).tolist()
             (d / f"{seed}.json").write_text(json.dumps(e))
-        proc = subprocess.run([PY, "-c", GATHER_CHILD.format(scripts=REPO / "workflow" / "scripts"), str(d),
-                               json.dumps(meas)], capture_output=True, text=True)
+        proc = subprocess.run(
+            [PY, "-c", GATHER_CHILD.format(scripts=REPO / "workflow" / "scripts"), str(d), json.dumps(meas)],
+            capture_output=True,
+            text=True,
+        )
         if proc.returncode:
             raise RuntimeError(proc.stderr[-2000:])
         rows.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-        say(f"6.gather.{n}", f"{n} extracts ({size_kb:.0f} kB each, {len(base['points'])} points, "
+        say(
+            f"6.gather.{n}",
+            f"{n} extracts ({size_kb:.0f} kB each, {len(base['points'])} points, "
             f"{len(base['profile']['h'])} bins): {rows[-1]['wall_s']:.2f} s, peak RSS {rows[-1]['max_rss_mb']:.0f} MB",
-            **rows[-1])
+            **rows[-1],
+        )
     a, b = rows[0], rows[-1]
-    say("6.gather.scaling", f"time ×{b['wall_s'] / a['wall_s']:.1f} for runs ×{b['n'] / a['n']:.0f} "
+    say(
+        "6.gather.scaling",
+        f"time ×{b['wall_s'] / a['wall_s']:.1f} for runs ×{b['n'] / a['n']:.0f} "
         f"(linear = ×{b['n'] / a['n']:.0f}); peak RSS ×{b['max_rss_mb'] / a['max_rss_mb']:.2f} "
         f"(flat = ×1, target < 1024 MB at {b['n']})",
-        time_ratio=b["wall_s"] / a["wall_s"], rss_ratio=b["max_rss_mb"] / a["max_rss_mb"], rss_mb=b["max_rss_mb"])
+        time_ratio=b["wall_s"] / a["wall_s"],
+        rss_ratio=b["max_rss_mb"] / a["max_rss_mb"],
+        rss_mb=b["max_rss_mb"],
+    )
 
 
 def item_scaling(work, ns, column_width_per_n, known):
@@ -292,29 +396,47 @@ def item_scaling(work, ns, column_width_per_n, known):
         cpu[n] = c
     x, y = np.log(list(cpu)), np.log(list(cpu.values()))
     slope = np.polyfit(x, y, 1)[0]
-    say("7.cost_vs_N", ", ".join(f"N={n}: {c:.1f} CPU-s" for n, c in cpu.items())
-        + f"; fitted exponent {slope:.2f} (L ∝ N, same column height)", cpu=cpu, exponent=slope)
+    say(
+        "7.cost_vs_N",
+        ", ".join(f"N={n}: {c:.1f} CPU-s" for n, c in cpu.items())
+        + f"; fitted exponent {slope:.2f} (L ∝ N, same column height)",
+        cpu=cpu,
+        exponent=slope,
+    )
 
 
 def item_case2(work, n, width):
     meta, wall, cpu = run_yade(scene(n, width, CASE2), 1, work / f"case2_{n}.npz")
-    say("8.case2_packing", f"N={n}, L={width} m: {cpu:.1f} CPU-s, {wall:.1f} s wall, deposition "
-        f"{steps_of(meta)} + footing {steps_of(meta, 'footing')} steps", cpu_s=cpu, n=n,
-        steps_dep=steps_of(meta), steps_footing=steps_of(meta, "footing"))
+    say(
+        "8.case2_packing",
+        f"N={n}, L={width} m: {cpu:.1f} CPU-s, {wall:.1f} s wall, deposition "
+        f"{steps_of(meta)} + footing {steps_of(meta, 'footing')} steps",
+        cpu_s=cpu,
+        n=n,
+        steps_dep=steps_of(meta),
+        steps_footing=steps_of(meta, "footing"),
+    )
     return cpu
 
 
 def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio, exponent):
     import yaml
+
     paper = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())["scenes"]
-    c2_5000 = c2_cpu * (5000 / c2_n) ** exponent      # ∝ N underestimated it 3× (RESULTS.md)
+    c2_5000 = c2_cpu * (5000 / c2_n) ** exponent  # ∝ N underestimated it 3× (RESULTS.md)
     m1, m2 = paper["case1"]["seeds"]["count"], paper["case2"]["seeds"]["count"]
     n_pack = paper["packing"]["simulation"]["n_particles"]
     c_pack = c1_5000 * n_pack / 5000
     total = (m1 * c1_5000 + m2 * c2_5000 + c_pack) * (1 + max(overhead_ratio, 0)) / 3600
-    say("8.paper_core_hours", f"Case 1 {m1} × {c1_5000:.0f} s + Case 2 {m2} × {c2_5000:.0f} s (scaled ×{(5000 / c2_n) ** exponent:.1f} "
+    say(
+        "8.paper_core_hours",
+        f"Case 1 {m1} × {c1_5000:.0f} s + Case 2 {m2} × {c2_5000:.0f} s (scaled ×{(5000 / c2_n) ** exponent:.1f} "
         f"from N={c2_n} with the fitted exponent {exponent:.2f}) + packing sample N={n_pack} {c_pack:.0f} s (scaled ∝ N), × (1 + overhead "
-        f"{overhead_ratio:.3f}) = {total:.0f} core-hours", core_hours=total, case1_s=c1_5000, case2_s=c2_5000)
+        f"{overhead_ratio:.3f}) = {total:.0f} core-hours",
+        core_hours=total,
+        case1_s=c1_5000,
+        case2_s=c2_5000,
+    )
 
 
 def main():
@@ -329,12 +451,15 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     q = args.quick
     n1 = args.packing_n or (1000 if q else 5000)
-    width1 = n1 / 5000                     # L ∝ N: the column stays ≈ 0.5 m high like N = 5000, L = 1 m
+    width1 = n1 / 5000  # L ∝ N: the column stays ≈ 0.5 m high like N = 5000, L = 1 m
     seeds = args.seeds or (3 if q else 12)
-    ens_n, ens_width = (300, 0.15) if q else (1000, 0.2)   # full: column ≈ 0.5 m as at N = 5000, L = 1 m
+    ens_n, ens_width = (300, 0.15) if q else (1000, 0.2)  # full: column ≈ 0.5 m as at N = 5000, L = 1 m
     t0 = time.perf_counter()
-    print(f"# bench {'--quick ' if q else ''}workdir={work} packing N={n1} L={width1} ensemble N={ens_n} "
-          f"L={ens_width} seeds={seeds} per protocol; {time.strftime('%Y-%m-%d %H:%M')}", flush=True)
+    print(
+        f"# bench {'--quick ' if q else ''}workdir={work} packing N={n1} L={width1} ensemble N={ens_n} "
+        f"L={ens_width} seeds={seeds} per protocol; {time.strftime('%Y-%m-%d %H:%M')}",
+        flush=True,
+    )
 
     if args.skip_packing:
         cost = {}
@@ -348,9 +473,13 @@ def main():
     ns = [300, 600, 1000] if q else [1250, 2500, 5000]
     item_scaling(work, ns, 1 / 5000, {n1: cost["product"]["cpu_s"]} if cost else {})
     run_file = next((smk / BENCH_RESULTS / "bench_product" / "runs").glob("*.npz"))
-    item_gather(work, [100, 1000] if q else [1000, 10000], run_file,
-                {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": ens_width})
-    c2_n, c2_width = (300, 0.15) if q else (1250, 0.25)     # full: column ≈ 0.5 m as at N = 5000
+    item_gather(
+        work,
+        [100, 1000] if q else [1000, 10000],
+        run_file,
+        {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": ens_width},
+    )
+    c2_n, c2_width = (300, 0.15) if q else (1250, 0.25)  # full: column ≈ 0.5 m as at N = 5000
     c2 = item_case2(work, c2_n, c2_width)
     fit = RESULTS["7.cost_vs_N"]
     c1_5000 = fit["cpu"].get(5000) or max(fit["cpu"].items())[1] * (5000 / max(fit["cpu"])) ** fit["exponent"]
@@ -363,12 +492,19 @@ def main():
 
 def report_packing(work, n1, width1, cost):
     p, b = cost["product"], cost["plain"]
-    say("1.case1_packing_cost", f"N={n1} L={width1} m: product {p['cpu_s']:.1f} CPU-s / {p['wall_s']:.1f} s wall, "
+    say(
+        "1.case1_packing_cost",
+        f"N={n1} L={width1} m: product {p['cpu_s']:.1f} CPU-s / {p['wall_s']:.1f} s wall, "
         f"{p['steps']} steps (dt {p['dt']:.3g}); plain {b['cpu_s']:.1f} CPU-s / {b['wall_s']:.1f} s wall, "
         f"{b['steps']} steps (dt {b['dt']:.3g}); speed-up {b['cpu_s'] / p['cpu_s']:.2f}× CPU, "
         f"{b['wall_s'] / p['wall_s']:.2f}× wall (target >= 20)",
-        product_cpu=p["cpu_s"], plain_cpu=b["cpu_s"], product_steps=p["steps"], plain_steps=b["steps"],
-        speedup_cpu=b["cpu_s"] / p["cpu_s"], speedup_wall=b["wall_s"] / p["wall_s"])
+        product_cpu=p["cpu_s"],
+        plain_cpu=b["cpu_s"],
+        product_steps=p["steps"],
+        plain_steps=b["steps"],
+        speedup_cpu=b["cpu_s"] / p["cpu_s"],
+        speedup_wall=b["wall_s"] / p["wall_s"],
+    )
     item_floor(work, n1, cost)
     item_raw_rate(work, n1, width1, cost)
 

@@ -1,4 +1,5 @@
 """Run yade/scene.py on a config dict (real YADE, isolated network) and load its run file."""
+
 import json
 import shutil
 import subprocess
@@ -22,8 +23,9 @@ def run_scene(cfg, seed, directory, name="scene"):
     cfg_path = directory / f"{name}.json"
     cfg_path.write_text(json.dumps(dict(cfg, name=name)))
     out = directory / f"{name}-{seed}.npz"
-    proc = subprocess.run(YADE + [str(SCENE), str(cfg_path), str(seed), str(out)],
-                          capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        YADE + [str(SCENE), str(cfg_path), str(seed), str(out)], capture_output=True, text=True, timeout=600
+    )
     return proc, out
 
 

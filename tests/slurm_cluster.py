@@ -9,6 +9,7 @@ use `cluster.env()` as the environment of anything that talks to it.
 
 The configuration is the one in ../shared/NOTES.md that was checked on this machine.
 """
+
 import ctypes
 import os
 import pwd
@@ -28,11 +29,9 @@ def unavailable_reason():
     """Why a cluster cannot be brought up here, or None if it can."""
     if os.geteuid() != 0:
         return "the one-node SLURM cluster needs root (slurmd runs as root, munged as user munge)"
-    missing = [p for p in PACKAGES
-               if subprocess.run(["dpkg", "-s", p], capture_output=True).returncode != 0]
+    missing = [p for p in PACKAGES if subprocess.run(["dpkg", "-s", p], capture_output=True).returncode != 0]
     if missing:
-        return (f"Debian packages {' '.join(missing)} not installed "
-                "(tools/install.sh test installs them)")
+        return f"Debian packages {' '.join(missing)} not installed (tools/install.sh test installs them)"
     for exe in ("munged", "mungekey", "slurmctld", "slurmd", "sbatch", "squeue", "sinfo"):
         if not _which(exe):
             return f"{exe} not found although {' '.join(PACKAGES)} are installed"
@@ -86,8 +85,9 @@ class Cluster:
             self._start_munge()
             self._write_conf()
             self._start("slurmctld", [_which("slurmctld"), "-D", "-f", str(self.conf)])
-            self._wait(lambda: "is UP" in self.run("scontrol", "ping", check=False).stdout,
-                       "slurmctld answering scontrol ping")
+            self._wait(
+                lambda: "is UP" in self.run("scontrol", "ping", check=False).stdout, "slurmctld answering scontrol ping"
+            )
             self._start("slurmd", [_which("slurmd"), "-D", "-N", "localhost", "-f", str(self.conf)])
             self._wait(self._node_idle, "the node idle in sinfo")
         except BaseException:
@@ -102,59 +102,74 @@ class Cluster:
         mdir.chmod(0o755)  # munged wants its socket directory executable by all (clients connect)
         key = mdir / "munge.key"
         # a private key: the machine's /etc/munge/munge.key (if any) is neither needed nor changed
-        subprocess.run([_which("mungekey"), "--create", f"--keyfile={key}"], check=True,
-                       capture_output=True, timeout=30)
+        subprocess.run(
+            [_which("mungekey"), "--create", f"--keyfile={key}"], check=True, capture_output=True, timeout=30
+        )
         for path in (mdir, key):
             os.chown(path, munge.pw_uid, munge.pw_gid)
         key.chmod(0o600)
         self.munge_socket = mdir / "munge.socket"
-        self._start("munged", [_which("munged"), "--foreground", f"--socket={self.munge_socket}",
-                               f"--key-file={key}", f"--pid-file={mdir / 'munged.pid'}",
-                               f"--log-file={mdir / 'munged.log'}", f"--seed-file={mdir / 'munged.seed'}"],
-                    user=munge.pw_uid, group=munge.pw_gid)
+        self._start(
+            "munged",
+            [
+                _which("munged"),
+                "--foreground",
+                f"--socket={self.munge_socket}",
+                f"--key-file={key}",
+                f"--pid-file={mdir / 'munged.pid'}",
+                f"--log-file={mdir / 'munged.log'}",
+                f"--seed-file={mdir / 'munged.seed'}",
+            ],
+            user=munge.pw_uid,
+            group=munge.pw_gid,
+        )
         self._wait(lambda: self.munge_socket.exists(), "the munge socket")
 
     def _write_conf(self):
         for sub in ("state", "spool"):
             (self.root / sub).mkdir()
         r = self.root
-        self.conf.write_text("\n".join([
-            "# one-node test cluster (tests/slurm_cluster.py); settings from ../shared/NOTES.md",
-            "ClusterName=snaketest",
-            "SlurmctldHost=localhost",
-            f"SlurmctldPort={_free_port()}",
-            f"SlurmdPort={_free_port()}",
-            "SlurmUser=root",
-            "AuthType=auth/munge",
-            "CredType=cred/munge",
-            f"AuthInfo=socket={self.munge_socket}",
-            f"StateSaveLocation={r / 'state'}",
-            f"SlurmdSpoolDir={r / 'spool'}",
-            f"SlurmctldPidFile={r / 'slurmctld.pid'}",
-            f"SlurmdPidFile={r / 'slurmd.pid'}",
-            f"SlurmctldLogFile={r / 'slurmctld.log'}",
-            f"SlurmdLogFile={r / 'slurmd.log'}",
-            f"PlugStackConfig={r / 'plugstack.conf'}",
-            "AccountingStorageType=accounting_storage/none",
-            "JobAcctGatherType=jobacct_gather/none",
-            "JobCompType=jobcomp/none",
-            "ProctrackType=proctrack/linuxproc",
-            "TaskPlugin=task/none",
-            "SelectType=select/cons_tres",
-            "SelectTypeParameters=CR_Core_Memory",
-            "SchedulerType=sched/backfill",
-            "MpiDefault=none",
-            # finished jobs stay visible to squeue for 10 min: the status check without accounting
-            "MinJobAge=600",
-            "ReturnToService=2",
-            "KillWait=5",
-            "InactiveLimit=0",
-            # leave some memory to the OS: slurmd drains a node that reports less than configured
-            f"NodeName=localhost NodeAddr=127.0.0.1 CPUs={os.cpu_count()} "
-            f"RealMemory={int(_memory_mb() * 0.9)} State=UNKNOWN",
-            "PartitionName=test Nodes=localhost Default=YES MaxTime=INFINITE State=UP",
-            "",
-        ]))
+        self.conf.write_text(
+            "\n".join(
+                [
+                    "# one-node test cluster (tests/slurm_cluster.py); settings from ../shared/NOTES.md",
+                    "ClusterName=snaketest",
+                    "SlurmctldHost=localhost",
+                    f"SlurmctldPort={_free_port()}",
+                    f"SlurmdPort={_free_port()}",
+                    "SlurmUser=root",
+                    "AuthType=auth/munge",
+                    "CredType=cred/munge",
+                    f"AuthInfo=socket={self.munge_socket}",
+                    f"StateSaveLocation={r / 'state'}",
+                    f"SlurmdSpoolDir={r / 'spool'}",
+                    f"SlurmctldPidFile={r / 'slurmctld.pid'}",
+                    f"SlurmdPidFile={r / 'slurmd.pid'}",
+                    f"SlurmctldLogFile={r / 'slurmctld.log'}",
+                    f"SlurmdLogFile={r / 'slurmd.log'}",
+                    f"PlugStackConfig={r / 'plugstack.conf'}",
+                    "AccountingStorageType=accounting_storage/none",
+                    "JobAcctGatherType=jobacct_gather/none",
+                    "JobCompType=jobcomp/none",
+                    "ProctrackType=proctrack/linuxproc",
+                    "TaskPlugin=task/none",
+                    "SelectType=select/cons_tres",
+                    "SelectTypeParameters=CR_Core_Memory",
+                    "SchedulerType=sched/backfill",
+                    "MpiDefault=none",
+                    # finished jobs stay visible to squeue for 10 min: the status check without accounting
+                    "MinJobAge=600",
+                    "ReturnToService=2",
+                    "KillWait=5",
+                    "InactiveLimit=0",
+                    # leave some memory to the OS: slurmd drains a node that reports less than configured
+                    f"NodeName=localhost NodeAddr=127.0.0.1 CPUs={os.cpu_count()} "
+                    f"RealMemory={int(_memory_mb() * 0.9)} State=UNKNOWN",
+                    "PartitionName=test Nodes=localhost Default=YES MaxTime=INFINITE State=UP",
+                    "",
+                ]
+            )
+        )
         (r / "plugstack.conf").write_text("")
         # Snakemake's slurm-jobstep plugin (0.6.1) starts each non-array job's step with `srun` in
         # an environment stripped of every SLURM_* variable except the allocation's ids, so a nested
@@ -167,9 +182,16 @@ class Cluster:
 
     def _start(self, name, command, **kwargs):
         log = open(self.root / f"{name}.out", "w")
-        self.procs[name] = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                                            env=self.env(), start_new_session=True,
-                                            preexec_fn=_die_with_parent, **kwargs)
+        self.procs[name] = subprocess.Popen(
+            command,
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=log,
+            env=self.env(),
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
+            **kwargs,
+        )
         log.close()
 
     def _wait(self, ready, what):
@@ -177,8 +199,7 @@ class Cluster:
         while time.monotonic() < deadline:
             for name, proc in self.procs.items():
                 if proc.poll() is not None:
-                    raise RuntimeError(f"{name} exited ({proc.returncode}) while waiting for {what}\n"
-                                       + self.logs())
+                    raise RuntimeError(f"{name} exited ({proc.returncode}) while waiting for {what}\n" + self.logs())
             if ready():
                 return
             time.sleep(0.5)
@@ -208,17 +229,22 @@ class Cluster:
     def jobs(self):
         """Every job and array task slurmctld still knows (MinJobAge keeps finished ones 10 min):
         a list of dicts with id, state, name (the Snakemake run id) and comment (rule_<name>…)."""
-        out = self.run("squeue", "--states=all", "--noheader", "--array",
-                       "--format=%i|%T|%j|%k").stdout
-        return [dict(zip(("id", "state", "name", "comment"), line.split("|", 3), strict=False))
-                for line in out.splitlines() if line.strip()]
+        out = self.run("squeue", "--states=all", "--noheader", "--array", "--format=%i|%T|%j|%k").stdout
+        return [
+            dict(zip(("id", "state", "name", "comment"), line.split("|", 3), strict=False))
+            for line in out.splitlines()
+            if line.strip()
+        ]
 
     def logs(self, tail=3000):
         if self.root is None:
             return ""
         text = []
-        for path in sorted(self.root.glob("*.log")) + sorted(self.root.glob("*.out")) \
-                + sorted((self.root / "munge").glob("*.log")):
+        for path in (
+            sorted(self.root.glob("*.log"))
+            + sorted(self.root.glob("*.out"))
+            + sorted((self.root / "munge").glob("*.log"))
+        ):
             try:
                 text.append(f"--- {path.name}\n{path.read_text(errors='replace')[-tail:]}")
             except OSError:
@@ -235,7 +261,8 @@ class Cluster:
             self.run("scancel", "--full", "--user=root", check=False)
             deadline = time.monotonic() + 20
             while time.monotonic() < deadline and any(
-                    j["state"] in ("RUNNING", "COMPLETING", "PENDING") for j in self._safe_jobs()):
+                j["state"] in ("RUNNING", "COMPLETING", "PENDING") for j in self._safe_jobs()
+            ):
                 time.sleep(0.5)
         for name in reversed(DAEMONS):  # slurmd, slurmctld, then munged
             proc = self.procs.get(name)

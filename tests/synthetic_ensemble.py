@@ -17,6 +17,7 @@ with numpy.linalg.eigh, and the sample is drawn in that principal frame as Σ₁
 x–h: the hypothesis holds exactly, per packing, with the load at the surface, so the analysis must
 find it (and must find the load at the footing's base wrong at O).
 """
+
 import json
 import sys
 from pathlib import Path
@@ -26,17 +27,31 @@ from scipy import integrate
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
 
-from granular.extraction import control_points  # noqa: E402
-from granular.gather import EnsembleWriter  # noqa: E402
+from granular.extraction import control_points
+from granular.gather import EnsembleWriter
 
-TRUTH = {"H": 0.46, "gamma": 2.05e4, "K0": 0.55, "rho": 2600.0, "g": 9.81, "L": 1.0, "vc": 2.5e-5,
-         "a": 0.0225, "p": 44400.0, "b_over_P": 0.3}
-SETTLEMENT = 0.03      # footing base below the packing's surface (m); the load level "base" sits there
+TRUTH = {
+    "H": 0.46,
+    "gamma": 2.05e4,
+    "K0": 0.55,
+    "rho": 2600.0,
+    "g": 9.81,
+    "L": 1.0,
+    "vc": 2.5e-5,
+    "a": 0.0225,
+    "p": 44400.0,
+    "b_over_P": 0.3,
+}
+SETTLEMENT = 0.03  # footing base below the packing's surface (m); the load level "base" sits there
 
 SCENES = {
     "case1": {"case": 1, "points": {"O": [0.0, 0.10]}, "mirror": False, "loading": False},
-    "case2": {"case": 2, "points": {"O": [0.0, 0.35], "A": [0.08, 0.35], "B": [0.15, 0.35]}, "mirror": True,
-              "loading": True},
+    "case2": {
+        "case": 2,
+        "points": {"O": [0.0, 0.35], "A": [0.08, 0.35], "B": [0.15, 0.35]},
+        "mirror": True,
+        "loading": True,
+    },
 }
 
 
@@ -45,10 +60,12 @@ def flamant_strip(x, h, h_surface, p, a, x0=0.0):
     zp = h_surface - h
     out = np.empty((2, 2))
     for i, j in ((0, 0), (1, 1), (0, 1)):
+
         def integrand(xi, i=i, j=j):
             n = np.array([x - xi, h - h_surface])
             r2 = n @ n
             return 2 * p * zp / (np.pi * r2 * r2) * n[i] * n[j]
+
         out[i, j] = integrate.quad(integrand, x0 - a, x0 + a, epsabs=1e-12 * p, epsrel=1e-10, limit=200)[0]
     out[1, 0] = out[0, 1]
     return out
@@ -66,59 +83,104 @@ def packing_stress(x, h, H, gamma, K0, p=0.0, a=0.0, x0=0.0):
 def draw_tensors(rng, T_cont, n, b_over_P):
     """n sample tensors whose principal-frame components follow the hypothesis around T_cont
     (extensive, J/m); principal axes from numpy.linalg.eigh."""
-    w, v = np.linalg.eigh(T_cont)          # ascending: w[0] = σ₃ (e₃ = v[:, 0]), w[1] = σ₁
+    w, v = np.linalg.eigh(T_cont)  # ascending: w[0] = σ₃ (e₃ = v[:, 0]), w[1] = σ₁
     s3, s1 = w
     e3, e1 = v[:, 0], v[:, 1]
     t11 = rng.exponential(s1, n)
     t33 = rng.exponential(s3, n)
     t13 = rng.laplace(0.0, b_over_P * 0.5 * (s1 + s3), n)
-    return (t11[:, None, None] * np.outer(e1, e1) + t33[:, None, None] * np.outer(e3, e3)
-            + t13[:, None, None] * (np.outer(e1, e3) + np.outer(e3, e1)))
+    return (
+        t11[:, None, None] * np.outer(e1, e1)
+        + t33[:, None, None] * np.outer(e3, e3)
+        + t13[:, None, None] * (np.outer(e1, e3) + np.outer(e3, e1))
+    )
 
 
 def make_extract(rng, seed, measurement, loading, fail=False):
     t = TRUTH
-    meta = {"dt": 1e-6, "stages": [{"iterations": 1000, "sim_time": 1e-3}],
-            "timing": {"total": {"wall_s": 10.0 + seed, "cpu_s": 9.0 + rng.uniform(0, 2)}},
-            "n_particles": 5000, "max_overlap_ratio": 1e-3, "unbalanced_force": 1e-3, "kinetic_energy": 1e-9,
-            "yade_version": "synthetic", "config_hash": "synthetic"}
+    meta = {
+        "dt": 1e-6,
+        "stages": [{"iterations": 1000, "sim_time": 1e-3}],
+        "timing": {"total": {"wall_s": 10.0 + seed, "cpu_s": 9.0 + rng.uniform(0, 2)}},
+        "n_particles": 5000,
+        "max_overlap_ratio": 1e-3,
+        "unbalanced_force": 1e-3,
+        "kinetic_energy": 1e-9,
+        "yade_version": "synthetic",
+        "config_hash": "synthetic",
+    }
     if fail:
         return {"seed": seed, "status": "failed", "cause": "guard: synthetic failure", "meta": meta}
     H = t["H"] + rng.normal(0, 0.003)
-    gamma = t["gamma"] * t["H"] / H * (1 + rng.normal(0, 0.002))     # γH ≈ weight / L: corr(H, γ) ≈ −0.96
+    gamma = t["gamma"] * t["H"] / H * (1 + rng.normal(0, 0.002))  # γH ≈ weight / L: corr(H, γ) ≈ −0.96
     K0 = t["K0"] + rng.normal(0, 0.01)
     x0, force = rng.normal(0, 0.0005), 2 * t["a"] * t["p"] * (1 + rng.normal(0, 0.01))
     p = force / (2 * t["a"]) if loading else 0.0
     if loading:
-        meta["footing"] = {"force": [0.0, force], "x_center": x0, "bottom_h": H - SETTLEMENT,
-                           "start_bottom_h": H, "settlement": SETTLEMENT}
+        meta["footing"] = {
+            "force": [0.0, force],
+            "x_center": x0,
+            "bottom_h": H - SETTLEMENT,
+            "start_bottom_h": H,
+            "settlement": SETTLEMENT,
+        }
     points = {}
     for name, px, ph, sign in control_points(measurement):
         T_c = packing_stress(px, ph, H, gamma, K0, p, t["a"], x0)
         ext = draw_tensors(rng, T_c * t["vc"], 1, t["b_over_P"])[0]
         area = 1e-4 * rng.uniform(0.8, 1.2)
-        points[name] = {"x": px, "h": ph, "mirror_sign": sign, "grain": int(rng.integers(0, 5000)),
-                        "cell_area": area, "extensive_stress": ext.tolist(), "cell_stress": (ext / t["vc"]).tolist()}
+        points[name] = {
+            "x": px,
+            "h": ph,
+            "mirror_sign": sign,
+            "grain": int(rng.integers(0, 5000)),
+            "cell_area": area,
+            "extensive_stress": ext.tolist(),
+            "cell_stress": (ext / t["vc"]).tolist(),
+        }
     hb = np.arange(0.01, 0.48, 0.02)
     q = force / t["L"] if loading else 0.0
     # the unloaded profile (the fit's input); the loaded one (a diagnostic) adds the load spread evenly
     szz = np.where(hb < H, gamma * (H - hb) + rng.normal(0, 30, hb.size), 0.0)
     sxx = np.where(hb < H, K0 * gamma * (H - hb) + rng.normal(0, 30, hb.size), 0.0)
-    fit = {"H": H, "H_se": 0.001, "gamma": gamma, "gamma_se": 50.0, "porosity": 1 - gamma / (t["rho"] * t["g"]),
-           "porosity_se": 0.002, "porosity_disks": 1 - gamma / (t["rho"] * t["g"]) + 0.002, "r2": 0.999,
-           "K0": K0}
-    out = {"seed": seed, "status": "ok", "cause": "", "meta": meta, "points": points, "fit": fit,
-           "force_balance_error": 1e-4, "surface_h": H,
-           "profile": {"h": hb.tolist(), "sigma_xx": sxx.tolist(), "sigma_zz": szz.tolist()}}
+    fit = {
+        "H": H,
+        "H_se": 0.001,
+        "gamma": gamma,
+        "gamma_se": 50.0,
+        "porosity": 1 - gamma / (t["rho"] * t["g"]),
+        "porosity_se": 0.002,
+        "porosity_disks": 1 - gamma / (t["rho"] * t["g"]) + 0.002,
+        "r2": 0.999,
+        "K0": K0,
+    }
+    out = {
+        "seed": seed,
+        "status": "ok",
+        "cause": "",
+        "meta": meta,
+        "points": points,
+        "fit": fit,
+        "force_balance_error": 1e-4,
+        "surface_h": H,
+        "profile": {"h": hb.tolist(), "sigma_xx": sxx.tolist(), "sigma_zz": szz.tolist()},
+    }
     if loading:
-        out["loaded_profile"] = {"h": hb.tolist(), "sigma_xx": (sxx + q * (hb < H)).tolist(),
-                                 "sigma_zz": (szz + q * (hb < H)).tolist()}
+        out["loaded_profile"] = {
+            "h": hb.tolist(),
+            "sigma_xx": (sxx + q * (hb < H)).tolist(),
+            "sigma_zz": (szz + q * (hb < H)).tolist(),
+        }
     return out
 
 
 def measurement_of(spec, packing_sample=False):
-    m = {"control_volume": TRUTH["vc"], "points": spec["points"], "mirror": spec["mirror"],
-         "profile": {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.03, "surface_clearance": 0.05}}
+    m = {
+        "control_volume": TRUTH["vc"],
+        "points": spec["points"],
+        "mirror": spec["mirror"],
+        "profile": {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.03, "surface_clearance": 0.05},
+    }
     if packing_sample:
         m["packing_sample"] = {"point": "O", "band_half_height": 0.01, "wall_clearance": 0.5}
     return m
@@ -132,10 +194,20 @@ def write_ensemble(path, scene, n_runs=200, seed=0, failed=(3,), packing_sample=
     rng = np.random.default_rng(seed)
     t = TRUTH
     simulation = {"box_width": t["L"], "density": t["rho"], "gravity": t["g"], "mean_diameter": 0.01}
-    attrs = {"format": "ensemble-2", "scene": scene, "case": spec["case"], "packages": "{}", "created": "synthetic",
-             "control_volume": t["vc"], "density": t["rho"], "gravity": t["g"], "box_width": t["L"],
-             "mean_diameter": 0.01, "simulation_config": json.dumps(simulation),
-             "measurement_config": json.dumps(measurement)}
+    attrs = {
+        "format": "ensemble-2",
+        "scene": scene,
+        "case": spec["case"],
+        "packages": "{}",
+        "created": "synthetic",
+        "control_volume": t["vc"],
+        "density": t["rho"],
+        "gravity": t["g"],
+        "box_width": t["L"],
+        "mean_diameter": 0.01,
+        "simulation_config": json.dumps(simulation),
+        "measurement_config": json.dumps(measurement),
+    }
     if spec["loading"]:
         attrs.update(footing_width=2 * t["a"], surface_load=t["p"])
     writer = EnsembleWriter(str(path), control_points(measurement), attrs)
@@ -146,9 +218,11 @@ def write_ensemble(path, scene, n_runs=200, seed=0, failed=(3,), packing_sample=
                 fit = extract["fit"]
                 T_c = packing_stress(0.0, 0.10, fit["H"], fit["gamma"], fit["K0"]) * t["vc"]
                 ext = draw_tensors(rng, T_c, packing_sample, t["b_over_P"])
-                extract["sample"] = {"x": rng.uniform(-0.4, 0.4, packing_sample).tolist(),
-                                     "h": rng.uniform(0.09, 0.11, packing_sample).tolist(),
-                                     "extensive_stress": ext.tolist()}
+                extract["sample"] = {
+                    "x": rng.uniform(-0.4, 0.4, packing_sample).tolist(),
+                    "h": rng.uniform(0.09, 0.11, packing_sample).tolist(),
+                    "extensive_stress": ext.tolist(),
+                }
             writer.add(extract)
     finally:
         writer.close()

@@ -1,5 +1,6 @@
 """The analysis end to end on synthetic ensembles (tests/synthetic_ensemble.py): the core functions
 directly, then the Snakemake scripts themselves run with a stand-in `snakemake` object."""
+
 import json
 import runpy
 import sys
@@ -35,8 +36,10 @@ def analysis_config():
 @pytest.fixture(scope="module")
 def ensembles(tmp_path_factory):
     d = tmp_path_factory.mktemp("synthetic")
-    paths = {"case1": synth.write_ensemble(d / "case1.nc", "case1", N_RUNS, seed=1, packing_sample=300),
-             "case2": synth.write_ensemble(d / "case2.nc", "case2", N_RUNS, seed=2)}
+    paths = {
+        "case1": synth.write_ensemble(d / "case1.nc", "case1", N_RUNS, seed=1, packing_sample=300),
+        "case2": synth.write_ensemble(d / "case2.nc", "case2", N_RUNS, seed=2),
+    }
     return paths
 
 
@@ -62,7 +65,7 @@ def test_scene_analysis_finds_the_hypothesis(results):
         assert res["n_ok"] == N_RUNS - 1 and res["failed_seeds"] == [3]
         assert res["H"] == pytest.approx(synth.TRUTH["H"], abs=0.002)
         assert res["profile"]["r2"] > 0.99 and res["profile"]["K0"] == pytest.approx(synth.TRUTH["K0"], abs=0.02)
-        assert res["parameters"]["correlation"]["H-gamma"] < -0.9          # γH fixed by the weight
+        assert res["parameters"]["correlation"]["H-gamma"] < -0.9  # γH fixed by the weight
         for name, p in res["points"].items():
             for c in analysis.ALL_COMPONENTS:
                 t = p["components"][c]["mean_test"]
@@ -79,13 +82,14 @@ def test_scene_analysis_finds_the_hypothesis(results):
     assert "O_packing" in results["case1"]["points"] and "A+A_m" in results["case2"]["points"]
     pts = results["case2"]["points"]
     # mirror: the continuum shear flips sign
-    assert pts["A_m"]["components"]["xz"]["expected"] == pytest.approx(-pts["A"]["components"]["xz"]["expected"],
-                                                                       rel=0.05)
+    assert pts["A_m"]["components"]["xz"]["expected"] == pytest.approx(
+        -pts["A"]["components"]["xz"]["expected"], rel=0.05
+    )
     # the physical sign in the data's frame: right of the footing σ_xh < 0, the samples agree (4 SE)
     for name, sign in (("A", -1), ("B", -1), ("A_m", 1), ("B_m", 1)):
         e = pts[name]["components"]["xz"]
         assert np.sign(e["expected"]) == sign and sign * e["sample_mean"] > 4 * e["standard_error"], name
-    assert not results["case2"]["boundary_check"]["ok"]     # the brief's box: floor at ≈ 0.06 p
+    assert not results["case2"]["boundary_check"]["ok"]  # the brief's box: floor at ≈ 0.06 p
     assert results["case1"]["settlement"] is None
     assert results["case2"]["settlement"]["settlement"]["mean"] == pytest.approx(synth.SETTLEMENT)
 
@@ -104,7 +108,7 @@ def test_expected_values_are_per_packing(ensembles, results):
     assert e["sd_expected"] == pytest.approx(zz.std(ddof=1), rel=1e-9)
     # the one-packing interval is much wider than the ensemble mean's uncertainty
     assert e["interval"][1] - e["interval"][0] > 10 * 2 * 1.96 * e["expected_se"]
-    assert "levels" not in e                              # Case 1: no load, no load level
+    assert "levels" not in e  # Case 1: no load, no load level
 
 
 def test_load_level_base_side_by_side_and_selected(ensembles, results):
@@ -154,7 +158,7 @@ def test_settlement_block_when_the_variables_exist(ensembles):
 def test_study_summary_bp_regression(results):
     summary = analysis.study_summary(results, [], 0.95)
     reg = summary["b_P"]["regression"]
-    assert reg["n"] == 7          # case1: O, O_packing; case2: O, A, B, A_m, B_m (pooled left out)
+    assert reg["n"] == 7  # case1: O, O_packing; case2: O, A, B, A_m, B_m (pooled left out)
     # synthetic b = 0.3 P exactly (Laplace scale = 0.3 P)
     assert reg["slope"] == pytest.approx(0.3, abs=0.06)
     assert reg["phi_star_deg"] == pytest.approx(np.degrees(np.arctan(0.3)), abs=3.5)
@@ -164,9 +168,14 @@ def test_study_summary_bp_regression(results):
 
 
 def _sm(inputs, outputs, log, params=None, wildcards=None, rule="test"):
-    return SimpleNamespace(input=SimpleNamespace(**inputs), output=SimpleNamespace(**outputs), log=[str(log)],
-                           params=SimpleNamespace(**(params or {})), wildcards=SimpleNamespace(**(wildcards or {})),
-                           rule=rule)
+    return SimpleNamespace(
+        input=SimpleNamespace(**inputs),
+        output=SimpleNamespace(**outputs),
+        log=[str(log)],
+        params=SimpleNamespace(**(params or {})),
+        wildcards=SimpleNamespace(**(wildcards or {})),
+        rule=rule,
+    )
 
 
 def _run(script, sm):
@@ -183,36 +192,76 @@ def test_scripts_end_to_end(ensembles, tmp_path):
     analyses = []
     for scene, path in ensembles.items():
         out = {"analysis": str(tmp_path / f"{scene}.json"), "convergence": str(tmp_path / f"{scene}_conv.csv")}
-        _run("analyse_scene.py", _sm({"ensemble": str(path)}, out, tmp_path / f"{scene}.log",
-                                     {"analysis": cfg}, {"scene": scene}))
+        _run(
+            "analyse_scene.py",
+            _sm({"ensemble": str(path)}, out, tmp_path / f"{scene}.log", {"analysis": cfg}, {"scene": scene}),
+        )
         analyses.append(out["analysis"])
         figs = {k: str(tmp_path / f"{scene}_{k}.png") for k in ("pdfs", "profile", "convergence")}
-        _run("plot_scene.py", _sm({"ensemble": str(path), "analysis": out["analysis"],
-                                   "convergence": out["convergence"]}, figs, tmp_path / f"{scene}_plot.log",
-                                  {"analysis": cfg}, {"scene": scene}))
+        _run(
+            "plot_scene.py",
+            _sm(
+                {"ensemble": str(path), "analysis": out["analysis"], "convergence": out["convergence"]},
+                figs,
+                tmp_path / f"{scene}_plot.log",
+                {"analysis": cfg},
+                {"scene": scene},
+            ),
+        )
         for f in figs.values():
             assert Path(f).stat().st_size > 10_000
     app = {"json": str(tmp_path / "application.json"), "table": str(tmp_path / "application.csv")}
-    _run("run_application.py", _sm({"ensemble": str(ensembles["case1"]), "analysis": analyses[0]}, app,
-                                   tmp_path / "app.log", {"analysis": cfg}))
+    _run(
+        "run_application.py",
+        _sm(
+            {"ensemble": str(ensembles["case1"]), "analysis": analyses[0]}, app, tmp_path / "app.log", {"analysis": cfg}
+        ),
+    )
     # the measured sample is taken in the frame the scene's analysis uses at that point
     point = json.loads(Path(analyses[0]).read_text())["points"][cfg["application"]["point"]]
     assert json.loads(Path(app["json"]).read_text())["frame_theta"] == point["frame_theta"]
     tables = {k: str(tmp_path / f"{k}.csv") for k in ("components", "scenes", "rotation", "bp_points", "bp_regression")}
-    _run("summarise.py", _sm({"scenes": analyses, "application": app["json"]},
-                             {"summary": str(tmp_path / "summary.json"), **tables}, tmp_path / "sum.log",
-                             {"analysis": cfg}))
-    summary = json.loads((tmp_path / "summary.json").read_text())   # strict JSON: NaN written as null
+    _run(
+        "summarise.py",
+        _sm(
+            {"scenes": analyses, "application": app["json"]},
+            {"summary": str(tmp_path / "summary.json"), **tables},
+            tmp_path / "sum.log",
+            {"analysis": cfg},
+        ),
+    )
+    summary = json.loads((tmp_path / "summary.json").read_text())  # strict JSON: NaN written as null
     assert set(summary["scenes"]) == {"case1", "case2"}
     comp = summary["scenes"]["case2"]["points"]["A"]["components"]["11"]
-    for key in ("expected", "expected_se", "interval", "sample_mean", "standard_error", "n", "fit", "families",
-                "mean_test", "levels"):
+    for key in (
+        "expected",
+        "expected_se",
+        "interval",
+        "sample_mean",
+        "standard_error",
+        "n",
+        "fit",
+        "families",
+        "mean_test",
+        "levels",
+    ):
         assert key in comp
     assert set(comp["levels"]) == {"surface", "base"} and summary["scenes"]["case2"]["load_level"] == "surface"
     import pandas as pd
+
     table = pd.read_csv(tables["components"])
-    for col in ("load_level", "expected", "expected_se", "t", "t_pvalue", "t_pass", "expected_surface",
-                "expected_base", "interval_lo_base", "t_pvalue_base"):
+    for col in (
+        "load_level",
+        "expected",
+        "expected_se",
+        "t",
+        "t_pvalue",
+        "t_pass",
+        "expected_surface",
+        "expected_base",
+        "interval_lo_base",
+        "t_pvalue_base",
+    ):
         assert col in table.columns, col
     assert "inside" not in table.columns
     assert len(summary["application"]) == 3
@@ -237,12 +286,27 @@ def test_packing_picture(tmp_path):
     stress[:, 0, 0] = 0.5 * stress[:, 1, 1]
     meta = {"format_version": 2, "status": "ok", "seed": 1, "box": {"x_min": -0.25, "x_max": 0.26, "floor_h": 0.0}}
     path = tmp_path / "1.npz"
-    np.savez(path, meta=np.array(json.dumps(meta)), id=np.arange(n, dtype=np.int64), x=np.array(xs), h=np.array(hs),
-             r=np.full(n, r), stress=stress, n_contacts=np.full(n, 4, dtype=np.int32))
+    np.savez(
+        path,
+        meta=np.array(json.dumps(meta)),
+        id=np.arange(n, dtype=np.int64),
+        x=np.array(xs),
+        h=np.array(hs),
+        r=np.full(n, r),
+        stress=stress,
+        n_contacts=np.full(n, 4, dtype=np.int32),
+    )
     png = tmp_path / "packing.png"
-    _run("plot_packing.py", _sm({"run": str(path)}, {"png": str(png)}, tmp_path / "p.log",
-                                {"measurement": {"points": {"O": [0.0, 0.1], "A": [0.08, 0.1]}, "mirror": True},
-                                 "mean_diameter": 2 * r}, {"scene": "synthetic"}))
+    _run(
+        "plot_packing.py",
+        _sm(
+            {"run": str(path)},
+            {"png": str(png)},
+            tmp_path / "p.log",
+            {"measurement": {"points": {"O": [0.0, 0.1], "A": [0.08, 0.1]}, "mirror": True}, "mean_diameter": 2 * r},
+            {"scene": "synthetic"},
+        ),
+    )
     assert png.stat().st_size > 10_000
 
 

@@ -1,4 +1,5 @@
 """Buried frame: Monte Carlo CV₉₅ against the Erlang closed form."""
+
 import sys
 from pathlib import Path
 
@@ -7,7 +8,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
 
-from granular import application as app  # noqa: E402
+from granular import application as app
 
 
 def test_erlang_closed_form_limits():

@@ -1,5 +1,6 @@
 """Every report caption is valid reStructuredText: docutils reports nothing (an unescaped |x| is a
 substitution reference, and Snakemake's report then shows an error box in place of the caption)."""
+
 import io
 from pathlib import Path
 
@@ -13,6 +14,7 @@ CAPTIONS = sorted((Path(__file__).resolve().parents[1] / "workflow" / "report").
 def test_caption_parses_without_docutils_messages(path):
     text = path.read_text().replace("{{ snakemake.wildcards.scene }}", "case1")
     messages = io.StringIO()
-    docutils.core.publish_string(text, writer_name="null",
-                                 settings_overrides={"warning_stream": messages, "report_level": 2})
+    docutils.core.publish_string(
+        text, writer_name="null", settings_overrides={"warning_stream": messages, "report_level": 2}
+    )
     assert messages.getvalue() == "", messages.getvalue()

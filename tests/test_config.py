@@ -1,8 +1,10 @@
 """Every config dry-runs and lints; a bad value stops the run before any job, naming the key."""
+
 import re
 from collections import Counter
 
 import pytest
+
 from workflow_util import REPO, dry_run_jobs, job_counts, smoke_config, snakemake, write_config
 
 CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
@@ -14,15 +16,14 @@ ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 # The seeds each scene must get, written out for the two configs users run (the brief's M = 1812
 # and 5324 and the one packing sample; the workstation default); every config is also checked
 # against its own YAML's seed counts.
-SEEDS = {"paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1},
-         "config.yaml": {"case1": 16, "case2": 1}}
+SEEDS = {"paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1}, "config.yaml": {"case1": 16, "case2": 1}}
 
 
 def seeds_in_yaml(name):
     import yaml
+
     scenes = yaml.safe_load((REPO / "config" / name).read_text())["scenes"]
-    return {scene: range(s["seeds"]["first"], s["seeds"]["first"] + s["seeds"]["count"])
-            for scene, s in scenes.items()}
+    return {scene: range(s["seeds"]["first"], s["seeds"]["first"] + s["seeds"]["count"]) for scene, s in scenes.items()}
 
 
 def check_planned_jobs(output, name):
@@ -56,8 +57,8 @@ def test_slurm_profile_dry_run_plans_the_same_jobs_with_the_scenes_limits(tmp_pa
     polls nothing) plans the same jobs, and each simulate job asks SLURM for its scene's
     runtime_minutes and mem_mb (else yade:'s)."""
     import yaml
-    result = snakemake(tmp_path, "-n", "--profile", str(REPO / "profiles" / "slurm"),
-                       configfile=REPO / "config" / name)
+
+    result = snakemake(tmp_path, "-n", "--profile", str(REPO / "profiles" / "slurm"), configfile=REPO / "config" / name)
     assert f"Using profile {REPO / 'profiles' / 'slurm'} " in result.stdout + result.stderr
     simulate = check_planned_jobs(result.stdout, name)
     cfg = yaml.safe_load((REPO / "config" / name).read_text())
@@ -99,7 +100,7 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
     assert result.returncode != 0
     message = result.stdout + result.stderr
     assert "Error validating config file" in message and named in message, message[-3000:]
-    assert not (tmp_path / "results").exists()          # nothing ran
+    assert not (tmp_path / "results").exists()  # nothing ran
 
 
 def test_a_config_without_a_study_is_refused_naming_the_key(tmp_path):
@@ -114,8 +115,9 @@ def test_a_config_without_a_study_is_refused_naming_the_key(tmp_path):
 
 def test_every_config_names_its_own_study():
     import yaml
+
     studies = {name: yaml.safe_load((REPO / "config" / name).read_text())["study"] for name in CONFIGS}
-    assert len(set(studies.values())) == len(studies), studies      # no two configs share a folder
+    assert len(set(studies.values())) == len(studies), studies  # no two configs share a folder
     assert studies["config.yaml"] == "default" and studies["smoke.yaml"] == "smoke"
 
 
@@ -138,26 +140,47 @@ def _case1_with_loading(config):
 WRONG_BUT_VALID = [
     ("case2 without loading", _case2_without_loading, "scenes.case2.simulation.loading"),
     ("case1 with loading", _case1_with_loading, "scenes.case1.simulation.loading"),
-    ("point outside the box", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.06, 0.05]),
-     "scenes.case1.measurement.points.O"),
-    ("point below the floor", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, -0.01]),
-     "scenes.case1.measurement.points.O"),
-    ("point above any surface", lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, 0.27]),
-     "scenes.case1.measurement.points.O"),
-    ("mirror point outside the box", lambda c: _set(c, ("scenes", "case2", "measurement", "points", "A"), [-0.1, 0.05]),
-     "scenes.case2.measurement.points.A"),
-    ("footing wider than the box",
-     lambda c: _set(c, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.2),
-     "scenes.case2.simulation.loading.footing_width"),
-    ("packing sample point missing",
-     lambda c: _set(c, ("scenes", "packing", "measurement", "packing_sample", "point"), "Q"),
-     "scenes.packing.measurement.packing_sample.point"),
-    ("application scene missing", lambda c: _set(c, ("analysis",), {"application": {"scene": "case3"}}),
-     "analysis.application.scene"),
-    ("application point missing", lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
-     "analysis.application.point"),
-    ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"),
-     "yade.executable"),
+    (
+        "point outside the box",
+        lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.06, 0.05]),
+        "scenes.case1.measurement.points.O",
+    ),
+    (
+        "point below the floor",
+        lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, -0.01]),
+        "scenes.case1.measurement.points.O",
+    ),
+    (
+        "point above any surface",
+        lambda c: _set(c, ("scenes", "case1", "measurement", "points", "O"), [0.0, 0.27]),
+        "scenes.case1.measurement.points.O",
+    ),
+    (
+        "mirror point outside the box",
+        lambda c: _set(c, ("scenes", "case2", "measurement", "points", "A"), [-0.1, 0.05]),
+        "scenes.case2.measurement.points.A",
+    ),
+    (
+        "footing wider than the box",
+        lambda c: _set(c, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.2),
+        "scenes.case2.simulation.loading.footing_width",
+    ),
+    (
+        "packing sample point missing",
+        lambda c: _set(c, ("scenes", "packing", "measurement", "packing_sample", "point"), "Q"),
+        "scenes.packing.measurement.packing_sample.point",
+    ),
+    (
+        "application scene missing",
+        lambda c: _set(c, ("analysis",), {"application": {"scene": "case3"}}),
+        "analysis.application.scene",
+    ),
+    (
+        "application point missing",
+        lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
+        "analysis.application.point",
+    ),
+    ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"), "yade.executable"),
 ]
 
 
@@ -171,7 +194,7 @@ def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
     message = result.stdout + result.stderr
     assert result.returncode != 0, message[-3000:]
     assert named + ":" in message, message[-3000:]
-    assert "Error validating config file" not in message          # the schema did accept it
+    assert "Error validating config file" not in message  # the schema did accept it
     assert not (tmp_path / "results").exists()
 
 

@@ -1,4 +1,5 @@
 """The continuum module against hand results and independent integrations."""
+
 import json
 import subprocess
 import sys
@@ -11,8 +12,7 @@ from scipy import integrate
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from granular import continuum  # noqa: E402
-
+from granular import continuum
 
 HANDMADE = Path(__file__).resolve().parent / "yade_handmade_contacts.py"
 
@@ -21,11 +21,11 @@ def measure_handmade(tmp_path, young, grains, floor=False, poisson=0.5):
     """yade/measure.final on a hand-made YADE configuration (tests/yade_handmade_contacts.py): the
     disks `grains` [(x, z, r)] placed as given, one force computation, nothing moves."""
     from scene_util import YADE, have_yade
+
     assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
     spec, out = tmp_path / "spec.json", tmp_path / "out.json"
     spec.write_text(json.dumps({"young": young, "poisson": poisson, "grains": grains, "floor": floor}))
-    proc = subprocess.run(YADE + [str(HANDMADE), str(spec), str(out)], capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(YADE + [str(HANDMADE), str(spec), str(out)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
     res = json.loads(out.read_text())
     assert res["moved"] == 0.0
@@ -40,7 +40,7 @@ def test_square_lattice_from_yade_contacts(tmp_path):
     grain has Σ_xx = 2 (R − δx/2) k_n δx = E R δx (2R − δx), Σ_zz = E R δz (2R − δz), Σ_xz = Σ_zx = 0,
     compression positive; the floor carries −3 E R δw. Computed here by hand, measured by measure.py."""
     E, R, dx, dz, dw = 1e9, 0.005, 1e-5, 2e-5, 3e-6
-    x0 = 0.3                                        # away from the origin: branch vectors, not positions
+    x0 = 0.3  # away from the origin: branch vectors, not positions
     grains = [[x0 + i * (2 * R - dx), R - dw + j * (2 * R - dz), R] for j in range(3) for i in range(3)]
     res = measure_handmade(tmp_path, E, grains, floor=True)
     sigma = np.array(res["stress"])
@@ -72,8 +72,9 @@ def test_triangular_cluster_from_yade_contacts(tmp_path):
     deltas = np.array([1.0, 2.5, 0.5, 3.0, 1.5, 2.0]) * 1e-5
     angles = np.radians(10 + 60 * np.arange(6))
     c = np.array([0.02, 0.1])
-    grains = [[*c, R0]] + [[*(c + (R0 + Rk - d) * np.array([np.cos(a), np.sin(a)])), Rk]
-                           for d, a in zip(deltas, angles, strict=True)]
+    grains = [[*c, R0]] + [
+        [*(c + (R0 + Rk - d) * np.array([np.cos(a), np.sin(a)])), Rk] for d, a in zip(deltas, angles, strict=True)
+    ]
     res = measure_handmade(tmp_path, E, grains)
     sigma = np.array(res["stress"])
     kn = 2 * E * R0 * Rk / (R0 + Rk)
@@ -83,7 +84,7 @@ def test_triangular_cluster_from_yade_contacts(tmp_path):
         want[0] += kn * d * (R0 - d / 2) * np.outer(n, n)
         want[k] += kn * d * (Rk - d / 2) * np.outer(n, n)
     scale = np.abs(want).max()
-    assert abs(want[0, 0, 1]) > 0.05 * scale                     # the check has shear to get right
+    assert abs(want[0, 0, 1]) > 0.05 * scale  # the check has shear to get right
     np.testing.assert_allclose(sigma, want, rtol=1e-9, atol=1e-9 * scale)
     assert res["n_contacts"] == [6] + [1] * 6
 
@@ -101,13 +102,24 @@ def flamant_strip_h_up(x, h, h_surface, p, a, x0=0.0):
             n = np.array([x - xi, h - h_surface])
             r2 = n @ n
             return 2 * p * zp / (np.pi * r2 * r2) * n[i] * n[j]
+
         return integrate.quad(integrand, x0 - a, x0 + a, epsabs=1e-13 * p, epsrel=1e-9, limit=200)[0]
+
     return f(0, 0), f(1, 1), f(0, 1)
 
 
 H_SURF = 0.45
-POINTS = [(0.0, 0.1), (0.08, 0.12), (0.15, 0.12), (-0.08, 0.12), (-0.15, 0.3), (0.01, 0.005), (0.5, 0.4),
-          (0.0225, 0.03), (-0.0225, 0.03)]
+POINTS = [
+    (0.0, 0.1),
+    (0.08, 0.12),
+    (0.15, 0.12),
+    (-0.08, 0.12),
+    (-0.15, 0.3),
+    (0.01, 0.005),
+    (0.5, 0.4),
+    (0.0225, 0.03),
+    (-0.0225, 0.03),
+]
 
 
 @pytest.mark.parametrize("x, zp", POINTS)
@@ -128,8 +140,10 @@ def test_strip_load_matches_flamant_integral_in_the_data_frame(x, zp):
 def _divergence(x, h, step, **kw):
     """Central finite differences of continuum.total_stress in (x, h):
     (∂σ_xx/∂x + ∂σ_xh/∂h, ∂σ_xh/∂x + ∂σ_hh/∂h)."""
+
     def T(xx, hh):
         return continuum.total_stress(xx, hh, **kw)
+
     dTdx = (T(x + step, h) - T(x - step, h)) / (2 * step)
     dTdh = (T(x, h + step) - T(x, h - step)) / (2 * step)
     return dTdx[..., 0, 0] + dTdh[..., 0, 1], dTdx[..., 1, 0] + dTdh[..., 1, 1]
@@ -220,14 +234,28 @@ def test_boundary_check():
 def test_packing_tensors_one_continuum_per_packing():
     rng = np.random.default_rng(3)
     n, a = 50, 0.0225
-    params = {"H": 0.46 + rng.normal(0, 0.003, n), "gamma": 2.05e4 + rng.normal(0, 100, n),
-              "K0": 0.55 + rng.normal(0, 0.01, n), "p": 44400 * (1 + rng.normal(0, 0.01, n)),
-              "x0": rng.normal(0, 5e-4, n), "h_base": 0.43 + rng.normal(0, 0.002, n)}
+    params = {
+        "H": 0.46 + rng.normal(0, 0.003, n),
+        "gamma": 2.05e4 + rng.normal(0, 100, n),
+        "K0": 0.55 + rng.normal(0, 0.01, n),
+        "p": 44400 * (1 + rng.normal(0, 0.01, n)),
+        "x0": rng.normal(0, 5e-4, n),
+        "h_base": 0.43 + rng.normal(0, 0.002, n),
+    }
     for level, key in (("surface", "H"), ("base", "h_base")):
         T = continuum.packing_tensors(0.08, 0.35, params, a, level)
         for i in range(0, n, 7):
-            want = continuum.total_stress(0.08, 0.35, params["H"][i], params["gamma"][i], params["K0"][i],
-                                          params["p"][i], a, params["x0"][i], params[key][i])
+            want = continuum.total_stress(
+                0.08,
+                0.35,
+                params["H"][i],
+                params["gamma"][i],
+                params["K0"][i],
+                params["p"][i],
+                a,
+                params["x0"][i],
+                params[key][i],
+            )
             np.testing.assert_allclose(T[i], want, rtol=1e-13)
     # Case 1 (no load keys, or NaN load) and a NaN parameter
     T1 = continuum.packing_tensors(0.0, 0.1, {k: params[k] for k in ("H", "gamma", "K0")})
@@ -273,14 +301,20 @@ def test_expected_summary_fixed_frame_and_shear():
     Σ₁₃ vanishes although one packing's E₁₃ need not; a frame given explicitly is used as is."""
     rng = np.random.default_rng(11)
     n, a, vc = 200, 0.0225, 2.5e-5
-    params = {"H": 0.46 + rng.normal(0, 0.003, n), "gamma": np.full(n, 2.05e4), "K0": np.full(n, 0.55),
-              "p": np.full(n, 44400.0), "x0": rng.normal(0, 0.003, n), "h_base": np.full(n, 0.43)}
+    params = {
+        "H": 0.46 + rng.normal(0, 0.003, n),
+        "gamma": np.full(n, 2.05e4),
+        "K0": np.full(n, 0.55),
+        "p": np.full(n, 44400.0),
+        "x0": rng.normal(0, 0.003, n),
+        "h_base": np.full(n, 0.43),
+    }
     E = continuum.packing_tensors(0.08, 0.35, params, a) * vc
     summary, comps, frame = continuum.expected_summary(E, 0.95)
     assert frame == pytest.approx(continuum.rotation_angle(E.mean(axis=0)))
     assert summary["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * summary["11"]["expected"])
-    assert summary["13"]["sd"] > 1e-3 * summary["11"]["expected"]          # x0 moves the per-packing axes
-    assert summary["xz"]["expected"] < 0 and summary["theta"]["expected"] > 0      # right of the footing, h up
+    assert summary["13"]["sd"] > 1e-3 * summary["11"]["expected"]  # x0 moves the per-packing axes
+    assert summary["xz"]["expected"] < 0 and summary["theta"]["expected"] > 0  # right of the footing, h up
     other, _, f2 = continuum.expected_summary(E, 0.95, theta=0.1)
     assert f2 == 0.1 and other["theta"]["expected"] == pytest.approx(frame)
     assert other["11"]["expected"] == pytest.approx(np.mean(continuum.rotate(E, 0.1)[0]))
@@ -294,6 +328,7 @@ def test_bearing_capacity_factors_against_tabulated_values():
     """Oracle: the tabulated Prandtl N_q and Vesić N_γ (e.g. Das, Principles of Foundation
     Engineering, table 4.2): φ = 30°: N_q = 18.40, N_γ = 22.40; φ = 20°: 6.40, 5.39."""
     from granular.continuum import bearing_capacity
+
     for phi, n_q, n_gamma in ((30.0, 18.40, 22.40), (20.0, 6.40, 5.39)):
-        assert bearing_capacity(1.0, 2.0, phi) == pytest.approx(n_gamma, rel=2e-3)      # ½ γ B N_γ, γB = 2
+        assert bearing_capacity(1.0, 2.0, phi) == pytest.approx(n_gamma, rel=2e-3)  # ½ γ B N_γ, γB = 2
         assert bearing_capacity(1.0, 0.0, phi, depth=1.0) == pytest.approx(n_q, rel=2e-3)

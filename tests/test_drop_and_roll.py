@@ -3,6 +3,7 @@ every disk supported by the floor, the walls and the disks placed before it (the
 rest rule, checked here by an oracle written from the positions alone), deterministic in the seed;
 for equal radii, a wide spread, and exact ties (equal disks touching exactly, disks at the same x, a
 disk exactly at a wall)."""
+
 import itertools
 import sys
 import time
@@ -13,11 +14,11 @@ import pytest
 from conftest import REPO
 
 sys.path.insert(0, str(REPO / "yade"))
-import drop_and_roll  # noqa: E402
+import drop_and_roll
 
 L, R_MEAN = 0.2, 0.005
-TOUCH = 1e-8          # oracle: a gap below TOUCH · r is a contact (looser than the module's 1e-9)
-OVERLAP = 1e-9        # allowed overlap, relative to the smaller radius
+TOUCH = 1e-8  # oracle: a gap below TOUCH · r is a contact (looser than the module's 1e-9)
+OVERLAP = 1e-9  # allowed overlap, relative to the smaller radius
 
 
 def radii(n, spread, rng):
@@ -43,13 +44,14 @@ class FixedDraws:
 
 # --- the oracle: which disks are not supported, from positions (and the deposition order) only ---
 
+
 def contact_normals(i, x, h, r, width):
     """Unit normals towards disk i from the earlier disks it touches and from the walls it touches."""
     d = np.hypot(x[:i] - x[i], h[:i] - h[i])
     touching = np.flatnonzero(d - r[:i] - r[i] < TOUCH * r[i])
     normals = [((x[i] - x[j]) / d[j], (h[i] - h[j]) / d[j]) for j in touching]
     if x[i] - r[i] + width / 2 < TOUCH * r[i]:
-        normals.append((1.0, 0.0))                            # left wall pushes to the right
+        normals.append((1.0, 0.0))  # left wall pushes to the right
     if width / 2 - x[i] - r[i] < TOUCH * r[i]:
         normals.append((-1.0, 0.0))
     return np.array(normals).reshape(-1, 2)
@@ -65,7 +67,7 @@ def carried(normals, side=1e-10):
         for b in right:
             m = np.array([[a[0], b[0]], [a[1], b[1]]])
             if abs(np.linalg.det(m)) < 1e-9:
-                continue                                      # opposite normals: no upward force
+                continue  # opposite normals: no upward force
             f = np.linalg.solve(m, [0.0, 1.0])
             if (f >= -1e-9).all():
                 return True
@@ -75,8 +77,9 @@ def carried(normals, side=1e-10):
 
 def unsupported(x, h, r, width):
     """Indices of the disks that are neither on the floor nor carried by earlier disks and walls."""
-    return [i for i in range(len(x))
-            if not h[i] - r[i] < TOUCH * r[i] and not carried(contact_normals(i, x, h, r, width))]
+    return [
+        i for i in range(len(x)) if not h[i] - r[i] < TOUCH * r[i] and not carried(contact_normals(i, x, h, r, width))
+    ]
 
 
 def old_style_check(i, x, h, r):
@@ -104,13 +107,14 @@ def assert_valid(x, h, r, width):
 
 # --- the oracle can fail ---
 
+
 def test_oracle_rejects_a_disk_held_only_by_a_disk_resting_on_it():
     r = np.ones(3)
     s, u = (0.0, 1.0), (2 * np.cos(np.pi / 4), 1 + 2 * np.sin(np.pi / 4))
     t = (u[0] + 2 * np.cos(np.pi / 4), u[1] + 2 * np.sin(np.pi / 4))
     x, h = np.array([s[0], u[0], t[0]]), np.array([s[1], u[1], t[1]])
     # U leans on S (it would roll off to the right); T, placed after U, rests on U's upper right
-    assert old_style_check(1, x, h, r)                        # the old check let U pass
+    assert old_style_check(1, x, h, r)  # the old check let U pass
     assert 1 in unsupported(x, h, r, width=20.0)
     # a disk floating between the walls of a one-disk-wide column, a later disk on top of it
     # (the later one sits on it, between the walls: only the floating one is flagged)
@@ -132,16 +136,24 @@ def test_oracle_rejects_balancing_on_top_and_accepts_real_rests():
 
 
 def test_the_module_rest_rule_agrees_with_the_oracle_on_the_hand_made_cases():
-    wedge = [(0.5, 0.8660254), (-0.9, -0.4358899)]            # steep support left, overhang right
-    loose = [(0.5, 0.8660254), (-0.5, -0.8660254)]            # overhang too steep: it slides out
-    for normals in (wedge, loose, [(0.0, 1.0)], [(0.0, 1.0), (1.0, 0.0), (-1.0, 0.0)],
-                    [(0.6, 0.8), (-1.0, 0.0)], [(-0.6, 0.8), (-1.0, 0.0)], [(1.0, 0.0), (-1.0, 0.0)]):
+    wedge = [(0.5, 0.8660254), (-0.9, -0.4358899)]  # steep support left, overhang right
+    loose = [(0.5, 0.8660254), (-0.5, -0.8660254)]  # overhang too steep: it slides out
+    for normals in (
+        wedge,
+        loose,
+        [(0.0, 1.0)],
+        [(0.0, 1.0), (1.0, 0.0), (-1.0, 0.0)],
+        [(0.6, 0.8), (-1.0, 0.0)],
+        [(-0.6, 0.8), (-1.0, 0.0)],
+        [(1.0, 0.0), (-1.0, 0.0)],
+    ):
         n = np.array(normals)
         assert drop_and_roll.supported(n[:, 0], n[:, 1]) == carried(n), normals
     assert carried(np.array(wedge)) and not carried(np.array(loose))
 
 
 # --- the module on packings ---
+
 
 @pytest.mark.parametrize("spread", [0.0, 0.05, 0.3, 0.9, 0.99])
 def test_packing_is_valid_for_any_spread(spread):
@@ -157,9 +169,17 @@ def test_equal_disks_of_the_issue_no_longer_pile_up():
     assert_valid(x, h, r, 0.15)
 
 
-@pytest.mark.parametrize("draws", [[0.5], [0.0], [0.999999999], [k / 9 for k in range(10)],
-                                   [0.0, 1 / 9, 0.5, 4 / 9, 8 / 9, 1 / 3, 2 / 3, 1.0 - 1e-12]],
-                         ids=["same-x", "left-wall", "right-wall", "lattice", "lattice-mixed"])
+@pytest.mark.parametrize(
+    "draws",
+    [
+        [0.5],
+        [0.0],
+        [0.999999999],
+        [k / 9 for k in range(10)],
+        [0.0, 1 / 9, 0.5, 4 / 9, 8 / 9, 1 / 3, 2 / 3, 1.0 - 1e-12],
+    ],
+    ids=["same-x", "left-wall", "right-wall", "lattice", "lattice-mixed"],
+)
 def test_exact_ties(draws):
     # equal disks at x on a 2r lattice (L − 2r = 9 · 2r): exactly touching rows, disks exactly on
     # top of others, disks exactly against a wall
@@ -182,8 +202,8 @@ def test_exact_ties_on_a_lattice_build_a_triangular_packing():
 def test_packing_is_dense_like_a_pour_and_deterministic():
     x, h, r = packing()
     top = np.sort(h + r)[-20:].mean()
-    solid = np.sum(np.pi * r ** 2) / (L * top)
-    assert 0.74 < solid < 0.84                                # the poured packings measure ≈ 0.79
+    solid = np.sum(np.pi * r**2) / (L * top)
+    assert 0.74 < solid < 0.84  # the poured packings measure ≈ 0.79
     x2, h2, _ = packing()
     assert np.array_equal(x, x2) and np.array_equal(h, h2)
     x3, _, _ = packing(seed=4)
@@ -192,12 +212,12 @@ def test_packing_is_dense_like_a_pour_and_deterministic():
 
 def test_a_full_column_of_identical_disks_builds_upward():
     rng = np.random.default_rng(0)
-    r = np.full(30, 0.5 * L)                                  # one disk per row: must stack
+    r = np.full(30, 0.5 * L)  # one disk per row: must stack
     x, h = drop_and_roll.deposit(r, L, rng)
     assert np.allclose(x, 0.0) and np.allclose(np.diff(np.sort(h)), L)
     assert_valid(x, h, r, L)
     with pytest.raises(ValueError):
-        drop_and_roll.deposit(np.array([0.6 * L]), L, rng)    # wider than the box
+        drop_and_roll.deposit(np.array([0.6 * L]), L, rng)  # wider than the box
 
 
 @pytest.mark.parametrize("spread", [0.0, 0.05])
@@ -206,6 +226,6 @@ def test_the_brief_size_stays_fast(spread):
     r = radii(5000, spread, rng)
     cpu = time.process_time()
     x, h = drop_and_roll.deposit(r, 1.0, rng)
-    assert time.process_time() - cpu < 10.0                   # ≈ 1 s here (issue 17)
+    assert time.process_time() - cpu < 10.0  # ≈ 1 s here (issue 17)
     gap = np.hypot(np.diff(x), np.diff(h)) - r[1:] - r[:-1]
     assert np.isfinite(gap).all()

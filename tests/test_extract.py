@@ -1,18 +1,22 @@
 """Extraction on hand-made packings: cells tile the clipped domain, the control region is the cell
 that holds the point, the gravity regression recovers a known profile, bad run files are named."""
+
 import json
 
 import numpy as np
 import pytest
-from handmade import lattice_run, write_run
 
 from granular import cells
 from granular.extraction import control_points, extract_run
 from granular.runfile import RunFileError, read_run
+from handmade import lattice_run, write_run
 
-MEASUREMENT = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.04], "A": [0.021, 0.052]}, "mirror": True,
-               "profile": {"bin_height": 0.01, "wall_clearance": 0.0, "floor_clearance": 0.0,
-                           "surface_clearance": 0.0}}
+MEASUREMENT = {
+    "control_volume": 2.5e-5,
+    "points": {"O": [0.0, 0.04], "A": [0.021, 0.052]},
+    "mirror": True,
+    "profile": {"bin_height": 0.01, "wall_clearance": 0.0, "floor_clearance": 0.0, "surface_clearance": 0.0},
+}
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81, "box_width": 0.1}
 BOX = {"x_min": -0.05, "x_max": 0.05, "floor_h": 0.0}
 
@@ -20,15 +24,15 @@ BOX = {"x_min": -0.05, "x_max": 0.05, "floor_h": 0.0}
 def test_cells_of_a_lattice_tile_the_box_and_interior_cells_are_squares(tmp_path):
     run = read_run(write_run(tmp_path / "1.npz", lattice_run()))
     zs, domain, area = cells.packing_cells(run.x, run.h, run.r, BOX, column_width=0.01)
-    assert np.allclose(zs, 0.08)                      # flat top at rows · D
+    assert np.allclose(zs, 0.08)  # flat top at rows · D
     assert area.sum() == pytest.approx(domain.area, rel=1e-12)
     assert domain.area == pytest.approx(0.1 * 0.08, rel=1e-12)
-    assert np.allclose(area, 1e-4, rtol=1e-9)         # every cell is a D × D square here
+    assert np.allclose(area, 1e-4, rtol=1e-9)  # every cell is a D × D square here
 
 
 def test_cells_clip_to_an_uneven_free_surface(tmp_path):
     arrays = lattice_run()
-    keep = ~((arrays["h"] > 0.07) & (arrays["x"] > 0.0))   # remove the top row on the right half
+    keep = ~((arrays["h"] > 0.07) & (arrays["x"] > 0.0))  # remove the top row on the right half
     for key in ("id", "x", "h", "r", "stress", "n_contacts"):
         arrays[key] = arrays[key][keep]
     run = read_run(write_run(tmp_path / "1.npz", arrays))
@@ -51,7 +55,7 @@ def test_control_region_is_the_cell_that_contains_the_point(tmp_path):
     # Σ^c = σ^m V^c with σ^m = Σ^m / V^m
     expected = run.stress[i] / 1e-4 * 2.5e-5
     assert np.allclose(a["extensive_stress"], expected)
-    assert [p[0] for p in control_points(MEASUREMENT)] == ["O", "A", "A_m"]   # O sits on x = 0: no mirror
+    assert [p[0] for p in control_points(MEASUREMENT)] == ["O", "A", "A_m"]  # O sits on x = 0: no mirror
 
 
 def test_gravity_regression_recovers_the_lattice_profile(tmp_path):

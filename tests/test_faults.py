@@ -1,6 +1,7 @@
 """Faults: a killed run resumes without losing, duplicating or recomputing finished runs; a corrupt
 run file stops the pipeline naming it; a diverging run is recorded as failed with its cause; config
 strings reach commands without a shell; nothing the pipeline starts listens on a host port."""
+
 import hashlib
 import json
 import os
@@ -14,10 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from workflow_util import (REPO, SNAKEMAKE, dry_run_jobs, file_states, run_sh, smoke_config, snakemake,
-                           write_config)
 
 from granular.runfile import read_run
+from workflow_util import REPO, SNAKEMAKE, dry_run_jobs, file_states, run_sh, smoke_config, snakemake, write_config
 
 SEED_FILE = re.compile(r"^\d+\.npz$")
 
@@ -31,8 +31,14 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 6
     configfile = write_config(tmp_path / "kill.yaml", config)
-    command = [str(REPO / "run.sh"), "--configfile", str(configfile), "--directory", str(tmp_path / "work"),
-               "results/smoke/case1/ensemble.nc"]
+    command = [
+        str(REPO / "run.sh"),
+        "--configfile",
+        str(configfile),
+        "--directory",
+        str(tmp_path / "work"),
+        "results/smoke/case1/ensemble.nc",
+    ]
     runs = tmp_path / "work" / "results" / "smoke" / "case1" / "runs"
     first = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
@@ -42,7 +48,7 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     first.wait()
     finished = run_files(runs)
     assert 2 <= len(finished) < 6, "the kill must land in the middle of the ensemble"
-    time.sleep(1.0)   # let mtimes of any rewrite differ
+    time.sleep(1.0)  # let mtimes of any rewrite differ
 
     second = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert second.returncode == 0, second.stdout[-2000:] + second.stderr[-4000:]
@@ -50,9 +56,9 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]
     # A file Snakemake had recorded as finished is kept as it was; only incomplete ones are redone.
     kept = [name for name in finished if after[name] == finished[name]]
-    assert len(kept) >= len(finished) - 2, (finished, after)   # at most the two jobs caught running
+    assert len(kept) >= len(finished) - 2, (finished, after)  # at most the two jobs caught running
     ds = xr.open_dataset(tmp_path / "work" / "results" / "smoke" / "case1" / "ensemble.nc")
-    assert list(ds["run"].values) == list(range(1, 7))      # every seed exactly once
+    assert list(ds["run"].values) == list(range(1, 7))  # every seed exactly once
     assert set(ds["status"].values) == {"ok"}
 
 
@@ -72,9 +78,14 @@ def same_run(path, reference):
 
 def simulate_jobs_in_log(text, rule="simulate"):
     """({jobid: seed} of the `rule` jobs the log shows started, {jobids it shows finished})."""
-    started = {int(m.group(1)): int(m.group(2)) for m in re.finditer(
-        rf"^(?:local)?rule {rule}:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)",
-        text, re.M)}
+    started = {
+        int(m.group(1)): int(m.group(2))
+        for m in re.finditer(
+            rf"^(?:local)?rule {rule}:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)",
+            text,
+            re.M,
+        )
+    }
     finished = {int(j) for j in re.findall(rf"^Finished jobid: (\d+) \(Rule: {rule}\)", text, re.M)}
     return started, {j for j in finished if j in started}
 
@@ -104,12 +115,22 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
     config["scenes"]["case1"]["simulation"]["n_particles"] = 300
     configfile = write_config(tmp_path / "kill.yaml", config)
     target = "results/smoke/case1/ensemble.nc"
-    snakemake(tmp_path / "reference", target, configfile=configfile)          # uninterrupted
+    snakemake(tmp_path / "reference", target, configfile=configfile)  # uninterrupted
     work = tmp_path / "work"
     runs = work / "results" / "smoke" / "case1" / "runs"
     # what ./run.sh runs (the workstation profile), minus its report
-    command = [SNAKEMAKE, target, "-s", str(REPO / "Snakefile"), "--directory", str(work),
-               "--profile", str(REPO / "profiles" / "workstation"), "--configfile", str(configfile)]
+    command = [
+        SNAKEMAKE,
+        target,
+        "-s",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(work),
+        "--profile",
+        str(REPO / "profiles" / "workstation"),
+        "--configfile",
+        str(configfile),
+    ]
     log_path = tmp_path / "killed.log"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
@@ -124,20 +145,22 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
         time.sleep(0.05)
     finished_seeds = {started[j] for j in finished}
     kept = {f"{seed}.npz": file_states(runs)[f"{seed}.npz"] for seed in finished_seeds}
-    first.kill()                                   # SIGKILL, to the Snakemake process alone
+    first.kill()  # SIGKILL, to the Snakemake process alone
     first.wait()
-    time.sleep(3.0)                                # the job processes notice within 0.2 s
+    time.sleep(3.0)  # the job processes notice within 0.2 s
     survivors = {pid: ident for pid, ident in tree.items() if ident and process_identity(pid) == ident}
     assert not survivors, f"processes of the killed run survive it: {survivors}"
     assert {p.name for p in runs.glob("*.npz")} <= set(kept) | {f"{s}.npz" for s in running}
     # only what was running or not started is planned, and then done
-    planned = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(snakemake(work, target, "-n",
-                                                                           configfile=configfile).stdout)
-               if j["rule"] == "simulate"}
+    planned = {
+        int(j["wildcards"]["seed"])
+        for j in dry_run_jobs(snakemake(work, target, "-n", configfile=configfile).stdout)
+        if j["rule"] == "simulate"
+    }
     assert planned == set(range(1, 7)) - finished_seeds, (planned, finished_seeds, running)
     assert running <= planned
-    time.sleep(1.0)                                # a rewrite would show in the mtimes
-    rerun = run_sh(work, configfile, target)         # the documented recovery: the same command again
+    time.sleep(1.0)  # a rewrite would show in the mtimes
+    rerun = run_sh(work, configfile, target)  # the documented recovery: the same command again
     redone = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(rerun.stdout + rerun.stderr) if j["rule"] == "simulate"}
     assert redone == planned
     after = file_states(runs)
@@ -146,7 +169,7 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
     reference = tmp_path / "reference" / "results" / "smoke" / "case1" / "runs"
     for name in after:
         assert same_run(runs / name, reference / name), name
-    assert not same_run(runs / "1.npz", reference / "2.npz")         # the comparison can tell runs apart
+    assert not same_run(runs / "1.npz", reference / "2.npz")  # the comparison can tell runs apart
     with xr.open_dataset(work / target) as ds:
         assert list(ds["run"].values) == list(range(1, 7)) and set(ds["status"].values) == {"ok"}
 
@@ -161,13 +184,23 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     configfile = write_config(tmp_path / "kill.yaml", config)
     target = "results/smoke/case1/ensemble.nc"
     run_targets = [f"results/smoke/case1/runs/{seed}.npz" for seed in range(1, 7)]
-    snakemake(tmp_path / "reference", target, configfile=configfile)          # uninterrupted
+    snakemake(tmp_path / "reference", target, configfile=configfile)  # uninterrupted
     work = tmp_path / "work"
-    snakemake(work, *run_targets, configfile=configfile)                       # simulate only
+    snakemake(work, *run_targets, configfile=configfile)  # simulate only
     scene_dir = work / "results" / "smoke" / "case1"
     runs_before = file_states(scene_dir / "runs")
-    command = [SNAKEMAKE, target, "-s", str(REPO / "Snakefile"), "--directory", str(work),
-               "--profile", str(REPO / "profiles" / "workstation"), "--configfile", str(configfile)]
+    command = [
+        SNAKEMAKE,
+        target,
+        "-s",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(work),
+        "--profile",
+        str(REPO / "profiles" / "workstation"),
+        "--configfile",
+        str(configfile),
+    ]
     log_path = tmp_path / "killed.log"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
@@ -198,8 +231,7 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     after = file_states(scene_dir / "extract")
     assert {name: after[name] for name in kept} == kept
     timing = ("wall_time", "cpu_time")
-    with xr.open_dataset(work / target) as got, \
-            xr.open_dataset(tmp_path / "reference" / target) as want:
+    with xr.open_dataset(work / target) as got, xr.open_dataset(tmp_path / "reference" / target) as want:
         got, want = got.drop_vars(timing), want.drop_vars(timing)
         got.attrs.pop("created", None), want.attrs.pop("created", None)
         xr.testing.assert_identical(got, want)
@@ -232,7 +264,7 @@ def test_a_crashed_yade_is_retried_and_the_retry_is_the_run(tmp_path):
     configfile, wrapper = crash_once_config(tmp_path, retries=1)
     target = "results/smoke/case1/runs/1.npz"
     result = snakemake(tmp_path / "work", target, configfile=configfile)
-    assert (wrapper.parent / "crashed-once").exists()                 # it did crash once
+    assert (wrapper.parent / "crashed-once").exists()  # it did crash once
     assert "YADE exited with code -9 for seed 1" in result.stdout + result.stderr
     plain = smoke_config()
     plain["scenes"] = {"case1": plain["scenes"]["case1"]}
@@ -248,7 +280,7 @@ def test_a_crashed_yade_without_retries_fails_the_job_and_records_nothing(tmp_pa
     result = snakemake(tmp_path / "work", target, configfile=configfile, check=False)
     assert result.returncode != 0
     assert "YADE exited with code -9 for seed 1" in result.stdout + result.stderr
-    assert not (tmp_path / "work" / target).exists()                  # not recorded as a failed run
+    assert not (tmp_path / "work" / target).exists()  # not recorded as a failed run
 
 
 def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
@@ -257,7 +289,7 @@ def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
     copy = tmp_path / "copy"
     victim = copy / "results" / "smoke" / "case1" / "runs" / "2.npz"
     data = victim.read_bytes()
-    victim.write_bytes(data[: len(data) // 3])               # truncated, and newer than its extract
+    victim.write_bytes(data[: len(data) // 3])  # truncated, and newer than its extract
     result = snakemake(copy, "results/smoke/case1/ensemble.nc", configfile=configfile, check=False)
     assert result.returncode != 0
     assert "results/smoke/case1/runs/2.npz" in result.stdout + result.stderr
@@ -278,7 +310,7 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     config["scenes"] = {"case1": config["scenes"]["case1"], "unstable": unstable}
     config["scenes"]["case1"]["seeds"]["count"] = 2
     configfile = write_config(tmp_path / "unstable.yaml", config)
-    snakemake(tmp_path, configfile=configfile)                    # the whole study, analysis included
+    snakemake(tmp_path, configfile=configfile)  # the whole study, analysis included
     ds = xr.open_dataset(tmp_path / "results" / "smoke" / "unstable" / "ensemble.nc")
     assert list(ds["status"].values) == ["failed"]
     assert "guard tripped" in str(ds["cause"].values[0])
@@ -298,7 +330,7 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     for scene, seed in (("unstable", 1), ("case1", 1)):
         scene_json = json.loads((tmp_path / "results" / "smoke" / scene / "scene.json").read_text())
         meta = read_run(tmp_path / "results" / "smoke" / scene / "runs" / f"{seed}.npz").meta
-        canonical = json.dumps(scene_json, sort_keys=True, separators=(",", ":"))    # yade/FORMAT.md
+        canonical = json.dumps(scene_json, sort_keys=True, separators=(",", ":"))  # yade/FORMAT.md
         assert meta["config_hash"] == hashlib.sha256(canonical.encode()).hexdigest(), scene
     # recorded, so a rerun does not retry it
     again = snakemake(tmp_path, "-n", configfile=configfile)
@@ -325,9 +357,23 @@ def run_with_shell_payloads(tmp_path, snakefile):
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 1
     configfile = write_config(tmp_path / "odd.yaml", config)
-    result = subprocess.run([SNAKEMAKE, "-s", str(snakefile), "--directory", str(tmp_path / "work"),
-                             "--cores", "1", "results/smoke/case1/runs/1.npz", "--configfile", str(configfile)],
-                            capture_output=True, text=True, timeout=600)
+    result = subprocess.run(
+        [
+            SNAKEMAKE,
+            "-s",
+            str(snakefile),
+            "--directory",
+            str(tmp_path / "work"),
+            "--cores",
+            "1",
+            "results/smoke/case1/runs/1.npz",
+            "--configfile",
+            str(configfile),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     found = sorted({p.name for m in MARKERS for p in [*tmp_path.rglob(m), Path.cwd() / m] if p.exists()})
     return result, found
 
@@ -346,11 +392,17 @@ def test_the_shell_payload_check_fails_when_a_command_goes_through_a_shell(tmp_p
     """The check above has power: in a scratch copy of the workflow whose run_scene.py joins the YADE
     command into one string for `shell=True`, the same run leaves both markers behind."""
     copy = tmp_path / "repo"
-    shutil.copytree(REPO, copy, symlinks=True,
-                    ignore=shutil.ignore_patterns(".git", ".venv", "results", ".snakemake", "__pycache__"))
+    shutil.copytree(
+        REPO,
+        copy,
+        symlinks=True,
+        ignore=shutil.ignore_patterns(".git", ".venv", "results", ".snakemake", "__pycache__"),
+    )
     script = copy / "workflow" / "scripts" / "run_scene.py"
     text = script.read_text()
-    routed = text.replace("proc = subprocess.Popen(command, ", "proc = subprocess.Popen(' '.join(command), shell=True, ")
+    routed = text.replace(
+        "proc = subprocess.Popen(command, ", "proc = subprocess.Popen(' '.join(command), shell=True, "
+    )
     assert routed != text, "run_scene.py changed: update the shell-routing edit of this test"
     script.write_text(routed)
     _, found = run_with_shell_payloads(tmp_path / "run", copy / "Snakefile")
@@ -363,7 +415,7 @@ def listening_inodes():
     for table in ("/proc/net/tcp", "/proc/net/tcp6"):
         for line in open(table).read().splitlines()[1:]:
             fields = line.split()
-            if fields[3] == "0A":                     # TCP_LISTEN
+            if fields[3] == "0A":  # TCP_LISTEN
                 inodes.add((fields[9], int(fields[1].rsplit(":", 1)[1], 16)))
     return inodes
 
@@ -418,15 +470,17 @@ def test_the_yade_watch_sees_only_its_own_process_tree():
     sleeper = [sys.executable, "-c", "import time; time.sleep(20)", "/x/yade/scene.py"]
     decoy = subprocess.Popen(sleeper)
     root = subprocess.Popen(["sh", "-c", "sleep 20"])
-    inside = subprocess.Popen(["sh", "-c", " ".join(sleeper[:1] + ["-c", "'import time; time.sleep(20)'"] +
-                                                   sleeper[3:]) + " & wait"], start_new_session=True)
+    inside = subprocess.Popen(
+        ["sh", "-c", " ".join(sleeper[:1] + ["-c", "'import time; time.sleep(20)'"] + sleeper[3:]) + " & wait"],
+        start_new_session=True,
+    )
     try:
         time.sleep(0.5)
         assert subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
         assert not yade_scene_under(root.pid)
         assert yade_scene_under(inside.pid)
     finally:
-        os.killpg(inside.pid, signal.SIGKILL)          # its own session: the shell and its python child
+        os.killpg(inside.pid, signal.SIGKILL)  # its own session: the shell and its python child
         for proc in (decoy, root, inside):
             proc.kill()
             proc.wait()
@@ -438,9 +492,22 @@ def ports_opened_by_a_run(tmp_path, isolate_network):
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 2
     configfile = write_config(tmp_path / "ports.yaml", config)
-    job = subprocess.Popen([str(REPO / ".venv" / "bin" / "snakemake"), "-s", str(REPO / "Snakefile"),
-                            "results/smoke/case1/ensemble.nc", "--directory", str(tmp_path), "--cores", "2",
-                            "--configfile", str(configfile)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    job = subprocess.Popen(
+        [
+            str(REPO / ".venv" / "bin" / "snakemake"),
+            "-s",
+            str(REPO / "Snakefile"),
+            "results/smoke/case1/ensemble.nc",
+            "--directory",
+            str(tmp_path),
+            "--cores",
+            "2",
+            "--configfile",
+            str(configfile),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     seen = set()
     yade_seen = False
     while job.poll() is None:

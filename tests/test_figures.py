@@ -7,6 +7,7 @@ analysis' own point_analysis / convergence_rows / study_summary on them), not by
 tests/synthetic_ensemble.py, so this file depends only on the figures' input layout.
 KEEP_FIGURES=<dir> writes the rendered PNGs there to look at them.
 """
+
 import os
 import re
 import warnings
@@ -19,18 +20,20 @@ import pytest
 import xarray as xr
 
 matplotlib.use("Agg")
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-from matplotlib.text import Text  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.text import Text
 
-from granular import analysis, application, continuum, figures, gravity_fit  # noqa: E402
+from granular import analysis, application, continuum, figures, gravity_fit
 
 # continuum tensors (J/m, compression positive) of a Case-2-like scene: O under the footing, A and B
 # off-axis with their mirrors (σ_xz flips sign), and a packing sample at O
-POINTS = {"O": ([0.0, 0.35], [[0.30, 0.0], [0.0, 0.80]]),
-          "A": ([0.08, 0.35], [[0.25, -0.10], [-0.10, 0.60]]),
-          "A_m": ([-0.08, 0.35], [[0.25, 0.10], [0.10, 0.60]]),
-          "B": ([0.15, 0.35], [[0.20, -0.05], [-0.05, 0.40]]),
-          "B_m": ([-0.15, 0.35], [[0.20, 0.05], [0.05, 0.40]])}
+POINTS = {
+    "O": ([0.0, 0.35], [[0.30, 0.0], [0.0, 0.80]]),
+    "A": ([0.08, 0.35], [[0.25, -0.10], [-0.10, 0.60]]),
+    "A_m": ([-0.08, 0.35], [[0.25, 0.10], [0.10, 0.60]]),
+    "B": ([0.15, 0.35], [[0.20, -0.05], [-0.05, 0.40]]),
+    "B_m": ([-0.15, 0.35], [[0.20, 0.05], [0.05, 0.40]]),
+}
 CFG = {"level": 0.95, "ks_mc": 0, "rotation_bootstrap": 20}
 SIZES = (16, 5000)
 QUANTITIES = {"porosity": "porosity", "K0": "K0", "sigma_zz_O": "Σ_zz at O"}
@@ -45,8 +48,11 @@ def draw_tensors(rng, T_c, n, b_over_P=0.3):
     t13 = rng.laplace(0.0, b_over_P * 0.5 * (s1 + s3), n)
     c, s = np.cos(theta), np.sin(theta)
     e3, e1 = np.array([c, s]), np.array([-s, c])
-    return (t11[:, None, None] * np.outer(e1, e1) + t33[:, None, None] * np.outer(e3, e3)
-            + t13[:, None, None] * (np.outer(e1, e3) + np.outer(e3, e1)))
+    return (
+        t11[:, None, None] * np.outer(e1, e1)
+        + t33[:, None, None] * np.outer(e3, e3)
+        + t13[:, None, None] * (np.outer(e1, e3) + np.outer(e3, e1))
+    )
 
 
 def make_study(M, seed=0):
@@ -68,24 +74,35 @@ def make_study(M, seed=0):
     sxx = np.where(hb < H, K0 * gamma * (H - hb), np.nan) + rng.normal(0, 300, (M, hb.size))
     use = (hb > 0.03) & (hb < H - 0.05)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)           # the band above the surface is all NaN
+        warnings.simplefilter("ignore", RuntimeWarning)  # the band above the surface is all NaN
         prof = gravity_fit.ensemble_profile(hb, szz, sxx, 2600.0, 9.81, use)
-        prof["loaded"] = {"zz": (np.nanmean(szz, 0) + 4e3 * np.exp(-(H - hb) / 0.1)).tolist(),
-                          "xx": (np.nanmean(sxx, 0) + 1e3 * np.exp(-(H - hb) / 0.1)).tolist()}
-    scene = {"scene": "case2", "case": 2, "n_runs": M, "n_ok": M, "failed_seeds": [], "points": points,
-             "profile": prof}
+        prof["loaded"] = {
+            "zz": (np.nanmean(szz, 0) + 4e3 * np.exp(-(H - hb) / 0.1)).tolist(),
+            "xx": (np.nanmean(sxx, 0) + 1e3 * np.exp(-(H - hb) / 0.1)).tolist(),
+        }
+    scene = {"scene": "case2", "case": 2, "n_runs": M, "n_ok": M, "failed_seeds": [], "points": points, "profile": prof}
     names = list(POINTS)
     # CPU s per packing as measured for the default run (README: 63–115 s): at M = 16 the cumulative
     # time spans less than a decade, where matplotlib's default log axis labels its minor ticks
     cpu = np.random.default_rng([seed, M, 1]).uniform(63, 115, M)
-    stress = np.stack([np.stack([samples[p][:, 0, 0], samples[p][:, 0, 1], samples[p][:, 1, 0],
-                                 samples[p][:, 1, 1]], -1) for p in names], 1)
-    ds = xr.Dataset({"status": ("run", np.array(["ok"] * M)), "cpu_time": ("run", cpu),
-                     "extensive_stress": (("run", "point", "component"), stress)},
-                    coords={"run": np.arange(1, M + 1), "point": names, "component": ["xx", "xz", "zx", "zz"]})
+    stress = np.stack(
+        [
+            np.stack([samples[p][:, 0, 0], samples[p][:, 0, 1], samples[p][:, 1, 0], samples[p][:, 1, 1]], -1)
+            for p in names
+        ],
+        1,
+    )
+    ds = xr.Dataset(
+        {
+            "status": ("run", np.array(["ok"] * M)),
+            "cpu_time": ("run", cpu),
+            "extensive_stress": (("run", "point", "component"), stress),
+        },
+        coords={"run": np.arange(1, M + 1), "point": names, "component": ["xx", "xz", "zx", "zz"]},
+    )
     conv = pd.DataFrame(analysis.convergence_rows(ds, scene))
     out = SimpleNamespace(M=M, samples=samples, scene=scene, conv=conv)
-    if M >= 5:                      # the study-level inputs need fits at every point
+    if M >= 5:  # the study-level inputs need fits at every point
         case1 = {"scene": "case1", "case": 1, "n_ok": M, "points": {"O": points["O"]}}
         out.b_P = analysis.study_summary({"case1": case1, "case2": scene}, [])["b_P"]
         zz = continuum.components(samples["O"], 0.0)["zz"]
@@ -99,17 +116,25 @@ def knob_rows(rng, M):
     """Rows as knob_study.py makes them: the default setting appears in every knob's group at the
     same cost (the labels that piled up), one setting whose runs all failed (no value)."""
     default = {"safety_factor": 0.5, "unbalanced_force": 0.01, "kinetic_energy": 1e-6, "damping": 0.2}
-    settings = {"safety_factor": [(0.3, 11.0), (0.5, 7.0), (0.7, 4.3), (0.9, 98.0)],
-                "unbalanced_force": [(0.001, 11.2), (0.01, 7.0), (0.05, 6.5)],
-                "kinetic_energy": [(1e-7, 7.7), (1e-6, 7.0), (1e-5, 6.8)],
-                "damping": [(0.1, 3.7), (0.2, 7.0), (0.4, 8.0)]}
+    settings = {
+        "safety_factor": [(0.3, 11.0), (0.5, 7.0), (0.7, 4.3), (0.9, 98.0)],
+        "unbalanced_force": [(0.001, 11.2), (0.01, 7.0), (0.05, 6.5)],
+        "kinetic_energy": [(1e-7, 7.7), (1e-6, 7.0), (1e-5, 6.8)],
+        "damping": [(0.1, 3.7), (0.2, 7.0), (0.4, 8.0)],
+    }
     rows = []
     for knob, vals in settings.items():
         for i, (v, cpu) in enumerate(vals):
             failed = knob == "safety_factor" and v == 0.9
-            row = {"knob": knob, "value": v, "scene": f"knob_{knob}_{v:g}", "is_default": v == default[knob],
-                   "n_ok": 0 if failed else M - (v == 0.05), "n_failed": M if failed else int(v == 0.05),
-                   "cpu_mean": cpu}
+            row = {
+                "knob": knob,
+                "value": v,
+                "scene": f"knob_{knob}_{v:g}",
+                "is_default": v == default[knob],
+                "n_ok": 0 if failed else M - (v == 0.05),
+                "n_failed": M if failed else int(v == 0.05),
+                "cpu_mean": cpu,
+            }
             for q in QUANTITIES:
                 row[f"{q}_delta_over_se"] = np.nan if failed else (0.0 if i == 0 else float(rng.uniform(0, 3)))
             rows.append(row)
@@ -153,10 +178,11 @@ def rendered(monkeypatch, tmp_path):
         fn(*args, path=path, **kwargs)
         assert figs, f"{name}: nothing saved"
         fig = figs.pop()
-        FigureCanvasAgg(fig)             # _save closed it: give it a canvas again to measure the texts
+        FigureCanvasAgg(fig)  # _save closed it: give it a canvas again to measure the texts
         fig.set_dpi(110)
         fig.canvas.draw()
         return fig
+
     return render
 
 
@@ -164,7 +190,7 @@ def rendered(monkeypatch, tmp_path):
 # what is checked
 # ---------------------------------------------------------------------------------------------- #
 def _drawn_ticks(axis):
-    return axis._update_ticks()          # the ticks inside the view interval: the ones drawn
+    return axis._update_ticks()  # the ticks inside the view interval: the ones drawn
 
 
 def text_artists(fig):
@@ -191,7 +217,7 @@ def text_artists(fig):
         for t in (ax.title, ax._left_title, ax._right_title):
             add(f"{tag} title", t)
         for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
-            if not (ax.axison and axis.get_visible()):      # set_axis_off: ticks and labels not drawn
+            if not (ax.axison and axis.get_visible()):  # set_axis_off: ticks and labels not drawn
                 continue
             add(f"{tag} {name}label", axis.label)
             add(f"{tag} {name} offset", axis.offsetText)
@@ -228,15 +254,20 @@ def overlaps(fig, gap=2.0):
 
 def data_axes(fig):
     """The panels that show data (not colorbars, not switched-off axes)."""
-    return [ax for ax in fig.axes if ax.get_visible() and ax.axison and not hasattr(ax, "_colorbar")
-            and ax.get_label() != "<colorbar>"]
+    return [
+        ax
+        for ax in fig.axes
+        if ax.get_visible() and ax.axison and not hasattr(ax, "_colorbar") and ax.get_label() != "<colorbar>"
+    ]
 
 
 def negative_axes(fig):
     bad = []
     for ax in data_axes(fig):
-        for name, axis, lim, scale in (("x", ax.xaxis, ax.get_xlim(), ax.get_xscale()),
-                                       ("y", ax.yaxis, ax.get_ylim(), ax.get_yscale())):
+        for name, axis, lim, scale in (
+            ("x", ax.xaxis, ax.get_xlim(), ax.get_xscale()),
+            ("y", ax.yaxis, ax.get_ylim(), ax.get_yscale()),
+        ):
             label = axis.label.get_text()
             if scale != "log" and NON_NEGATIVE.search(label) and min(lim) < 0:
                 bad.append((ax.get_title()[:40], name, label, lim))
@@ -244,8 +275,12 @@ def negative_axes(fig):
 
 
 def unlabelled_axes(fig):
-    return [(ax.get_title()[:40], name) for ax in data_axes(fig)
-            for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)) if not axis.label.get_text().strip()]
+    return [
+        (ax.get_title()[:40], name)
+        for ax in data_axes(fig)
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis))
+        if not axis.label.get_text().strip()
+    ]
 
 
 def panels_without_M(fig):
@@ -253,8 +288,11 @@ def panels_without_M(fig):
 
 
 def check(fig, name, count=True):
-    problems = {"overlapping texts": overlaps(fig), "negative axis of a non-negative quantity": negative_axes(fig),
-                "panel without axis label": unlabelled_axes(fig)}
+    problems = {
+        "overlapping texts": overlaps(fig),
+        "negative axis of a non-negative quantity": negative_axes(fig),
+        "panel without axis label": unlabelled_axes(fig),
+    }
     if count:
         problems["panel title without M (or n)"] = panels_without_M(fig)
     problems = {k: v for k, v in problems.items() if v}
@@ -280,25 +318,35 @@ def test_profile_figure(study, rendered):
 
 
 def test_convergence_figure(study, rendered):
-    check(rendered(f"error_vs_cpu_M{study.M}", figures.convergence_figure, study.conv, "case2"),
-          "convergence_figure")
+    check(rendered(f"error_vs_cpu_M{study.M}", figures.convergence_figure, study.conv, "case2"), "convergence_figure")
 
 
 def test_bp_figure(study, rendered):
-    check(rendered(f"b_vs_P_M{study.M}", figures.bp_figure, study.b_P, m={"case1": study.M, "case2": study.M}),
-          "bp_figure")
+    check(
+        rendered(f"b_vs_P_M{study.M}", figures.bp_figure, study.b_P, m={"case1": study.M, "case2": study.M}),
+        "bp_figure",
+    )
 
 
 def test_application_figure(study, rendered):
-    check(rendered(f"application_M{study.M}", figures.application_figure, study.app,
-                   source=f"case1:O Σ_zz, M = {study.M}"), "application_figure")
+    check(
+        rendered(
+            f"application_M{study.M}", figures.application_figure, study.app, source=f"case1:O Σ_zz, M = {study.M}"
+        ),
+        "application_figure",
+    )
 
 
 def test_packing_figure(study, rendered):
     run, area = study.run
-    fig = rendered(f"packing_M{study.M}", figures.packing_figure, run, area,
-                   [("O", 0.0, 0.1), ("A", 0.08, 0.1), ("A_m", -0.08, 0.1)],
-                   title="case1, seed 1: cell stress σ_zz = Σ_zz/V^m (one packing)")
+    fig = rendered(
+        f"packing_M{study.M}",
+        figures.packing_figure,
+        run,
+        area,
+        [("O", 0.0, 0.1), ("A", 0.08, 0.1), ("A_m", -0.08, 0.1)],
+        title="case1, seed 1: cell stress σ_zz = Σ_zz/V^m (one packing)",
+    )
     check(fig, "packing_figure", count=False)
 
 
@@ -306,8 +354,8 @@ def test_knob_figure(study, rendered):
     fig = rendered(f"knobs_M{study.M}", figures.knob_figure, study.knobs, QUANTITIES)
     check(fig, "knob_figure")
     notes = [t.get_text() for ax in data_axes(fig) for t in ax.texts]
-    assert any(re.search(r"0/\d+ runs finished", t) for t in notes), notes    # the failed setting's own note
-    assert any(re.search(r"\(1/\d+ failed\)", t) for t in notes), notes       # a partly failed one
+    assert any(re.search(r"0/\d+ runs finished", t) for t in notes), notes  # the failed setting's own note
+    assert any(re.search(r"\(1/\d+ failed\)", t) for t in notes), notes  # a partly failed one
 
 
 def test_notice_figure(rendered):
@@ -322,8 +370,11 @@ def test_tiny_ensembles(M, rendered):
     study = make_study(M)
     check(rendered(f"pdfs_M{M}", figures.pdf_figure, study.samples, study.scene, 40), "pdf_figure")
     check(rendered(f"profile_M{M}", figures.profile_figure, study.scene), "profile_figure")
-    check(rendered(f"error_vs_cpu_M{M}", figures.convergence_figure, study.conv, "case2"), "convergence_figure",
-          count=M >= 3)
+    check(
+        rendered(f"error_vs_cpu_M{M}", figures.convergence_figure, study.conv, "case2"),
+        "convergence_figure",
+        count=M >= 3,
+    )
 
 
 def test_one_packing_scene(rendered):

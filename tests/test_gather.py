@@ -1,15 +1,16 @@
 """Gather: extracts → ensemble.nc with the documented dims, variables, units and provenance;
 failed runs are kept and flagged; a corrupt extract stops the gather with its file name."""
+
 import json
 
 import numpy as np
 import pytest
 import xarray as xr
-from handmade import lattice_run, write_run
 
 from granular.extraction import control_points, extract_run
 from granular.gather import gather, refuse_mixed_config_hashes
 from granular.runfile import read_run
+from handmade import lattice_run, write_run
 from test_extract import MEASUREMENT, SIMULATION
 
 
@@ -58,7 +59,7 @@ def test_corrupt_extract_is_named(tmp_path):
 
 
 def test_extracts_of_different_scene_configs_are_refused_and_named(tmp_path):
-    paths = make_extracts(tmp_path, [1, 2, 3, 4], failed=(4,))    # a failed run carries no hash
+    paths = make_extracts(tmp_path, [1, 2, 3, 4], failed=(4,))  # a failed run carries no hash
     other = json.loads(paths[1].read_text())
     other["meta"]["config_hash"] = "another"
     paths[1].write_text(json.dumps(other))
@@ -70,8 +71,11 @@ def test_extracts_of_different_scene_configs_are_refused_and_named(tmp_path):
     assert str(paths[3]) not in message
     # one scene config (and runs without a hash) passes; long lists are cut
     refuse_mixed_config_hashes({"1.json": "0", "2.json": "0", "3.json": None})
-    with pytest.raises(ValueError, match=r"30 run\(s\): 0.json 1.json 2.json 3.json 4.json 5.json 6.json 7.json "
-                                         r"8.json 9.json and 20 more"):
+    with pytest.raises(
+        ValueError,
+        match=r"30 run\(s\): 0.json 1.json 2.json 3.json 4.json 5.json 6.json 7.json "
+        r"8.json 9.json and 20 more",
+    ):
         refuse_mixed_config_hashes({**{f"{i}.json": "a" for i in range(30)}, "x.json": "b"})
 
 
@@ -83,7 +87,7 @@ def test_band_without_grains_is_nan_not_zero(tmp_path):
     szz = extract["profile"]["sigma_zz"]
     assert szz[0] is None and szz[2] is None and szz[1] is not None and szz[1] > 0
     path = tmp_path / "1.json"
-    path.write_text(json.dumps(extract, allow_nan=False))      # strict JSON: null, not NaN
+    path.write_text(json.dumps(extract, allow_nan=False))  # strict JSON: null, not NaN
     gather([path], tmp_path / "ensemble.nc", control_points(measurement), {"scene": "handmade", "case": 1})
     prof = xr.open_dataset(tmp_path / "ensemble.nc")["profile_sigma_zz"].values[0]
     assert np.isnan(prof[0]) and np.isnan(prof[2]) and prof[1] == pytest.approx(szz[1])

@@ -3,6 +3,7 @@ checked against the ensembles recomputed here: each knob's group (the scenes tha
 knob_default in that knob only, plus knob_default), sorted by value with the smallest as reference;
 mean and SE per scene from the gathered values, the CPU time per run from the run files (finished
 runs) or the Snakemake benchmark (failed runs); |Δ|/SE against the reference."""
+
 import csv
 import json
 import math
@@ -10,9 +11,9 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from workflow_util import smoke_config, snakemake, write_config
 
 from granular.runfile import read_run
+from workflow_util import smoke_config, snakemake, write_config
 
 SEEDS = 2
 
@@ -25,8 +26,11 @@ def knob_config():
     config["study"] = "knobs_smoke"
     base = config["scenes"]["case1"]
     base["seeds"]["count"] = SEEDS
-    base["simulation"].update(n_particles=150, time_step={"safety_factor": 0.5},
-                              equilibrium={"unbalanced_force": 0.01, "kinetic_energy": 1.0e-6})
+    base["simulation"].update(
+        n_particles=150,
+        time_step={"safety_factor": 0.5},
+        equilibrium={"unbalanced_force": 0.01, "kinetic_energy": 1.0e-6},
+    )
     base["simulation"]["deposition"]["damping"] = 0.2
 
     def variant(**blocks):
@@ -34,6 +38,7 @@ def knob_config():
         for block, values in blocks.items():
             scene["simulation"].setdefault(block, {}).update(values)
         return scene
+
     config["scenes"] = {
         "knob_default": base,
         "knob_safety_0p3": variant(time_step={"safety_factor": 0.3}),
@@ -48,16 +53,18 @@ def expected_stats(scene_dir):
     with xr.open_dataset(scene_dir / "ensemble.nc") as ds:
         status = ds["status"].values
         ok = status == "ok"
-        values = {"porosity": ds["porosity"].values[ok], "K0": ds["K0"].values[ok],
-                  "sigma_zz_O": ds["extensive_stress"].sel(point="O", component="zz").values[ok]}
+        values = {
+            "porosity": ds["porosity"].values[ok],
+            "K0": ds["K0"].values[ok],
+            "sigma_zz_O": ds["extensive_stress"].sel(point="O", component="zz").values[ok],
+        }
         runs = [int(r) for r in ds["run"].values]
     cpu = []
     for seed, good in zip(runs, ok, strict=True):
         if good:
             cpu.append(read_run(scene_dir / "runs" / f"{seed}.npz").meta["timing"]["total"]["cpu_s"])
         else:
-            rows = list(csv.DictReader((scene_dir / "benchmarks" / "simulate" / f"{seed}.tsv").open(),
-                                       delimiter="\t"))
+            rows = list(csv.DictReader((scene_dir / "benchmarks" / "simulate" / f"{seed}.tsv").open(), delimiter="\t"))
             cpu.append(float(rows[-1]["cpu_time"]))
     out = {"n_ok": int(ok.sum()), "n_failed": int((~ok).sum()), "cpu_mean": float(np.mean(cpu))}
     for name, v in values.items():
@@ -82,12 +89,19 @@ def test_knob_study_table_on_smoke_scenes(tmp_path):
     rows = list(csv.DictReader((study / "tables" / "knobs.csv").open()))
     # the groups: every knob with a variant, the tightest (smallest) setting first as the reference;
     # unbalanced_force has no variant here, so no rows
-    want_order = [("safety_factor", "knob_safety_0p3", 0.3), ("safety_factor", "knob_default", 0.5),
-                  ("kinetic_energy", "knob_default", 1e-6), ("kinetic_energy", "knob_kinetic_1em5", 1e-5),
-                  ("damping", "knob_default", 0.2), ("damping", "knob_damping_0p4", 0.4)]
+    want_order = [
+        ("safety_factor", "knob_safety_0p3", 0.3),
+        ("safety_factor", "knob_default", 0.5),
+        ("kinetic_energy", "knob_default", 1e-6),
+        ("kinetic_energy", "knob_kinetic_1em5", 1e-5),
+        ("damping", "knob_default", 0.2),
+        ("damping", "knob_damping_0p4", 0.4),
+    ]
     assert [(r["knob"], r["scene"]) for r in rows] == [w[:2] for w in want_order], rows
-    stats = {scene: expected_stats(study / scene) for scene in
-             ("knob_default", "knob_safety_0p3", "knob_damping_0p4", "knob_kinetic_1em5")}
+    stats = {
+        scene: expected_stats(study / scene)
+        for scene in ("knob_default", "knob_safety_0p3", "knob_damping_0p4", "knob_kinetic_1em5")
+    }
     assert stats["knob_kinetic_1em5"]["n_ok"] == 0 and stats["knob_kinetic_1em5"]["n_failed"] == SEEDS
     assert all(stats[s]["n_ok"] == SEEDS for s in ("knob_default", "knob_safety_0p3", "knob_damping_0p4"))
     for row, (knob, scene, value) in zip(rows, want_order, strict=True):

@@ -3,10 +3,9 @@ settled packing (built and deposited through yade/stages.py, in one YADE process
 tests/yade_stress_vs_bodystress.py). bodyStressTensors is YADE's C++ implementation and shares no
 code with measure.py; multiplied back by the sphere volume 4/3 π r³ it divides by, transposed (its
 first index is the force) and with the sign flipped (compression negative), it is the run file's Σ."""
+
 import json
 import subprocess
-
-import pytest
 
 from scene_util import REPO, YADE, have_yade
 
@@ -19,8 +18,9 @@ def compare(tmp_path, cfg, seed=1):
     cfg_path = tmp_path / "scene.json"
     cfg_path.write_text(json.dumps(dict(cfg, name="bodystress")))
     out = tmp_path / "out.json"
-    proc = subprocess.run(YADE + [str(SCRIPT), str(cfg_path), str(seed), str(out)],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        YADE + [str(SCRIPT), str(cfg_path), str(seed), str(out)], capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
     return json.loads(out.read_text())
 
@@ -31,7 +31,7 @@ def test_grain_stress_matches_yade_body_stress_tensors(tmp_path):
     # a real packing: every grain measured, about 3 contacts per grain, at rest
     assert res["n_grains"] == 300 and res["n_contacts"] > 2.5 * 300, res
     assert res["unbalanced_force"] < 0.01, res
-    assert res["max_shear_over_max_normal"] > 1e-3, res          # tangential forces are in the sums
+    assert res["max_shear_over_max_normal"] > 1e-3, res  # tangential forces are in the sums
     assert res["max_abs_sigma"] > 0 and res["max_off_plane"] == 0.0, res
     # Round-off: each entry is a sum of ≤ ~6 products of ~1e-3 m × ~1e2 N; float64 sums agree to a
     # few ulp of the largest |Σ| (measured 1.7e-16). 1e-12 leaves room for summation order and is

@@ -1,4 +1,5 @@
 """The hexatic order parameter (workflow/scripts/granular/order.py) on hand-made lattices."""
+
 import numpy as np
 import pytest
 
@@ -26,7 +27,7 @@ def test_triangular_lattice_is_perfectly_hexatic_at_any_orientation():
         x, h = triangular(angle=angle)
         psi = order.bond_order(x, h)
         inner = np.isfinite(psi)
-        assert inner.sum() > 400                               # all but the hull
+        assert inner.sum() > 400  # all but the hull
         assert np.allclose(np.abs(psi[inner]), 1.0, atol=1e-9)
         assert np.allclose(np.angle(psi[inner]), np.angle(psi[inner][0]), atol=1e-6)  # one orientation
     x, h = triangular()
@@ -48,10 +49,15 @@ def test_square_lattice_has_no_hexatic_order():
 def test_disorder_lowers_the_order_and_the_boundary_is_left_out():
     rng = np.random.default_rng(0)
     x, h = triangular()
-    value, n = order.hexatic_order(x + 0.3 * R * rng.standard_normal(x.size),
-                                   h + 0.3 * R * rng.standard_normal(x.size), np.full(x.size, R), -0.15, 0.15)
+    value, n = order.hexatic_order(
+        x + 0.3 * R * rng.standard_normal(x.size),
+        h + 0.3 * R * rng.standard_normal(x.size),
+        np.full(x.size, R),
+        -0.15,
+        0.15,
+    )
     assert 0.3 < value < 0.9
-    xr, hr = rng.uniform(-0.15, 0.15, 600), rng.uniform(0, 0.17, 600)   # ideal gas
+    xr, hr = rng.uniform(-0.15, 0.15, 600), rng.uniform(0, 0.17, 600)  # ideal gas
     gas, _ = order.hexatic_order(xr, hr, np.full(600, R), -0.15, 0.15)
     assert gas < 0.5
     # the interior excludes two diameters at the walls, the floor and the surface

@@ -12,9 +12,9 @@ from collections import Counter
 
 import pytest
 import xarray as xr
-from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, write_config
 
 from granular.runfile import read_run
+from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, write_config
 
 SMOKE = smoke_config()
 SCENES = list(SMOKE["scenes"])
@@ -55,8 +55,9 @@ def seeds(scene):
 
 def scene_jobs(scene, *, simulate):
     """Every per-scene job of `scene` from the simulation on (simulate=True) or from the extraction on."""
-    jobs = Counter({("extract", scene): seeds(scene), ("gather", scene): 1, ("analyse_scene", scene): 1,
-                    ("plot_scene", scene): 1})
+    jobs = Counter(
+        {("extract", scene): seeds(scene), ("gather", scene): 1, ("analyse_scene", scene): 1, ("plot_scene", scene): 1}
+    )
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
     return jobs
@@ -76,7 +77,7 @@ def test_print_and_launch_settings_rerun_nothing(study):
     edits = PRINT_AND_LAUNCH + [(("yade", "executable"), shutil.which("yade"))]
     for edit in edits:
         assert planned(study, changed(edit)) == Counter(), edit
-    snakemake(study, configfile=write_config(study / "changed.yaml", changed(*edits)))   # for real
+    snakemake(study, configfile=write_config(study / "changed.yaml", changed(*edits)))  # for real
     assert file_states(study / "results") == before
 
 
@@ -102,11 +103,21 @@ def test_a_print_setting_in_a_scene_is_refused_naming_where_it_goes(study, tmp_p
 
 ANALYSIS_KEYS = {
     "pdf_bins": ((("analysis", "pdf_bins"), 30), Counter({("plot_scene", s): 1 for s in SCENES})),
-    "application.trials": ((("analysis", "application", "trials"), 500),
-                           Counter({("application", None): 1, ("summary", None): 1, ("plot_study", None): 1})),
-    "ks_mc": ((("analysis", "ks_mc"), 19),
-              Counter({**{(rule, s): 1 for rule in ("analyse_scene", "plot_scene") for s in SCENES},
-                       ("application", None): 1, ("summary", None): 1, ("plot_study", None): 1})),
+    "application.trials": (
+        (("analysis", "application", "trials"), 500),
+        Counter({("application", None): 1, ("summary", None): 1, ("plot_study", None): 1}),
+    ),
+    "ks_mc": (
+        (("analysis", "ks_mc"), 19),
+        Counter(
+            {
+                **{(rule, s): 1 for rule in ("analyse_scene", "plot_scene") for s in SCENES},
+                ("application", None): 1,
+                ("summary", None): 1,
+                ("plot_study", None): 1,
+            }
+        ),
+    ),
 }
 
 
@@ -125,7 +136,8 @@ def test_a_physics_key_reruns_exactly_that_scenes_packings_and_what_reads_them(s
 def test_a_measurement_key_reextracts_that_scene_without_resimulating(study):
     got = planned(study, changed((("scenes", "case1", "measurement", "profile", "bin_height"), 0.012)))
     assert got == scene_jobs("case1", simulate=False) + Counter(
-        {(rule, None): 1 for rule in STUDY_JOBS + ("application",)})
+        {(rule, None): 1 for rule in STUDY_JOBS + ("application",)}
+    )
 
 
 def test_a_run_made_after_a_print_setting_change_pools_with_the_old_runs(study, tmp_path):

@@ -23,7 +23,7 @@ def test_sample_mean(rng):
 
 def test_exponential_recovers_mean_and_tests(rng):
     hits = 0
-    for _ in range(40):                # the 95 % interval covers the true mean about 38 times in 40
+    for _ in range(40):  # the 95 % interval covers the true mean about 38 times in 40
         x = rng.exponential(2.5, 300)
         res = st.exponential_analysis(x, 2.5, n_mc=0)
         hits += res["predicted_in_ci"]
@@ -31,7 +31,7 @@ def test_exponential_recovers_mean_and_tests(rng):
     x = rng.exponential(2.5, 2000)
     res = st.exponential_analysis(x, 2.5, n_mc=99, seed=1)
     lo, hi = res["fitted"]["scale_ci"]
-    assert abs(res["fitted"]["scale"] - 2.5) < 2 * (hi - lo)      # 4 standard errors
+    assert abs(res["fitted"]["scale"] - 2.5) < 2 * (hi - lo)  # 4 standard errors
     assert res["predicted"]["ks_pvalue"] > 0.01 and res["fitted"]["ks_pvalue"] > 0.01
     # a wrong predicted mean (20 % off) is rejected at this size
     assert st.exponential_analysis(x, 3.0, n_mc=0)["predicted"]["ks_pvalue"] < 0.01
@@ -66,13 +66,16 @@ def test_gamma_fit_shape_within_ci(rng):
     assert res["scale"] == pytest.approx(2.0, rel=0.1)
 
 
-@pytest.mark.parametrize("family, draw, kind", [
-    ("exponential", lambda r: r.exponential(1.0, 3000), "normal"),
-    ("gamma", lambda r: r.gamma(2.5, 1.0, 3000), "normal"),
-    ("gaussian", lambda r: r.normal(10.0, 1.0, 3000), "normal"),
-    ("laplace", lambda r: r.laplace(0.0, 1.0, 3000), "shear"),
-    ("gaussian", lambda r: r.normal(0.0, 1.0, 3000), "shear"),
-])
+@pytest.mark.parametrize(
+    "family, draw, kind",
+    [
+        ("exponential", lambda r: r.exponential(1.0, 3000), "normal"),
+        ("gamma", lambda r: r.gamma(2.5, 1.0, 3000), "normal"),
+        ("gaussian", lambda r: r.normal(10.0, 1.0, 3000), "normal"),
+        ("laplace", lambda r: r.laplace(0.0, 1.0, 3000), "shear"),
+        ("gaussian", lambda r: r.normal(0.0, 1.0, 3000), "shear"),
+    ],
+)
 def test_aic_picks_generating_family(rng, family, draw, kind):
     res = st.compare_families(draw(rng), kind)
     if family == "exponential":

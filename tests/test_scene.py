@@ -1,4 +1,5 @@
 """Real-YADE tests of yade/scene.py on tiny scenes (a few hundred disks, seconds each)."""
+
 import math
 import re
 
@@ -6,7 +7,6 @@ import numpy as np
 import pytest
 
 from scene_util import have_yade, load, run_scene
-
 
 
 def test_yade_and_unshare_are_installed():
@@ -18,9 +18,13 @@ def test_yade_and_unshare_are_installed():
 # friction (Janssen) barely changes the vertical stress.
 SMALL = {"n_particles": 300, "box_width": 0.3, "deposition": {"friction_deg": 30.0}}
 CASE1 = {"n_particles": 1000, "box_width": 0.4, "deposition": {"friction_deg": 30.0}}
-CASE2 = {"n_particles": 400, "box_width": 0.4, "deposition": {"friction_deg": 0.0},
-         "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 10000.0}}
-RHO, G = 2600.0, 9.81          # schema defaults used by the scenes above
+CASE2 = {
+    "n_particles": 400,
+    "box_width": 0.4,
+    "deposition": {"friction_deg": 0.0},
+    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 10000.0},
+}
+RHO, G = 2600.0, 9.81  # schema defaults used by the scenes above
 
 
 @pytest.fixture(scope="module")
@@ -92,9 +96,9 @@ def test_vertical_stress_gradient_is_bulk_unit_weight(case1):
     arrays, meta = case1["a"]
     x, h, r, szz = arrays["x"], arrays["h"], arrays["r"], arrays["stress"][:, 1, 1]
     D, half = 0.01, meta["box"]["x_max"]
-    top = np.sort(h + r)[-20:].mean()                     # free surface ≈ mean of the highest tops
+    top = np.sort(h + r)[-20:].mean()  # free surface ≈ mean of the highest tops
     inner = np.abs(x) < half - 3 * D
-    solid = np.sum(math.pi * r[inner] ** 2) / (2 * (half - 3 * D) * top)     # 1 − n
+    solid = np.sum(math.pi * r[inner] ** 2) / (2 * (half - 3 * D) * top)  # 1 − n
     centres, sigma = [], []
     for lo in np.arange(2 * D, top - 3 * D, D):
         band = inner & (h >= lo) & (h < lo + D)
@@ -111,8 +115,7 @@ def test_same_seed_identical_other_seed_differs(case1):
     (a, meta_a), (b, meta_b), (c, _) = case1["s1"], case1["s1bis"], case1["s2"]
     for name in a:
         assert np.array_equal(a[name], b[name]), name
-    assert {k: v for k, v in meta_a.items() if k != "timing"} == \
-           {k: v for k, v in meta_b.items() if k != "timing"}
+    assert {k: v for k, v in meta_a.items() if k != "timing"} == {k: v for k, v in meta_b.items() if k != "timing"}
     assert not np.allclose(a["x"], c["x"])
 
 
@@ -120,8 +123,7 @@ def test_case1_builds_no_footing(case1):
     _, meta = case1["a"]
     assert "footing" not in meta and "footing" not in meta["reactions"]
     assert not any("Box" in f for f in meta["functors"])
-    assert meta["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop",
-                               "NewtonIntegrator:newton"]
+    assert meta["engines"] == ["ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator:newton"]
 
 
 def test_case2_footing_load_friction_and_balance(case2):
@@ -137,13 +139,17 @@ def test_case2_footing_load_friction_and_balance(case2):
     assert abs(fx) < 0.01 and abs(fz) < 0.01
 
 
-@pytest.mark.parametrize("cfg, code, words", [
-    (dict(CASE1, testing={"dt_factor": 50.0}), 3, ["guard tripped", "stage deposition"]),
-    (dict(CASE1, deposition={"max_time": 0.005}), 4, ["not converged", "stage deposition"]),
-    (dict(CASE1, deposition={"damping": 1.5}), 2, ["deposition.damping"]),
-    (dict(CASE1, n_particles="many"), 2, ["n_particles"]),
-    (dict(CASE1, loading={"footing_widht": 0.1}), 2, ["loading.footing_widht"]),
-], ids=["blow-up", "iteration-cap", "bad-damping", "bad-type", "unknown-key"])
+@pytest.mark.parametrize(
+    "cfg, code, words",
+    [
+        (dict(CASE1, testing={"dt_factor": 50.0}), 3, ["guard tripped", "stage deposition"]),
+        (dict(CASE1, deposition={"max_time": 0.005}), 4, ["not converged", "stage deposition"]),
+        (dict(CASE1, deposition={"damping": 1.5}), 2, ["deposition.damping"]),
+        (dict(CASE1, n_particles="many"), 2, ["n_particles"]),
+        (dict(CASE1, loading={"footing_widht": 0.1}), 2, ["loading.footing_widht"]),
+    ],
+    ids=["blow-up", "iteration-cap", "bad-damping", "bad-type", "unknown-key"],
+)
 def test_failures_exit_with_code_message_and_no_file(tmp_path, cfg, code, words):
     proc, out = run_scene(cfg, 1, tmp_path, "bad")
     assert proc.returncode == code, proc.stdout + proc.stderr
@@ -167,9 +173,12 @@ def test_time_cap_gives_stiff_grains_the_same_simulated_time(tmp_path):
 
 
 # a deeper column (~24 D, frictionless walls during the deposition: no Janssen arching) for the fit
-CASE2_LOAD = dict(CASE2, n_particles=600, box_width=0.2,
-                  loading=dict(CASE2["loading"], surface_load=5000.0, approach="load", ramp_time=0.2,
-                               footing_friction_deg=0.0))
+CASE2_LOAD = dict(
+    CASE2,
+    n_particles=600,
+    box_width=0.2,
+    loading=dict(CASE2["loading"], surface_load=5000.0, approach="load", ramp_time=0.2, footing_friction_deg=0.0),
+)
 
 
 @pytest.fixture(scope="module")
@@ -203,8 +212,12 @@ def test_case2_records_the_unloaded_packing_at_rest(case2, case1):
     x, h, r = arrays["preload_x"], arrays["preload_h"], arrays["r"]
     dx = np.clip(np.abs(x) - a, 0, None)
     under = dx < r
-    assert meta["footing"]["start_bottom_h"] == pytest.approx(np.max(h[under] + np.sqrt(r[under] ** 2 - dx[under] ** 2)))
-    assert meta["footing"]["settlement"] == pytest.approx(meta["footing"]["start_bottom_h"] - meta["footing"]["bottom_h"])
+    assert meta["footing"]["start_bottom_h"] == pytest.approx(
+        np.max(h[under] + np.sqrt(r[under] ** 2 - dx[under] ** 2))
+    )
+    assert meta["footing"]["settlement"] == pytest.approx(
+        meta["footing"]["start_bottom_h"] - meta["footing"]["bottom_h"]
+    )
     # the load moved the grains: the final state is not the pre-load one; Case 1 has no pre-load state
     assert not np.allclose(arrays["h"], arrays["preload_h"])
     assert "preload" not in case1["a"][1] and "preload_x" not in case1["a"][0]
@@ -216,11 +229,14 @@ def test_extraction_fits_the_unloaded_packing(case2_load, case2_load_file):
     estimator, not the pipeline's cells), and not from the loaded state (whose K₀ under a strip differs)."""
     from granular.extraction import extract_run
     from granular.runfile import read_run
+
     arrays, meta = case2_load
     run = read_run(case2_load_file)
-    measurement = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.1]},
-                   "profile": {"bin_height": 0.02, "wall_clearance": 0.04, "floor_clearance": 0.02,
-                               "surface_clearance": 0.04}}
+    measurement = {
+        "control_volume": 2.5e-5,
+        "points": {"O": [0.0, 0.1]},
+        "profile": {"bin_height": 0.02, "wall_clearance": 0.04, "floor_clearance": 0.02, "surface_clearance": 0.04},
+    }
     fit = extract_run(run, measurement, {"mean_diameter": 0.01, "density": RHO, "gravity": G})["fit"]
     x, h, r, s = arrays["preload_x"], arrays["preload_h"], arrays["r"], arrays["preload_stress"]
     half = meta["box"]["x_max"]
@@ -238,7 +254,6 @@ def test_extraction_fits_the_unloaded_packing(case2_load, case2_load_file):
     assert fit["gamma"] == pytest.approx(-slope, rel=0.1)
     assert fit["H"] == pytest.approx(-intercept / slope, abs=0.01)
     assert fit["K0"] == pytest.approx(np.sum(sxx) / np.sum(szz), abs=0.1)
-
 
 
 def test_load_controlled_smooth_footing(case2_load):
@@ -293,6 +308,7 @@ def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_lo
     stated tolerances)."""
     from granular.extraction import extract_run
     from granular.runfile import read_run
+
     if which == "case1":
         arrays, meta = case1["a"]
         path = tmp_path / "case1.npz"
@@ -301,9 +317,11 @@ def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_lo
     else:
         arrays, meta = case2_load
         run, x, h = read_run(case2_load_file), arrays["preload_x"], arrays["preload_h"]
-    measurement = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.05]},
-                   "profile": {"bin_height": 0.02, "wall_clearance": 0.04, "floor_clearance": 0.02,
-                               "surface_clearance": 0.04}}
+    measurement = {
+        "control_volume": 2.5e-5,
+        "points": {"O": [0.0, 0.05]},
+        "profile": {"bin_height": 0.02, "wall_clearance": 0.04, "floor_clearance": 0.02, "surface_clearance": 0.04},
+    }
     fit = extract_run(run, measurement, {"mean_diameter": 0.01, "density": RHO, "gravity": G})["fit"]
     half = meta["box"]["x_max"]
     top = _column_top(x, h, arrays["r"], half)

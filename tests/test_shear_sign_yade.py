@@ -16,16 +16,21 @@ not punch). Region: x ∈ [a, 4a] (and its mirror), from 2 D to 9 D below the fo
 from the walls; about 50 grains per side per packing, two seeds pooled (each grain's Σ_xz is one
 sample; ≈ 35 CPU-s in all).
 """
+
 import numpy as np
 import pytest
 
-from scene_util import have_yade, load, run_scene
 from granular import continuum
+from scene_util import have_yade, load, run_scene
 
 A = 0.0225
 P = 3000.0
-SCENE = {"n_particles": 600, "box_width": 0.28, "deposition": {"friction_deg": 0.0},
-         "loading": {"friction_deg": 30.0, "footing_width": 2 * A, "surface_load": P}}
+SCENE = {
+    "n_particles": 600,
+    "box_width": 0.28,
+    "deposition": {"friction_deg": 0.0},
+    "loading": {"friction_deg": 30.0, "footing_width": 2 * A, "surface_load": P},
+}
 SEEDS = (1, 2)
 D = 0.01
 
@@ -58,8 +63,9 @@ def test_mean_shear_right_of_the_footing_has_the_continuum_sign(packings):
             assert meta["box"]["x_max"] - 4 * A >= 5 * D - 1e-9
             values.append(arrays["stress"][sel, 0, 1])
             foot = meta["footing"]
-            _, _, sxz = continuum.strip_load_stress(arrays["x"][sel], foot["bottom_h"] - arrays["h"][sel], P, A,
-                                                    foot["x_center"])
+            _, _, sxz = continuum.strip_load_stress(
+                arrays["x"][sel], foot["bottom_h"] - arrays["h"][sel], P, A, foot["x_center"]
+            )
             predicted.append(sxz)
         v, pred = np.concatenate(values), np.concatenate(predicted)
         # the oracle: the continuum has one sign over the whole region, −side (negative on the right)
@@ -72,5 +78,6 @@ def test_mean_shear_right_of_the_footing_has_the_continuum_sign(packings):
     for side in (+1, -1):
         assert np.sign(means[side]) == signs[side] and abs(means[side]) > 2 * ses[side], report
     # and the two sides differ with the continuum's sign by more than 3 standard errors
-    assert np.sign(means[+1] - means[-1]) == signs[+1] and \
-        abs(means[+1] - means[-1]) > 3 * np.hypot(ses[+1], ses[-1]), report
+    assert np.sign(means[+1] - means[-1]) == signs[+1] and abs(means[+1] - means[-1]) > 3 * np.hypot(
+        ses[+1], ses[-1]
+    ), report

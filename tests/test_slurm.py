@@ -2,6 +2,7 @@
 runs config/smoke.yaml through profiles/slurm (plus the profiles/slurm-test overlay), every job goes
 through sbatch (simulate as job arrays), and the results equal a local run's bit for bit, except the
 timing-dependent values. Needs root and Debian's slurm-wlm + munge (tools/install.sh test)."""
+
 import atexit
 import json
 import re
@@ -13,20 +14,21 @@ from collections import Counter
 import numpy as np
 import pytest
 import xarray as xr
+
 from slurm_cluster import Cluster, unavailable_reason
 from workflow_util import REPO, SNAKEMAKE, file_states, job_counts, smoke_config, study_config, write_config
 
 SCENES = ("case1", "case2", "packing")
 TIMING_VARIABLES = ("wall_time", "cpu_time")  # per-run dataset variables that depend on the machine's load
 TIMING_ATTRS = ("created",)
-TIMING_META = ("timing",)                     # run-file header keys that do
-SNAKEMAKE_TIMEOUT = 450                       # s, a bound: the run takes 2–4 min here
+TIMING_META = ("timing",)  # run-file header keys that do
+SNAKEMAKE_TIMEOUT = 450  # s, a bound: the run takes 2–4 min here
 
 
 @pytest.fixture(scope="module")
 def cluster():
     reason = unavailable_reason()
-    if reason:   # ./test.sh installs slurm-wlm and munge: a missing one is a broken install, not a skip
+    if reason:  # ./test.sh installs slurm-wlm and munge: a missing one is a broken install, not a skip
         pytest.fail(f"cannot bring up SLURM: {reason}")
     one_node = Cluster()
     atexit.register(one_node.stop)  # also if the test process is interrupted past the finalizer
@@ -36,7 +38,7 @@ def cluster():
 
     previous = signal.signal(signal.SIGTERM, interrupted)
     try:
-        one_node.start()            # stops what it started if it cannot finish starting
+        one_node.start()  # stops what it started if it cannot finish starting
         yield one_node
     finally:
         one_node.stop()
@@ -52,21 +54,40 @@ def slurm_run(cluster, tmp_path_factory, request):
     configfile = write_config(workdir / "smoke.yaml", smoke_config())
     targets = [f"results/smoke/{scene}/ensemble.nc" for scene in SCENES]
     # targets first: --configfile takes every following word as another config file
-    command = [SNAKEMAKE, *targets, "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
-               "--profile", str(REPO / "profiles" / "slurm"),
-               "--profile", str(REPO / "profiles" / "slurm-test"),
-               "--configfile", str(configfile)]
+    command = [
+        SNAKEMAKE,
+        *targets,
+        "-s",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--profile",
+        str(REPO / "profiles" / "slurm"),
+        "--profile",
+        str(REPO / "profiles" / "slurm-test"),
+        "--configfile",
+        str(configfile),
+    ]
     start = time.monotonic()
     output = workdir / "snakemake.log"
     with open(output, "w") as out:
-        run = subprocess.Popen(command, cwd=workdir, env=cluster.env(), stdin=subprocess.DEVNULL,
-                               stdout=out, stderr=subprocess.STDOUT, text=True)
+        run = subprocess.Popen(
+            command,
+            cwd=workdir,
+            env=cluster.env(),
+            stdin=subprocess.DEVNULL,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
     try:
         request.getfixturevalue("smoke_run")
         returncode = run.wait(timeout=max(1.0, start + SNAKEMAKE_TIMEOUT - time.monotonic()))
     except subprocess.TimeoutExpired:
-        pytest.fail(f"the SLURM run did not finish in {SNAKEMAKE_TIMEOUT} s\n"
-                    f"{output.read_text()[-6000:]}\n{squeue_table(cluster)}\n{cluster.logs()}")
+        pytest.fail(
+            f"the SLURM run did not finish in {SNAKEMAKE_TIMEOUT} s\n"
+            f"{output.read_text()[-6000:]}\n{squeue_table(cluster)}\n{cluster.logs()}"
+        )
     finally:
         if run.poll() is None:
             run.kill()  # the cluster's finalizer cancels what it left queued or running
@@ -74,8 +95,10 @@ def slurm_run(cluster, tmp_path_factory, request):
     seconds = time.monotonic() - start
     log = output.read_text()
     if returncode != 0:
-        pytest.fail(f"snakemake through SLURM failed ({returncode}):\n{log[-10000:]}\n"
-                    f"{squeue_table(cluster)}\n{slurm_job_logs(workdir)}\n{cluster.logs()}")
+        pytest.fail(
+            f"snakemake through SLURM failed ({returncode}):\n{log[-10000:]}\n"
+            f"{squeue_table(cluster)}\n{slurm_job_logs(workdir)}\n{cluster.logs()}"
+        )
     return workdir, log, seconds
 
 
@@ -124,8 +147,10 @@ def test_run_files_equal_a_local_run(slurm_run, smoke_run, scene):
     assert runs == sorted(p.name for p in (workdir / "results" / "smoke" / scene / "runs").glob("*.npz"))
     assert len(runs) == smoke_config()["scenes"][scene]["seeds"]["count"]
     for name in runs:
-        with np.load(workdir / "results" / "smoke" / scene / "runs" / name, allow_pickle=False) as on_slurm, \
-                np.load(local / "results" / "smoke" / scene / "runs" / name, allow_pickle=False) as here:
+        with (
+            np.load(workdir / "results" / "smoke" / scene / "runs" / name, allow_pickle=False) as on_slurm,
+            np.load(local / "results" / "smoke" / scene / "runs" / name, allow_pickle=False) as here,
+        ):
             assert on_slurm.files == here.files
             for array in here.files:
                 if array == "meta":
@@ -143,8 +168,10 @@ def test_run_files_equal_a_local_run(slurm_run, smoke_run, scene):
 def test_datasets_equal_a_local_run(slurm_run, smoke_run, scene):
     workdir, _, _ = slurm_run
     local, _ = smoke_run
-    with xr.open_dataset(workdir / "results" / "smoke" / scene / "ensemble.nc") as on_slurm, \
-            xr.open_dataset(local / "results" / "smoke" / scene / "ensemble.nc") as here:
+    with (
+        xr.open_dataset(workdir / "results" / "smoke" / scene / "ensemble.nc") as on_slurm,
+        xr.open_dataset(local / "results" / "smoke" / scene / "ensemble.nc") as here,
+    ):
         on_slurm, here = (ds.drop_vars(TIMING_VARIABLES).load() for ds in (on_slurm, here))
     for ds in (on_slurm, here):
         for attr in TIMING_ATTRS:
@@ -155,11 +182,23 @@ def test_datasets_equal_a_local_run(slurm_run, smoke_run, scene):
 
 def slurm_dry_run(cluster, workdir, configfile):
     """snakemake -n through profiles/slurm (+ slurm-test), as the cluster's login node would run it."""
-    command = [SNAKEMAKE, "-n", "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
-               "--profile", str(REPO / "profiles" / "slurm"), "--profile", str(REPO / "profiles" / "slurm-test"),
-               "--configfile", str(configfile)]
-    result = subprocess.run(command, cwd=workdir, env=cluster.env(), stdin=subprocess.DEVNULL,
-                            capture_output=True, text=True, timeout=300)
+    command = [
+        SNAKEMAKE,
+        "-n",
+        "-s",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--profile",
+        str(REPO / "profiles" / "slurm"),
+        "--profile",
+        str(REPO / "profiles" / "slurm-test"),
+        "--configfile",
+        str(configfile),
+    ]
+    result = subprocess.run(
+        command, cwd=workdir, env=cluster.env(), stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=300
+    )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result.stdout + result.stderr
 
@@ -180,4 +219,4 @@ def test_slurm_dry_run_of_a_study_after_another_plans_nothing_and_keeps_to_its_f
     files = [f.strip() for line in files for f in line.split(",")]
     assert files and all(f.startswith("results/study_c/") for f in files), files
     assert file_states(workdir / "results" / "study_a") == a_files
-    assert not (workdir / "results" / "study_c").exists()        # a dry run writes nothing
+    assert not (workdir / "results" / "study_c").exists()  # a dry run writes nothing

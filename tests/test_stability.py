@@ -4,12 +4,14 @@ equal-disk case (300 disks, issue 17) finishes and passes; a time step 50× the 
 simulated-time cap far below the settle time stop as failed runs with the specific cause they
 expect; the same guard on a case that expects a pass is flagged as not as expected;
 results/stability/tables/stability.csv says so."""
+
 import copy
 import csv
 import re
 
 import pytest
 import yaml
+
 from workflow_util import REPO, snakemake, write_config
 
 CASES = ("tiny_n30", "monodisperse", "unstable_dt", "capped")
@@ -27,7 +29,7 @@ def stability_table(tmp_path_factory):
         sim = scenes[name]["simulation"]
         sim.update(n_particles=30, box_width=0.06)
         scenes[name]["measurement"] = scenes["tiny_n30"]["measurement"]
-    unexpected = copy.deepcopy(scenes["unstable_dt"])      # a guard on a case that must pass
+    unexpected = copy.deepcopy(scenes["unstable_dt"])  # a guard on a case that must pass
     del unexpected["expect"]
     scenes["guard_on_valid"] = unexpected
     config["scenes"] = scenes
@@ -82,7 +84,7 @@ def test_unstable_time_step_is_a_clear_guard_failure(stability_table):
     assert row["expected"] == "clear failure (guard)" and row["as_expected"] == "True"
     assert "stage deposition" in row["cause"]
     assert row["dt"] == "" and row["checks_passed"] == ""
-    assert float(row["wall_s"]) < 60          # stopped at once, no hang
+    assert float(row["wall_s"]) < 60  # stopped at once, no hang
 
 
 def test_time_cap_is_a_clear_not_converged_failure(stability_table):

@@ -1,17 +1,31 @@
 """The workflow end to end on config/smoke.yaml: datasets with the documented layout and values that
 agree with the run files; a rerun does nothing; more seeds run only the new seeds."""
+
 import json
 
 import numpy as np
 import pytest
 import xarray as xr
-from workflow_util import job_counts, smoke_config, snakemake, write_config
 
 from granular.extraction import control_points, extract_run
 from granular.runfile import read_run
+from workflow_util import job_counts, smoke_config, snakemake, write_config
 
-PER_RUN = ("status", "dt", "iterations", "wall_time", "cpu_time", "converged", "H", "porosity", "K0",
-           "footing_force", "extensive_stress", "cell_area", "profile_sigma_zz")
+PER_RUN = (
+    "status",
+    "dt",
+    "iterations",
+    "wall_time",
+    "cpu_time",
+    "converged",
+    "H",
+    "porosity",
+    "K0",
+    "footing_force",
+    "extensive_stress",
+    "cell_area",
+    "profile_sigma_zz",
+)
 
 
 @pytest.mark.parametrize("scene", ["case1", "case2", "packing"])
@@ -56,8 +70,9 @@ def test_dataset_values_agree_with_the_run_files(smoke_run):
         assert float(row["dt"]) == run.meta["dt"]
         assert float(row["footing_force"]) == run.meta["footing"]["force"][1]
         for point, values in fresh["points"].items():
-            assert np.allclose(row["extensive_stress"].sel(point=point), np.ravel(values["extensive_stress"]),
-                               rtol=1e-12, atol=0)
+            assert np.allclose(
+                row["extensive_stress"].sel(point=point), np.ravel(values["extensive_stress"]), rtol=1e-12, atol=0
+            )
             grain = int(row["cell_grain"].sel(point=point))
             i = int(np.flatnonzero(run.id == grain)[0])
             # Σ^c = Σ^m / V^m · V^c of that grain's own run-file row

@@ -1,4 +1,5 @@
 """Run the real Snakefile in a scratch directory (results land there, the repo stays clean)."""
+
 import subprocess
 import sys
 from pathlib import Path
@@ -10,14 +11,25 @@ SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
 
 
 def snakemake(workdir, *args, configfile=None, check=True, timeout=900):
-    command = [SNAKEMAKE, "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
-               "--cores", "2", "--rerun-incomplete", *args]
+    command = [
+        SNAKEMAKE,
+        "-s",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--cores",
+        "2",
+        "--rerun-incomplete",
+        *args,
+    ]
     if configfile:
         command += ["--configfile", str(configfile)]
     result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
     if check and result.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed ({result.returncode}):\n"
-                             f"{result.stdout[-3000:]}\n{result.stderr[-6000:]}")
+        raise AssertionError(
+            f"snakemake {' '.join(args)} failed ({result.returncode}):\n"
+            f"{result.stdout[-3000:]}\n{result.stderr[-6000:]}"
+        )
     return result
 
 
@@ -46,17 +58,23 @@ def run_sh(workdir, configfile, *args, timeout=900):
     command = [str(REPO / "run.sh"), "--configfile", str(configfile), "--directory", str(workdir), *args]
     result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
     if result.returncode != 0:
-        raise AssertionError(f"run.sh failed ({result.returncode}):\n{result.stdout[-3000:]}\n"
-                             f"{result.stderr[-6000:]}")
+        raise AssertionError(f"run.sh failed ({result.returncode}):\n{result.stdout[-3000:]}\n{result.stderr[-6000:]}")
     return result
 
 
 def file_states(directory):
     """{path relative to directory: (size, mtime_ns, sha256)} of every file under it."""
     import hashlib
-    return {str(p.relative_to(directory)): (p.stat().st_size, p.stat().st_mtime_ns,
-                                            hashlib.sha256(p.read_bytes()).hexdigest())
-            for p in sorted(Path(directory).rglob("*")) if p.is_file()}
+
+    return {
+        str(p.relative_to(directory)): (
+            p.stat().st_size,
+            p.stat().st_mtime_ns,
+            hashlib.sha256(p.read_bytes()).hexdigest(),
+        )
+        for p in sorted(Path(directory).rglob("*"))
+        if p.is_file()
+    }
 
 
 def job_counts(dry_run_output):

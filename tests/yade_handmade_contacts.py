@@ -7,6 +7,7 @@ InteractionLoop computes every contact force on the placed geometry (F = k_n·δ
 shear force is 0 at the first step), nothing moves. Then yade/measure.final(), the run file's
 extraction, measures it. Input: {"young": E, "poisson": k_s/k_n, "grains": [[x, z, r], ...],
 "floor": true|false}. Output: measure.final's stress, n_contacts, x, h, r and reactions."""
+
 import json
 import os
 import sys
@@ -15,18 +16,25 @@ from types import SimpleNamespace
 HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
 sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
 
-from yade import O, utils  # noqa: E402
-from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, FrictMat,  # noqa: E402
-                          Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom, InsertionSortCollider,
-                          InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
-                          Law2_ScGeom_FrictPhys_CundallStrack)
-
 import disks  # noqa: E402
 import measure  # noqa: E402
+from yade.wrapper import (  # noqa: E402
+    Bo1_Sphere_Aabb,
+    Bo1_Wall_Aabb,
+    ForceResetter,
+    FrictMat,
+    Ig2_Sphere_Sphere_ScGeom,
+    Ig2_Wall_Sphere_ScGeom,
+    InsertionSortCollider,
+    InteractionLoop,
+    Ip2_FrictMat_FrictMat_FrictPhys,
+    Law2_ScGeom_FrictPhys_CundallStrack,
+)
+
+from yade import O, utils  # noqa: E402
 
 spec = json.load(open(sys.argv[1]))
-mat = O.materials.append(FrictMat(young=spec["young"], poisson=spec["poisson"], density=2600.0,
-                                  frictionAngle=0.5))
+mat = O.materials.append(FrictMat(young=spec["young"], poisson=spec["poisson"], density=2600.0, frictionAngle=0.5))
 boundary = {}
 if spec.get("floor"):
     boundary["floor"] = O.bodies.append(utils.wall((0, 0, 0), axis=2, material=mat))
@@ -37,15 +45,29 @@ for x, z, r in spec["grains"]:
     bid = O.bodies.append(body)
     grain_ids.append(bid)
     radius[bid] = r
-O.engines = [ForceResetter(),
-             InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()], verletDist=0),
-             InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
-                             [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack()])]
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()], verletDist=0),
+    InteractionLoop(
+        [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
+        [Ip2_FrictMat_FrictMat_FrictPhys()],
+        [Law2_ScGeom_FrictPhys_CundallStrack()],
+    ),
+]
 O.dt = 1e-6
 O.step()
 moved = max((O.bodies[b].state.pos - O.bodies[b].state.refPos).norm() for b in grain_ids)
 arrays, sums = measure.final(SimpleNamespace(grain_ids=grain_ids, radius=radius, boundary_ids=boundary))
-json.dump({"stress": arrays["stress"].tolist(), "n_contacts": arrays["n_contacts"].tolist(),
-           "x": arrays["x"].tolist(), "h": arrays["h"].tolist(), "r": arrays["r"].tolist(),
-           "reactions": sums["reactions"], "moved": moved,
-           "n_interactions": O.interactions.countReal()}, open(sys.argv[2], "w"))
+json.dump(
+    {
+        "stress": arrays["stress"].tolist(),
+        "n_contacts": arrays["n_contacts"].tolist(),
+        "x": arrays["x"].tolist(),
+        "h": arrays["h"].tolist(),
+        "r": arrays["r"].tolist(),
+        "reactions": sums["reactions"],
+        "moved": moved,
+        "n_interactions": O.interactions.countReal(),
+    },
+    open(sys.argv[2], "w"),
+)

@@ -7,6 +7,7 @@ utils.bodyStressTensors() (an implementation that shares no code with measure.py
 F on body i, first index the force, compression negative. So Σ^m = −(V · bodyStressTensors()[i])ᵀ
 restricted to (x, z). Writes the max relative difference (over grains, relative to the largest
 |Σ| entry of the packing) and a few facts the test checks (n grains, n contacts, max |Σ|)."""
+
 import json
 import math
 import os
@@ -15,12 +16,12 @@ import sys
 HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
 sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
 
-import numpy as np  # noqa: E402
-from yade import O, utils  # noqa: E402
-
 import measure  # noqa: E402
+import numpy as np  # noqa: E402
 import scene_config  # noqa: E402
 import stages  # noqa: E402
+
+from yade import O, utils  # noqa: E402
 
 cfg, raw = scene_config.load(sys.argv[1])
 seed, out = int(sys.argv[2]), sys.argv[3]
@@ -33,20 +34,34 @@ theirs = utils.bodyStressTensors()
 yade_sigma = np.empty_like(ours)
 for k, bid in enumerate(scene.grain_ids):
     r = scene.radius[bid]
-    t = theirs[bid] * (4.0 / 3.0 * math.pi * r ** 3)
+    t = theirs[bid] * (4.0 / 3.0 * math.pi * r**3)
     full = np.array([[t[i, j] for j in range(3)] for i in range(3)])
     yade_sigma[k] = -full[np.ix_([0, 2], [0, 2])].T
 scale = float(np.abs(ours).max())
 diff = float(np.abs(ours - yade_sigma).max())
 # what the y components hold (they must be 0 in a 2D scene, else the 2D restriction loses something)
-off_plane = max(abs(theirs[b][i, j]) * 4.0 / 3.0 * math.pi * scene.radius[b] ** 3
-                for b in scene.grain_ids for i in range(3) for j in range(3) if 1 in (i, j))
+off_plane = max(
+    abs(theirs[b][i, j]) * 4.0 / 3.0 * math.pi * scene.radius[b] ** 3
+    for b in scene.grain_ids
+    for i in range(3)
+    for j in range(3)
+    if 1 in (i, j)
+)
 # the contacts carry tangential forces too (friction 30°), so the check covers measure.py's shear part
 shear = max(i.phys.shearForce.norm() for i in O.interactions if i.isReal)
 normal = max(i.phys.normalForce.norm() for i in O.interactions if i.isReal)
 with open(out, "w") as f:
-    json.dump({"n_grains": len(scene.grain_ids), "n_contacts": int(arrays["n_contacts"].sum()),
-               "max_abs_sigma": scale, "max_abs_diff": diff, "max_rel_diff": diff / scale,
-               "max_off_plane": float(off_plane),
-               "max_shear_over_max_normal": shear / normal, "iter": O.iter,
-               "unbalanced_force": utils.unbalancedForce()}, f)
+    json.dump(
+        {
+            "n_grains": len(scene.grain_ids),
+            "n_contacts": int(arrays["n_contacts"].sum()),
+            "max_abs_sigma": scale,
+            "max_abs_diff": diff,
+            "max_rel_diff": diff / scale,
+            "max_off_plane": float(off_plane),
+            "max_shear_over_max_normal": shear / normal,
+            "iter": O.iter,
+            "unbalanced_force": utils.unbalancedForce(),
+        },
+        f,
+    )

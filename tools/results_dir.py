@@ -5,6 +5,7 @@ Snakefile's default). Arguments that are not about the config are ignored.
 
     .venv/bin/python tools/results_dir.py --configfile config/smoke.yaml   # → results/smoke
 """
+
 import argparse
 import sys
 
@@ -27,8 +28,10 @@ def study_of(args):
         if key == "study":
             study = value.strip("'\"")
     if not study:
-        sys.exit(f"tools/results_dir.py: no `study:` in {known.configfile or DEFAULT_CONFIG} "
-                 "(every config names its study: workflow/schemas/config.schema.yaml)")
+        sys.exit(
+            f"tools/results_dir.py: no `study:` in {known.configfile or DEFAULT_CONFIG} "
+            "(every config names its study: workflow/schemas/config.schema.yaml)"
+        )
     return study
 
 

@@ -9,7 +9,6 @@ import shutil
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
 validate(config, "../schemas/config.schema.yaml")
@@ -46,13 +45,13 @@ STUDY = config["study"]
 
 # Values the schema accepts but that cannot describe a runnable study: each check names the key and
 # stops the run before any job (tests/test_config.py).
-SOLID_FRACTION_FLOOR = 0.5   # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
+SOLID_FRACTION_FLOOR = 0.5  # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
 
 
 def max_settled_height(sim):
     """Upper bound of the settled height: N mean disk areas π r²(1 + (ΔD/D)²/3) over L × 0.5."""
     r = sim["mean_diameter"] / 2
-    area = sim["n_particles"] * math.pi * r ** 2 * (1 + sim["diameter_spread"] ** 2 / 3)
+    area = sim["n_particles"] * math.pi * r**2 * (1 + sim["diameter_spread"] ** 2 / 3)
     return area / (sim["box_width"] * SOLID_FRACTION_FLOOR)
 
 
@@ -62,11 +61,14 @@ def check_case_matches_loading(scenes):
     for name, scene in scenes.items():
         has = "loading" in scene["simulation"]
         if scene["case"] == 2 and not has:
-            raise WorkflowError(f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
-                                "footing case and needs loading (friction_deg, footing_width, surface_load)")
+            raise WorkflowError(
+                f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
+                "footing case and needs loading (friction_deg, footing_width, surface_load)"
+            )
         if scene["case"] == 1 and has:
-            raise WorkflowError(f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; "
-                                "remove loading or set case: 2")
+            raise WorkflowError(
+                f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; remove loading or set case: 2"
+            )
 
 
 def check_points_inside_packing(scenes):
@@ -78,15 +80,17 @@ def check_points_inside_packing(scenes):
         for point, (x, h) in scene["measurement"]["points"].items():
             key = f"scenes.{name}.measurement.points.{point}"
             if not abs(x) < half:
-                raise WorkflowError(f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, "
-                                    "simulation.box_width)")
+                raise WorkflowError(
+                    f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, simulation.box_width)"
+                )
             if not h > 0:
                 raise WorkflowError(f"{key}: h = {h} m is not above the floor (h = 0)")
             if not h < top:
                 raise WorkflowError(
                     f"{key}: h = {h} m is above any possible surface: {sim['n_particles']} grains of "
                     f"D = {sim['mean_diameter']:g} m in a box {sim['box_width']:g} m wide settle below "
-                    f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}")
+                    f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
+                )
 
 
 def check_footing_fits_box(scenes):
@@ -95,7 +99,8 @@ def check_footing_fits_box(scenes):
         if loading and not loading["footing_width"] < scene["simulation"]["box_width"]:
             raise WorkflowError(
                 f"scenes.{name}.simulation.loading.footing_width: {loading['footing_width']} m is not "
-                f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)")
+                f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)"
+            )
 
 
 def check_named_references(cfg):
@@ -106,17 +111,22 @@ def check_named_references(cfg):
         if sample and sample["point"] not in scene["measurement"]["points"]:
             raise WorkflowError(
                 f"scenes.{name}.measurement.packing_sample.point: {sample['point']!r} is not a control "
-                f"point of scene {name!r} (measurement.points: {', '.join(scene['measurement']['points'])})")
-    app = cfg["analysis"]["application"]          # filled with the schema's defaults by validate
+                f"point of scene {name!r} (measurement.points: {', '.join(scene['measurement']['points'])})"
+            )
+    app = cfg["analysis"]["application"]  # filled with the schema's defaults by validate
     scene = app["scene"]
     if scene not in cfg["scenes"]:
-        raise WorkflowError(f"analysis.application.scene: {scene!r} is not a scene of this config "
-                            f"(scenes: {', '.join(cfg['scenes'])})")
+        raise WorkflowError(
+            f"analysis.application.scene: {scene!r} is not a scene of this config "
+            f"(scenes: {', '.join(cfg['scenes'])})"
+        )
     point = app["point"]
     if point not in cfg["scenes"][scene]["measurement"]["points"]:
-        raise WorkflowError(f"analysis.application.point: {point!r} is not a control point of scene "
-                            f"{scene!r} (measurement.points: "
-                            f"{', '.join(cfg['scenes'][scene]['measurement']['points'])})")
+        raise WorkflowError(
+            f"analysis.application.point: {point!r} is not a control point of scene "
+            f"{scene!r} (measurement.points: "
+            f"{', '.join(cfg['scenes'][scene]['measurement']['points'])})"
+        )
 
 
 def check_yade_found(yade_cfg):
@@ -124,11 +134,15 @@ def check_yade_found(yade_cfg):
     run it by that name (on a cluster, the login node needs the same PATH as the nodes)."""
     exe = yade_cfg["executable"]
     if shutil.which(exe) is None:
-        raise WorkflowError(f"yade.executable: {exe!r} is not found on PATH (nor as an executable file); "
-                            "install YADE (tools/install.sh) or give its full path")
+        raise WorkflowError(
+            f"yade.executable: {exe!r} is not found on PATH (nor as an executable file); "
+            "install YADE (tools/install.sh) or give its full path"
+        )
     if yade_cfg["isolate_network"] and shutil.which("unshare") is None:
-        raise WorkflowError("yade.isolate_network: true needs `unshare` (util-linux) on PATH; "
-                            "install it or set isolate_network: false")
+        raise WorkflowError(
+            "yade.isolate_network: true needs `unshare` (util-linux) on PATH; "
+            "install it or set isolate_network: false"
+        )
 
 
 check_case_matches_loading(config["scenes"])
@@ -151,8 +165,18 @@ def study_path(path):
 # Outputs of the layout before studies (everything straight under results/): a scene's folder
 # results/<scene>/ and the study's files. None of these paths exists in the layout of studies,
 # where results/ holds only study folders.
-OLD_LAYOUT_FILES = ("*/runs/*.npz", "*/extract/*.json", "*/ensemble.nc", "*/scene.json", "summary.json",
-                    "application.json", "report.html", "tables/*.csv", "figures/*.png", "logs/*.log")
+OLD_LAYOUT_FILES = (
+    "*/runs/*.npz",
+    "*/extract/*.json",
+    "*/ensemble.nc",
+    "*/scene.json",
+    "summary.json",
+    "application.json",
+    "report.html",
+    "tables/*.csv",
+    "figures/*.png",
+    "logs/*.log",
+)
 
 
 def old_layout_entries():

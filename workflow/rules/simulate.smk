@@ -25,13 +25,13 @@ rule simulate:
         study_path("{scene}/logs/simulate/{seed}.log"),
     benchmark:
         simulate_benchmark_file("{scene}", "{seed}")
-    threads: 1
     # longest jobs first (their time limit is the estimate), so a long Case 2 packing does not start
     # last and leave the other cores idle at the end
     priority: lambda w: simulate_resource(w.scene, "runtime_minutes")
+    retries: config["yade"]["retries"]
+    threads: 1
     resources:
         runtime=lambda w: simulate_resource(w.scene, "runtime_minutes"),
         mem_mb=lambda w: simulate_resource(w.scene, "mem_mb"),
-    retries: config["yade"]["retries"]
     script:
         "../scripts/run_scene.py"

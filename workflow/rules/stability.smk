@@ -3,6 +3,7 @@
 # ensemble.nc (and the run files, for the radii and weight that the checks need, and the simulate
 # benchmarks, the only timing of a failed run).
 
+
 include: "stability_common.smk"
 
 

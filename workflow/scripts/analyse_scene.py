@@ -2,6 +2,7 @@
 
 import pandas as pd
 import xarray as xr
+
 from granular import analysis
 from granular.outputs import write_json
 from granular.smk import start
@@ -12,8 +13,14 @@ def main(sm):
     with xr.open_dataset(sm.input.ensemble) as ds:
         ds.load()
     result = analysis.scene_analysis(ds, sm.params.analysis)
-    log.info("%s: %d of %d runs ok, %d points, load level of the tests: %s", sm.wildcards.scene, result["n_ok"],
-             result["n_runs"], len(result["points"]), result["load_level"] or "no load")
+    log.info(
+        "%s: %d of %d runs ok, %d points, load level of the tests: %s",
+        sm.wildcards.scene,
+        result["n_ok"],
+        result["n_runs"],
+        len(result["points"]),
+        result["load_level"] or "no load",
+    )
     write_json(result, sm.output.analysis)
     pd.DataFrame(analysis.convergence_rows(ds, result)).to_csv(sm.output.convergence, index=False)
 

@@ -1,7 +1,7 @@
 """Rule knob_study: error against cost of the numerical knobs (granular/knobs.py): table and figure."""
 
-
 import xarray as xr
+
 from granular import figures, knobs
 from granular.benchmark import read_benchmark
 from granular.outputs import write_table

@@ -18,9 +18,15 @@ def main(sm):
     box = run.meta["box"]
     _, _, area = cells.packing_cells(run.x, run.h, run.r, box, column_width=sm.params.mean_diameter)
     psi6, _ = order.hexatic_order(run.x, run.h, run.r, box["x_min"], box["x_max"], box["floor_h"])
-    figures.packing_figure(run, area, points, sm.output.png,
-                           f"{sm.wildcards.scene}, seed {run.meta['seed']} (one packing): "
-                           r"cell stress $\sigma_{zz} = \Sigma_{zz}/V^m$, " f"hexatic order |ψ₆| = {psi6:.2f}")
+    figures.packing_figure(
+        run,
+        area,
+        points,
+        sm.output.png,
+        f"{sm.wildcards.scene}, seed {run.meta['seed']} (one packing): "
+        r"cell stress $\sigma_{zz} = \Sigma_{zz}/V^m$, "
+        f"hexatic order |ψ₆| = {psi6:.2f}",
+    )
 
 
 main(snakemake)

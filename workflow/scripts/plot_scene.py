@@ -4,6 +4,7 @@ import json
 
 import pandas as pd
 import xarray as xr
+
 from granular import analysis, figures
 from granular.smk import start
 

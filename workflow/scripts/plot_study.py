@@ -13,9 +13,11 @@ def main(sm):
     m = {scene: res["n_ok"] for scene, res in summary["scenes"].items()}
     figures.bp_figure(summary["b_P"], sm.output.bp, m=m)
     src = summary["application_source"]
-    figures.application_figure(summary["application"], sm.output.application,
-                               f"{src['scene']}:{src['point']} Σ_{src['component']}, "
-                               f"M = {m.get(src['scene'], '?')} packings")
+    figures.application_figure(
+        summary["application"],
+        sm.output.application,
+        f"{src['scene']}:{src['point']} Σ_{src['component']}, M = {m.get(src['scene'], '?')} packings",
+    )
 
 
 main(snakemake)

@@ -7,6 +7,7 @@ import json
 
 import pandas as pd
 import xarray as xr
+
 from granular import analysis, application, continuum
 from granular.outputs import write_json
 from granular.smk import start
@@ -21,13 +22,33 @@ def main(sm):
         ds.load()
     _, _, T = analysis.collect_samples(ds)[cfg["point"]]
     measured = continuum.components(T, float("nan") if theta is None else theta)[cfg["component"]]
-    rows = application.application_table(cfg["n_values"], cfg["trials"], sm.params.analysis["seed"], measured,
-                                         cfg["quantile"], sm.params.analysis["level"])
-    log.info("application from %s:%s %s (frame θ = %s rad), %d measured values", cfg["scene"], cfg["point"],
-             cfg["component"], theta, len(measured))
-    write_json({"source": {k: cfg[k] for k in ("scene", "point", "component")}, "n_measured": int(len(measured)),
-                "frame_theta": theta, "trials": cfg["trials"], "quantile": cfg["quantile"], "rows": rows},
-               sm.output.json)
+    rows = application.application_table(
+        cfg["n_values"],
+        cfg["trials"],
+        sm.params.analysis["seed"],
+        measured,
+        cfg["quantile"],
+        sm.params.analysis["level"],
+    )
+    log.info(
+        "application from %s:%s %s (frame θ = %s rad), %d measured values",
+        cfg["scene"],
+        cfg["point"],
+        cfg["component"],
+        theta,
+        len(measured),
+    )
+    write_json(
+        {
+            "source": {k: cfg[k] for k in ("scene", "point", "component")},
+            "n_measured": int(len(measured)),
+            "frame_theta": theta,
+            "trials": cfg["trials"],
+            "quantile": cfg["quantile"],
+            "rows": rows,
+        },
+        sm.output.json,
+    )
     pd.DataFrame(rows).to_csv(sm.output.table, index=False)
 
 

@@ -5,9 +5,10 @@ The scene's exit code decides what happens (yade/FORMAT.md):
 run file with status "failed" and the cause, so the ensemble goes on and the run is not retried;
 anything else (bad config, crash, kill) → this job fails, and Snakemake's `retries` try it again.
 """
+
 import os
 
-SNAKEMAKE_PID = os.getppid()      # first thing: the Snakemake that started this job (see run_yade)
+SNAKEMAKE_PID = os.getppid()  # first thing: the Snakemake that started this job (see run_yade)
 
 import json  # noqa: E402
 import signal  # noqa: E402
@@ -57,7 +58,7 @@ def run_yade(command, log_file, env, poll_s=0.2):
     kills YADE; a SIGTERM to this job does the same. An orphaned YADE would go on computing and write
     a run file after the killed run, under the rerun's feet."""
     previous = signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
-    if orphaned():                   # Snakemake died before this job got here: do not start YADE
+    if orphaned():  # Snakemake died before this job got here: do not start YADE
         fail("the Snakemake that started this job is gone: YADE not started")
     proc = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env)
     try:
@@ -94,8 +95,16 @@ def main(sm):
     if code in RECORDED_FAILURES:
         # the scene's own config_hash (yade/runfile.py), so the gather can tell a failed run's config too
         scene = json.loads(Path(sm.input.config).read_text())
-        meta = {"format_version": FORMAT_VERSION, "status": "failed", "seed": seed, "scene": scene.get("name"),
-                "config_hash": scene_module("runfile").config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log, yade_output)}
+        meta = {
+            "format_version": FORMAT_VERSION,
+            "status": "failed",
+            "seed": seed,
+            "scene": scene.get("name"),
+            "config_hash": scene_module("runfile").config_hash(scene),
+            "exit_code": code,
+            "kind": RECORDED_FAILURES[code],
+            "cause": last_message(log, yade_output),
+        }
         tmp = f"{out}.tmp"
         with open(tmp, "wb") as f:
             write_failed_run(f, meta)

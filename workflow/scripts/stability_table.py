@@ -1,6 +1,7 @@
 """Rule stability_table: the stability matrix's table (granular/stability.py) and, in the log, its result."""
 
 import xarray as xr
+
 from granular import stability
 from granular.benchmark import read_benchmark
 from granular.outputs import write_table
@@ -21,8 +22,9 @@ def main(sm):
             rows.extend(stability.scene_rows(scene, scenes[scene], ds, scene_runs, scene_benchmarks, p_ref))
     write_table(rows, sm.output.table, stability.COLUMNS, nan="")
     for row in rows:
-        log.info("%s seed %s: %s %s (expected %s)", row["case"], row["seed"], row["verdict"], row["cause"],
-                 row["expected"])
+        log.info(
+            "%s seed %s: %s %s (expected %s)", row["case"], row["seed"], row["verdict"], row["cause"], row["expected"]
+        )
     wrong = stability.not_as_expected(rows)
     if wrong:
         log.error("stability matrix FAILED: %d of %d runs not as expected: %s", len(wrong), len(rows), "; ".join(wrong))

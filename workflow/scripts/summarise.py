@@ -3,6 +3,7 @@
 import json
 
 import pandas as pd
+
 from granular import analysis
 from granular.outputs import write_json
 from granular.smk import start
@@ -26,7 +27,8 @@ def main(sm):
     reg = summary["b_P"]["regression"]
     pd.DataFrame(summary["b_P"]["points"]).to_csv(sm.output.bp_points, index=False)
     pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in reg.items()}]).to_csv(
-        sm.output.bp_regression, index=False)
+        sm.output.bp_regression, index=False
+    )
     log.info("b-P regression over %d points: %s", reg["n"], reg)
 
 

@@ -46,6 +46,7 @@ Conventions and choices (the report's captions point here):
 * Settlement (Case 2, when ensemble.nc has `settlement` and `footing_start_h`): mean, sd and quantiles
   over the ok runs; absent variables give `settlement: null`.
 """
+
 import json
 import warnings
 
@@ -65,8 +66,9 @@ def tensors(stress, component_names):
     """(..., 4) component array in the file's component order → (..., 2, 2) tensors (x, z)."""
     idx = {c: i for i, c in enumerate(component_names)}
     s = np.asarray(stress, float)
-    return np.stack([np.stack([s[..., idx["xx"]], s[..., idx["xz"]]], -1),
-                     np.stack([s[..., idx["zx"]], s[..., idx["zz"]]], -1)], -2)
+    return np.stack(
+        [np.stack([s[..., idx["xx"]], s[..., idx["xz"]]], -1), np.stack([s[..., idx["zx"]], s[..., idx["zz"]]], -1)], -2
+    )
 
 
 def ok_runs(ds):
@@ -96,8 +98,10 @@ def footing_pressure(ds, ok, a):
     force = np.asarray(ds["footing_force"].values[ok], float)
     if np.any(force[np.isfinite(force)] <= 0):
         bad = np.asarray(ds["run"].values[ok])[np.isfinite(force) & (force <= 0)]
-        raise ValueError(f"footing_force must be > 0 (the grains push the footing up; yade/FORMAT.md), "
-                         f"got {force[np.isfinite(force) & (force <= 0)][:3].tolist()} in runs {bad[:10].tolist()}")
+        raise ValueError(
+            f"footing_force must be > 0 (the grains push the footing up; yade/FORMAT.md), "
+            f"got {force[np.isfinite(force) & (force <= 0)][:3].tolist()} in runs {bad[:10].tolist()}"
+        )
     return force / (2 * a)
 
 
@@ -120,7 +124,7 @@ def parameter_correlation(params):
     keys = [k for k in continuum.PARAMETERS if k in params]
     out = {}
     for i, k in enumerate(keys):
-        for m in keys[i + 1:]:
+        for m in keys[i + 1 :]:
             u, v = np.asarray(params[k], float), np.asarray(params[m], float)
             good = np.isfinite(u) & np.isfinite(v)
             if good.sum() > 2 and np.std(u[good]) > 0 and np.std(v[good]) > 0:
@@ -156,15 +160,28 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
         x = comps[c]
         m = sample_stats.sample_mean(x, level)
         e = exp_sel[c]
-        entry = {"expected": e["expected"], "expected_se": e["expected_se"], "interval": e["interval"],
-                 "sd_expected": e["sd"], "sample_mean": m["mean"], "standard_error": m["se"], "sd": m["sd"],
-                 "n": m["n"], "load_level": selected if len(by_level) > 1 else None,
-                 "mean_test": sample_stats.mean_difference_test(x - e_comps[c], level)}
+        entry = {
+            "expected": e["expected"],
+            "expected_se": e["expected_se"],
+            "interval": e["interval"],
+            "sd_expected": e["sd"],
+            "sample_mean": m["mean"],
+            "standard_error": m["se"],
+            "sd": m["sd"],
+            "n": m["n"],
+            "load_level": selected if len(by_level) > 1 else None,
+            "mean_test": sample_stats.mean_difference_test(x - e_comps[c], level),
+        }
         if len(by_level) > 1:
-            entry["levels"] = {name: {"expected": summ[c]["expected"], "expected_se": summ[c]["expected_se"],
-                                      "interval": summ[c]["interval"],
-                                      "mean_test": sample_stats.mean_difference_test(x - cl[c], level)}
-                               for name, (summ, cl) in by_level.items()}
+            entry["levels"] = {
+                name: {
+                    "expected": summ[c]["expected"],
+                    "expected_se": summ[c]["expected_se"],
+                    "interval": summ[c]["interval"],
+                    "mean_test": sample_stats.mean_difference_test(x - cl[c], level),
+                }
+                for name, (summ, cl) in by_level.items()
+            }
         if m["n"] >= 5:
             if c in NORMAL:
                 entry["fit"] = sample_stats.exponential_analysis(x, e["expected"], level, n_mc, seed + j)
@@ -175,17 +192,24 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
                 entry["families"] = sample_stats.compare_families(x, "shear")
         out[c] = entry
     keys = ("theta", "sigma1", "sigma3", "s")
-    res = {"continuum": {k: exp_sel[k] for k in keys},
-           "continuum_by_level": {name: {k: summ[k] for k in keys} for name, (summ, _) in by_level.items()},
-           "frame_theta": frame, "components": out,
-           "n_no_continuum": int(np.sum(finite_T & ~good))}
+    res = {
+        "continuum": {k: exp_sel[k] for k in keys},
+        "continuum_by_level": {name: {k: summ[k] for k in keys} for name, (summ, _) in by_level.items()},
+        "frame_theta": frame,
+        "components": out,
+        "n_no_continuum": int(np.sum(finite_T & ~good)),
+    }
     if len(T) >= 5:
         res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level)
         b = out["13"]["fit"]["predicted"]
         P = 0.5 * (comps["11"] + comps["33"])
-        res["b_P"] = {"b": b["scale"], "b_ci": b["scale_ci"], "P": float(np.mean(P)),
-                      "P_se": float(np.std(P, ddof=1) / np.sqrt(len(P))),
-                      "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"])))}
+        res["b_P"] = {
+            "b": b["scale"],
+            "b_ci": b["scale_ci"],
+            "P": float(np.mean(P)),
+            "P_se": float(np.std(P, ddof=1) / np.sqrt(len(P))),
+            "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"]))),
+        }
     return res
 
 
@@ -205,24 +229,31 @@ def scene_analysis(ds, cfg):
         selected = "surface"
     measurement = json.loads(ds.attrs.get("measurement_config", "{}"))
     seed = int(cfg["seed"])
-    out = {"scene": str(ds.attrs.get("scene", "")), "case": int(ds.attrs.get("case", 0)),
-           "n_runs": int(ds.sizes["run"]), "n_ok": int(ok.sum()),
-           "failed_seeds": json.loads(ds.attrs.get("failed_seeds", "[]")),
-           "control_volume": vc, "load_level": selected if loaded else None,
-           "load_levels": levels if loaded else [],
-           "parameters": {"mean": mean, "sd": sd, "footing_half_width": a,
-                          "correlation": parameter_correlation(params)},
-           "per_run": {k: sample_stats.sample_mean(ds[k].values[ok], cfg["level"]) for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0",
-                                                                  "K0_band_mean", "K0_slope")
-                       if k in ds},
-           "settlement": settlement_summary(ds, ok, cfg["level"]),
-           "points": {}}
+    out = {
+        "scene": str(ds.attrs.get("scene", "")),
+        "case": int(ds.attrs.get("case", 0)),
+        "n_runs": int(ds.sizes["run"]),
+        "n_ok": int(ok.sum()),
+        "failed_seeds": json.loads(ds.attrs.get("failed_seeds", "[]")),
+        "control_volume": vc,
+        "load_level": selected if loaded else None,
+        "load_levels": levels if loaded else [],
+        "parameters": {"mean": mean, "sd": sd, "footing_half_width": a, "correlation": parameter_correlation(params)},
+        "per_run": {
+            k: sample_stats.sample_mean(ds[k].values[ok], cfg["level"])
+            for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0", "K0_band_mean", "K0_slope")
+            if k in ds
+        },
+        "settlement": settlement_summary(ds, ok, cfg["level"]),
+        "points": {},
+    }
     out["H"], out["porosity"], out["K0"] = mean["H"], out["per_run"]["porosity"]["mean"], mean["K0"]
     out["r2"] = out["per_run"]["r2"]["mean"]
     out["profile"] = _profile(ds, ok, measurement, mean)
     p_actual = mean.get("p", 0.0)
-    out["boundary_check"] = continuum.boundary_load_ratio(float(ds.attrs["box_width"]), mean["H"], p_actual, a,
-                                                          mean.get("x0", 0.0))
+    out["boundary_check"] = continuum.boundary_load_ratio(
+        float(ds.attrs["box_width"]), mean["H"], p_actual, a, mean.get("x0", 0.0)
+    )
     for i, (name, smp) in enumerate(sample_sets(ds, measurement).items()):
         E_by_level = {lvl: expected_tensors(smp, params, a, lvl) * vc for lvl in levels}
         entry = {"x": smp["x"], "h": smp["h"], "pooled": "+" in name, "packing_sample": name.endswith("_packing")}
@@ -266,17 +297,23 @@ def sample_sets(ds, measurement=None):
         if name.endswith("_m") and name[:-2] in sets:
             orig, mir = sets[name[:-2]], sets[name]
             sets[f"{name[:-2]}+{name}"] = {
-                "x": orig["x"], "h": orig["h"], "T": np.concatenate([orig["T"], continuum.mirror(mir["T"])]),
-                "parts": [(orig["x"], orig["h"], runs_ok, False), (mir["x"], mir["h"], runs_ok, True)]}
+                "x": orig["x"],
+                "h": orig["h"],
+                "T": np.concatenate([orig["T"], continuum.mirror(mir["T"])]),
+                "parts": [(orig["x"], orig["h"], runs_ok, False), (mir["x"], mir["h"], runs_ok, True)],
+            }
     sample_point = measurement.get("packing_sample", {}).get("point")
     if sample_point and ds.sizes.get("sample", 0) > 0 and sample_point in sets:
         x, h = sets[sample_point]["x"], sets[sample_point]["h"]
         ok_seeds = {int(s): i for i, s in enumerate(np.asarray(ds["run"].values)[ok])}
-        seeds = np.asarray(ds["sample_seed"].values if "sample_seed" in ds else
-                           np.full(ds.sizes["sample"], -1), int)
+        seeds = np.asarray(ds["sample_seed"].values if "sample_seed" in ds else np.full(ds.sizes["sample"], -1), int)
         runs = np.array([ok_seeds.get(int(s), -1) for s in seeds], int)
-        sets[f"{sample_point}_packing"] = {"x": x, "h": h, "T": tensors(ds["sample_stress"].values, comp_names),
-                                           "parts": [(x, h, runs, False)]}
+        sets[f"{sample_point}_packing"] = {
+            "x": x,
+            "h": h,
+            "T": tensors(ds["sample_stress"].values, comp_names),
+            "parts": [(x, h, runs, False)],
+        }
     return sets
 
 
@@ -298,11 +335,15 @@ def settlement_summary(ds, ok, level=0.95):
             v = np.asarray(ds[k].values[ok], float)
             v = v[np.isfinite(v)]
             q = np.quantile(v, [(1 - level) / 2, 0.5, (1 + level) / 2]) if len(v) else [float("nan")] * 3
-            out[k] = {"n": int(len(v)), "mean": float(np.mean(v)) if len(v) else float("nan"),
-                      "sd": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"), "median": float(q[1]),
-                      "interval": [float(q[0]), float(q[2])],
-                      "min": float(np.min(v)) if len(v) else float("nan"),
-                      "max": float(np.max(v)) if len(v) else float("nan")}
+            out[k] = {
+                "n": int(len(v)),
+                "mean": float(np.mean(v)) if len(v) else float("nan"),
+                "sd": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"),
+                "median": float(q[1]),
+                "interval": [float(q[0]), float(q[2])],
+                "min": float(np.min(v)) if len(v) else float("nan"),
+                "max": float(np.max(v)) if len(v) else float("nan"),
+            }
     out["mean_over_D"] = out["settlement"]["mean"] / D if D > 0 else float("nan")
     out["bearing"] = bearing_regime(ds, ok, out["settlement"]["mean"])
     return out
@@ -322,16 +363,22 @@ def bearing_regime(ds, ok, settlement):
     q0 = float(continuum.bearing_capacity(gamma, B, phi))
     qs = float(continuum.bearing_capacity(gamma, B, phi, settlement)) if np.isfinite(settlement) else float("nan")
     phi_needed = [float(f) for f in np.arange(20.0, 50.01, 0.5) if continuum.bearing_capacity(gamma, B, f) >= p]
-    return {"phi_deg": phi, "gamma": gamma, "q_ult_surface": q0, "load_over_q_ult_surface": p / q0,
-            "q_ult_at_settlement": qs, "phi_to_carry_at_surface_deg": phi_needed[0] if phi_needed else None,
-            "regime": "bearing failure (p > q_ult at the surface)" if p > q0 else "below the bearing capacity"}
+    return {
+        "phi_deg": phi,
+        "gamma": gamma,
+        "q_ult_surface": q0,
+        "load_over_q_ult_surface": p / q0,
+        "q_ult_at_settlement": qs,
+        "phi_to_carry_at_surface_deg": phi_needed[0] if phi_needed else None,
+        "regime": "bearing failure (p > q_ult at the surface)" if p > q0 else "below the bearing capacity",
+    }
 
 
 def _profile(ds, ok, measurement, mean):
     prof = measurement.get("profile", {})
     h = ds["profile_h"].values
     half = 0.5 * prof.get("bin_height", np.median(np.diff(h)) if len(h) > 1 else 0.0)
-    use = ((h - half >= prof.get("floor_clearance", 0.0)) & (h + half <= mean["H"] - prof.get("surface_clearance", 0.0)))
+    use = (h - half >= prof.get("floor_clearance", 0.0)) & (h + half <= mean["H"] - prof.get("surface_clearance", 0.0))
     szz, sxx = ds["profile_sigma_zz"].values[ok], ds["profile_sigma_xx"].values[ok]
     use &= np.isfinite(np.nanmean(szz, axis=0)) if len(szz) else False
     try:
@@ -340,9 +387,10 @@ def _profile(ds, ok, measurement, mean):
         return {"error": str(err)}
     if "loaded_profile_sigma_zz" in ds and np.isfinite(ds["loaded_profile_sigma_zz"].values[ok]).any():
         with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)      # all-NaN bands above the surface
-            fit["loaded"] = {c: np.nanmean(ds[f"loaded_profile_sigma_{c}"].values[ok], axis=0).tolist()
-                             for c in ("zz", "xx")}
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN bands above the surface
+            fit["loaded"] = {
+                c: np.nanmean(ds[f"loaded_profile_sigma_{c}"].values[ok], axis=0).tolist() for c in ("zz", "xx")
+            }
     return fit
 
 
@@ -366,12 +414,21 @@ def convergence_rows(ds, scene_result):
         for c, x in comps.items():
             m = np.arange(1, len(x) + 1)
             mean = np.cumsum(x) / m
-            var = np.maximum(np.cumsum(x * x) / m - mean ** 2, 0.0) * m / np.maximum(m - 1, 1)
+            var = np.maximum(np.cumsum(x * x) / m - mean**2, 0.0) * m / np.maximum(m - 1, 1)
             se = np.where(m > 1, np.sqrt(var / m), np.nan)
             err = np.abs(mean - res["components"][c]["expected"])
             for j in range(len(x)):
-                rows.append({"point": name, "component": c, "M": int(m[j]), "cpu_time": float(cum[good][j]),
-                             "mean": float(mean[j]), "standard_error": float(se[j]), "abs_error": float(err[j])})
+                rows.append(
+                    {
+                        "point": name,
+                        "component": c,
+                        "M": int(m[j]),
+                        "cpu_time": float(cum[good][j]),
+                        "mean": float(mean[j]),
+                        "standard_error": float(se[j]),
+                        "abs_error": float(err[j]),
+                    }
+                )
     return rows
 
 
@@ -387,8 +444,19 @@ def bp_points(scene_results):
             if p.get("pooled") or "b_P" not in p:
                 continue
             bp = p["b_P"]
-            rows.append({"scene": scene, "case": res["case"], "point": name, "P": bp["P"], "P_se": bp["P_se"],
-                         "b": bp["b"], "b_lo": bp["b_ci"][0], "b_hi": bp["b_ci"][1], "b_xz": bp["b_xz"]})
+            rows.append(
+                {
+                    "scene": scene,
+                    "case": res["case"],
+                    "point": name,
+                    "P": bp["P"],
+                    "P_se": bp["P_se"],
+                    "b": bp["b"],
+                    "b_lo": bp["b_ci"][0],
+                    "b_hi": bp["b_ci"][1],
+                    "b_xz": bp["b_xz"],
+                }
+            )
     return rows
 
 
@@ -397,8 +465,7 @@ def study_summary(scene_results, application_rows, level=0.95):
     the application's table."""
     bp = bp_points(scene_results)
     regression = sample_stats.linear_regression([r["P"] for r in bp], [r["b"] for r in bp], level)
-    return {"scenes": scene_results, "b_P": {"points": bp, "regression": regression},
-            "application": application_rows}
+    return {"scenes": scene_results, "b_P": {"points": bp, "regression": regression}, "application": application_rows}
 
 
 def component_rows(scene_results):
@@ -411,13 +478,26 @@ def component_rows(scene_results):
         for name, p in res["points"].items():
             for c, e in p["components"].items():
                 t = e["mean_test"]
-                row = {"scene": scene, "case": res["case"], "point": name, "component": c,
-                       "load_level": res.get("load_level") or "", "expected": e["expected"],
-                       "expected_se": e["expected_se"], "interval_lo": e["interval"][0],
-                       "interval_hi": e["interval"][1], "sample_mean": e["sample_mean"],
-                       "standard_error": e["standard_error"], "n": e["n"],
-                       "mean_difference": t["mean_difference"], "se_difference": t["se_difference"],
-                       "t": t["t"], "t_pvalue": t["pvalue"], "t_size": t["size"], "t_pass": t["pass"]}
+                row = {
+                    "scene": scene,
+                    "case": res["case"],
+                    "point": name,
+                    "component": c,
+                    "load_level": res.get("load_level") or "",
+                    "expected": e["expected"],
+                    "expected_se": e["expected_se"],
+                    "interval_lo": e["interval"][0],
+                    "interval_hi": e["interval"][1],
+                    "sample_mean": e["sample_mean"],
+                    "standard_error": e["standard_error"],
+                    "n": e["n"],
+                    "mean_difference": t["mean_difference"],
+                    "se_difference": t["se_difference"],
+                    "t": t["t"],
+                    "t_pvalue": t["pvalue"],
+                    "t_size": t["size"],
+                    "t_pass": t["pass"],
+                }
                 for lvl in ("surface", "base"):
                     v = e.get("levels", {}).get(lvl)
                     row[f"expected_{lvl}"] = v["expected"] if v else float("nan")
@@ -447,21 +527,37 @@ def scene_rows(scene_results):
         prof = res.get("profile", {})
         settle = (res.get("settlement") or {}).get("settlement") or {}
         bearing = (res.get("settlement") or {}).get("bearing")
-        rows.append({"scene": scene, "case": res["case"], "n_runs": res["n_runs"], "n_ok": res["n_ok"],
-                     "H": res["H"], "H_sd": res["parameters"]["sd"]["H"], "porosity": res["porosity"],
-                     "K0": res["K0"], "r2": res["r2"],
-                     "corr_H_gamma": res["parameters"].get("correlation", {}).get("H-gamma", float("nan")),
-                     "ensemble_H": prof.get("H"), "ensemble_gamma": prof.get("gamma"),
-                     "ensemble_porosity": prof.get("porosity"), "ensemble_r2": prof.get("r2"),
-                     "ensemble_K0": prof.get("K0"), "boundary_max_over_p": res["boundary_check"]["max"],
-                     "boundary_ok": res["boundary_check"]["ok"], "load_level": res.get("load_level") or "",
-                     "settlement_mean": settle.get("mean", float("nan")),
-                     "settlement_sd": settle.get("sd", float("nan")),
-                     "settlement_lo": (settle.get("interval") or [float("nan")] * 2)[0],
-                     "settlement_hi": (settle.get("interval") or [float("nan")] * 2)[1],
-                     "load_over_bearing_capacity": (bearing or {}).get("load_over_q_ult_surface", float("nan")),
-                     **{f"{k}_per_run": res["per_run"].get(k, {}).get("mean", float("nan"))
-                        for k in ("K0_band_mean", "K0_slope")}})
+        rows.append(
+            {
+                "scene": scene,
+                "case": res["case"],
+                "n_runs": res["n_runs"],
+                "n_ok": res["n_ok"],
+                "H": res["H"],
+                "H_sd": res["parameters"]["sd"]["H"],
+                "porosity": res["porosity"],
+                "K0": res["K0"],
+                "r2": res["r2"],
+                "corr_H_gamma": res["parameters"].get("correlation", {}).get("H-gamma", float("nan")),
+                "ensemble_H": prof.get("H"),
+                "ensemble_gamma": prof.get("gamma"),
+                "ensemble_porosity": prof.get("porosity"),
+                "ensemble_r2": prof.get("r2"),
+                "ensemble_K0": prof.get("K0"),
+                "boundary_max_over_p": res["boundary_check"]["max"],
+                "boundary_ok": res["boundary_check"]["ok"],
+                "load_level": res.get("load_level") or "",
+                "settlement_mean": settle.get("mean", float("nan")),
+                "settlement_sd": settle.get("sd", float("nan")),
+                "settlement_lo": (settle.get("interval") or [float("nan")] * 2)[0],
+                "settlement_hi": (settle.get("interval") or [float("nan")] * 2)[1],
+                "load_over_bearing_capacity": (bearing or {}).get("load_over_q_ult_surface", float("nan")),
+                **{
+                    f"{k}_per_run": res["per_run"].get(k, {}).get("mean", float("nan"))
+                    for k in ("K0_band_mean", "K0_slope")
+                },
+            }
+        )
     return rows
 
 
@@ -471,8 +567,16 @@ def rotation_rows(scene_results):
         for name, p in res["points"].items():
             if "rotation" in p:
                 r = p["rotation"]
-                rows.append({"scene": scene, "point": name, "predicted_deg": r["predicted_deg"],
-                             "measured_deg": r["measured_deg"], "measured_lo_deg": r["measured_ci_deg"][0],
-                             "measured_hi_deg": r["measured_ci_deg"][1], "predicted_in_ci": r["predicted_in_ci"],
-                             "s_expected": p["continuum"]["s"]["expected"]})
+                rows.append(
+                    {
+                        "scene": scene,
+                        "point": name,
+                        "predicted_deg": r["predicted_deg"],
+                        "measured_deg": r["measured_deg"],
+                        "measured_lo_deg": r["measured_ci_deg"][0],
+                        "measured_hi_deg": r["measured_ci_deg"][1],
+                        "predicted_in_ci": r["predicted_in_ci"],
+                        "s_expected": p["continuum"]["s"]["expected"],
+                    }
+                )
     return rows

@@ -9,6 +9,7 @@ Monte Carlo: `trials` frames per 𝒩, each the mean of 𝒩 draws; p̄ = mean o
 interval of the quantile (ranks n q ± z √(n q (1 − q))), divided by p̄. The draws come from an
 exponential (the hypothesis) or by bootstrap from a measured sample (the real distribution).
 """
+
 import numpy as np
 from scipy import stats
 
@@ -57,8 +58,13 @@ def cv95_monte_carlo(pressures, q=0.95, level=0.95):
     half = z * np.sqrt(m * q * (1 - q))
     lo_i, hi_i = int(np.clip(np.floor(m * q - half), 0, m - 1)), int(np.clip(np.ceil(m * q + half), 0, m - 1))
     ci = [(p[lo_i] - mean) / mean, (p[hi_i] - mean) / mean]
-    return {"cv95": float(cv), "cv95_ci": [float(c) for c in ci], "cv95_se": float((ci[1] - ci[0]) / (2 * z)),
-            "mean": float(mean), "cv": float(p.std(ddof=1) / mean)}
+    return {
+        "cv95": float(cv),
+        "cv95_ci": [float(c) for c in ci],
+        "cv95_se": float((ci[1] - ci[0]) / (2 * z)),
+        "mean": float(mean),
+        "cv": float(p.std(ddof=1) / mean),
+    }
 
 
 def application_table(n_values, trials=10_000, seed=0, empirical=None, q=0.95, level=0.95):
@@ -66,8 +72,12 @@ def application_table(n_values, trials=10_000, seed=0, empirical=None, q=0.95, l
     sample is given) bootstrap Monte Carlo from it. Seeded: seed → one stream per (source, 𝒩)."""
     rows = []
     for i, n in enumerate(int(v) for v in n_values):
-        row = {"N": n, "cv95_erlang": float(erlang_cv95(n, q)), "inv_sqrt_N": float(1 / np.sqrt(n)),
-               "cv95_gaussian": float(gaussian_cv95(n, q))}
+        row = {
+            "N": n,
+            "cv95_erlang": float(erlang_cv95(n, q)),
+            "inv_sqrt_N": float(1 / np.sqrt(n)),
+            "cv95_gaussian": float(gaussian_cv95(n, q)),
+        }
         rng = np.random.default_rng([seed, 0, i])
         mc = cv95_monte_carlo(frame_pressures(exponential_sampler(), n, trials, rng), q, level)
         row.update(_tagged(mc, "mc"))

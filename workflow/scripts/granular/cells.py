@@ -6,6 +6,7 @@ inside the box, and the cells tile it. Each cell is then intersected (shapely) w
 the box below the free surface, a polyline through the highest disk top in each column of width D.
 The clipped areas sum to the domain area.
 """
+
 import numpy as np
 import shapely
 from scipy.spatial import Voronoi, cKDTree

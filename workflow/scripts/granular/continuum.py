@@ -22,6 +22,7 @@ with Σ₁₃ = e₁ · Σ · e₃; sample tensors are symmetrised, (Σ + Σᵀ)
 antisymmetric part, a couple from tangential forces, is not a stress of the continuum and has no
 principal axes), so Σ₁₃ = Σ₃₁.
 """
+
 import numpy as np
 
 COMPONENTS_XZ = ("xx", "zz", "xz")
@@ -160,8 +161,13 @@ def boundary_load_ratio(L, H, p, a, x0=0.0, n=401):
     walls = max(np.max(np.abs(strip_load_stress(side, zp, p, a, x0))) for side in (-L / 2, L / 2))
     floor = np.max(np.abs(strip_load_stress(xs, np.full_like(xs, H), p, a, x0)))
     worst = max(walls, floor) / p
-    return {"walls": float(walls / p), "floor": float(floor / p), "max": float(worst), "limit": 0.05,
-            "ok": bool(worst < 0.05)}
+    return {
+        "walls": float(walls / p),
+        "floor": float(floor / p),
+        "max": float(worst),
+        "limit": 0.05,
+        "ok": bool(worst < 0.05),
+    }
 
 
 # ---------------------------------------------------------------------------------------------- #
@@ -214,10 +220,14 @@ def packing_tensors(x, h, params, a=0.0, load_level="surface"):
     # h above the surface: gravity_stress clips to zero; a NaN H must stay NaN
     bad = ~(np.isfinite(H) & np.isfinite(gamma) & np.isfinite(K0))
     if np.any(loaded):
-        lxx, lzz, lxz = strip_load_stress(x, np.where(loaded, level, 1.0) - h, np.where(loaded, p, 0.0), a,
-                                          np.where(np.isfinite(x0), x0, 0.0))
-        sxx, szz, sxz = (sxx + np.where(loaded, lxx, 0.0), szz + np.where(loaded, lzz, 0.0),
-                         sxz + np.where(loaded, lxz, 0.0))
+        lxx, lzz, lxz = strip_load_stress(
+            x, np.where(loaded, level, 1.0) - h, np.where(loaded, p, 0.0), a, np.where(np.isfinite(x0), x0, 0.0)
+        )
+        sxx, szz, sxz = (
+            sxx + np.where(loaded, lxx, 0.0),
+            szz + np.where(loaded, lzz, 0.0),
+            sxz + np.where(loaded, lxz, 0.0),
+        )
         bad |= loaded & ~(np.isfinite(level) & np.isfinite(x0))
     T = tensor(sxx, szz, sxz)
     T[bad] = np.nan
@@ -241,8 +251,13 @@ def expected_summary(E, level=0.95, theta=None):
     Eg = E[good]
     n = len(Eg)
     if n == 0:
-        nan = {"expected": float("nan"), "expected_se": float("nan"), "interval": [float("nan")] * 2,
-               "sd": float("nan"), "n": 0}
+        nan = {
+            "expected": float("nan"),
+            "expected_se": float("nan"),
+            "interval": [float("nan")] * 2,
+            "sd": float("nan"),
+            "n": 0,
+        }
         keys = ("theta", "sigma1", "sigma3", "s") + COMPONENTS_XZ + COMPONENTS_PRINCIPAL
         empty = {c: np.full(len(E), np.nan) for c in COMPONENTS_XZ + COMPONENTS_PRINCIPAL}
         return {k: dict(nan) for k in keys}, empty, float("nan")
@@ -250,18 +265,26 @@ def expected_summary(E, level=0.95, theta=None):
     s1, s3, th_bar = principal_stresses(Ebar)
     frame = float(th_bar if theta is None else theta)
     d1, d3, dth = principal_stresses(Eg)
-    dth = frame + (dth - frame + np.pi / 2) % np.pi - np.pi / 2        # θ is defined modulo π
+    dth = frame + (dth - frame + np.pi / 2) % np.pi - np.pi / 2  # θ is defined modulo π
     q = [(1 - level) / 2, (1 + level) / 2]
 
     def entry(central, values):
         sd = float(np.std(values, ddof=1)) if n > 1 else 0.0
-        return {"expected": float(central), "expected_se": sd / np.sqrt(n), "interval":
-                [float(v) for v in np.quantile(values, q)], "sd": sd, "n": int(n)}
+        return {
+            "expected": float(central),
+            "expected_se": sd / np.sqrt(n),
+            "interval": [float(v) for v in np.quantile(values, q)],
+            "sd": sd,
+            "n": int(n),
+        }
 
     comps_all = components(E, frame)
-    out = {"theta": entry(th_bar, dth), "sigma1": entry(s1, d1), "sigma3": entry(s3, d3),
-           "s": entry(shear_ratio(s1, s3), shear_ratio(d1, d3))}
+    out = {
+        "theta": entry(th_bar, dth),
+        "sigma1": entry(s1, d1),
+        "sigma3": entry(s3, d3),
+        "s": entry(shear_ratio(s1, s3), shear_ratio(d1, d3)),
+    }
     for c, v in comps_all.items():
         out[c] = entry(np.mean(v[good]), v[good])
     return out, comps_all, frame
-

@@ -13,32 +13,54 @@ Legibility rules (issue 19; tests/test_figures.py checks them on small and large
   starts at 0 or is logarithmic; a setting with no value is a marked point with its own note.
 * Every panel has axis labels with units and says how many samples (M packings, n grains) it shows.
 """
+
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import patheffects, ticker  # noqa: E402
-from matplotlib.collections import PatchCollection  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Circle, Patch  # noqa: E402
-from matplotlib.text import Text  # noqa: E402
-from matplotlib.transforms import Bbox  # noqa: E402
-from scipy import stats  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib import patheffects, ticker
+from matplotlib.collections import PatchCollection
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch
+from matplotlib.text import Text
+from matplotlib.transforms import Bbox
+from scipy import stats
 
-from . import analysis, continuum  # noqa: E402
+from . import analysis, continuum
 
-LABELS = {"xx": r"$\Sigma_{xx}$", "zz": r"$\Sigma_{zz}$", "xz": r"$\Sigma_{xz}$",
-          "11": r"$\Sigma_{11}$", "33": r"$\Sigma_{33}$", "13": r"$\Sigma_{13}$"}
-WORDS = {"xx": "horizontal", "zz": "vertical", "xz": "shear in x–z axes",
-         "11": "major principal", "33": "minor principal", "13": "shear in principal axes"}
+LABELS = {
+    "xx": r"$\Sigma_{xx}$",
+    "zz": r"$\Sigma_{zz}$",
+    "xz": r"$\Sigma_{xz}$",
+    "11": r"$\Sigma_{11}$",
+    "33": r"$\Sigma_{33}$",
+    "13": r"$\Sigma_{13}$",
+}
+WORDS = {
+    "xx": "horizontal",
+    "zz": "vertical",
+    "xz": "shear in x–z axes",
+    "11": "major principal",
+    "33": "minor principal",
+    "13": "shear in principal axes",
+}
 DPI = 110
-WIDTH = 10.5                 # in: 1155 px at DPI
-PDF_MIN_SAMPLES = 200        # below this a binned PDF is a few dots: only the tail plot is drawn
+WIDTH = 10.5  # in: 1155 px at DPI
+PDF_MIN_SAMPLES = 200  # below this a binned PDF is a few dots: only the tail plot is drawn
 DKW_LEVEL = 0.95
-GAP = 2.0                    # px: labels closer than this read as one
-matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "xtick.labelsize": 8,
-                            "ytick.labelsize": 8, "legend.fontsize": 8, "figure.titlesize": 10})
+GAP = 2.0  # px: labels closer than this read as one
+matplotlib.rcParams.update(
+    {
+        "font.size": 9,
+        "axes.titlesize": 9,
+        "axes.labelsize": 9,
+        "xtick.labelsize": 8,
+        "ytick.labelsize": 8,
+        "legend.fontsize": 8,
+        "figure.titlesize": 10,
+    }
+)
 
 
 def _num(v):
@@ -63,7 +85,7 @@ def _log_label(v, pos=None):
     if 1e-3 <= v < 1e5:
         return f"{v:g}"
     k = int(np.floor(np.log10(v) + 1e-9))
-    m = v / 10.0 ** k
+    m = v / 10.0**k
     return f"$10^{{{k}}}$" if abs(m - 1) < 1e-6 else f"${m:g}\\times10^{{{k}}}$"
 
 
@@ -114,18 +136,37 @@ def _place_labels(fig, ax, items, obstacles=(), fontsize=7.5):
     for k, (x, y, text, color, coords) in enumerate(items):
         best = None
         for r in (5, 11, 18, 28, 40, 55, 75):
-            for dx, dy, ha, va in ((r, 0.5 * r, "left", "bottom"), (r, -0.5 * r, "left", "top"),
-                                   (-r, 0.5 * r, "right", "bottom"), (-r, -0.5 * r, "right", "top"),
-                                   (0, r, "center", "bottom"), (0, -r, "center", "top"),
-                                   (r, 0, "left", "center"), (-r, 0, "right", "center"),
-                                   (0.5 * r, r, "left", "bottom"), (-0.5 * r, r, "right", "bottom"),
-                                   (0.5 * r, -r, "left", "top"), (-0.5 * r, -r, "right", "top")):
+            for dx, dy, ha, va in (
+                (r, 0.5 * r, "left", "bottom"),
+                (r, -0.5 * r, "left", "top"),
+                (-r, 0.5 * r, "right", "bottom"),
+                (-r, -0.5 * r, "right", "top"),
+                (0, r, "center", "bottom"),
+                (0, -r, "center", "top"),
+                (r, 0, "left", "center"),
+                (-r, 0, "right", "center"),
+                (0.5 * r, r, "left", "bottom"),
+                (-0.5 * r, r, "right", "bottom"),
+                (0.5 * r, -r, "left", "top"),
+                (-0.5 * r, -r, "right", "top"),
+            ):
                 arrow = dict(arrowstyle="-", lw=0.5, color="0.5", shrinkA=0, shrinkB=3) if r > 15 else None
-                a = ax.annotate(text, (x, y), xycoords=coords or "data", xytext=(dx, dy), textcoords="offset points",
-                                ha=ha, va=va, fontsize=fontsize, color=color, arrowprops=arrow, annotation_clip=False)
+                a = ax.annotate(
+                    text,
+                    (x, y),
+                    xycoords=coords or "data",
+                    xytext=(dx, dy),
+                    textcoords="offset points",
+                    ha=ha,
+                    va=va,
+                    fontsize=fontsize,
+                    color=color,
+                    arrowprops=arrow,
+                    annotation_clip=False,
+                )
                 a.set_in_layout(False)
                 a.update_positions(renderer)
-                box = Text.get_window_extent(a, renderer)        # the text, without its leader line
+                box = Text.get_window_extent(a, renderer)  # the text, without its leader line
                 c = cost(box, k)
                 if best is None or c < best[0]:
                     if best is not None:
@@ -145,8 +186,7 @@ def _place_labels(fig, ax, items, obstacles=(), fontsize=7.5):
 def _header(fig, title, handles, ncol):
     """Title and the figure's one legend above the panels (as the legend's title: constrained
     layout stacks an outside legend and a suptitle on top of each other)."""
-    fig.legend(handles=handles, loc="outside upper center", ncol=ncol, frameon=False, title=title,
-               title_fontsize=10)
+    fig.legend(handles=handles, loc="outside upper center", ncol=ncol, frameon=False, title=title, title_fontsize=10)
 
 
 def notice_figure(text, path):
@@ -197,8 +237,9 @@ def _models(c, e):
         if g and np.isfinite(_num(g.get("shape"))):
             out.append(("gamma", stats.gamma(g["shape"], scale=g["scale"]), dict(color="C2", ls=":")))
     elif fit:
-        out.append(("predicted", stats.laplace(fit["predicted"]["loc"], fit["predicted"]["scale"]),
-                    dict(color="C0", ls="-")))
+        out.append(
+            ("predicted", stats.laplace(fit["predicted"]["loc"], fit["predicted"]["scale"]), dict(color="C0", ls="-"))
+        )
         out.append(("fitted", stats.laplace(fit["fitted"]["loc"], fit["fitted"]["scale"]), dict(color="C1", ls="--")))
     return out
 
@@ -207,8 +248,7 @@ def _ks_text(e):
     fit = e.get("fit")
     if not fit:
         return "too few for a fit"
-    return (f"KS p: pred. {_num(fit['predicted'].get('ks_pvalue')):.2g}, "
-            f"fit {_num(fit['fitted'].get('ks_pvalue')):.2g}")
+    return f"KS p: pred. {_num(fit['predicted'].get('ks_pvalue')):.2g}, fit {_num(fit['fitted'].get('ks_pvalue')):.2g}"
 
 
 def _other_load_level(ax, e):
@@ -224,10 +264,10 @@ def _tail_panel(ax, x, c, e, name, count):
     shear = c in analysis.SHEAR
     centre = float(e["expected"]) if shear else -np.inf
     xs, ys, (mx, my) = _tail_steps(x, centre)
-    floor = 0.4 / n               # below the last step (1/n) and off a decade (its label would sit in the corner)
+    floor = 0.4 / n  # below the last step (1/n) and off a decade (its label would sit in the corner)
     eps = np.sqrt(np.log(2 / (1 - DKW_LEVEL)) / (2 * n))
     lo, hi = (min(x[0], 0.0) if not shear else x[0]), x[-1]
-    if np.isfinite(_num(e["expected"])):         # the continuum value is always in view
+    if np.isfinite(_num(e["expected"])):  # the continuum value is always in view
         lo, hi = min(lo, e["expected"]), max(hi, e["expected"])
     pad = 0.04 * (hi - lo if hi > lo else abs(hi) + 1e-12)
     lo, hi = (lo - pad if (shear or lo < 0) else lo), hi + pad
@@ -299,19 +339,28 @@ def pdf_figure(point_samples, scene_result, bins, path):
     rows = []
     for name in names:
         n = int(np.all(np.isfinite(point_samples[name]), axis=(-2, -1)).sum())
-        if n < 2:                   # one short row that says so
+        if n < 2:  # one short row that says so
             rows.append((name, "few", frames[0]))
             continue
         rows += [(name, "tail", f) for f in frames]
         if n >= PDF_MIN_SAMPLES:
             rows += [(name, "pdf", f) for f in frames]
-    if all(kind == "few" for _, kind, _ in rows):      # e.g. a stability scene of one packing
-        notice_figure(f"{scene_result['scene']}: {_count(scene_result.get('n_ok', 0))}, too few samples at "
-                      "every control point for a distribution (it needs M ≥ 2)", path)
+    if all(kind == "few" for _, kind, _ in rows):  # e.g. a stability scene of one packing
+        notice_figure(
+            f"{scene_result['scene']}: {_count(scene_result.get('n_ok', 0))}, too few samples at "
+            "every control point for a distribution (it needs M ≥ 2)",
+            path,
+        )
         return
     heights = [0.3 if kind == "few" else 1.0 for _, kind, _ in rows]
-    fig, axes = plt.subplots(len(rows), 3, figsize=(WIDTH, 2.55 * sum(heights) + 0.9), squeeze=False,
-                             layout="constrained", gridspec_kw={"height_ratios": heights})
+    fig, axes = plt.subplots(
+        len(rows),
+        3,
+        figsize=(WIDTH, 2.55 * sum(heights) + 0.9),
+        squeeze=False,
+        layout="constrained",
+        gridspec_kw={"height_ratios": heights},
+    )
     comps_of = {}
     for row, (name, kind, frame) in zip(axes, rows, strict=True):
         if kind == "few":
@@ -319,33 +368,54 @@ def pdf_figure(point_samples, scene_result, bins, path):
                 ax.set_axis_off()
             n = int(np.all(np.isfinite(point_samples[name]), axis=(-2, -1)).sum()) if name in point_samples else 0
             sample = scene_result["points"].get(name, {}).get("packing_sample", False)
-            row[1].text(0.5, 0.5, f"{name}: {_count(n, sample)}, too few samples for a distribution", ha="center",
-                        va="center", transform=row[1].transAxes)
+            row[1].text(
+                0.5,
+                0.5,
+                f"{name}: {_count(n, sample)}, too few samples for a distribution",
+                ha="center",
+                va="center",
+                transform=row[1].transAxes,
+            )
             continue
         res = scene_result["points"][name]
         if name not in comps_of:
-            comps_of[name] = continuum.components(point_samples[name], res.get("frame_theta", res["continuum"]["theta"]["expected"]))
+            comps_of[name] = continuum.components(
+                point_samples[name], res.get("frame_theta", res["continuum"]["theta"]["expected"])
+            )
         packing_sample = res.get("packing_sample", False)
         for ax, c in zip(row, frame, strict=True):
             x = np.sort(comps_of[name][c][np.isfinite(comps_of[name][c])])
             if len(x) < 2:
-                ax.text(0.5, 0.5, f"{name}: {LABELS[c]}\n{_count(len(x), packing_sample)}: too few samples", ha="center",
-                        va="center", transform=ax.transAxes)
+                ax.text(
+                    0.5,
+                    0.5,
+                    f"{name}: {LABELS[c]}\n{_count(len(x), packing_sample)}: too few samples",
+                    ha="center",
+                    va="center",
+                    transform=ax.transAxes,
+                )
                 ax.set_axis_off()
             elif kind == "tail":
                 _tail_panel(ax, x, c, res["components"][c], name, _count(len(x), packing_sample))
             else:
                 _pdf_panel(ax, x, c, res["components"][c], name, _count(len(x), packing_sample), bins)
-    handles = [Line2D([], [], color="k", marker="o", ms=3.5, label="measured (every sample; PDF: bins)"),
-               Patch(color="0.8", label=f"{DKW_LEVEL:.0%} DKW band of the measured tail"),
-               Line2D([], [], color="C0", label="predicted: Exp / Laplace from the continuum"),
-               Line2D([], [], color="C1", ls="--", label="fitted (maximum likelihood)"),
-               Line2D([], [], color="C2", ls=":", label="Gamma, fitted shape (normal components)"),
-               Line2D([], [], color="C0", lw=0.7, alpha=0.7, label="continuum value (load level of the tests)")]
+    handles = [
+        Line2D([], [], color="k", marker="o", ms=3.5, label="measured (every sample; PDF: bins)"),
+        Patch(color="0.8", label=f"{DKW_LEVEL:.0%} DKW band of the measured tail"),
+        Line2D([], [], color="C0", label="predicted: Exp / Laplace from the continuum"),
+        Line2D([], [], color="C1", ls="--", label="fitted (maximum likelihood)"),
+        Line2D([], [], color="C2", ls=":", label="Gamma, fitted shape (normal components)"),
+        Line2D([], [], color="C0", lw=0.7, alpha=0.7, label="continuum value (load level of the tests)"),
+    ]
     if scene_result.get("load_levels"):
         handles.append(Line2D([], [], color="0.4", lw=0.8, ls=":", label="continuum value, load at the other level"))
-    _header(fig, f"{scene_result['scene']}: extensive stress Σ = σ·V$^c$ at the control points, "
-                 f"{_count(scene_result.get('n_ok', '?'))} (compression positive)", handles, 3)
+    _header(
+        fig,
+        f"{scene_result['scene']}: extensive stress Σ = σ·V$^c$ at the control points, "
+        f"{_count(scene_result.get('n_ok', '?'))} (compression positive)",
+        handles,
+        3,
+    )
     _save(fig, path)
 
 
@@ -368,24 +438,28 @@ def profile_figure(scene_result, path):
         ax.plot(szz[used], h[used], "ko", ms=4, label=r"$\langle\sigma_{zz}\rangle$" + before + " (fitted bands)")
         ax.plot(szz[~used], h[~used], "o", mfc="none", mec="gray", ms=4, label="left out of the fit")
         ax.plot(sxx[used], h[used], "s", color="C2", ms=3, label=r"$\langle\sigma_{xx}\rangle$" + before)
-        if "loaded" in prof:         # Case 2 diagnostic: the same bands under the footing's load
+        if "loaded" in prof:  # Case 2 diagnostic: the same bands under the footing's load
             lzz, lxx = (np.asarray(prof["loaded"][c], dtype=float) for c in ("zz", "xx"))
             k = min(len(lzz), len(h))
             ax.plot(lzz[:k], h[:k], ".", color="C3", ms=3, label=r"$\langle\sigma_{zz}\rangle$ loaded (not fitted)")
             ax.plot(lxx[:k], h[:k], ".", color="C1", ms=3, label=r"$\langle\sigma_{xx}\rangle$ loaded (not fitted)")
         hh = np.linspace(0, prof["H"], 50)
-        ax.plot(prof["gamma"] * (prof["H"] - hh), hh, "C0-",
-                label=f"γ(H−h): H = {prof['H']:.4f} m, γ = {prof['gamma']:.4g} N/m³\n"
-                      f"n = {prof['porosity']:.3f}, r² = {prof['r2']:.4f}")
-        ax.plot(prof["K0"] * prof["gamma"] * (prof["H"] - hh), hh, "C2--",
-                label=f"K₀γ(H−h), K₀ = {prof['K0']:.3f}")
+        ax.plot(
+            prof["gamma"] * (prof["H"] - hh),
+            hh,
+            "C0-",
+            label=f"γ(H−h): H = {prof['H']:.4f} m, γ = {prof['gamma']:.4g} N/m³\n"
+            f"n = {prof['porosity']:.3f}, r² = {prof['r2']:.4f}",
+        )
+        ax.plot(prof["K0"] * prof["gamma"] * (prof["H"] - hh), hh, "C2--", label=f"K₀γ(H−h), K₀ = {prof['K0']:.3f}")
         ax.set_xlabel("band-averaged stress [Pa] (compression positive)")
         ax.set_ylabel("h [m] (height above the floor)")
         top = np.nanmax(np.concatenate([h[np.isfinite(szz)], [prof["H"]]]))
         ax.set_ylim(0, 1.04 * top)
-        ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)   # below: hides nothing
-    ax.set_title(f"{scene_result['scene']}: ensemble-mean stress in horizontal bands\n"
-                 f"{_count(scene_result.get('n_ok', '?'))}")
+        ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)  # below: hides nothing
+    ax.set_title(
+        f"{scene_result['scene']}: ensemble-mean stress in horizontal bands\n{_count(scene_result.get('n_ok', '?'))}"
+    )
     _save(fig, path)
 
 
@@ -394,7 +468,7 @@ def convergence_figure(table, scene, path):
     comps = ["zz", "xx", "11", "13"]
     points = list(dict.fromkeys(table["point"]))
     m_max = int(table["M"].max()) if len(table) else 0
-    if m_max < 3:                     # a standard error from M = 2 on: no curve before M = 3
+    if m_max < 3:  # a standard error from M = 2 on: no curve before M = 3
         notice_figure(f"{scene}: {_count(m_max)}, too few for a convergence curve (it needs M ≥ 3)", path)
         return
     fig, axes = plt.subplots(2, 2, figsize=(WIDTH, 7.6), squeeze=False, layout="constrained")
@@ -410,11 +484,16 @@ def convergence_figure(table, scene, path):
             ax.plot(cpu, t["standard_error"], "-", color=f"C{i}")
             ax.plot(cpu, t["abs_error"].where(t["abs_error"] > 0), ":", color=f"C{i}", lw=1.0)
             last = t.iloc[-1]
-            ax.plot(cpu, last["standard_error"] * np.sqrt(last["M"] / t["M"].to_numpy()), "--", color="gray",
-                    lw=0.7)
+            ax.plot(cpu, last["standard_error"] * np.sqrt(last["M"] / t["M"].to_numpy()), "--", color="gray", lw=0.7)
         if not drawn:
-            ax.text(0.5, 0.5, f"{LABELS[c]}: no point with a standard error at two ensemble sizes",
-                    ha="center", va="center", transform=ax.transAxes)
+            ax.text(
+                0.5,
+                0.5,
+                f"{LABELS[c]}: no point with a standard error at two ensemble sizes",
+                ha="center",
+                va="center",
+                transform=ax.transAxes,
+            )
             ax.set_axis_off()
             continue
         ax.set_xscale("log")
@@ -425,11 +504,17 @@ def convergence_figure(table, scene, path):
         ax.set_xlabel("cumulative CPU time of the ensemble [s]")
         ax.set_ylabel("error of the mean [J/m]")
     handles = [Line2D([], [], color=f"C{i}", lw=2, label=f"point {p}") for i, p in enumerate(points)]
-    handles += [Line2D([], [], color="k", label="standard error"),
-                Line2D([], [], color="k", ls=":", label="|mean − continuum value|"),
-                Line2D([], [], color="gray", ls="--", lw=0.7, label="∝ 1/√M")]
-    _header(fig, f"{scene}: error of the ensemble mean of the extensive stress against the CPU time spent",
-            handles, min(len(handles), 5))
+    handles += [
+        Line2D([], [], color="k", label="standard error"),
+        Line2D([], [], color="k", ls=":", label="|mean − continuum value|"),
+        Line2D([], [], color="gray", ls="--", lw=0.7, label="∝ 1/√M"),
+    ]
+    _header(
+        fig,
+        f"{scene}: error of the ensemble mean of the extensive stress against the CPU time spent",
+        handles,
+        min(len(handles), 5),
+    )
     _save(fig, path)
 
 
@@ -458,11 +543,12 @@ def packing_figure(run, area, points, path, title=""):
     col.set_clim(max(lo, 0), hi)
     ax.add_collection(col)
     fig.colorbar(col, ax=ax, label=r"cell stress $\sigma_{zz}$ [Pa]" + "\n(1st–99th percentile)", shrink=0.9)
-    halo = [patheffects.withStroke(linewidth=2, foreground="white")]    # readable on dark and bright disks
+    halo = [patheffects.withStroke(linewidth=2, foreground="white")]  # readable on dark and bright disks
     for name, px, ph in points:
         ax.plot(px, ph, "r+", ms=12, mew=2, path_effects=halo)
-        ax.annotate(name, (px, ph), xytext=(5, 5), textcoords="offset points", color="r", fontweight="bold",
-                    path_effects=halo)
+        ax.annotate(
+            name, (px, ph), xytext=(5, 5), textcoords="offset points", color="r", fontweight="bold", path_effects=halo
+        )
     ax.set_xlim(x0, x1)
     ax.set_ylim(box["floor_h"], top)
     ax.set_aspect("equal")
@@ -485,23 +571,41 @@ def bp_figure(b_P, path, m=None):
         P = np.array([p["P"] for p in sel])
         b = np.array([p["b"] for p in sel])
         yerr = np.array([[p["b"] - p["b_lo"] for p in sel], [p["b_hi"] - p["b"] for p in sel]])
-        ax.errorbar(P, b, xerr=1.96 * np.array([p["P_se"] for p in sel]), yerr=yerr, fmt="o", color=f"C{i}",
-                    label=f"Case {case}")
+        ax.errorbar(
+            P,
+            b,
+            xerr=1.96 * np.array([p["P_se"] for p in sel]),
+            yerr=yerr,
+            fmt="o",
+            color=f"C{i}",
+            label=f"Case {case}",
+        )
         items += [(p["P"], p["b"], f"{p['scene']}:{p['point']}", "0.2", None) for p in sel]
-    top_P = max([p["P"] + 1.96 * _num(p["P_se"]) for p in pts if np.isfinite(_num(p["P_se"]))]
-                + [p["P"] for p in pts], default=1.0) * 1.08
+    top_P = (
+        max(
+            [p["P"] + 1.96 * _num(p["P_se"]) for p in pts if np.isfinite(_num(p["P_se"]))] + [p["P"] for p in pts],
+            default=1.0,
+        )
+        * 1.08
+    )
     if np.isfinite(_num(reg.get("slope"))):
         P = np.linspace(0, top_P, 20)
-        ax.plot(P, reg["intercept"] + reg["slope"] * P, "k-",
-                label=f"b = {reg['intercept']:.2g} + {reg['slope']:.3f} P\nΦ* = {reg['phi_star_deg']:.1f}° "
-                      f"[{reg['phi_star_ci_deg'][0]:.1f}, {reg['phi_star_ci_deg'][1]:.1f}]")
+        ax.plot(
+            P,
+            reg["intercept"] + reg["slope"] * P,
+            "k-",
+            label=f"b = {reg['intercept']:.2g} + {reg['slope']:.3f} P\nΦ* = {reg['phi_star_deg']:.1f}° "
+            f"[{reg['phi_star_ci_deg'][0]:.1f}, {reg['phi_star_ci_deg'][1]:.1f}]",
+        )
     ax.set_xlabel("P = ½(Σ₁₁ + Σ₃₃) [J/m] (mean stress level)")
     ax.set_ylabel("b = E|Σ₁₃| [J/m] (Laplace diversity of the shear)")
     ax.set_xlim(0, top_P)
     ax.set_ylim(0, max([p["b_hi"] for p in pts if np.isfinite(_num(p["b_hi"]))], default=1.0) * 1.1)
     counts = ", ".join(f"{v} ({k})" for k, v in (m or {}).items())
-    ax.set_title("Shear diversity against the stress level at every control point\n"
-                 + (f"M = {counts} packings" if counts else "M: see the scenes table"))
+    ax.set_title(
+        "Shear diversity against the stress level at every control point\n"
+        + (f"M = {counts} packings" if counts else "M: see the scenes table")
+    )
     leg = ax.legend(fontsize=7.5, loc="upper left")
     _freeze(fig)
     _place_labels(fig, ax, items, [leg.get_window_extent(fig.canvas.get_renderer())], fontsize=7)
@@ -514,23 +618,41 @@ def application_figure(rows, path, source=""):
     ax.loglog(n, [r["cv95_erlang"] for r in rows], "k-", label="Erlang closed form")
     ax.loglog(n, [r["inv_sqrt_N"] for r in rows], "k:", label=r"$1/\sqrt{\mathcal{N}}$")
     ax.loglog(n, [r["cv95_gaussian"] for r in rows], "k--", lw=0.8, label=r"$z_{0.95}/\sqrt{\mathcal{N}}$")
-    ax.errorbar(n, [r["cv95_mc"] for r in rows], yerr=[1.96 * r["cv95_mc_se"] for r in rows], fmt="o", color="C0",
-                label="Monte Carlo, exponential")
+    ax.errorbar(
+        n,
+        [r["cv95_mc"] for r in rows],
+        yerr=[1.96 * r["cv95_mc_se"] for r in rows],
+        fmt="o",
+        color="C0",
+        label="Monte Carlo, exponential",
+    )
     if "cv95_measured" in rows[0]:
-        ax.errorbar(n * 1.05, [r["cv95_measured"] for r in rows], yerr=[1.96 * r["cv95_measured_se"] for r in rows],
-                    fmt="s", color="C3", label="Monte Carlo, measured")
+        ax.errorbar(
+            n * 1.05,
+            [r["cv95_measured"] for r in rows],
+            yerr=[1.96 * r["cv95_measured_se"] for r in rows],
+            fmt="s",
+            color="C3",
+            label="Monte Carlo, measured",
+        )
     _log_axis(ax.xaxis)
     _log_axis(ax.yaxis)
     ax.set_xlabel(r"grains under the frame $\mathcal{N} = L_f/D$")
     ax.set_ylabel(r"$CV_{95} = (p_{95} - \bar p)/\bar p$ (scatter of the frame pressure)")
-    ax.set_title("Buried rigid frame: 95 % scatter of its mean pressure"
-                 + (f"\nmeasured distribution: {source}" if source else ""))
+    ax.set_title(
+        "Buried rigid frame: 95 % scatter of its mean pressure"
+        + (f"\nmeasured distribution: {source}" if source else "")
+    )
     ax.legend(fontsize=7.5)
     _save(fig, path)
 
 
-KNOB_WORDS = {"safety_factor": "time-step safety factor", "unbalanced_force": "unbalanced-force threshold",
-              "kinetic_energy": "kinetic-energy threshold", "damping": "deposition damping"}
+KNOB_WORDS = {
+    "safety_factor": "time-step safety factor",
+    "unbalanced_force": "unbalanced-force threshold",
+    "kinetic_energy": "kinetic-energy threshold",
+    "damping": "deposition damping",
+}
 
 
 def _value(v):
@@ -550,12 +672,13 @@ def knob_figure(rows, quantities, path):
     any_failed = len(finite) < len(rows) * len(quantities)
     y_top = max(3.0, 1.15 * max(finite, default=0.0)) / (0.8 if any_failed else 1.0)
     xs = [r["cpu_mean"] for r in rows]
-    fig, axes = plt.subplots(len(knobs), len(quantities), figsize=(WIDTH, 2.45 * len(knobs) + 1.0), squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        len(knobs), len(quantities), figsize=(WIDTH, 2.45 * len(knobs) + 1.0), squeeze=False, layout="constrained"
+    )
     labels = {}
     for i, knob in enumerate(knobs):
         sel = [r for r in rows if r["knob"] == knob]
-        colour = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")[i % 8]     # red (C3) is for failures
+        colour = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9")[i % 8]  # red (C3) is for failures
         for ax, (q, label) in zip(axes[i], quantities.items(), strict=True):
             x = [r["cpu_mean"] for r in sel]
             y = [_num(r[f"{q}_delta_over_se"]) for r in sel]
@@ -570,8 +693,11 @@ def knob_figure(rows, quantities, path):
                     items.append((xi, yi, text, "C3" if r["n_failed"] else colour, None))
                 else:
                     ax.plot(xi, 0.9, "X", color="C3", ms=8, transform=ax.get_xaxis_transform(), clip_on=False)
-                    note = (f"{_value(r['value'])}: 0/{n} runs finished" if not r["n_ok"] else
-                            f"{_value(r['value'])}: no |Δ|/SE ({r['n_ok']}/{n} finished)")
+                    note = (
+                        f"{_value(r['value'])}: 0/{n} runs finished"
+                        if not r["n_ok"]
+                        else f"{_value(r['value'])}: no |Δ|/SE ({r['n_ok']}/{n} finished)"
+                    )
                     items.append((xi, 0.9, note, "C3", ax.get_xaxis_transform()))
             for level in (1.0, 2.0):
                 ax.axhline(level, color="grey", lw=0.8, ls=":" if level == 1 else "--")
@@ -583,12 +709,15 @@ def knob_figure(rows, quantities, path):
             ax.set_ylabel("|Δ| / SE of Δ")
             ax.set_title(f"{label}\n{KNOB_WORDS.get(knob, knob)}, M = {m} seeds", fontsize=8.5)
             labels[ax] = items
-    handles = [Line2D([], [], color="grey", ls=":", lw=0.8, label="|Δ| = 1 SE"),
-               Line2D([], [], color="grey", ls="--", lw=0.8, label="|Δ| = 2 SE"),
-               Line2D([], [], color="C3", marker="X", ls="none", label="no finished run (at its cost)"),
-               Line2D([], [], ls="none", label="value* = default; |Δ| = 0: the tightest value")]
-    _header(fig, "Numerical knobs, one at a time around the defaults: shift of the ensemble mean against cost",
-            handles, 4)
+    handles = [
+        Line2D([], [], color="grey", ls=":", lw=0.8, label="|Δ| = 1 SE"),
+        Line2D([], [], color="grey", ls="--", lw=0.8, label="|Δ| = 2 SE"),
+        Line2D([], [], color="C3", marker="X", ls="none", label="no finished run (at its cost)"),
+        Line2D([], [], ls="none", label="value* = default; |Δ| = 0: the tightest value"),
+    ]
+    _header(
+        fig, "Numerical knobs, one at a time around the defaults: shift of the ensemble mean against cost", handles, 4
+    )
     _freeze(fig)
     for ax, items in labels.items():
         _place_labels(fig, ax, items)

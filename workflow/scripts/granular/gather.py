@@ -3,6 +3,7 @@
 One extract is in memory at a time; `run`, `bin` and `sample` are unlimited dimensions, so memory
 does not grow with the number of runs.
 """
+
 import csv
 import datetime
 import json
@@ -13,7 +14,7 @@ import numpy as np
 
 COMPONENTS = ("xx", "xz", "zx", "zz")
 NAN = float("nan")
-CHUNKS = {"run": 512, "bin": 64, "sample": 4096}      # chunk length along each unlimited dimension
+CHUNKS = {"run": 512, "bin": 64, "sample": 4096}  # chunk length along each unlimited dimension
 
 # per-run scalar variables: name → (units, long name, how to read it from an extract)
 RUN_VARIABLES = {
@@ -31,10 +32,16 @@ RUN_VARIABLES = {
     "footing_force": ("N/m", "vertical force on the footing", lambda e: e["meta"]["footing"]["force"][1]),
     "footing_x": ("m", "footing centre", lambda e: e["meta"]["footing"]["x_center"]),
     "footing_bottom_h": ("m", "height of the footing base", lambda e: e["meta"]["footing"]["bottom_h"]),
-    "footing_start_h": ("m", "height of the free surface under the footing before loading (its base at the start)",
-                        lambda e: e["meta"]["footing"]["start_bottom_h"]),
-    "settlement": ("m", "footing settlement: base before loading minus base at the end",
-                   lambda e: e["meta"]["footing"]["settlement"]),
+    "footing_start_h": (
+        "m",
+        "height of the free surface under the footing before loading (its base at the start)",
+        lambda e: e["meta"]["footing"]["start_bottom_h"],
+    ),
+    "settlement": (
+        "m",
+        "footing settlement: base before loading minus base at the end",
+        lambda e: e["meta"]["footing"]["settlement"],
+    ),
     "footing_force_x": ("N/m", "horizontal force on the footing", lambda e: e["meta"]["footing"]["force"][0]),
 }
 FIT_VARIABLES = {
@@ -51,8 +58,10 @@ FIT_VARIABLES = {
     "K0_slope": ("1", "slope of sigma_xx regressed on sigma_zz over the fitted bands"),
     "surface_mean_top": ("m", "mean top of the free-surface columns of the unloaded packing"),
 }
-PROFILES = {"profile": "unloaded packing (the gravity fit's input)",
-            "loaded_profile": "loaded packing (Case 2, diagnostic; NaN in Case 1)"}
+PROFILES = {
+    "profile": "unloaded packing (the gravity fit's input)",
+    "loaded_profile": "loaded packing (Case 2, diagnostic; NaN in Case 1)",
+}
 
 
 def _value(read, extract):
@@ -73,11 +82,14 @@ class EnsembleWriter:
         self._var("run", "i8", ("run",), "1", "run, labelled by its seed")
         self._var("seed", "i8", ("run",), "1", "random seed of the packing")
         self._var("point", str, ("point",), "", "control point")[:] = np.array(self.point_names, dtype=object)
-        self._var("component", str, ("component",), "", "tensor component ij (branch index first)")[:] = \
-            np.array(COMPONENTS, dtype=object)
+        self._var("component", str, ("component",), "", "tensor component ij (branch index first)")[:] = np.array(
+            COMPONENTS, dtype=object
+        )
         self._var("point_x", "f8", ("point",), "m", "control point, horizontal")[:] = [p[1] for p in points]
         self._var("point_h", "f8", ("point",), "m", "control point, height above the floor")[:] = [p[2] for p in points]
-        self._var("mirror_sign", "i4", ("point",), "1", "+1 point, -1 mirror (sigma_xz flips)")[:] = [p[3] for p in points]
+        self._var("mirror_sign", "i4", ("point",), "1", "+1 point, -1 mirror (sigma_xz flips)")[:] = [
+            p[3] for p in points
+        ]
         self._var("status", str, ("run",), "", "ok or failed")
         self._var("cause", str, ("run",), "", "why a failed run failed")
         self._var("converged", "i1", ("run",), "1", "1 if at rest by the scene's criterion")
@@ -85,17 +97,28 @@ class EnsembleWriter:
             self._var(name, "f8", ("run",), units, long_name)
         for name, (units, long_name) in FIT_VARIABLES.items():
             self._var(name, "f8", ("run",), units, long_name)
-        self._var("extensive_stress", "f8", ("run", "point", "component"), "J/m",
-                  "extensive stress of the control region, Sigma^c = sigma^m V^c (compression positive)")
-        self._var("cell_stress", "f8", ("run", "point", "component"), "Pa",
-                  "stress of the cell containing the point, sigma^m = Sigma^m / V^m")
+        self._var(
+            "extensive_stress",
+            "f8",
+            ("run", "point", "component"),
+            "J/m",
+            "extensive stress of the control region, Sigma^c = sigma^m V^c (compression positive)",
+        )
+        self._var(
+            "cell_stress",
+            "f8",
+            ("run", "point", "component"),
+            "Pa",
+            "stress of the cell containing the point, sigma^m = Sigma^m / V^m",
+        )
         self._var("cell_area", "f8", ("run", "point"), "m2", "clipped Voronoi cell area V^m")
         self._var("cell_grain", "i8", ("run", "point"), "1", "body id of the grain whose cell holds the point")
         self._var("profile_h", "f8", ("bin",), "m", "band centre height")
         for prefix, which in PROFILES.items():
             for comp in ("sigma_xx", "sigma_zz"):
-                self._var(f"{prefix}_{comp}", "f8", ("run", "bin"), "Pa",
-                          f"band-averaged {comp}, {which}").coordinates = "profile_h"
+                self._var(
+                    f"{prefix}_{comp}", "f8", ("run", "bin"), "Pa", f"band-averaged {comp}, {which}"
+                ).coordinates = "profile_h"
         self._var("sample_stress", "f8", ("sample", "component"), "J/m", "packing-sample Sigma^c")
         self._var("sample_x", "f8", ("sample",), "m", "packing-sample grain centre, horizontal")
         self._var("sample_h", "f8", ("sample",), "m", "packing-sample grain centre, height")
@@ -155,23 +178,28 @@ class EnsembleWriter:
                 continue
             k = len(prof["h"])
             if k > self.n_bins:
-                nc["profile_h"][self.n_bins:k] = prof["h"][self.n_bins:k]
+                nc["profile_h"][self.n_bins : k] = prof["h"][self.n_bins : k]
                 self.n_bins = k
-            for name in ("sigma_xx", "sigma_zz"):       # null (a band without grains) -> NaN
+            for name in ("sigma_xx", "sigma_zz"):  # null (a band without grains) -> NaN
                 nc[f"{prefix}_{name}"][i, :k] = np.array(prof[name], dtype=float)
         sample = extract.get("sample")
         if sample and sample["x"]:
             m, s = len(sample["x"]), self.n_samples
-            nc["sample_stress"][s:s + m] = np.reshape(sample["extensive_stress"], (m, 4))
-            nc["sample_x"][s:s + m] = sample["x"]
-            nc["sample_h"][s:s + m] = sample["h"]
-            nc["sample_seed"][s:s + m] = np.full(m, extract["seed"])
+            nc["sample_stress"][s : s + m] = np.reshape(sample["extensive_stress"], (m, 4))
+            nc["sample_x"][s : s + m] = sample["x"]
+            nc["sample_h"][s : s + m] = sample["h"]
+            nc["sample_seed"][s : s + m] = np.full(m, extract["seed"])
             self.n_samples += m
 
     def close(self):
-        self.nc.setncatts({"n_runs": self.n_runs, "n_failed": len(self.failed),
-                           "failed_seeds": json.dumps([f["seed"] for f in self.failed]),
-                           **{k: v or "unknown" for k, v in self.provenance.items()}})
+        self.nc.setncatts(
+            {
+                "n_runs": self.n_runs,
+                "n_failed": len(self.failed),
+                "failed_seeds": json.dumps([f["seed"] for f in self.failed]),
+                **{k: v or "unknown" for k, v in self.provenance.items()},
+            }
+        )
         self.nc.close()
 
 
@@ -208,7 +236,8 @@ def refuse_mixed_config_hashes(config_hashes, shown=10):
         "run files, via their extracts):\n" + "\n".join(lines) + "\n"
         "An ensemble pools the runs of one scene config. Move away (or delete) the run files "
         "(runs/<seed>.npz beside extract/) of the config that is not this one, or give the other config "
-        "its own `study:`; then run again. No run file or extract was deleted.")
+        "its own `study:`; then run again. No run file or extract was deleted."
+    )
 
 
 FORMAT = "ensemble-2"

@@ -1,5 +1,6 @@
 """Horizontal-band stress profile of a packing and its gravity regression σ_zz = γ (H − h), for one
 packing (extraction) and for the ensemble-mean profile (analysis)."""
+
 import numpy as np
 from scipy import stats
 
@@ -39,14 +40,17 @@ def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity):
     H = fit.intercept / gamma
     # H = a / γ with a the intercept, γ = −slope: first-order propagation, OLS cov(a, slope) = −h̄ var(slope)
     a = fit.intercept
-    cov = -np.mean(h) * fit.stderr ** 2
-    var_H = fit.intercept_stderr ** 2 / gamma ** 2 + a ** 2 * fit.stderr ** 2 / gamma ** 4 + 2 * a * cov / gamma ** 3
+    cov = -np.mean(h) * fit.stderr**2
+    var_H = fit.intercept_stderr**2 / gamma**2 + a**2 * fit.stderr**2 / gamma**4 + 2 * a * cov / gamma**3
     solid = density * gravity
     return {
-        "H": float(H), "H_se": float(np.sqrt(max(var_H, 0.0))),
-        "gamma": float(gamma), "gamma_se": float(fit.stderr),
-        "porosity": float(1.0 - gamma / solid), "porosity_se": float(fit.stderr / solid),
-        "r2": float(fit.rvalue ** 2),
+        "H": float(H),
+        "H_se": float(np.sqrt(max(var_H, 0.0))),
+        "gamma": float(gamma),
+        "gamma_se": float(fit.stderr),
+        "porosity": float(1.0 - gamma / solid),
+        "porosity_se": float(fit.stderr / solid),
+        "r2": float(fit.rvalue**2),
         "K0": float(np.sum(sxx) / np.sum(szz)),
         "K0_band_mean": float(np.mean(sxx / szz)),
         "K0_slope": float(stats.linregress(szz, sxx).slope),
@@ -62,5 +66,10 @@ def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, use=None
     if use is None:
         use = np.isfinite(szz) & np.isfinite(sxx) & (szz != 0)
     fit = fit_gravity_profile(np.asarray(h)[use], szz[use], sxx[use], density, gravity)
-    return {**fit, "profile_h": np.asarray(h, float).tolist(), "sigma_zz": szz.tolist(),
-            "sigma_xx": sxx.tolist(), "used": np.asarray(use, bool).tolist()}
+    return {
+        **fit,
+        "profile_h": np.asarray(h, float).tolist(),
+        "sigma_zz": szz.tolist(),
+        "sigma_xx": sxx.tolist(),
+        "used": np.asarray(use, bool).tolist(),
+    }

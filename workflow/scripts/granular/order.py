@@ -7,6 +7,7 @@ positions: the two diagonal neighbours that a square lattice's degenerate Delaun
 adds by chance share an edge of length zero and count nothing. |ψ₆(j)| = 1 on a perfect triangular
 lattice (six equal edges 60° apart), 0 on a square lattice; the packing's single number is the mean
 of |ψ₆(j)| over its interior grains, away from the walls, the floor and the free surface."""
+
 import numpy as np
 from scipy.spatial import Voronoi
 
@@ -28,11 +29,14 @@ def bond_order(x, h, m=6):
     ends = vor.vertices[verts[finite]]
     w = np.hypot(ends[:, 0, 0] - ends[:, 1, 0], ends[:, 0, 1] - ends[:, 1, 1])
     bond = pts[q] - pts[p]
-    z = np.exp(1j * m * np.arctan2(bond[:, 1], bond[:, 0]))      # seen from p; from q: (−1)^m z
+    z = np.exp(1j * m * np.arctan2(bond[:, 1], bond[:, 0]))  # seen from p; from q: (−1)^m z
     zq = z if m % 2 == 0 else -z
     perimeter = np.bincount(p, w, n) + np.bincount(q, w, n)
-    total = (np.bincount(p, w * z.real, n) + np.bincount(q, w * zq.real, n)
-             + 1j * (np.bincount(p, w * z.imag, n) + np.bincount(q, w * zq.imag, n)))
+    total = (
+        np.bincount(p, w * z.real, n)
+        + np.bincount(q, w * zq.real, n)
+        + 1j * (np.bincount(p, w * z.imag, n) + np.bincount(q, w * zq.imag, n))
+    )
     with np.errstate(invalid="ignore", divide="ignore"):
         psi = total / perimeter
     psi[unbounded | (perimeter <= 0)] = np.nan

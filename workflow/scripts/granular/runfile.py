@@ -1,4 +1,5 @@
 """Read the run files that yade/scene.py writes (format: yade/FORMAT.md)."""
+
 import json
 import zipfile
 from dataclasses import dataclass
@@ -7,7 +8,7 @@ import numpy as np
 
 FORMAT_VERSION = 2
 GRAIN_ARRAYS = ("id", "x", "h", "r", "stress", "n_contacts")
-PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts")     # stored as preload_<name> (Case 2)
+PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts")  # stored as preload_<name> (Case 2)
 
 
 class RunFileError(ValueError):
@@ -21,9 +22,9 @@ class Run:
     x: np.ndarray
     h: np.ndarray
     r: np.ndarray
-    stress: np.ndarray      # (N, 2, 2) extensive stress, J/m, compression positive
+    stress: np.ndarray  # (N, 2, 2) extensive stress, J/m, compression positive
     n_contacts: np.ndarray
-    preload: "Run | None" = None   # the packing before the load (Case 2); None in Case 1
+    preload: "Run | None" = None  # the packing before the load (Case 2); None in Case 1
 
     @property
     def ok(self):
@@ -50,10 +51,15 @@ def read_run(path):
     except json.JSONDecodeError as err:
         raise RunFileError(f"{path}: 'meta' is not JSON ({err})") from err
     if meta.get("format_version") != FORMAT_VERSION:
-        hint = (" (version 1 predates the pre-load state of Case 2, yade/FORMAT.md: rerun the scene, e.g. "
-                "delete the file or use snakemake --forcerun simulate)" if meta.get("format_version") == 1 else "")
-        raise RunFileError(f"{path}: format_version {meta.get('format_version')!r}, "
-                           f"this reader needs {FORMAT_VERSION}{hint}")
+        hint = (
+            " (version 1 predates the pre-load state of Case 2, yade/FORMAT.md: rerun the scene, e.g. "
+            "delete the file or use snakemake --forcerun simulate)"
+            if meta.get("format_version") == 1
+            else ""
+        )
+        raise RunFileError(
+            f"{path}: format_version {meta.get('format_version')!r}, this reader needs {FORMAT_VERSION}{hint}"
+        )
     preload = {k: arrays.pop(f"preload_{k}") for k in PRELOAD_ARRAYS if f"preload_{k}" in arrays}
     missing = [name for name in GRAIN_ARRAYS if name not in arrays]
     if missing:
@@ -92,6 +98,13 @@ def _preload(path, run, arrays):
 def write_failed_run(path, meta):
     """The workflow's record of a run the scene refused to finish (guard or not converged)."""
     empty = np.zeros(0)
-    np.savez(path, meta=np.array(json.dumps(meta, sort_keys=True)),
-             id=np.zeros(0, dtype=np.int64), x=empty, h=empty, r=empty,
-             stress=np.zeros((0, 2, 2)), n_contacts=np.zeros(0, dtype=np.int32))
+    np.savez(
+        path,
+        meta=np.array(json.dumps(meta, sort_keys=True)),
+        id=np.zeros(0, dtype=np.int64),
+        x=empty,
+        h=empty,
+        r=empty,
+        stress=np.zeros((0, 2, 2)),
+        n_contacts=np.zeros(0, dtype=np.int32),
+    )

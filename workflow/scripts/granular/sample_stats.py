@@ -11,6 +11,7 @@ estimated from the same sample, the plain KS p-value is too large (Lilliefors); 
 from scipy.stats.goodness_of_fit (parametric bootstrap of the KS statistic with the fit redone on
 each synthetic sample, `n_mc` samples, seeded). `n_mc = 0` falls back to the plain kstest value.
 """
+
 import numpy as np
 from scipy import special, stats
 
@@ -44,8 +45,7 @@ def sample_mean(x, level=0.95):
     mean = float(np.mean(x)) if n else float("nan")
     sd = float(np.std(x, ddof=1)) if n > 1 else float("nan")
     se = sd / np.sqrt(n) if n > 1 else float("nan")
-    return {"n": n, "mean": mean, "sd": sd, "se": float(se),
-            "ci": [mean - _z(level) * se, mean + _z(level) * se]}
+    return {"n": n, "mean": mean, "sd": sd, "se": float(se), "ci": [mean - _z(level) * se, mean + _z(level) * se]}
 
 
 def mean_difference_test(d, level=0.95):
@@ -56,10 +56,16 @@ def mean_difference_test(d, level=0.95):
     is p ≥ α (None when the test is undefined: fewer than 2 values or zero spread)."""
     d = _clean(d)
     n = len(d)
-    out = {"n": int(n), "mean_difference": float(np.mean(d)) if n else float("nan"),
-           "se_difference": float(np.std(d, ddof=1) / np.sqrt(n)) if n > 1 else float("nan"),
-           "t": float("nan"), "df": int(max(n - 1, 0)), "pvalue": float("nan"), "size": round(1.0 - level, 12),
-           "pass": None}
+    out = {
+        "n": int(n),
+        "mean_difference": float(np.mean(d)) if n else float("nan"),
+        "se_difference": float(np.std(d, ddof=1) / np.sqrt(n)) if n > 1 else float("nan"),
+        "t": float("nan"),
+        "df": int(max(n - 1, 0)),
+        "pvalue": float("nan"),
+        "size": round(1.0 - level, 12),
+        "pass": None,
+    }
     if n > 1 and np.std(d) > 0:
         res = stats.ttest_1samp(d, 0.0)
         out.update(t=float(res.statistic), pvalue=float(res.pvalue), **{"pass": bool(res.pvalue >= 1 - level)})
@@ -72,14 +78,23 @@ def _ks(x, dist, args, fitted_names=(), known=None, n_mc=0, seed=0):
     out = {"ks_statistic": float(res.statistic), "ks_pvalue": float(res.pvalue), "ks_pvalue_method": "kstest"}
     if fitted_names and n_mc:
         try:
-            gof = stats.goodness_of_fit(dist, x, known_params=known or {}, statistic="ks",
-                                        n_mc_samples=int(n_mc), rng=np.random.default_rng(seed))
-        except ValueError as err:          # e.g. negative values under an exponential: no MLE
+            gof = stats.goodness_of_fit(
+                dist,
+                x,
+                known_params=known or {},
+                statistic="ks",
+                n_mc_samples=int(n_mc),
+                rng=np.random.default_rng(seed),
+            )
+        except ValueError as err:  # e.g. negative values under an exponential: no MLE
             out["ks_pvalue_method"] = f"kstest (no bootstrap: {type(err).__name__})"
             return out
-        out.update(ks_statistic=float(gof.statistic), ks_pvalue=float(gof.pvalue),
-                   ks_pvalue_method=f"goodness_of_fit (parametric bootstrap, {int(n_mc)} samples; "
-                                    f"fitted: {', '.join(fitted_names)})")
+        out.update(
+            ks_statistic=float(gof.statistic),
+            ks_pvalue=float(gof.pvalue),
+            ks_pvalue_method=f"goodness_of_fit (parametric bootstrap, {int(n_mc)} samples; "
+            f"fitted: {', '.join(fitted_names)})",
+        )
     return out
 
 
@@ -93,10 +108,14 @@ def exponential_analysis(x, predicted_mean, level=0.95, n_mc=199, seed=0):
     mean = float(np.mean(x))
     q = [(1 + level) / 2, (1 - level) / 2]
     ci = [2 * n * mean / stats.chi2.ppf(qq, 2 * n) for qq in q]
-    out = {"family": "exponential", "n": n, "n_negative": int(np.sum(x < 0)),
-           "predicted": {"scale": float(predicted_mean)},
-           "fitted": {"scale": mean, "scale_ci": [float(c) for c in ci]},
-           "predicted_in_ci": bool(ci[0] <= predicted_mean <= ci[1])}
+    out = {
+        "family": "exponential",
+        "n": n,
+        "n_negative": int(np.sum(x < 0)),
+        "predicted": {"scale": float(predicted_mean)},
+        "fitted": {"scale": mean, "scale_ci": [float(c) for c in ci]},
+        "predicted_in_ci": bool(ci[0] <= predicted_mean <= ci[1]),
+    }
     if predicted_mean > 0:
         out["predicted"].update(_ks(x, stats.expon, (0.0, predicted_mean)))
     else:
@@ -118,11 +137,18 @@ def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0):
     n = len(x)
     b = float(np.mean(np.abs(x - predicted_loc)))
     loc_f, scale_f = (float(v) for v in stats.laplace.fit(x))
-    se_loc = scale_f / np.sqrt(n)        # asymptotic: Fisher information of loc is 1/b²
-    out = {"family": "laplace", "n": n,
-           "predicted": {"loc": float(predicted_loc), "scale": b, "scale_ci": laplace_scale_ci(b, n, level)},
-           "fitted": {"loc": loc_f, "loc_ci": [loc_f - _z(level) * se_loc, loc_f + _z(level) * se_loc],
-                      "scale": scale_f, "scale_ci": laplace_scale_ci(scale_f, n, level)}}
+    se_loc = scale_f / np.sqrt(n)  # asymptotic: Fisher information of loc is 1/b²
+    out = {
+        "family": "laplace",
+        "n": n,
+        "predicted": {"loc": float(predicted_loc), "scale": b, "scale_ci": laplace_scale_ci(b, n, level)},
+        "fitted": {
+            "loc": loc_f,
+            "loc_ci": [loc_f - _z(level) * se_loc, loc_f + _z(level) * se_loc],
+            "scale": scale_f,
+            "scale_ci": laplace_scale_ci(scale_f, n, level),
+        },
+    }
     out["predicted_loc_in_ci"] = bool(out["fitted"]["loc_ci"][0] <= predicted_loc <= out["fitted"]["loc_ci"][1])
     out["predicted"].update(_ks(x, stats.laplace, (predicted_loc, b), ("scale",), {"loc": predicted_loc}, n_mc, seed))
     out["fitted"].update(_ks(x, stats.laplace, (loc_f, scale_f), ("loc", "scale"), None, n_mc, seed))
@@ -135,12 +161,18 @@ def gamma_fit(x, level=0.95):
     x = _clean(x)
     x = x[x > 0]
     k, _, theta = stats.gamma.fit(x, floc=0)
-    info = len(x) * np.array([[special.polygamma(1, k), 1 / theta], [1 / theta, k / theta ** 2]])
+    info = len(x) * np.array([[special.polygamma(1, k), 1 / theta], [1 / theta, k / theta**2]])
     cov = np.linalg.inv(info)
     se_k, se_t = np.sqrt(np.diag(cov))
     z = _z(level)
-    return {"shape": float(k), "shape_se": float(se_k), "shape_ci": [float(k - z * se_k), float(k + z * se_k)],
-            "scale": float(theta), "scale_se": float(se_t), "n": int(len(x))}
+    return {
+        "shape": float(k),
+        "shape_se": float(se_k),
+        "shape_ci": [float(k - z * se_k), float(k + z * se_k)],
+        "scale": float(theta),
+        "scale_se": float(se_t),
+        "n": int(len(x)),
+    }
 
 
 NORMAL_FAMILIES = ("exponential", "gamma", "gaussian")
@@ -159,12 +191,13 @@ def compare_families(x, kind):
     n_all = len(x)
     if kind == "normal":
         x = x[x > 0]
-        fits = {"exponential": (stats.expon, stats.expon.fit(x, floc=0), 1),
-                "gamma": (stats.gamma, stats.gamma.fit(x, floc=0), 2),
-                "gaussian": (stats.norm, stats.norm.fit(x), 2)}
+        fits = {
+            "exponential": (stats.expon, stats.expon.fit(x, floc=0), 1),
+            "gamma": (stats.gamma, stats.gamma.fit(x, floc=0), 2),
+            "gaussian": (stats.norm, stats.norm.fit(x), 2),
+        }
     elif kind == "shear":
-        fits = {"laplace": (stats.laplace, stats.laplace.fit(x), 2),
-                "gaussian": (stats.norm, stats.norm.fit(x), 2)}
+        fits = {"laplace": (stats.laplace, stats.laplace.fit(x), 2), "gaussian": (stats.norm, stats.norm.fit(x), 2)}
     else:
         raise ValueError(f"kind must be 'normal' or 'shear', not {kind!r}")
     fam = {}
@@ -191,12 +224,20 @@ def linear_regression(x, y, level=0.95):
     t = stats.t.ppf(0.5 + level / 2, n - 2)
     s_ci = [fit.slope - t * fit.stderr, fit.slope + t * fit.stderr]
     i_ci = [fit.intercept - t * fit.intercept_stderr, fit.intercept + t * fit.intercept_stderr]
-    return {**out, "slope": float(fit.slope), "slope_se": float(fit.stderr), "slope_ci": [float(v) for v in s_ci],
-            "intercept": float(fit.intercept), "intercept_se": float(fit.intercept_stderr),
-            "intercept_ci": [float(v) for v in i_ci], "intercept_zero_in_ci": bool(i_ci[0] <= 0 <= i_ci[1]),
-            "r2": float(fit.rvalue ** 2), "pvalue": float(fit.pvalue),
-            "phi_star_deg": float(np.degrees(np.arctan(fit.slope))),
-            "phi_star_ci_deg": [float(np.degrees(np.arctan(v))) for v in s_ci]}
+    return {
+        **out,
+        "slope": float(fit.slope),
+        "slope_se": float(fit.stderr),
+        "slope_ci": [float(v) for v in s_ci],
+        "intercept": float(fit.intercept),
+        "intercept_se": float(fit.intercept_stderr),
+        "intercept_ci": [float(v) for v in i_ci],
+        "intercept_zero_in_ci": bool(i_ci[0] <= 0 <= i_ci[1]),
+        "r2": float(fit.rvalue**2),
+        "pvalue": float(fit.pvalue),
+        "phi_star_deg": float(np.degrees(np.arctan(fit.slope))),
+        "phi_star_ci_deg": [float(np.degrees(np.arctan(v))) for v in s_ci],
+    }
 
 
 def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
@@ -217,7 +258,11 @@ def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
     boot = theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
     lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
     diff = (theta - predicted_theta + np.pi / 2) % np.pi - np.pi / 2
-    return {"n": int(n), "measured_deg": float(np.degrees(theta)),
-            "measured_ci_deg": [float(np.degrees(lo)), float(np.degrees(hi))],
-            "predicted_deg": float(np.degrees(predicted_theta)), "difference_deg": float(np.degrees(diff)),
-            "predicted_in_ci": bool(lo <= predicted_theta <= hi)}
+    return {
+        "n": int(n),
+        "measured_deg": float(np.degrees(theta)),
+        "measured_ci_deg": [float(np.degrees(lo)), float(np.degrees(hi))],
+        "predicted_deg": float(np.degrees(predicted_theta)),
+        "difference_deg": float(np.degrees(diff)),
+        "predicted_in_ci": bool(lo <= predicted_theta <= hi),
+    }

@@ -9,7 +9,7 @@ def start(sm):
     """Send warnings, logging and uncaught errors of the script to its log file; returns a logger
     named after the rule. An uncaught error's traceback goes to the log, and its message (with the
     log's path) also to the job's own stderr, where Snakemake's console shows it."""
-    log = open(sm.log[0], "w")  # noqa: SIM115 - stays open as the script's stderr until it exits
+    log = open(sm.log[0], "w")
     sys.stderr = log
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s", force=True)
     logging.captureWarnings(True)

@@ -19,10 +19,38 @@ from .scene_code import scene_module
 FORCE_BALANCE = 0.01
 FOOTING_LOAD = 0.01
 DT_RTOL = 1e-9
-COLUMNS = ["case", "scene_case", "seed", "E", "phi_deg", "spread", "p", "load_factor", "N", "dt", "dt_expected",
-           "dt_sqrtE", "steps", "wall_s", "cpu_s", "max_overlap_ratio", "overlap_limit", "force_balance_error",
-           "ke_ratio", "ke_limit", "unbalanced_force", "footing_load_error", "footing_bottom_h", "outcome",
-           "cause", "checks_passed", "failed_checks", "verdict", "expected", "as_expected"]
+COLUMNS = [
+    "case",
+    "scene_case",
+    "seed",
+    "E",
+    "phi_deg",
+    "spread",
+    "p",
+    "load_factor",
+    "N",
+    "dt",
+    "dt_expected",
+    "dt_sqrtE",
+    "steps",
+    "wall_s",
+    "cpu_s",
+    "max_overlap_ratio",
+    "overlap_limit",
+    "force_balance_error",
+    "ke_ratio",
+    "ke_limit",
+    "unbalanced_force",
+    "footing_load_error",
+    "footing_bottom_h",
+    "outcome",
+    "cause",
+    "checks_passed",
+    "failed_checks",
+    "verdict",
+    "expected",
+    "as_expected",
+]
 
 
 def expected_dt(sim, r):
@@ -123,5 +151,8 @@ def reference_load(scenes):
 
 def not_as_expected(rows):
     """One line per run whose verdict is not the one its scene expects."""
-    return [f"{row['case']} seed {row['seed']}: {row['verdict']} (expected {row['expected']})"
-            for row in rows if not row["as_expected"]]
+    return [
+        f"{row['case']} seed {row['seed']}: {row['verdict']} (expected {row['expected']})"
+        for row in rows
+        if not row["as_expected"]
+    ]
