@@ -17,7 +17,17 @@ import numpy as np
 import xarray as xr
 
 from granular.runfile import read_run
-from workflow_util import REPO, SNAKEMAKE, dry_run_jobs, file_states, run_sh, smoke_config, snakemake, write_config
+from workflow_util import (
+    REPO,
+    SNAKEMAKE,
+    dry_run_jobs,
+    file_states,
+    run_sh,
+    smoke_config,
+    snakemake,
+    snakemake_command,
+    write_config,
+)
 
 SEED_FILE = re.compile(r"^\d+\.npz$")
 
@@ -119,18 +129,7 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
     work = tmp_path / "work"
     runs = work / "results" / "smoke" / "case1" / "runs"
     # what ./run.sh runs (the workstation profile), minus its report
-    command = [
-        SNAKEMAKE,
-        target,
-        "-s",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(work),
-        "--profile",
-        str(REPO / "profiles" / "workstation"),
-        "--configfile",
-        str(configfile),
-    ]
+    command = snakemake_command(work, target, profiles=["workstation"], configfile=configfile)
     log_path = tmp_path / "killed.log"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
@@ -189,18 +188,7 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     snakemake(work, *run_targets, configfile=configfile)  # simulate only
     scene_dir = work / "results" / "smoke" / "case1"
     runs_before = file_states(scene_dir / "runs")
-    command = [
-        SNAKEMAKE,
-        target,
-        "-s",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(work),
-        "--profile",
-        str(REPO / "profiles" / "workstation"),
-        "--configfile",
-        str(configfile),
-    ]
+    command = snakemake_command(work, target, profiles=["workstation"], configfile=configfile)
     log_path = tmp_path / "killed.log"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)

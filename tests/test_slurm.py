@@ -16,12 +16,13 @@ import pytest
 import xarray as xr
 
 from slurm_cluster import Cluster, unavailable_reason
-from workflow_util import REPO, SNAKEMAKE, file_states, job_counts, smoke_config, study_config, write_config
+from workflow_util import file_states, job_counts, smoke_config, snakemake_command, study_config, write_config
 
 SCENES = ("case1", "case2", "packing")
 TIMING_VARIABLES = ("wall_time", "cpu_time")  # per-run dataset variables that depend on the machine's load
 TIMING_ATTRS = ("created",)
 TIMING_META = ("timing",)  # run-file header keys that do
+SLURM_PROFILES = ("slurm", "slurm-test")  # the cluster's profile, then the test cluster's settings
 SNAKEMAKE_TIMEOUT = 450  # s, a bound: the run takes 2–4 min here
 
 
@@ -53,21 +54,7 @@ def slurm_run(cluster, tmp_path_factory, request):
     workdir = tmp_path_factory.mktemp("slurm")
     configfile = write_config(workdir / "smoke.yaml", smoke_config())
     targets = [f"results/smoke/{scene}/ensemble.nc" for scene in SCENES]
-    # targets first: --configfile takes every following word as another config file
-    command = [
-        SNAKEMAKE,
-        *targets,
-        "-s",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(workdir),
-        "--profile",
-        str(REPO / "profiles" / "slurm"),
-        "--profile",
-        str(REPO / "profiles" / "slurm-test"),
-        "--configfile",
-        str(configfile),
-    ]
+    command = snakemake_command(workdir, *targets, profiles=SLURM_PROFILES, configfile=configfile)
     start = time.monotonic()
     output = workdir / "snakemake.log"
     with open(output, "w") as out:
@@ -182,20 +169,7 @@ def test_datasets_equal_a_local_run(slurm_run, smoke_run, scene):
 
 def slurm_dry_run(cluster, workdir, configfile):
     """snakemake -n through profiles/slurm (+ slurm-test), as the cluster's login node would run it."""
-    command = [
-        SNAKEMAKE,
-        "-n",
-        "-s",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(workdir),
-        "--profile",
-        str(REPO / "profiles" / "slurm"),
-        "--profile",
-        str(REPO / "profiles" / "slurm-test"),
-        "--configfile",
-        str(configfile),
-    ]
+    command = snakemake_command(workdir, "-n", profiles=SLURM_PROFILES, configfile=configfile)
     result = subprocess.run(
         command, cwd=workdir, env=cluster.env(), stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=300
     )

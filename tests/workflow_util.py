@@ -10,20 +10,19 @@ REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
 
 
-def snakemake(workdir, *args, configfile=None, check=True, timeout=900):
-    command = [
-        SNAKEMAKE,
-        "-s",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(workdir),
-        "--cores",
-        "2",
-        "--rerun-incomplete",
-        *args,
-    ]
+def snakemake_command(workdir, *args, profiles=(), configfile=None):
+    """The command line that runs the repo's Snakefile in `workdir` with `args`, the given profiles
+    (names under profiles/) and config file (last: --configfile takes every following word)."""
+    command = [SNAKEMAKE, *args, "-s", str(REPO / "Snakefile"), "--directory", str(workdir)]
+    for profile in profiles:
+        command += ["--profile", str(REPO / "profiles" / profile)]
     if configfile:
         command += ["--configfile", str(configfile)]
+    return command
+
+
+def snakemake(workdir, *args, configfile=None, check=True, timeout=900):
+    command = snakemake_command(workdir, "--cores", "2", "--rerun-incomplete", *args, configfile=configfile)
     result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
     if check and result.returncode != 0:
         raise AssertionError(
