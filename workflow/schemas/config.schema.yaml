@@ -20,14 +20,17 @@ properties:
     default: {}
   scenes:
     type: object
+    description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/); a scene named knob_* belongs to the knob study (workflow/rules/stability.smk)"
     minProperties: 1
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
     additionalProperties:
       type: object
+      description: "one scene: an ensemble of packings made the same way (seeds), the physics YADE runs (simulation) and what is measured in each packing (measurement)"
       properties:
         case: {type: integer, enum: [1, 2], description: "which case of the study the scene belongs to (report category)"}
         seeds:
           type: object
+          description: "the packings of the ensemble: seeds first, first + 1, …, first + count − 1 (one run file each); more seeds later run only the new ones"
           properties:
             first: {type: integer, minimum: 0, description: "first seed (a negative seed is not reproducible in YADE)"}
             count: {type: integer, minimum: 1, description: "number of packings M"}
@@ -36,11 +39,11 @@ properties:
         runtime_minutes: {type: integer, minimum: 1, description: "this scene's YADE job time limit (default: yade.runtime_minutes)"}
         mem_mb: {type: integer, minimum: 100, description: "this scene's YADE job memory (default: yade.mem_mb)"}
         expect: {type: string, enum: [pass, guard, not converged], default: pass, description: "stability matrix only: the verdict this scene must get, `pass` for every physically valid input; `guard` or `not converged` for a case built to fail (results/<study>/tables/stability.csv flags any other outcome)"}
-        simulation: {$ref: "simulation.schema.yaml"}
-        measurement: {$ref: "measurement.schema.yaml"}
+        simulation: {$ref: "simulation.schema.yaml", description: "the scene's physics, written to results/<study>/<scene>/scene.json for YADE: a change reruns the scene's packings"}
+        measurement: {$ref: "measurement.schema.yaml", description: "what the extraction measures in each packing: a change re-extracts the packings without rerunning YADE"}
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
-  analysis: {$ref: "analysis.schema.yaml", default: {}}
+  analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}
   stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (workflow/rules/stability.smk)"}
 patternProperties:
   "_defaults$":

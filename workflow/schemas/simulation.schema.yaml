@@ -1,8 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  The `simulation:` block of one scene: everything yade/scene.py reads (see yade/FORMAT.md and
-  yade/PROTOCOL.md). Every key has a default; a scene with a `loading` block is Case 2 (friction
-  switch + footing), without it Case 1 (deposition only).
+  The `simulation:` block of one scene: the physics yade/scene.py builds and runs (see yade/FORMAT.md
+  and yade/PROTOCOL.md), and so the run's identity - the workflow writes it (with the scene's name)
+  to results/<study>/<scene>/scene.json, whose hash every run file records as config_hash; a change
+  reruns the scene's packings. Every key has a default; a scene with a `loading` block is Case 2
+  (friction switch + footing), without it Case 1 (deposition only).
 type: object
 additionalProperties: false
 properties:
