@@ -7,6 +7,7 @@ of the combined SE (unpaired: different depositions). Pre-load porosity, H and K
 unloaded packing), the footing's settlement and final load, and Σ_zz, Σ_xx, Σ_xz at O, A, B, each run's
 point and its mirror averaged first (Σ_xz of the mirror with the sign flipped, `mirror_sign`), so that
 every run gives one independent value. Then steps and CPU seconds per packing and their ratio."""
+
 import argparse
 import sys
 
@@ -14,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 QUANTITIES = ["porosity", "H", "K0", "settlement", "footing_force"]
-COMPONENTS = {"zz": 1.0, "xx": 1.0, "xz": None}      # None: the mirror's sign flips
+COMPONENTS = {"zz": 1.0, "xx": 1.0, "xz": None}  # None: the mirror's sign flips
 
 
 def pooled_point(ds, name, component):
@@ -54,9 +55,20 @@ def table(reference, protocols):
             m, se, n = mean_se(values)
             mr, ser, nr = mean_se(ref[key])
             z = (m - mr) / np.hypot(se, ser)
-            rows.append({"protocol": name, "quantity": key, "mean": m, "se": se, "M": n,
-                         "ref_mean": mr, "ref_se": ser, "ref_M": nr, "diff_se": z,
-                         "ratio": m / mr if mr else np.nan})
+            rows.append(
+                {
+                    "protocol": name,
+                    "quantity": key,
+                    "mean": m,
+                    "se": se,
+                    "M": n,
+                    "ref_mean": mr,
+                    "ref_se": ser,
+                    "ref_M": nr,
+                    "diff_se": z,
+                    "ratio": m / mr if mr else np.nan,
+                }
+            )
     return rows
 
 

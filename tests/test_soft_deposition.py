@@ -3,6 +3,7 @@
 Oracles: YADE's own contact stiffnesses read back after the stiffening against the closed forms of
 Ip2_FrictMat_FrictMat_FrictPhys at E; the stable time step's closed form; statics of the recorded
 pre-load packing (the floor and walls carry its weight)."""
+
 import json
 import math
 import subprocess
@@ -12,18 +13,32 @@ import pytest
 
 from scene_util import REPO, YADE, load, run_scene
 
-E, NU, RHO, G, SAFETY = 1.0e10, 0.5, 2600.0, 9.81, 0.6     # schema defaults / scene values
-CASE2 = {"n_particles": 400, "box_width": 0.4, "deposition": {"friction_deg": 0.0, "stiffness_factor": 0.1},
-         "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 10000.0,
-                     "approach": "load", "ramp_time": 0.2, "switch_ke_ratio": 1e-4}}
+E, NU, RHO, G, SAFETY = 1.0e10, 0.5, 2600.0, 9.81, 0.6  # schema defaults / scene values
+CASE2 = {
+    "n_particles": 400,
+    "box_width": 0.4,
+    "deposition": {"friction_deg": 0.0, "stiffness_factor": 0.1},
+    "loading": {
+        "friction_deg": 30.0,
+        "footing_width": 0.045,
+        "surface_load": 10000.0,
+        "approach": "load",
+        "ramp_time": 0.2,
+        "switch_ke_ratio": 1e-4,
+    },
+}
 
 
 def run_probe(root, factor):
     cfg = dict(CASE2, name="probe", deposition=dict(CASE2["deposition"], stiffness_factor=factor))
     cfg.pop("loading")
     (root / "probe.json").write_text(json.dumps(cfg))
-    proc = subprocess.run(YADE + [str(REPO / "tests" / "yade_stiffen_probe.py"), str(root / "probe.json"),
-                                  str(root / "out.json")], capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        YADE + [str(REPO / "tests" / "yade_stiffen_probe.py"), str(root / "probe.json"), str(root / "out.json")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return json.loads((root / "out.json").read_text())
 
@@ -44,7 +59,9 @@ def test_every_contact_and_material_is_back_at_E(probe):
     for c in probe["contacts"]:
         radii = [r for r in (c["r1"], c["r2"]) if r]
         k = 2 * E * radii[0] * radii[1] / (radii[0] + radii[1]) if len(radii) == 2 else E * radii[0]
-        kn.append(c["kn"]); ks.append(c["ks"]); expected.append(k)
+        kn.append(c["kn"])
+        ks.append(c["ks"])
+        expected.append(k)
     kn, ks, expected = map(np.array, (kn, ks, expected))
     assert len(kn) > 400
     assert np.abs(kn / expected - 1).max() < 1e-9
@@ -57,7 +74,7 @@ def test_time_step_follows_the_stiffness(probe):
     radii come from the contacts (every grain of this packing touches something)."""
     r = np.array([c[k] for c in probe["contacts"] for k in ("r1", "r2") if c[k]])
     dt = SAFETY * math.sqrt(RHO * math.pi * r.min() ** 2 / (E * r.max()))
-    assert probe["dt"] == pytest.approx(dt, rel=1e-3)          # the extreme radii may not both touch
+    assert probe["dt"] == pytest.approx(dt, rel=1e-3)  # the extreme radii may not both touch
     assert probe["dt_deposition"] == pytest.approx(probe["dt"] / math.sqrt(0.1), rel=1e-9)
     assert [s["name"] for s in probe["stages"]] == ["deposition", "stiffen"]
     assert probe["stages"][1]["dt"] == pytest.approx(probe["dt"], rel=1e-12)

@@ -1,4 +1,6 @@
-"""Helpers shared by the rules: config validation, scene and seed lists, file names."""
+# Helpers shared by the rules: config validation, scene and seed lists, file names, and the config
+# keys each rule is given as params. A job reruns when its params change, so each gets only the keys
+# it reads.
 import glob
 import math
 import os
@@ -7,13 +9,34 @@ import shutil
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
 validate(config, "../schemas/config.schema.yaml")
+
+# A scene's `simulation:` block is its physics and the run's identity: it is written to scene.json,
+# which every simulate job reads and whose hash each run file records (config_hash). Print settings
+# are not part of it: they live under `yade:` and reach YADE outside the scene config, so changing
+# one reruns nothing. simulation.schema.yaml still gives YADE a default for these keys (YADE fills
+# it for a scene config without them); the workflow removes that default again below.
+PRINT_SETTINGS = ("progress_interval_s",)
+
+
+def check_no_print_settings_in_scenes(scenes):
+    for name, scene in scenes.items():
+        for key in PRINT_SETTINGS:
+            if key in scene["simulation"]:
+                raise WorkflowError(
+                    f"scenes.{name}.simulation.{key}: a print setting, not part of the scene (it would "
+                    f"make every packing rerun when changed); set yade.{key} instead"
+                )
+
+
+check_no_print_settings_in_scenes(config["scenes"])
 for _scene in config["scenes"].values():
     validate(_scene["simulation"], "../schemas/simulation.schema.yaml")
     validate(_scene["measurement"], "../schemas/measurement.schema.yaml")
+    for _key in PRINT_SETTINGS:
+        _scene["simulation"].pop(_key, None)
 validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 SCENES = list(config["scenes"])
@@ -22,13 +45,13 @@ STUDY = config["study"]
 
 # Values the schema accepts but that cannot describe a runnable study: each check names the key and
 # stops the run before any job (tests/test_config.py).
-SOLID_FRACTION_FLOOR = 0.5   # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
+SOLID_FRACTION_FLOOR = 0.5  # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
 
 
 def max_settled_height(sim):
     """Upper bound of the settled height: N mean disk areas π r²(1 + (ΔD/D)²/3) over L × 0.5."""
     r = sim["mean_diameter"] / 2
-    area = sim["n_particles"] * math.pi * r ** 2 * (1 + sim["diameter_spread"] ** 2 / 3)
+    area = sim["n_particles"] * math.pi * r**2 * (1 + sim["diameter_spread"] ** 2 / 3)
     return area / (sim["box_width"] * SOLID_FRACTION_FLOOR)
 
 
@@ -38,11 +61,14 @@ def check_case_matches_loading(scenes):
     for name, scene in scenes.items():
         has = "loading" in scene["simulation"]
         if scene["case"] == 2 and not has:
-            raise WorkflowError(f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
-                                "footing case and needs loading (friction_deg, footing_width, surface_load)")
+            raise WorkflowError(
+                f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
+                "footing case and needs loading (friction_deg, footing_width, surface_load)"
+            )
         if scene["case"] == 1 and has:
-            raise WorkflowError(f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; "
-                                "remove loading or set case: 2")
+            raise WorkflowError(
+                f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; remove loading or set case: 2"
+            )
 
 
 def check_points_inside_packing(scenes):
@@ -54,15 +80,17 @@ def check_points_inside_packing(scenes):
         for point, (x, h) in scene["measurement"]["points"].items():
             key = f"scenes.{name}.measurement.points.{point}"
             if not abs(x) < half:
-                raise WorkflowError(f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, "
-                                    "simulation.box_width)")
+                raise WorkflowError(
+                    f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, simulation.box_width)"
+                )
             if not h > 0:
                 raise WorkflowError(f"{key}: h = {h} m is not above the floor (h = 0)")
             if not h < top:
                 raise WorkflowError(
                     f"{key}: h = {h} m is above any possible surface: {sim['n_particles']} grains of "
                     f"D = {sim['mean_diameter']:g} m in a box {sim['box_width']:g} m wide settle below "
-                    f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}")
+                    f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
+                )
 
 
 def check_footing_fits_box(scenes):
@@ -71,7 +99,8 @@ def check_footing_fits_box(scenes):
         if loading and not loading["footing_width"] < scene["simulation"]["box_width"]:
             raise WorkflowError(
                 f"scenes.{name}.simulation.loading.footing_width: {loading['footing_width']} m is not "
-                f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)")
+                f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)"
+            )
 
 
 def check_named_references(cfg):
@@ -82,17 +111,22 @@ def check_named_references(cfg):
         if sample and sample["point"] not in scene["measurement"]["points"]:
             raise WorkflowError(
                 f"scenes.{name}.measurement.packing_sample.point: {sample['point']!r} is not a control "
-                f"point of scene {name!r} (measurement.points: {', '.join(scene['measurement']['points'])})")
-    app = cfg["analysis"]["application"]          # filled with the schema's defaults by validate
+                f"point of scene {name!r} (measurement.points: {', '.join(scene['measurement']['points'])})"
+            )
+    app = cfg["analysis"]["application"]  # filled with the schema's defaults by validate
     scene = app["scene"]
     if scene not in cfg["scenes"]:
-        raise WorkflowError(f"analysis.application.scene: {scene!r} is not a scene of this config "
-                            f"(scenes: {', '.join(cfg['scenes'])})")
+        raise WorkflowError(
+            f"analysis.application.scene: {scene!r} is not a scene of this config "
+            f"(scenes: {', '.join(cfg['scenes'])})"
+        )
     point = app["point"]
     if point not in cfg["scenes"][scene]["measurement"]["points"]:
-        raise WorkflowError(f"analysis.application.point: {point!r} is not a control point of scene "
-                            f"{scene!r} (measurement.points: "
-                            f"{', '.join(cfg['scenes'][scene]['measurement']['points'])})")
+        raise WorkflowError(
+            f"analysis.application.point: {point!r} is not a control point of scene "
+            f"{scene!r} (measurement.points: "
+            f"{', '.join(cfg['scenes'][scene]['measurement']['points'])})"
+        )
 
 
 def check_yade_found(yade_cfg):
@@ -100,11 +134,15 @@ def check_yade_found(yade_cfg):
     run it by that name (on a cluster, the login node needs the same PATH as the nodes)."""
     exe = yade_cfg["executable"]
     if shutil.which(exe) is None:
-        raise WorkflowError(f"yade.executable: {exe!r} is not found on PATH (nor as an executable file); "
-                            "install YADE (tools/install.sh) or give its full path")
+        raise WorkflowError(
+            f"yade.executable: {exe!r} is not found on PATH (nor as an executable file); "
+            "install YADE (tools/install.sh) or give its full path"
+        )
     if yade_cfg["isolate_network"] and shutil.which("unshare") is None:
-        raise WorkflowError("yade.isolate_network: true needs `unshare` (util-linux) on PATH; "
-                            "install it or set isolate_network: false")
+        raise WorkflowError(
+            "yade.isolate_network: true needs `unshare` (util-linux) on PATH; "
+            "install it or set isolate_network: false"
+        )
 
 
 check_case_matches_loading(config["scenes"])
@@ -127,8 +165,18 @@ def study_path(path):
 # Outputs of the layout before studies (everything straight under results/): a scene's folder
 # results/<scene>/ and the study's files. None of these paths exists in the layout of studies,
 # where results/ holds only study folders.
-OLD_LAYOUT_FILES = ("*/runs/*.npz", "*/extract/*.json", "*/ensemble.nc", "*/scene.json", "summary.json",
-                    "application.json", "report.html", "tables/*.csv", "figures/*.png", "logs/*.log")
+OLD_LAYOUT_FILES = (
+    "*/runs/*.npz",
+    "*/extract/*.json",
+    "*/ensemble.nc",
+    "*/scene.json",
+    "summary.json",
+    "application.json",
+    "report.html",
+    "tables/*.csv",
+    "figures/*.png",
+    "logs/*.log",
+)
 
 
 def old_layout_entries():
@@ -182,6 +230,7 @@ def simulate_resource(scene, name):
 
 
 def scene_simulation(scene):
+    """The scene's physics: what scene.json holds (and config_hash covers), without `name`."""
     return scene_config(scene)["simulation"]
 
 
@@ -189,8 +238,37 @@ def scene_measurement(scene):
     return scene_config(scene)["measurement"]
 
 
+def simulation_keys(scene, *keys):
+    """{key: value} of the scene's `simulation:` block, for a job that reads only these keys."""
+    return {key: scene_simulation(scene)[key] for key in keys}
+
+
+def control_point_keys(scene):
+    """The measurement keys that name the control points (points, mirror), for the packing picture."""
+    measurement = scene_measurement(scene)
+    return {key: measurement[key] for key in ("points", "mirror") if key in measurement}
+
+
+def analysis_keys(*keys):
+    """{key: value} of the `analysis:` block, for a job that reads only these keys (a job reruns when
+    its params change, and the PDF bins must not rerun the analysis, nor the application's trials the
+    plots)."""
+    return {key: config["analysis"][key] for key in keys}
+
+
 def run_file(scene, seed):
     return study_path(f"{scene}/runs/{seed}.npz")
+
+
+def simulate_benchmark_file(scene, seed):
+    """The simulate job's Snakemake benchmark: the only timing a failed run has."""
+    return study_path(f"{scene}/benchmarks/simulate/{seed}.tsv")
+
+
+def per_run_files(path_of, scenes):
+    """path_of(scene, seed) for every seed of every scene, scene by scene, seed by seed: the order
+    granular.smk.per_run reads them back in."""
+    return [path_of(scene, seed) for scene in scenes for seed in scene_seeds(scene)]
 
 
 def extract_file(scene, seed):
@@ -216,6 +294,10 @@ def all_ensembles():
 
 def application_ensemble():
     return ensemble_path(config["analysis"]["application"]["scene"])
+
+
+def application_analysis():
+    return study_path(f"{config['analysis']['application']['scene']}/analysis.json")
 
 
 def case_category(wildcards):

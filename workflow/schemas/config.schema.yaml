@@ -8,25 +8,29 @@ properties:
     description: "name of the study: everything this config makes goes under results/<study>/ (run files, extracts, datasets, tables, figures, summary.json, logs, benchmarks, report.html), so two configs with different names never share a file. Letters, digits, _ and -, starting with a letter"
   yade:
     type: object
-    description: How the YADE scenes are run.
+    description: "How the YADE scenes are run: none of these keys is part of a scene (scene.json, config_hash), so changing one reruns no finished packing (a different YADE too: the run files record yade_version; use --forcerun simulate to redo them)"
     properties:
       executable: {type: string, default: yade, minLength: 1, description: "yade launcher (Debian's yade runs under /usr/bin/python3)"}
       isolate_network: {type: boolean, default: true, description: "run YADE under `unshare --net --map-root-user`, so the ports YADE always opens are unreachable"}
       retries: {type: integer, minimum: 0, maximum: 5, default: 1, description: "Snakemake retries of a YADE job that crashed (guard and not-converged exits are recorded, never retried)"}
       runtime_minutes: {type: integer, minimum: 1, default: 30, description: "SLURM time limit per YADE job"}
       mem_mb: {type: integer, minimum: 100, default: 1000, description: "memory per YADE job"}
+      progress_interval_s: {type: number, exclusiveMinimum: 0, default: 10.0, description: "wall-clock seconds between YADE's progress lines in a simulate log. A print setting, not part of any scene: it is kept out of scene.json and the run files' config_hash, so changing it reruns nothing"}
     additionalProperties: false
     default: {}
   scenes:
     type: object
+    description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/); a scene named knob_* belongs to the knob study (workflow/rules/stability.smk)"
     minProperties: 1
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
     additionalProperties:
       type: object
+      description: "one scene: an ensemble of packings made the same way (seeds), the physics YADE runs (simulation) and what is measured in each packing (measurement)"
       properties:
         case: {type: integer, enum: [1, 2], description: "which case of the study the scene belongs to (report category)"}
         seeds:
           type: object
+          description: "the packings of the ensemble: seeds first, first + 1, …, first + count − 1 (one run file each); more seeds later run only the new ones"
           properties:
             first: {type: integer, minimum: 0, description: "first seed (a negative seed is not reproducible in YADE)"}
             count: {type: integer, minimum: 1, description: "number of packings M"}
@@ -35,11 +39,11 @@ properties:
         runtime_minutes: {type: integer, minimum: 1, description: "this scene's YADE job time limit (default: yade.runtime_minutes)"}
         mem_mb: {type: integer, minimum: 100, description: "this scene's YADE job memory (default: yade.mem_mb)"}
         expect: {type: string, enum: [pass, guard, not converged], default: pass, description: "stability matrix only: the verdict this scene must get, `pass` for every physically valid input; `guard` or `not converged` for a case built to fail (results/<study>/tables/stability.csv flags any other outcome)"}
-        simulation: {$ref: "simulation.schema.yaml"}
-        measurement: {$ref: "measurement.schema.yaml"}
+        simulation: {$ref: "simulation.schema.yaml", description: "the scene's physics, written to results/<study>/<scene>/scene.json for YADE: a change reruns the scene's packings"}
+        measurement: {$ref: "measurement.schema.yaml", description: "what the extraction measures in each packing: a change re-extracts the packings without rerunning YADE"}
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
-  analysis: {$ref: "analysis.schema.yaml", default: {}}
+  analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}
   stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (workflow/rules/stability.smk)"}
 patternProperties:
   "_defaults$":

@@ -1,8 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  The `simulation:` block of one scene: everything yade/scene.py reads (see yade/FORMAT.md and
-  yade/PROTOCOL.md). Every key has a default; a scene with a `loading` block is Case 2 (friction
-  switch + footing), without it Case 1 (deposition only).
+  The `simulation:` block of one scene: the physics yade/scene.py builds and runs (see yade/FORMAT.md
+  and yade/PROTOCOL.md), and so the run's identity - the workflow writes it (with the scene's name)
+  to results/<study>/<scene>/scene.json, whose hash every run file records as config_hash; a change
+  reruns the scene's packings. Every key has a default; a scene with a `loading` block is Case 2
+  (friction switch + footing), without it Case 1 (deposition only).
 type: object
 additionalProperties: false
 properties:
@@ -266,7 +268,7 @@ properties:
         exclusiveMinimum: 0
         default: 1.0
   progress_interval_s:
-    description: wall-clock seconds between progress lines on stdout
+    description: "YADE's own default interval (s) between progress lines, for a scene config without the key. Not a scene setting: the workflow never writes it into scene.json (set yade.progress_interval_s)"
     type: number
     exclusiveMinimum: 0
     default: 10.0

@@ -5,38 +5,43 @@ The scene's exit code decides what happens (yade/FORMAT.md):
 run file with status "failed" and the cause, so the ensemble goes on and the run is not retried;
 anything else (bad config, crash, kill) → this job fails, and Snakemake's `retries` try it again.
 """
+
 import os
 
-SNAKEMAKE_PID = os.getppid()      # first thing: the Snakemake that started this job (see run_yade)
+SNAKEMAKE_PID = os.getppid()  # first thing: the Snakemake that started this job (see run_yade)
 
-import hashlib  # noqa: E402
 import json  # noqa: E402
 import signal  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
+from granular.scene_code import scene_module  # noqa: E402
+from granular.smk import fail, start  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 
 
-def yade_command(params, scene_json, seed, out):
-    command = [params.yade, "-n", "-x", "-j1", params.scene_script, scene_json, str(seed), out]
-    if params.isolate_network:
+# How often YADE prints is not part of the scene (config_hash covers the scene config only): it is
+# passed outside it, in the environment.
+PROGRESS_ENV = "SCENE_PROGRESS_INTERVAL_S"
+
+
+def yade_command(yade, scene_script, scene_json, seed, out):
+    """`yade`: the config's `yade:` block (launcher, network isolation)."""
+    command = [yade["executable"], "-n", "-x", "-j1", scene_script, scene_json, str(seed), out]
+    if yade["isolate_network"]:
         command = ["unshare", "--net", "--map-root-user"] + command
     return command
 
 
-def config_hash(scene):
-    """The run file's `config_hash` (yade/FORMAT.md, as yade/runfile.py computes it for a finished run):
-    sha256 of the scene config's canonical JSON, so the gather can tell a failed run's config too."""
-    return hashlib.sha256(json.dumps(scene, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
-
-
-def last_message(log_path):
-    lines = [line.strip() for line in Path(log_path).read_text(errors="replace").splitlines() if line.strip()]
+def last_message(log_path, offset=0):
+    """The last non-empty line of the log from byte `offset` on (YADE's part of it)."""
+    with open(log_path, "rb") as f:
+        f.seek(offset)
+        text = f.read().decode(errors="replace")
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
     return lines[-1] if lines else "no message"
 
 
@@ -53,8 +58,8 @@ def run_yade(command, log_file, env, poll_s=0.2):
     kills YADE; a SIGTERM to this job does the same. An orphaned YADE would go on computing and write
     a run file after the killed run, under the rerun's feet."""
     previous = signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
-    if orphaned():                   # Snakemake died before this job got here: do not start YADE
-        sys.exit("the Snakemake that started this job is gone: YADE not started")
+    if orphaned():  # Snakemake died before this job got here: do not start YADE
+        fail("the Snakemake that started this job is gone: YADE not started")
     proc = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env)
     try:
         while True:
@@ -62,7 +67,7 @@ def run_yade(command, log_file, env, poll_s=0.2):
                 return proc.wait(timeout=poll_s)
             except subprocess.TimeoutExpired:
                 if orphaned():
-                    sys.exit(f"the Snakemake that started this job is gone: YADE (pid {proc.pid}) stopped")
+                    fail(f"the Snakemake that started this job is gone: YADE (pid {proc.pid}) stopped")
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -70,25 +75,42 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
-def main(snakemake):
-    out, log = snakemake.output.run, snakemake.log[0]
-    seed = int(snakemake.wildcards.seed)
+def main(sm):
+    logger = start(sm)
+    out, log = sm.output.run, sm.log[0]
+    seed = int(sm.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    with open(log, "w") as log_file:
-        code = run_yade(yade_command(snakemake.params, snakemake.input.config, seed, out), log_file, env)
+    # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
+    # neither the launcher nor the print interval changes a packing
+    yade = sm.config["yade"]
+    env = dict(os.environ, OMP_NUM_THREADS="1", **{PROGRESS_ENV: str(yade["progress_interval_s"])})
+    command = yade_command(yade, sm.input.scene, sm.input.config, seed, out)
+    logger.info("running %s", command)
+    log_file = sys.stderr  # the job's log (start): YADE's output follows this line in it
+    log_file.flush()
+    yade_output = log_file.tell()
+    code = run_yade(command, log_file, env)
     if code == 0 and Path(out).exists():
         return
     if code in RECORDED_FAILURES:
-        scene = json.loads(Path(snakemake.input.config).read_text())
-        meta = {"format_version": FORMAT_VERSION, "status": "failed", "seed": seed, "scene": scene.get("name"),
-                "config_hash": config_hash(scene), "exit_code": code, "kind": RECORDED_FAILURES[code], "cause": last_message(log)}
+        # the scene's own config_hash (yade/runfile.py), so the gather can tell a failed run's config too
+        scene = json.loads(Path(sm.input.config).read_text())
+        meta = {
+            "format_version": FORMAT_VERSION,
+            "status": "failed",
+            "seed": seed,
+            "scene": scene.get("name"),
+            "config_hash": scene_module("runfile").config_hash(scene),
+            "exit_code": code,
+            "kind": RECORDED_FAILURES[code],
+            "cause": last_message(log, yade_output),
+        }
         tmp = f"{out}.tmp"
         with open(tmp, "wb") as f:
             write_failed_run(f, meta)
         os.replace(tmp, out)
         return
-    sys.exit(f"YADE exited with code {code} for seed {seed}: {last_message(log)} (log: {log})")
+    fail(f"YADE exited with code {code} for seed {seed}: {last_message(log, yade_output)} (log: {log})")
 
 
-main(snakemake)  # noqa: F821
+main(snakemake)

@@ -6,6 +6,7 @@ inside the box, and the cells tile it. Each cell is then intersected (shapely) w
 the box below the free surface, a polyline through the highest disk top in each column of width D.
 The clipped areas sum to the domain area.
 """
+
 import numpy as np
 import shapely
 from scipy.spatial import Voronoi, cKDTree
@@ -27,7 +28,7 @@ def free_surface(x, h, r, x_min, x_max, column_width):
 
 
 def domain_polygon(x_min, x_max, floor_h, surface_xs, surface_zs):
-    ring = [(x_min, floor_h), (x_max, floor_h)] + list(zip(surface_xs[::-1], surface_zs[::-1]))
+    ring = [(x_min, floor_h), (x_max, floor_h)] + list(zip(surface_xs[::-1], surface_zs[::-1], strict=True))
     return shapely.Polygon(ring)
 
 
@@ -51,6 +52,16 @@ def clipped_cell_areas(x, h, domain, x_min, x_max, floor_h):
     cut = ~inside
     areas[cut] = shapely.area(shapely.intersection(cells[cut], domain))
     return areas
+
+
+def packing_cells(x, h, r, box, column_width):
+    """The cells of one packing in its box (run file `meta["box"]`): the free surface's heights (one
+    per column of `column_width`, plus the two wall ends), the domain polygon and the clipped cell
+    area of each grain."""
+    x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]
+    xs, zs = free_surface(x, h, r, x_min, x_max, column_width)
+    domain = domain_polygon(x_min, x_max, floor_h, xs, zs)
+    return zs, domain, clipped_cell_areas(x, h, domain, x_min, x_max, floor_h)
 
 
 def cell_containing(x, h, px, ph):

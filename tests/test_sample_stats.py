@@ -1,13 +1,11 @@
-"""Fits and tests on synthetic samples with known parameters."""
-import sys
-from pathlib import Path
+"""Fits and tests (granular/sample_stats.py) on synthetic samples with known parameters, and the
+ensemble profile's gravity regression (granular/gravity_fit.py)."""
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-
-from granular import statistics as st  # noqa: E402
+from granular import gravity_fit
+from granular import sample_stats as st
 
 
 @pytest.fixture
@@ -25,7 +23,7 @@ def test_sample_mean(rng):
 
 def test_exponential_recovers_mean_and_tests(rng):
     hits = 0
-    for i in range(40):                # the 95 % interval covers the true mean about 38 times in 40
+    for _ in range(40):  # the 95 % interval covers the true mean about 38 times in 40
         x = rng.exponential(2.5, 300)
         res = st.exponential_analysis(x, 2.5, n_mc=0)
         hits += res["predicted_in_ci"]
@@ -33,7 +31,7 @@ def test_exponential_recovers_mean_and_tests(rng):
     x = rng.exponential(2.5, 2000)
     res = st.exponential_analysis(x, 2.5, n_mc=99, seed=1)
     lo, hi = res["fitted"]["scale_ci"]
-    assert abs(res["fitted"]["scale"] - 2.5) < 2 * (hi - lo)      # 4 standard errors
+    assert abs(res["fitted"]["scale"] - 2.5) < 2 * (hi - lo)  # 4 standard errors
     assert res["predicted"]["ks_pvalue"] > 0.01 and res["fitted"]["ks_pvalue"] > 0.01
     # a wrong predicted mean (20 % off) is rejected at this size
     assert st.exponential_analysis(x, 3.0, n_mc=0)["predicted"]["ks_pvalue"] < 0.01
@@ -68,13 +66,16 @@ def test_gamma_fit_shape_within_ci(rng):
     assert res["scale"] == pytest.approx(2.0, rel=0.1)
 
 
-@pytest.mark.parametrize("family, draw, kind", [
-    ("exponential", lambda r: r.exponential(1.0, 3000), "normal"),
-    ("gamma", lambda r: r.gamma(2.5, 1.0, 3000), "normal"),
-    ("gaussian", lambda r: r.normal(10.0, 1.0, 3000), "normal"),
-    ("laplace", lambda r: r.laplace(0.0, 1.0, 3000), "shear"),
-    ("gaussian", lambda r: r.normal(0.0, 1.0, 3000), "shear"),
-])
+@pytest.mark.parametrize(
+    "family, draw, kind",
+    [
+        ("exponential", lambda r: r.exponential(1.0, 3000), "normal"),
+        ("gamma", lambda r: r.gamma(2.5, 1.0, 3000), "normal"),
+        ("gaussian", lambda r: r.normal(10.0, 1.0, 3000), "normal"),
+        ("laplace", lambda r: r.laplace(0.0, 1.0, 3000), "shear"),
+        ("gaussian", lambda r: r.normal(0.0, 1.0, 3000), "shear"),
+    ],
+)
 def test_aic_picks_generating_family(rng, family, draw, kind):
     res = st.compare_families(draw(rng), kind)
     if family == "exponential":
@@ -106,12 +107,19 @@ def test_mean_tensor_rotation(rng):
     assert not st.mean_tensor_rotation(T, 0.0, n_boot=300, seed=5)["predicted_in_ci"]
 
 
+def test_mean_and_spread_adds_the_values_own_errors():
+    mean, sd = st.mean_and_spread([1.0, 3.0, np.nan], se=[0.5, 0.5, np.nan])
+    assert mean == 2.0 and sd == pytest.approx(np.sqrt(2.0 + 0.25))
+    assert st.mean_and_spread([4.0]) == (4.0, 0.0)
+    assert all(np.isnan(st.mean_and_spread([np.nan])))
+
+
 def test_ensemble_profile(rng):
     h = np.linspace(0.0125, 0.4375, 18)
     gamma, H, K0 = 2.1e4, 0.46, 0.55
     szz = gamma * (H - h) + rng.normal(0, 50, (6, h.size))
     sxx = K0 * gamma * (H - h) + rng.normal(0, 50, (6, h.size))
-    res = st.ensemble_profile(h, szz, sxx, 2600.0, 9.81)
+    res = gravity_fit.ensemble_profile(h, szz, sxx, 2600.0, 9.81)
     assert res["H"] == pytest.approx(H, abs=4 * res["H_se"] + 1e-4)
     assert res["gamma"] == pytest.approx(gamma, abs=4 * res["gamma_se"])
     assert res["K0"] == pytest.approx(K0, rel=0.02) and res["r2"] > 0.99
