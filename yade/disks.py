@@ -1,9 +1,10 @@
-"""Seeded random non-overlapping disk cloud, the box, materials and the 2D disk mass convention."""
+"""The start packing (seeded radii and positions per `deposition.start`), the 2D disk mass convention
+and the stable time step. The box, the materials and the engines are built by stages.py."""
+
 import math
 
-import numpy as np
-
 import drop_and_roll
+import numpy as np
 
 
 def radii(cfg, rng):
@@ -39,13 +40,13 @@ def _dropped(cfg, seed):
 def _makecloud(cfg, seed):
     """Settled height estimated as N π r_mean² (1 + (ΔD/D)²/3) / (L · settled_solid_fraction)."""
     from yade import pack
+
     dep, L, n = cfg["deposition"], cfg["box_width"], cfg["n_particles"]
     r_mean, spread = cfg["mean_diameter"] / 2, cfg["diameter_spread"]
-    area = n * math.pi * r_mean ** 2 * (1 + spread ** 2 / 3)
+    area = n * math.pi * r_mean**2 * (1 + spread**2 / 3)
     height = dep["cloud_height_factor"] * area / (L * dep["settled_solid_fraction"])
     sp = pack.SpherePack()
-    got = sp.makeCloud((-L / 2, 0, 0), (L / 2, 0, height), rMean=r_mean, rRelFuzz=spread, num=n,
-                       seed=seed)
+    got = sp.makeCloud((-L / 2, 0, 0), (L / 2, 0, height), rMean=r_mean, rRelFuzz=spread, num=n, seed=seed)
     spheres = sp.toList()
     if len(spheres) < n:
         raise RuntimeError(f"makeCloud placed {got} of {n} disks in a {height:.4g} m cloud")
@@ -62,7 +63,7 @@ def _rsa_cloud(cfg, seed, max_attempts):
     rng = np.random.default_rng(seed)
     r = radii(cfg, rng)
     L = cfg["box_width"]
-    height = np.sum(math.pi * r ** 2) / (L * cfg["deposition"]["cloud_solid_fraction"])
+    height = np.sum(math.pi * r**2) / (L * cfg["deposition"]["cloud_solid_fraction"])
     while True:
         placed = _rsa(r, L, height, rng, max_attempts)
         if placed is not None:
@@ -79,9 +80,12 @@ def _rsa(r, L, height, rng, max_attempts):
             x = -L / 2 + ri + (L - 2 * ri) * rng.random()
             z = ri + (height - 2 * ri) * rng.random()
             cx, cz = int((x + L / 2) / cell), int(z / cell)
-            if all((x - xs[j]) ** 2 + (z - zs[j]) ** 2 >= (ri + r[j]) ** 2
-                   for gx in (cx - 1, cx, cx + 1) for gz in (cz - 1, cz, cz + 1)
-                   for j in grid.get((gx, gz), ())):
+            if all(
+                (x - xs[j]) ** 2 + (z - zs[j]) ** 2 >= (ri + r[j]) ** 2
+                for gx in (cx - 1, cx, cx + 1)
+                for gz in (cz - 1, cz, cz + 1)
+                for j in grid.get((gx, gz), ())
+            ):
                 break
         else:
             return None
@@ -92,9 +96,9 @@ def _rsa(r, L, height, rng, max_attempts):
 
 def set_disk_mass(body, radius, density):
     """Unit-thickness disk: m = ρ π r², I = ½ m r² on all three axes (YADE's sphere mass is 3D)."""
-    mass = density * math.pi * radius ** 2
+    mass = density * math.pi * radius**2
     body.state.mass = mass
-    inertia = 0.5 * mass * radius ** 2
+    inertia = 0.5 * mass * radius**2
     body.state.inertia = (inertia, inertia, inertia)
     body.state.blockedDOFs = "yXZ"
 
@@ -107,6 +111,7 @@ def time_step(cfg, r, young=None):
     ts = cfg["time_step"]
     if ts["mode"] == "pwave":
         from yade import utils
+
         return ts["pwave_factor"] * utils.PWaveTimeStep() * cfg["testing"]["dt_factor"]
     m_min = cfg["density"] * math.pi * r.min() ** 2
     k_max = (cfg["young_modulus"] if young is None else young) * r.max() * max(1.0, cfg["stiffness_ratio"])

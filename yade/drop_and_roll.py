@@ -23,12 +23,13 @@ so ties (equal disks touching exactly, disks at the same x, a disk exactly at a 
 the same way every time. The result touches but does not overlap (beyond round-off), and every disk
 is geometrically supported, so YADE only has to build the contact forces (yade/PROTOCOL.md measures
 the gain). Pure numpy, deterministic for a given rng: runs under Debian's Python inside yade."""
+
 import math
 
 import numpy as np
 
-GAP_TOL = 1e-9       # a gap below GAP_TOL · r is a contact (round-off is ~1e-13 r at L = 10 m)
-NORMAL_TOL = 1e-10   # |n_x| ≤ NORMAL_TOL: the contact is vertical (exactly above or below)
+GAP_TOL = 1e-9  # a gap below GAP_TOL · r is a contact (round-off is ~1e-13 r at L = 10 m)
+NORMAL_TOL = 1e-10  # |n_x| ≤ NORMAL_TOL: the contact is vertical (exactly above or below)
 
 
 def deposit(r, L, rng, max_moves=10000):
@@ -48,22 +49,22 @@ def deposit(r, L, rng, max_moves=10000):
 
 def supported(nx, nz):
     """Rules 2 and 3 of the module docstring on the unit contact normals (nx, nz) of one disk."""
-    left, right = nx > NORMAL_TOL, nx < -NORMAL_TOL      # partner left / right of the centre
+    left, right = nx > NORMAL_TOL, nx < -NORMAL_TOL  # partner left / right of the centre
     if left.any() and right.any():
         cross = nx[left][:, None] * nz[right][None, :] - nz[left][:, None] * nx[right][None, :]
-        if (cross > NORMAL_TOL).any():                     # ẑ strictly inside their cone
+        if (cross > NORMAL_TOL).any():  # ẑ strictly inside their cone
             return True
         under = (np.abs(nx) <= NORMAL_TOL) & (nz > 0)
-        return bool(under.any())                           # on top of one, blocked both ways
+        return bool(under.any())  # on top of one, blocked both ways
     return False
 
 
 def _settle(x, r, xs, hs, rs, L, r_max, max_moves):
-    lo, hi = -L / 2 + r, L / 2 - r                         # range of the centre
+    lo, hi = -L / 2 + r, L / 2 - r  # range of the centre
     h = math.inf
     for _ in range(max_moves):
         if h <= r * (1 + GAP_TOL):
-            return x, h                                    # on the floor
+            return x, h  # on the floor
         near = np.flatnonzero(np.abs(xs - x) < 3 * (r + r_max))
         cx, ch, cr = xs[near], hs[near], rs[near]
         if h == math.inf:
@@ -81,14 +82,14 @@ def _settle(x, r, xs, hs, rs, L, r_max, max_moves):
             return x, h
         below = nz > NORMAL_TOL
         if not below.any():
-            h = _drop(x, h, r, cx, ch, cr)                 # nothing under it: falls
+            h = _drop(x, h, r, cx, ch, cr)  # nothing under it: falls
             continue
         bx = nx[below]
         if (bx > NORMAL_TOL).any() or not (all_nx < -NORMAL_TOL).any():
-            k, right = int(np.argmin(bx)), True            # supports on the left (or only under it)
+            k, right = int(np.argmin(bx)), True  # supports on the left (or only under it)
         else:
             k, right = int(np.argmax(bx)), False
-        pivot = int(ids[below][k])                         # the steepest support: the others let go
+        pivot = int(ids[below][k])  # the steepest support: the others let go
         x, h = _roll(x, h, r, pivot, right, cx, ch, cr, near, lo, hi)
     raise RuntimeError(f"drop_and_roll: a disk found no rest in {max_moves} moves")
 
@@ -97,10 +98,10 @@ def _drop(x, h, r, cx, ch, cr):
     """Fall straight down from (x, h): the height of the first disk contact, or of the floor."""
     reach = r + cr
     dx = np.abs(cx - x)
-    over = dx < reach - GAP_TOL * r                        # disks whose column it falls through
+    over = dx < reach - GAP_TOL * r  # disks whose column it falls through
     if over.any():
         top = ch[over] + np.sqrt(reach[over] ** 2 - dx[over] ** 2)
-        top = top[top <= h + GAP_TOL * r]                  # the ones below it, not beside/above
+        top = top[top <= h + GAP_TOL * r]  # the ones below it, not beside/above
         if top.size and top.max() > r:
             return float(top.max())
     return r
@@ -113,11 +114,11 @@ def _roll(x, h, r, pivot, right, cx, ch, cr, near, lo, hi):
     px, ph = float(cx[j]), float(ch[j])
     R = r + float(cr[j])
     theta0 = math.atan2(h - ph, x - px)
-    u_end = theta0 if right else math.pi - theta0          # sweep angle to the equator
-    u_tol = 0.5 * GAP_TOL * r / R                          # nearer: a contact it already has
+    u_end = theta0 if right else math.pi - theta0  # sweep angle to the equator
+    u_tol = 0.5 * GAP_TOL * r / R  # nearer: a contact it already has
     best = u_end
 
-    def sweep(theta):                                      # angle swept to reach theta
+    def sweep(theta):  # angle swept to reach theta
         return np.mod(theta0 - theta if right else theta - theta0, 2 * math.pi)
 
     dx, dh = cx - px, ch - ph
@@ -127,24 +128,24 @@ def _roll(x, h, r, pivot, right, cx, ch, cr, near, lo, hi):
     cand[j] = False
     if cand.any():
         dd, r2 = d[cand], R2[cand]
-        a = (R * R - r2 ** 2 + dd ** 2) / (2 * dd)
+        a = (R * R - r2**2 + dd**2) / (2 * dd)
         half = np.arccos(np.clip(a / R, -1.0, 1.0))
         base = np.arctan2(dh[cand], dx[cand])
         for u in (sweep(base + half), sweep(base - half)):
             u = u[(u > u_tol) & (u < best)]
             if u.size:
                 best = float(u.min())
-    c = ((hi if right else lo) - px) / R                   # the wall it rolls towards
+    c = ((hi if right else lo) - px) / R  # the wall it rolls towards
     if abs(c) <= 1:
         u = float(sweep(math.acos(c)))
         if u_tol < u < best:
             best = u
-    if ph < r:                                             # a small pivot: the floor comes first
+    if ph < r:  # a small pivot: the floor comes first
         s = math.asin((r - ph) / R)
         u = float(sweep(s if right else math.pi - s))
         if u_tol < u < best:
             best = u
-    if best == u_end:                                      # the equator: it leaves the pivot
+    if best == u_end:  # the equator: it leaves the pivot
         return px + (R if right else -R), ph
     theta = theta0 - best if right else theta0 + best
     x, h = px + R * math.cos(theta), ph + R * math.sin(theta)

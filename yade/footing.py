@@ -7,16 +7,17 @@ Two approaches (`loading.approach`):
   0 to the target in `ramp_time`, then held (`Loader`). At rest the grains carry exactly the applied
   force, so no servo is needed; the packing, not a set speed, decides how fast the footing sinks.
 """
+
 import math
 
-from yade import O, utils
+import stages
 from yade.wrapper import FrictMat
 
-import stages
+from yade import O, utils
 
 
 class Footing:
-    dynamic = False      # a kinematic box: YADE's unbalanced force and kinetic energy ignore it
+    dynamic = False  # a kinematic box: YADE's unbalanced force and kinetic energy ignore it
 
     def __init__(self, scene):
         load = scene.cfg["loading"]
@@ -26,16 +27,27 @@ class Footing:
         self.half_thick = load["footing_thickness"] / 2
         self.start_bottom = surface_under(scene, self.half_width)
         self.friction_deg = load.get("footing_friction_deg", load["friction_deg"])
-        material = O.materials.append(FrictMat(
-            label="footing", young=scene.cfg["young_modulus"], poisson=scene.cfg["stiffness_ratio"],
-            density=scene.cfg["density"], frictionAngle=math.radians(self.friction_deg)))
-        self.id = O.bodies.append(utils.box((0, 0, self.start_bottom + self.half_thick),
-                                            (self.half_width, scene.cfg["mean_diameter"], self.half_thick),
-                                            fixed=True, material=material))
+        material = O.materials.append(
+            FrictMat(
+                label="footing",
+                young=scene.cfg["young_modulus"],
+                poisson=scene.cfg["stiffness_ratio"],
+                density=scene.cfg["density"],
+                frictionAngle=math.radians(self.friction_deg),
+            )
+        )
+        self.id = O.bodies.append(
+            utils.box(
+                (0, 0, self.start_bottom + self.half_thick),
+                (self.half_width, scene.cfg["mean_diameter"], self.half_thick),
+                fixed=True,
+                material=material,
+            )
+        )
         scene.boundary_ids["footing"] = self.id
         self.history = []
         self.holding = False
-        self.iter0, self.hold_iter = O.iter, None    # hold_iter: first step in "hold" (the approach ends)
+        self.iter0, self.hold_iter = O.iter, None  # hold_iter: first step in "hold" (the approach ends)
 
     def bottom(self):
         return O.bodies[self.id].state.pos[2] - self.half_thick
@@ -46,8 +58,10 @@ class Footing:
 
     def describe(self):
         """Progress-line suffix: load against target, footing bottom, controller state."""
-        return (f" footing_force/target={self.force()[1] / self.target:.4f} footing_bottom={self.bottom():.4f}m"
-                f" settlement={self.start_bottom - self.bottom():.4f}m servo={self.state()}")
+        return (
+            f" footing_force/target={self.force()[1] / self.target:.4f} footing_bottom={self.bottom():.4f}m"
+            f" settlement={self.start_bottom - self.bottom():.4f}m servo={self.state()}"
+        )
 
     def state(self):
         return "hold" if self.holding else "push"
@@ -58,17 +72,27 @@ class Footing:
             self.hold_iter = O.iter
 
     def summary(self):
-        tail = self.history[-max(1, len(self.history) // 10):] or [float("nan")]
+        tail = self.history[-max(1, len(self.history) // 10) :] or [float("nan")]
         fx, fz = self.force()
-        return {"width": 2 * self.half_width, "x_center": O.bodies[self.id].state.pos[0],
-                "bottom_h": self.bottom(), "start_bottom_h": self.start_bottom,
-                "settlement": self.start_bottom - self.bottom(), "approach": self.load["approach"],
-                "friction_deg": self.friction_deg, "force": [fx, fz], "target_force": self.target,
-                "approach_steps": (O.iter if self.hold_iter is None else self.hold_iter) - self.iter0,
-                "hold_steps": 0 if self.hold_iter is None else O.iter - self.hold_iter,
-                "force_history": {"n": len(self.history), "min": min(self.history, default=float("nan")),
-                                  "max": max(self.history, default=float("nan")),
-                                  "mean_last_10pct": sum(tail) / len(tail)}}
+        return {
+            "width": 2 * self.half_width,
+            "x_center": O.bodies[self.id].state.pos[0],
+            "bottom_h": self.bottom(),
+            "start_bottom_h": self.start_bottom,
+            "settlement": self.start_bottom - self.bottom(),
+            "approach": self.load["approach"],
+            "friction_deg": self.friction_deg,
+            "force": [fx, fz],
+            "target_force": self.target,
+            "approach_steps": (O.iter if self.hold_iter is None else self.hold_iter) - self.iter0,
+            "hold_steps": 0 if self.hold_iter is None else O.iter - self.hold_iter,
+            "force_history": {
+                "n": len(self.history),
+                "min": min(self.history, default=float("nan")),
+                "max": max(self.history, default=float("nan")),
+                "mean_last_10pct": sum(tail) / len(tail),
+            },
+        }
 
 
 class Pusher(Footing):
@@ -95,7 +119,7 @@ class Pusher(Footing):
         stiffness = sum(i.phys.kn for i in O.interactions.withBody(self.id) if i.isReal)
         cap = self.load["max_speed"]
         if stiffness == 0 or fz < self.load["approach_fraction"] * self.target:
-            speed = cap            # no contact yet, or the packing yields under the footing: push on
+            speed = cap  # no contact yet, or the packing yields under the footing: push on
         else:
             speed = self.load["servo_gain"] * (self.target - fz) / stiffness / O.dt
         O.bodies[self.id].state.vel = (0, 0, -max(-cap, min(cap, speed)))
@@ -105,6 +129,7 @@ class Loader(Footing):
     """Free rigid footing (vertical translation only, mass ρ_s · 2a · thickness) under a downward
     force ramped from 0 to the target over `ramp_time` s, a permanent force in YADE's container.
     Gravity acts on the footing too, so the applied force is the target minus its own weight."""
+
     dynamic = True
 
     def __init__(self, scene):
@@ -113,16 +138,16 @@ class Loader(Footing):
         body.dynamic = True
         mass = scene.cfg["density"] * 2 * self.half_width * 2 * self.half_thick
         body.state.mass = mass
-        inertia = mass * (self.half_width ** 2 + self.half_thick ** 2) / 3
+        inertia = mass * (self.half_width**2 + self.half_thick**2) / 3
         body.state.inertia = (inertia, inertia, inertia)
         body.state.blockedDOFs = "xyXYZ"
         self.weight = mass * scene.cfg["gravity"]
         self.t0 = O.time
-        self.perm_z = 0.0           # the permanent force last set on the footing (z, N/m)
+        self.perm_z = 0.0  # the permanent force last set on the footing (z, N/m)
 
     def force(self):
         """Force by the grains on the footing: YADE's total minus the permanent applied force."""
-        f = O.forces.f(self.id)     # (O.forces.permF segfaults before the first setPermF)
+        f = O.forces.f(self.id)  # (O.forces.permF segfaults before the first setPermF)
         return f[0], f[2] - self.perm_z
 
     def applied(self):
@@ -156,7 +181,7 @@ def footing_stage(scene):
     kind = Loader if scene.cfg["loading"]["approach"] == "load" else Pusher
     foot = scene.footing = kind(scene)
     scene.energy_input += foot.target * scene.cloud_height
-    O.engines[-1].damping = scene.cfg["loading"]["damping"]
+    scene.newton.damping = scene.cfg["loading"]["damping"]
     tol = scene.cfg["loading"]["force_tolerance"]
 
     def done(state):

@@ -1,4 +1,5 @@
 """Run-time guards (exit 3) and the not-converged stop (exit 4); messages name cause and stage."""
+
 import math
 
 
@@ -15,10 +16,14 @@ def guard_trip(cause, stage):
 
 
 def not_converged(stage, iterations, sim_time, state):
-    return Stop(4, f"not converged: no static equilibrium after {sim_time:.4g} s simulated "
-                   f"({iterations} iterations; cap max_time) "
-                   f"(unbalanced force {state['unbalanced_force']:.3g}, "
-                   f"kinetic energy ratio {state['ke_ratio']:.3g})", stage)
+    return Stop(
+        4,
+        f"not converged: no static equilibrium after {sim_time:.4g} s simulated "
+        f"({iterations} iterations; cap max_time) "
+        f"(unbalanced force {state['unbalanced_force']:.3g}, "
+        f"kinetic energy ratio {state['ke_ratio']:.3g})",
+        stage,
+    )
 
 
 def check(scene, state, stage):
@@ -28,13 +33,16 @@ def check(scene, state, stage):
         raise guard_trip("NaN/inf in kinetic energy or positions", stage)
     limit = scene.cfg["guards"]["energy_factor"] * scene.energy_input
     if ke > limit:
-        raise guard_trip(f"kinetic energy {ke:.3g} J/m grows without bound (above {limit:.3g} J/m, "
-                         "the energy put into the system)", stage)
+        raise guard_trip(
+            f"kinetic energy {ke:.3g} J/m grows without bound (above {limit:.3g} J/m, the energy put into the system)",
+            stage,
+        )
     x_min, x_max, z_min, z_max = state["extent"]
     half = scene.cfg["box_width"] / 2
     if x_min < -half or x_max > half or z_min < 0 or z_max > scene.ceiling:
-        raise guard_trip(f"a grain left the box (centres span x {x_min:.4g}..{x_max:.4g}, "
-                         f"h {z_min:.4g}..{z_max:.4g} m)", stage)
+        raise guard_trip(
+            f"a grain left the box (centres span x {x_min:.4g}..{x_max:.4g}, h {z_min:.4g}..{z_max:.4g} m)", stage
+        )
     ratio, allowed = state["max_overlap_ratio"], scene.cfg["guards"]["max_overlap_ratio"]
     if ratio > allowed:
         raise guard_trip(f"overlap/radius {ratio:.3g} above the limit {allowed:g}", stage)

@@ -1,7 +1,9 @@
 """Sample the YADE state: cheap checks during a stage, full per-grain measurement at the end."""
+
 import math
 
 import numpy as np
+
 from yade import O, utils
 
 
@@ -28,8 +30,13 @@ def sample(scene):
         uf = grain_unbalanced_force(scene)
     else:
         uf = utils.unbalancedForce()
-    return {"unbalanced_force": uf, "kinetic_energy": ke, "ke_ratio": ke / scene.ke_scale,
-            "extent": (min(xs), max(xs), min(zs), max(zs)), "max_overlap_ratio": worst}
+    return {
+        "unbalanced_force": uf,
+        "kinetic_energy": ke,
+        "ke_ratio": ke / scene.ke_scale,
+        "extent": (min(xs), max(xs), min(zs), max(zs)),
+        "max_overlap_ratio": worst,
+    }
 
 
 def grain_unbalanced_force(scene):
@@ -46,7 +53,9 @@ def grain_unbalanced_force(scene):
 
 
 def final(scene):
-    """Per-grain arrays (FORMAT.md) and the boundary sums for meta."""
+    """Per-grain arrays (FORMAT.md) and the boundary sums for meta. Not YADE's bodyStressTensors():
+    it divides by a 3D sphere volume and gives no per-contact boundary sums or counts; the same
+    contact loop here gives all three (tests/test_measure_yade.py checks it against YADE's own)."""
     index = {b: k for k, b in enumerate(scene.grain_ids)}
     n = len(index)
     pos = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in scene.grain_ids])
@@ -60,7 +69,7 @@ def final(scene):
         if not inter.isReal:
             continue
         cp = np.array([inter.geom.contactPoint[0], inter.geom.contactPoint[2]])
-        f3 = inter.phys.normalForce + inter.phys.shearForce      # force on id2; −f on id1
+        f3 = inter.phys.normalForce + inter.phys.shearForce  # force on id2; −f on id1
         f2 = np.array([f3[0], f3[2]])
         tangents.append(inter.phys.tangensOfFrictionAngle)
         for body, force in ((inter.id1, -f2), (inter.id2, f2)):
@@ -72,10 +81,18 @@ def final(scene):
                 reactions[names[body]] += force
                 moments[names[body]] += np.outer(cp, force)
     friction = [math.degrees(math.atan(t)) for t in tangents] or [float("nan")]
-    arrays = {"id": np.array(scene.grain_ids), "x": pos[:, 0], "h": pos[:, 1],
-              "r": np.array([scene.radius[i] for i in scene.grain_ids]),
-              "stress": -raw, "n_contacts": contacts}
-    sums = {"reactions": {k: v.tolist() for k, v in reactions.items()},
-            "boundary_moments": {k: v.tolist() for k, v in moments.items()},
-            "friction_deg": max(friction), "friction_deg_range": [min(friction), max(friction)]}
+    arrays = {
+        "id": np.array(scene.grain_ids),
+        "x": pos[:, 0],
+        "h": pos[:, 1],
+        "r": np.array([scene.radius[i] for i in scene.grain_ids]),
+        "stress": -raw,
+        "n_contacts": contacts,
+    }
+    sums = {
+        "reactions": {k: v.tolist() for k, v in reactions.items()},
+        "boundary_moments": {k: v.tolist() for k, v in moments.items()},
+        "friction_deg": max(friction),
+        "friction_deg_range": [min(friction), max(friction)],
+    }
     return arrays, sums

@@ -1,4 +1,5 @@
 """Write the run file of yade/FORMAT.md (stdlib + numpy only; read by workflow/scripts/granular)."""
+
 import hashlib
 import json
 import os
@@ -18,17 +19,21 @@ def config_hash(raw_config):
 
 
 def _grain_arrays(x, h, stress, n_contacts):
-    return dict(x=np.asarray(x, dtype=np.float64), h=np.asarray(h, dtype=np.float64),
-                stress=np.asarray(stress, dtype=np.float64).reshape(-1, 2, 2),
-                n_contacts=np.asarray(n_contacts, dtype=np.int32))
+    return dict(
+        x=np.asarray(x, dtype=np.float64),
+        h=np.asarray(h, dtype=np.float64),
+        stress=np.asarray(stress, dtype=np.float64).reshape(-1, 2, 2),
+        n_contacts=np.asarray(n_contacts, dtype=np.int32),
+    )
 
 
 def write_run(path, meta, id, x, h, r, stress, n_contacts, preload=None):
     """Write atomically: temp file in the target directory, then os.replace. `preload`: the
     PRELOAD_ARRAYS of the packing before the load (Case 2), written as preload_<name>."""
     meta = dict(meta, format_version=FORMAT_VERSION)
-    arrays = dict(id=np.asarray(id, dtype=np.int64), r=np.asarray(r, dtype=np.float64),
-                  **_grain_arrays(x, h, stress, n_contacts))
+    arrays = dict(
+        id=np.asarray(id, dtype=np.int64), r=np.asarray(r, dtype=np.float64), **_grain_arrays(x, h, stress, n_contacts)
+    )
     if preload:
         arrays.update({f"preload_{k}": v for k, v in _grain_arrays(**preload).items()})
     directory = os.path.dirname(os.path.abspath(path))

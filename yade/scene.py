@@ -3,17 +3,18 @@
 Builds the scene's stages (deposition; Case 2 adds friction switch and footing) from the config,
 runs them to static equilibrium and writes the run file of yade/FORMAT.md. Exit codes: 0 ok,
 2 bad config/arguments, 3 guard tripped, 4 not converged."""
+
 import os
 import sys
 
 # yade execs this file with its own globals (__file__ is /usr/bin/yade): locate siblings by argv[0]
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 
-import footing  # noqa: E402
-import guards  # noqa: E402
-import record  # noqa: E402
-import scene_config  # noqa: E402
-import stages  # noqa: E402
+import footing
+import guards
+import record
+import scene_config
+import stages
 
 
 def parse(argv):
@@ -32,17 +33,20 @@ def parse(argv):
 def run(cfg, raw, seed, out):
     scene = stages.Scene(cfg, seed)
     stages.build(scene)
-    print(f"[scene] {cfg['name']} seed={seed} N={len(scene.grain_ids)} dt={scene.dt:.4g}s "
-          f"stages={scene.stage_names} cloud_height={scene.cloud_height:.4g}m", flush=True)
+    print(
+        f"[scene] {cfg['name']} seed={seed} N={len(scene.grain_ids)} dt={scene.dt:.4g}s "
+        f"stages={scene.stage_names} cloud_height={scene.cloud_height:.4g}m",
+        flush=True,
+    )
     early = stages.deposition(scene) and "loading" in cfg
-    if "stiffen" in scene.stage_names:       # deposition.stiffness_factor < 1: back to E, frictionless
+    if "stiffen" in scene.stage_names:  # deposition.stiffness_factor < 1: back to E, frictionless
         stages.stiffen(scene, to_rest=not early)
-    if early:                                # loading.switch_ke_ratio: friction on once landed
+    if early:  # loading.switch_ke_ratio: friction on once landed
         stages.friction_switch(scene)
         stages.settle(scene)
     preload = None
     if "loading" in cfg:
-        preload = record.preload(scene)      # the continuum is fitted on the packing before the load
+        preload = record.preload(scene)  # the continuum is fitted on the packing before the load
         if not early:
             stages.friction_switch(scene)
         footing.footing_stage(scene)

@@ -1,5 +1,6 @@
 """Scene config: read the JSON the workflow writes, fill defaults and check it against the
 schema workflow/schemas/simulation.schema.yaml (the single source of keys, ranges and defaults)."""
+
 import copy
 import json
 import math
@@ -7,8 +8,9 @@ import os
 
 import yaml
 
-SCHEMA = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir,
-                      "workflow", "schemas", "simulation.schema.yaml")
+SCHEMA = os.path.join(
+    os.path.dirname(os.path.abspath(__file__)), os.pardir, "workflow", "schemas", "simulation.schema.yaml"
+)
 
 
 class ConfigError(ValueError):
@@ -44,8 +46,12 @@ def _check(value, schema, key):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ConfigError(f"{key}: must be a finite number, got {value!r}")
         value = float(value)
-    bounds = (("minimum", lambda v, b: v >= b), ("maximum", lambda v, b: v <= b),
-              ("exclusiveMinimum", lambda v, b: v > b), ("exclusiveMaximum", lambda v, b: v < b))
+    bounds = (
+        ("minimum", lambda v, b: v >= b),
+        ("maximum", lambda v, b: v <= b),
+        ("exclusiveMinimum", lambda v, b: v > b),
+        ("exclusiveMaximum", lambda v, b: v < b),
+    )
     for word, ok in bounds:
         if word in schema and not ok(value, schema[word]):
             raise ConfigError(f"{key}: {value!r} violates {word} {schema[word]}")
@@ -66,4 +72,7 @@ def load(path):
     body = {k: v for k, v in raw.items() if k != "name"}
     cfg = _check(body, schema, "")
     cfg["name"] = str(raw.get("name", os.path.splitext(os.path.basename(path))[0]))
+    interval = os.environ.get("SCENE_PROGRESS_INTERVAL_S")
+    if interval is not None:  # a print setting (yade.progress_interval_s): kept out of config_hash
+        cfg["progress_interval_s"] = float(interval)
     return cfg, raw

@@ -1,19 +1,30 @@
 """Build the box and the disks, assemble the engines from the scene's stages, run the stages."""
+
 import math
 import time
-
-from yade import O, utils
-from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, FrictMat,
-                          Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
-                          InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
-                          Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator)
 
 import disks
 import guards
 import measure
+from yade.wrapper import (
+    Bo1_Box_Aabb,
+    Bo1_Sphere_Aabb,
+    Bo1_Wall_Aabb,
+    ForceResetter,
+    FrictMat,
+    Ig2_Box_Sphere_ScGeom,
+    Ig2_Sphere_Sphere_ScGeom,
+    Ig2_Wall_Sphere_ScGeom,
+    InsertionSortCollider,
+    InteractionLoop,
+    Ip2_FrictMat_FrictMat_FrictPhys,
+    Law2_ScGeom_FrictPhys_CundallStrack,
+    NewtonIntegrator,
+)
 
+from yade import O, utils
 
-STIFFEN_RATIO = 2.0     # largest stiffness step of `stiffen` (a contact's force jumps by at most ×2)
+STIFFEN_RATIO = 2.0  # largest stiffness step of `stiffen` (a contact's force jumps by at most ×2)
 
 
 class Scene:
@@ -25,7 +36,7 @@ class Scene:
         soft = ["stiffen"] if cfg["deposition"]["stiffness_factor"] < 1 else []
         if "loading" not in cfg:
             self.stage_names = ["deposition"] + soft
-        elif early:                                                 # order as in scene.run
+        elif early:  # order as in scene.run
             self.stage_names = ["deposition"] + soft + ["friction_switch", "settle", "footing"]
         else:
             self.stage_names = ["deposition"] + soft + ["friction_switch", "footing"]
@@ -33,41 +44,49 @@ class Scene:
         self.last_print = time.perf_counter()
         self.start = self.wall0 = self.last_print
         self.cpu0 = time.process_time()
+        # set by build(): bodies, scales and the engines the stages adjust
+        self.boundary_ids, self.grain_ids, self.radius = {}, [], {}
+        self.weight = self.ke_scale = self.energy_input = self.cloud_height = self.ceiling = None
+        self.dt = None  # at E: every stage after the deposition (and `stiffen`)
+        self.collider = self.loop = self.newton = None
+        self.engine_names, self.functor_names = [], []
+        self.settle_switch_iter = None  # set by deposition(): the step of its damping switch
 
 
 def build(scene):
     cfg = scene.cfg
     x, z, r, height = disks.cloud(cfg, scene.seed)
     phi0 = math.radians(cfg["deposition"]["friction_deg"])
-    young = cfg["young_modulus"] * cfg["deposition"]["stiffness_factor"]   # E·f until `stiffen`
-    mat = dict(young=young, poisson=cfg["stiffness_ratio"], density=cfg["density"],
-               frictionAngle=phi0)
+    young = cfg["young_modulus"] * cfg["deposition"]["stiffness_factor"]  # E·f until `stiffen`
+    mat = dict(young=young, poisson=cfg["stiffness_ratio"], density=cfg["density"], frictionAngle=phi0)
     grain_mat = O.materials.append(FrictMat(label="grains", **mat))
     wall_mat = O.materials.append(FrictMat(label="walls", **mat))
     half = cfg["box_width"] / 2
     scene.boundary_ids = {
         "floor": O.bodies.append(utils.wall((0, 0, 0), axis=2, material=wall_mat)),
         "left_wall": O.bodies.append(utils.wall((-half, 0, 0), axis=0, material=wall_mat)),
-        "right_wall": O.bodies.append(utils.wall((half, 0, 0), axis=0, material=wall_mat))}
+        "right_wall": O.bodies.append(utils.wall((half, 0, 0), axis=0, material=wall_mat)),
+    }
     scene.grain_ids, scene.radius = [], {}
-    for xi, zi, ri in zip(x, z, r):
+    for xi, zi, ri in zip(x, z, r, strict=True):
         body = utils.sphere((float(xi), 0, float(zi)), float(ri), material=grain_mat)
         disks.set_disk_mass(body, float(ri), cfg["density"])
         bid = O.bodies.append(body)
         scene.grain_ids.append(bid)
         scene.radius[bid] = float(ri)
-    masses = cfg["density"] * math.pi * r ** 2
+    masses = cfg["density"] * math.pi * r**2
     scene.weight = float(masses.sum() * cfg["gravity"])
     scene.ke_scale = scene.weight * cfg["mean_diameter"]
     scene.energy_input = float((masses * cfg["gravity"] * z).sum())
     scene.cloud_height = float(height)
     scene.ceiling = 2 * height + cfg["mean_diameter"]
-    O.dt = disks.time_step(cfg, r, young)             # dt ∝ 1/√E in both modes, so at E:
-    scene.dt = O.dt * math.sqrt(cfg["deposition"]["stiffness_factor"])   # every later stage
+    O.dt = disks.time_step(cfg, r, young)  # dt ∝ 1/√E in both modes, so at E:
+    scene.dt = O.dt * math.sqrt(cfg["deposition"]["stiffness_factor"])  # every later stage
     O.engines = engines(scene)
     scene.engine_names = [type(e).__name__ + (f":{e.label}" if e.label else "") for e in O.engines]
-    scene.functor_names = [type(f).__name__ for f in O.engines[1].boundDispatcher.functors
-                           + O.engines[2].geomDispatcher.functors]
+    scene.functor_names = [
+        type(f).__name__ for f in scene.collider.boundDispatcher.functors + scene.loop.geomDispatcher.functors
+    ]
 
 
 def engines(scene):
@@ -75,15 +94,17 @@ def engines(scene):
     Python run after every step of the footing stage, see footing.py)."""
     footing = "footing" in scene.stage_names
     bounds = [Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()] + ([Bo1_Box_Aabb()] if footing else [])
-    geoms = [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()] + (
-        [Ig2_Box_Sphere_ScGeom()] if footing else [])
+    geoms = [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()] + ([Ig2_Box_Sphere_ScGeom()] if footing else [])
     cfg = scene.cfg
-    out = [ForceResetter(), InsertionSortCollider(bounds),
-           InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()],
-                           [Law2_ScGeom_FrictPhys_CundallStrack()]),
-           NewtonIntegrator(gravity=(0, 0, -cfg["gravity"]), damping=cfg["deposition"]["damping"],
-                            dampGravity=cfg["deposition"]["damp_gravity"], label="newton")]
-    return out
+    scene.collider = InsertionSortCollider(bounds)
+    scene.loop = InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack()])
+    scene.newton = NewtonIntegrator(
+        gravity=(0, 0, -cfg["gravity"]),
+        damping=cfg["deposition"]["damping"],
+        dampGravity=cfg["deposition"]["damp_gravity"],
+        label="newton",
+    )
+    return [ForceResetter(), scene.collider, scene.loop, scene.newton]
 
 
 def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
@@ -113,9 +134,16 @@ def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
 
 
 def finish_stage(scene, name, state, iterations, sim_time, wall0, cpu0):
-    scene.records.append({"name": name, "iterations": iterations, "sim_time": sim_time, "dt": O.dt,
-                          "unbalanced_force": state["unbalanced_force"],
-                          "kinetic_energy": state["kinetic_energy"]})
+    scene.records.append(
+        {
+            "name": name,
+            "iterations": iterations,
+            "sim_time": sim_time,
+            "dt": O.dt,
+            "unbalanced_force": state["unbalanced_force"],
+            "kinetic_energy": state["kinetic_energy"],
+        }
+    )
     scene.timing[name] = {"wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0}
 
 
@@ -123,10 +151,13 @@ def progress(scene, stage, state, force=False):
     now = time.perf_counter()
     if force or now - scene.last_print >= scene.cfg["progress_interval_s"]:
         scene.last_print = now
-        print(f"[progress] stage={stage} iter={O.iter} t_sim={O.time:.4f}s "
-              f"unbalanced={state['unbalanced_force']:.3e} ke={state['kinetic_energy']:.3e}J/m "
-              f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s"
-              + (scene.footing.describe() if scene.footing is not None else ""), flush=True)
+        print(
+            f"[progress] stage={stage} iter={O.iter} t_sim={O.time:.4f}s "
+            f"unbalanced={state['unbalanced_force']:.3e} ke={state['kinetic_energy']:.3e}J/m "
+            f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s"
+            + (scene.footing.describe() if scene.footing is not None else ""),
+            flush=True,
+        )
 
 
 def at_rest(scene, state):
@@ -156,13 +187,13 @@ def deposition(scene):
     def schedule(state):
         peak["ke"] = max(peak["ke"], state["kinetic_energy"])
         if not peak["switched"] and landed(state):
-            O.engines[-1].damping = dep["settle_damping"]
+            scene.newton.damping = dep["settle_damping"]
             peak["switched"] = True
             scene.settle_switch_iter = O.iter
-            print(f"[scene] deposition: damping {dep['damping']} -> {dep['settle_damping']} at "
-                  f"iter {O.iter}", flush=True)
+            print(
+                f"[scene] deposition: damping {dep['damping']} -> {dep['settle_damping']} at iter {O.iter}", flush=True
+            )
 
-    scene.settle_switch_iter = None
     state = run_stage(scene, "deposition", dep["max_time"], done, on_check=schedule)
     return not at_rest(scene, state)
 
@@ -177,7 +208,7 @@ def stiffen(scene, to_rest=True):
     f = scene.cfg["deposition"]["stiffness_factor"]
     levels = max(1, math.ceil(math.log(1 / f) / math.log(STIFFEN_RATIO)))
     ratio = (1 / f) ** (1 / levels)
-    level = {"n": 0, "settled": False}    # settled: the last level has run one interval
+    level = {"n": 0, "settled": False}  # settled: the last level has run one interval
 
     def raise_level(state):
         if level["n"] == levels:
