@@ -37,14 +37,20 @@ def _dropped(cfg, seed):
     return x, z, r, float((z + r).max())
 
 
+def expected_disk_area(cfg):
+    """Expected total disk area of the N radii uniform in (D ± ΔD)/2: N π r_mean² (1 + (ΔD/D)²/3).
+    Also used by the workflow's config checks (workflow/rules/common.smk)."""
+    r_mean = cfg["mean_diameter"] / 2
+    return cfg["n_particles"] * math.pi * r_mean**2 * (1 + cfg["diameter_spread"] ** 2 / 3)
+
+
 def _makecloud(cfg, seed):
-    """Settled height estimated as N π r_mean² (1 + (ΔD/D)²/3) / (L · settled_solid_fraction)."""
+    """Settled height estimated as the expected disk area / (L · settled_solid_fraction)."""
     from yade import pack
 
     dep, L, n = cfg["deposition"], cfg["box_width"], cfg["n_particles"]
     r_mean, spread = cfg["mean_diameter"] / 2, cfg["diameter_spread"]
-    area = n * math.pi * r_mean**2 * (1 + spread**2 / 3)
-    height = dep["cloud_height_factor"] * area / (L * dep["settled_solid_fraction"])
+    height = dep["cloud_height_factor"] * expected_disk_area(cfg) / (L * dep["settled_solid_fraction"])
     sp = pack.SpherePack()
     got = sp.makeCloud((-L / 2, 0, 0), (L / 2, 0, height), rMean=r_mean, rRelFuzz=spread, num=n, seed=seed)
     spheres = sp.toList()

@@ -5,9 +5,13 @@ import glob
 import math
 import os
 import shutil
+import sys
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
+
+sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))  # the granular package
+from granular.scene_code import scene_module  # noqa: E402  (yade/*.py that need numpy only)
 
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
@@ -49,10 +53,8 @@ SOLID_FRACTION_FLOOR = 0.5  # a settled 2D disk packing is denser (≈ 0.8): H_m
 
 
 def max_settled_height(sim):
-    """Upper bound of the settled height: N mean disk areas π r²(1 + (ΔD/D)²/3) over L × 0.5."""
-    r = sim["mean_diameter"] / 2
-    area = sim["n_particles"] * math.pi * r**2 * (1 + sim["diameter_spread"] ** 2 / 3)
-    return area / (sim["box_width"] * SOLID_FRACTION_FLOOR)
+    """Upper bound of the settled height: the scene's expected disk area (yade/disks.py) over L × 0.5."""
+    return scene_module("disks").expected_disk_area(sim) / (sim["box_width"] * SOLID_FRACTION_FLOOR)
 
 
 def check_case_matches_loading(scenes):

@@ -16,5 +16,9 @@ def scene_module(name):
         spec = importlib.util.spec_from_file_location(name, YADE_DIR / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
-        spec.loader.exec_module(module)
+        sys.path.append(str(YADE_DIR))  # its own sibling imports (disks imports drop_and_roll)
+        try:
+            spec.loader.exec_module(module)
+        finally:
+            sys.path.remove(str(YADE_DIR))
     return sys.modules[name]

@@ -56,7 +56,6 @@ COLUMNS = [
 def expected_dt(sim, r):
     """The time step the scene sets for radii r (yade/disks.py time_step; the "safety" mode: "pwave"
     needs YADE's bodies)."""
-    scene_module("drop_and_roll")  # disks.py imports its sibling
     return float(scene_module("disks").time_step(sim, r))
 
 
