@@ -222,3 +222,28 @@ def gather(extract_paths, out_path, points, attrs):
         writer.close()
     refuse_mixed_config_hashes(config_hashes)
     return writer.failed
+
+
+PACKAGES = ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")
+
+
+def scene_attrs(fmt, study, scene, case, simulation, measurement):
+    """The global attributes every per-scene dataset carries (ensemble.nc, grains.nc): what it is,
+    which study, scene and configs made it, with which software, when, and the constants it needs
+    (V^c, ρ_s, g, L, D; Case 2 the footing's width and load)."""
+    import datetime
+    from importlib.metadata import version
+    attrs = {
+        "format": fmt, "study": study, "scene": scene, "case": case,
+        "packages": json.dumps({name: version(name) for name in PACKAGES}),
+        "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "control_volume": measurement["control_volume"], "density": simulation["density"],
+        "gravity": simulation["gravity"], "box_width": simulation["box_width"],
+        "mean_diameter": simulation["mean_diameter"],
+        "simulation_config": json.dumps(simulation, sort_keys=True),
+        "measurement_config": json.dumps(measurement, sort_keys=True),
+    }
+    if "loading" in simulation:
+        attrs["footing_width"] = simulation["loading"]["footing_width"]
+        attrs["surface_load"] = simulation["loading"]["surface_load"]
+    return attrs
