@@ -1,6 +1,7 @@
 # Ensemble DEM study of stress statistics in a 2D granular half-space (../shared/BRIEF.md).
 # Scenes × seeds → YADE run files → per-run extracts → <scene>/ensemble.nc → analysis → report, all
-# under results/<study>/ (the config's `study:`).
+# under results/<study>/ (the config's `study:`); run files → <scene>/grains.nc (every grain,
+# workflow/rules/grains.smk).
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -20,6 +21,7 @@ include: "workflow/rules/extract.smk"
 include: "workflow/rules/gather.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/grains.smk"
 include: "workflow/rules/stability.smk"
 
 
@@ -27,5 +29,6 @@ rule all:
     input:
         all_ensembles(),
         analysis_targets(),
+        grains_targets(),
         stability_targets(),
         knob_targets(),

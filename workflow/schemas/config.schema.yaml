@@ -35,6 +35,13 @@ properties:
         runtime_minutes: {type: integer, minimum: 1, description: "this scene's YADE job time limit (default: yade.runtime_minutes)"}
         mem_mb: {type: integer, minimum: 100, description: "this scene's YADE job memory (default: yade.mem_mb)"}
         expect: {type: string, enum: [pass, guard, not converged], default: pass, description: "stability matrix only: the verdict this scene must get, `pass` for every physically valid input; `guard` or `not converged` for a case built to fail (results/<study>/tables/stability.csv flags any other outcome)"}
+        gather:
+          type: object
+          description: "what the gather writes for this scene besides ensemble.nc"
+          properties:
+            grains: {type: boolean, default: true, description: "write results/<study>/<scene>/grains.nc, every grain of every run (workflow/DATASET.md) (workflow/rules/grains.smk); false: not written (a large ensemble's grains.nc is GBs: workflow/DATASET.md)"}
+          additionalProperties: false
+          default: {}
         simulation: {$ref: "simulation.schema.yaml"}
         measurement: {$ref: "measurement.schema.yaml"}
       required: [case, seeds, simulation, measurement]

@@ -29,6 +29,11 @@ def _cells(run, box, mean_diameter):
     return zs, domain, area
 
 
+def cell_areas(run, mean_diameter):
+    """V^m of every grain of one packing's final state, in run-file order (the extract's cells)."""
+    return _cells(run, run.meta["box"], mean_diameter)[2]
+
+
 def _profile(run, area, zs, box, prof_cfg):
     """Band profile of one packing away from the walls, and which bands the gravity fit may use."""
     x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]

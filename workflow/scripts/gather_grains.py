@@ -1,0 +1,22 @@
+"""Every grain of every run of one scene into results/<study>/<scene>/grains.nc (rule `gather_grains`;
+layout: workflow/DATASET.md, "The per-grain dataset")."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular.extraction import cell_areas  # noqa: E402
+from granular.gather import scene_attrs  # noqa: E402
+from granular.grains import FORMAT, gather_grains  # noqa: E402
+from granular.runfile import read_run  # noqa: E402
+from granular.smk import start  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = start(sm)
+simulation = sm.params.simulation
+attrs = scene_attrs(FORMAT, sm.params.study, sm.wildcards.scene, sm.params.case, simulation, sm.params.measurement)
+attrs["state"] = ("final packing (Case 2: loaded, with the footing); the pre-load state of Case 2 is in the run "
+                  "files only (yade/FORMAT.md)")
+done = gather_grains(sm.input.runs, sm.output.grains, attrs,
+                     lambda run: cell_areas(run, simulation["mean_diameter"]), read_run, log)
+log.info("%d runs (%d failed), %d grains -> %s (%.1f MB)", done["n_runs"], len(done["failed"]), done["n_grains"],
+         sm.output.grains, Path(sm.output.grains).stat().st_size / 1e6)
