@@ -1,7 +1,7 @@
 # Ensemble DEM study of stress statistics in a 2D granular half-space (../shared/BRIEF.md).
 # Scenes × seeds → YADE run files → per-run extracts → <scene>/ensemble.nc → analysis → report, all
-# under results/<study>/ (the config's `study:`); run files → <scene>/grains.nc (every grain,
-# workflow/rules/grains.smk).
+# under results/<study>/ (the config's `study:`); run files → <scene>/grains.nc (every grain) → the
+# spatial correlation and the measured frame (workflow/rules/grains.smk).
 from snakemake.utils import min_version
 
 min_version("9.0")

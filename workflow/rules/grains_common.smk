@@ -3,7 +3,7 @@ for rule all."""
 
 
 def scene_grains(scene):
-    """Whether the scene writes grains.nc (gather.grains, default true)."""
+    """Whether the scene writes grains.nc (gather.grains, default true) and so gets its correlation."""
     return scene_config(scene).get("gather", {}).get("grains", True)
 
 
@@ -24,4 +24,5 @@ def grains_runtime(wildcards):
 
 def grains_targets():
     """Every output of this file, for rule all."""
-    return [study_path(f"{scene}/grains.nc") for scene in GRAIN_SCENES]
+    return [study_path(f"{scene}/{name}") for scene in GRAIN_SCENES
+            for name in ("grains.nc", "correlation.json", "tables/correlogram.csv")]

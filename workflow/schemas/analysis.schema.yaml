@@ -58,4 +58,29 @@ properties:
       quantile: {type: number, exclusiveMinimum: 0.5, exclusiveMaximum: 1, default: 0.95, description: "the p_q in CV_q = (p_q − p̄)/p̄"}
     additionalProperties: false
     default: {}
+  correlation:
+    type: object
+    description: >
+      Spatial correlation of the cell stress along a band at each control height, the effective number
+      of independent cells under a frame, and the frame measured as sliding windows of adjacent grains
+      (workflow/scripts/granular/correlation.py; from grains.nc). The frame's N values, trials and
+      quantile are application's.
+    properties:
+      band_half_height_D:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: "Δh/D of the band h ± Δh (one row of grains at 0.5); a scene's packing sample at that height uses its own band_half_height instead"
+      wall_clearance:
+        type: number
+        minimum: 0
+        description: "grains closer than this to a side wall are left out of the band [m] (default: the packing sample's wall_clearance, else measurement.profile.wall_clearance)"
+      bin_width_D: {type: number, exclusiveMinimum: 0, default: 0.5, description: "width of the distance bins of the correlation function, in D"}
+      max_distance_D: {type: number, exclusiveMinimum: 0, default: 20.0, description: "largest horizontal distance of a pair, in D"}
+      max_lag: {type: integer, minimum: 1, default: 20, description: "largest lag in grains (x-order neighbours) of the lag correlations that give N_eff"}
+      block_grains: {type: integer, minimum: 2, default: 25, description: "length in grains of a resampling block of the bootstrap when a band has fewer than min_units packings (one wide packing): much longer than the correlation length"}
+      min_units: {type: integer, minimum: 2, default: 8, description: "fewest resampling units (packings, else blocks) for a bootstrap interval; below it the interval is NaN"}
+      bootstrap: {type: integer, minimum: 0, default: 1000, description: "bootstrap resamples of every interval (0: none)"}
+    additionalProperties: false
+    default: {}
 additionalProperties: false

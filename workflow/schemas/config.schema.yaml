@@ -39,7 +39,7 @@ properties:
           type: object
           description: "what the gather writes for this scene besides ensemble.nc"
           properties:
-            grains: {type: boolean, default: true, description: "write results/<study>/<scene>/grains.nc, every grain of every run (workflow/DATASET.md) (workflow/rules/grains.smk); false: not written (a large ensemble's grains.nc is GBs: workflow/DATASET.md)"}
+            grains: {type: boolean, default: true, description: "write results/<study>/<scene>/grains.nc, every grain of every run (workflow/DATASET.md), and the scene's spatial correlation and measured frame from it (workflow/rules/grains.smk); false: neither (a large ensemble's grains.nc is GBs: workflow/DATASET.md)"}
           additionalProperties: false
           default: {}
         simulation: {$ref: "simulation.schema.yaml"}

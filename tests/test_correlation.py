@@ -1,0 +1,170 @@
+"""The correlation estimator and the window-mean frame (granular/correlation.py) on synthetic fields
+whose answer is known: an exponential kernel of known length, independent draws, iid exponential
+grains (the Erlang law) and a correlated exponential field (a larger CV₉₅, as its N_eff predicts);
+the continuum normalisation removes the gravity gradient; hypothesis (iii) sees a shear whose spread
+follows the normal stress though the two are uncorrelated."""
+import numpy as np
+import pytest
+from scipy import stats
+
+from granular import application, correlation as co
+
+D = 0.01
+CFG = {"bin_width_D": 0.5, "max_distance_D": 20.0, "max_lag": 20, "block_grains": 25, "min_units": 8,
+       "bootstrap": 300}
+APP = {"quantile": 0.95, "trials": 4000}
+
+
+def ou_field(rng, n, ell):
+    """Gaussian field on jittered positions ≈ one grain per D with correlation exp(−r/ℓ) (r in D):
+    the Ornstein–Uhlenbeck recursion, exact for any spacing. ℓ = 0: independent."""
+    x = np.sort(np.arange(n) + rng.uniform(-0.3, 0.3, n))
+    z = rng.normal(size=n)
+    if ell > 0:
+        for i in range(1, n):
+            phi = np.exp(-(x[i] - x[i - 1]) / ell)
+            z[i] = phi * z[i - 1] + np.sqrt(1 - phi ** 2) * z[i]
+    return x * D, z
+
+
+def band(x, values):
+    """A packing_band-like dict whose three components all carry `values` (a ratio of mean 1)."""
+    return {"x": x, "ratio": {c: values for c in co.COMPONENTS}, "residual": {c: values - 1.0 for c in co.COMPONENTS}}
+
+
+def exponential_field(rng, n, ell):
+    """Exponential marginal of mean 1 through a Gaussian copula of the OU field: correlated grains
+    with the hypothesis' own marginal."""
+    x, z = ou_field(rng, n, ell)
+    return band(x, -np.log(stats.norm.sf(z)))
+
+
+@pytest.mark.parametrize("packings,grains", [(20, 300), (1, 3000)], ids=["ensemble", "one wide packing"])
+def test_recovers_the_length_of_an_exponential_kernel(packings, grains):
+    rng = np.random.default_rng([1, packings])
+    ell = 3.0
+    bands = [band(*(lambda x, z: (x, 1.0 + 0.3 * z))(*ou_field(rng, grains, ell))) for _ in range(packings)]
+    res = co.band_correlation(bands, D, CFG, [1, 10, 100], seed=2)
+    zz = res["components"]["zz"]
+    assert res["resampling"] == ("packings" if packings > 1 else "blocks of 25 grains (fewer than 8 packings)")
+    assert abs(zz["length_D"] - ell) < 3 * zz["length_se_D"], zz["length_D"]
+    assert zz["length_se_D"] < 0.3 * ell                        # a usable error, not a vacuous one
+    assert zz["amplitude"] == pytest.approx(1.0, abs=0.1)
+    assert zz["correlated"] and zz["white_noise_pvalue"] < 1e-6
+    # the integral scale of c exp(−r/ℓ) up to 20 D is cℓ(1 − e^{−20/ℓ})
+    assert abs(zz["integral_scale_D"] - ell * (1 - np.exp(-20 / ell))) < 3 * zz["integral_scale_se_D"]
+
+
+def test_independent_draws_give_no_correlation():
+    rng = np.random.default_rng(7)
+    bands = [band(np.sort(rng.uniform(0, 3.0, 300)), rng.exponential(1.0, 300)) for _ in range(20)]
+    res = co.band_correlation(bands, D, CFG, [10, 100], seed=3)
+    zz = res["components"]["zz"]
+    rho, se = np.array(zz["rho_r"]), np.array(zz["rho_r_se"])
+    assert np.all(np.abs(rho) < 4 * se)
+    assert zz["white_noise_pvalue"] > 0.01 and not zz["correlated"]
+    lo, hi = zz["integral_scale_ci_D"]
+    assert lo < 0 < hi
+    for i in range(2):                                           # f(𝒩) = 1: N_eff = 𝒩
+        assert zz["inflation_ci"][0][i] < 1 < zz["inflation_ci"][1][i]
+    assert abs(zz["rho_lag"][0]) < 4 * zz["rho_lag_se"][0]
+
+
+def test_window_mean_of_independent_exponential_grains_is_erlang():
+    rng = np.random.default_rng(11)
+    bands = [band(np.arange(500) * D, rng.exponential(1.0, 500)) for _ in range(40)]
+    corr = co.band_correlation(bands, D, CFG, [1, 5, 10, 20, 50], seed=4)
+    rows = co.frame_table(bands, corr, CFG, APP, seed=4)
+    for r in rows:
+        lo, hi = r["cv95_windows_ci"]
+        assert lo < r["cv95_erlang"] < hi, r
+        assert r["cv95_windows"] == pytest.approx(r["cv95_erlang"], rel=0.1)
+        assert abs(r["cv95_independent"] - r["cv95_erlang"]) < 4 * r["cv95_independent_se"] + 0.01
+        lo, hi = r["cv95_predicted_ci"]
+        assert lo < r["cv95_erlang"] < hi, r
+
+
+def test_window_mean_of_a_correlated_field_follows_its_effective_n():
+    rng = np.random.default_rng(12)
+    bands = [exponential_field(rng, 500, 2.0) for _ in range(40)]
+    corr = co.band_correlation(bands, D, CFG, [5, 10, 20, 50], seed=5)
+    rows = co.frame_table(bands, corr, CFG, APP, seed=5)
+    for r in rows:
+        lo, hi = r["cv95_windows_ci"]
+        assert lo > 1.3 * r["cv95_erlang"], r                   # larger than the Erlang law, clearly
+        assert abs(r["cv95_independent"] - r["cv95_erlang"]) < 4 * r["cv95_independent_se"] + 0.01
+        assert r["n_eff"] < 0.6 * r["N"]
+        # the N_eff prediction lies within the measured interval, and the windows' own N_eff agrees
+        assert lo < r["cv95_predicted"] < hi, r
+        assert r["n_eff_windows"] == pytest.approx(r["n_eff"], rel=0.2)
+
+
+def test_windows_slide_over_adjacent_grains_and_never_across_packings():
+    assert np.allclose(co.window_means([1, 2, 3, 4], 2), [1.5, 2.5, 3.5])
+    assert len(co.window_means([1, 2], 3)) == 0
+    cfg = dict(CFG, min_units=2, bootstrap=0)
+    out = co.measured_frame([np.ones(10), np.full(10, 3.0)], 5, cfg)
+    assert out["n_windows"] == 12 and out["n_disjoint_windows"] == 4
+    # every window lies inside one packing: means 1 and 3 only, the 95 % quantile is 3 and p̄ = 2
+    assert out["cv95_windows"] == pytest.approx(0.5)
+
+
+def test_normalisation_by_the_local_continuum_removes_the_gravity_gradient():
+    """Independent exponential grains of mean γ(H − h), in a band whose grains wander in height along x
+    (nearby grains at nearby depths) and in packings of different H: divided by one band-wide
+    γ(H − h_b) they look correlated (neighbours share a depth, a packing shares its H); divided by
+    each grain's own continuum value they are independent again."""
+    rng = np.random.default_rng(13)
+    gamma, n, h_b = 2.0e4, 1000, 0.1
+    normalised, raw = [], []
+    for k in range(16):
+        H = 0.5 + rng.normal(0.0, 0.03)
+        x = rng.uniform(-0.5, 0.5, n)
+        h = h_b + 0.04 * np.sin(2 * np.pi * x / 0.3 + k)
+        szz = gamma * (H - h) * rng.exponential(1.0, n)
+        stress = np.zeros((n, 2, 2))
+        stress[:, 1, 1], stress[:, 0, 0] = szz * 1e-4, 0.5 * szz * 1e-4
+        normalised.append(co.packing_band(x, h, stress, np.full(n, 1e-4), {"H": H, "gamma": gamma, "K0": 0.5}, 0.0,
+                                          "surface", h_b, 0.05, {"x_min": -0.5, "x_max": 0.5, "floor_h": 0.0}, 0.0))
+        order = np.argsort(x)
+        raw.append(band(x[order], szz[order] / (gamma * (0.5 - h_b))))
+    norm = co.band_correlation(normalised, D, CFG, [10], seed=6)["components"]["zz"]
+    plain = co.band_correlation(raw, D, CFG, [10], seed=6)["components"]["zz"]
+    assert norm["white_noise_pvalue"] > 0.01 and not norm["correlated"]
+    assert plain["white_noise_pvalue"] < 1e-6 and plain["integral_scale_ci_D"][0] > 0
+    assert np.allclose(normalised[0]["ratio"]["zz"] - normalised[0]["residual"]["zz"], 1.0)
+    assert len(normalised[0]["x"]) == n and np.all(np.diff(normalised[0]["x"]) >= 0)
+
+
+def test_scene_bands_one_per_control_height():
+    measurement = {"points": {"O": [0.0, 0.35], "A": [0.08, 0.35], "C": [0.0, 0.1]},
+                   "profile": {"wall_clearance": 0.05},
+                   "packing_sample": {"point": "C", "band_half_height": 0.004, "wall_clearance": 0.2}}
+    bands = co.scene_bands(measurement, D, {"band_half_height_D": 0.5})
+    assert [(b["h"], b["points"], b["half_height"], b["wall_clearance"], b["packing_sample"]) for b in bands] == [
+        (0.1, ["C"], 0.004, 0.2, True), (0.35, ["O", "A"], 0.005, 0.05, False)]
+
+
+def test_normal_shear_sees_a_dependence_that_leaves_the_shear_uncorrelated():
+    rng = np.random.default_rng(14)
+    n = 2000
+    s11, s33 = rng.exponential(2.0, n), rng.exponential(1.0, n)
+
+    def tensors(s13):
+        return np.stack([np.stack([s33, s13], -1), np.stack([s13, s11], -1)], -2)   # θ = 0: 1 = z, 3 = x
+
+    independent = co.normal_shear(tensors(rng.laplace(0.0, 0.5, n)), 0.0, {"13": 0.0, "xz": 0.0}, n_resamples=200)
+    assert independent["11-13"]["independent"] and independent["zz-xz"]["independent"]
+    scaled = co.normal_shear(tensors(rng.laplace(0.0, 1.0, n) * s11 * 0.3), 0.0, {"13": 0.0, "xz": 0.0},
+                             n_resamples=200)
+    e = scaled["11-13"]
+    assert e["spearman_ci"][0] < 0 < e["spearman_ci"][1]            # uncorrelated (ranks) ...
+    assert e["pearson_abs_ci"][0] > 0.3 and not e["independent"]    # ... but not independent
+    assert scaled["33-13"]["independent"]                           # Σ₃₃ does not set the shear here
+
+
+def test_independent_draws_of_the_application_agree_with_erlang():
+    """The frame's independent-draw column is application.py's Monte Carlo from the band marginal."""
+    rng = np.random.default_rng(15)
+    p = application.frame_pressures(application.empirical_sampler(rng.exponential(1.0, 20000)), 10, 4000, rng)
+    assert application.cv95_monte_carlo(p)["cv95"] == pytest.approx(application.erlang_cv95(10), abs=0.04)

@@ -1,0 +1,525 @@
+"""The study's independence hypotheses, tested (issue 16), and the buried frame as it really is.
+
+The study treats the extensive stresses of different cells as independent, and the normal and shear
+components at a point as independent (hypothesis iii). Its buried-frame application (application.py)
+therefore averages 𝒩 independent draws. This module measures both assumptions on the per-grain data
+(grains.nc) and the frame without them.
+
+**The band.** The grains of one packing whose centres lie at h_b ± Δh (Δh ≈ D/2: one row of grains,
+the row a frame lying at h_b touches) and farther than a clearance from the side walls, ordered by x.
+
+**Normalisation.** The cell stress σ^m = Σ^m / V^m of each grain is divided by the local continuum
+value at that grain's own (x, h), evaluated with its packing's own parameters
+(continuum.packing_tensors: γ(H − h) in Case 1, plus the strip load in Case 2), so that neither the
+gravity gradient across the band nor the packing-to-packing spread of γ and H (nor the footing's
+field) reads as correlation:
+
+    ratio_zz = σ_zz / σ^c_zz,   ratio_xx = σ_xx / σ^c_xx,   ratio_xz = σ_xz / P^c,  P^c = ½(σ^c_xx + σ^c_zz),
+
+and the residual u = ratio − σ^c/scale (σ^c_xz/P^c for xz, 1 for the normal components). For
+Σ_zz this is the issue's Σ_zz/(γ(H − h)V^c) (Σ = σ^m V^c). u is then centred on its mean pooled
+over the band of every packing (the field is taken as stationary along the band once normalised).
+
+**Correlation function.** Over the pairs (i, j) of grains of the same packing in the band whose
+horizontal distance r = |x_i − x_j| falls in a bin of width `bin_width` (in D) up to `max_distance`:
+
+    ρ(r) = Σ_pairs (u_i − ū)(u_j − ū) / (n_pairs · s²),   ū, s² the pooled mean and variance of u.
+
+Along the band's grain order, ρ_k is the same for the pairs (i, i + k) of x-neighbours (lags in
+grains, up to `max_lag`). Reported lengths, in D:
+
+* the **correlation length** ℓ and amplitude c of a fit ρ(r) = c exp(−r/ℓ) (scipy curve_fit, each
+  bin weighted by its pair count; c < 1 is the uncorrelated part of neighbouring cells);
+* the **integral scale** ℓ_I = ∫₀^{max_distance} ρ(r) dr (model-free; c ℓ for an exponential
+  kernel; negative lobes count).
+
+**Effective number of independent cells** under a frame of width L_f = 𝒩 D touching 𝒩 adjacent
+grains: the variance of the mean of 𝒩 values of a stationary sequence is s²/N_eff with
+
+    N_eff(𝒩) = 𝒩 / [1 + 2 Σ_{k=1}^{min(𝒩−1, max_lag)} (1 − k/𝒩) ρ_k]
+
+(lags beyond max_lag taken as 0). Its frame: the window mean of 𝒩 ratios, approximated by a Gamma
+law with the measured mean μ and variance s²/N_eff (shape κ = N_eff μ²/s²), gives the predicted
+CV₉₅ = F⁻¹_Γ(κ, 1/κ)(q) − 1: the Erlang law when the grains are independent exponentials
+(κ = 𝒩), larger when they are positively correlated (N_eff < 𝒩).
+
+**The frame measured.** A window of 𝒩 adjacent grains slides along each packing's band (every
+start position, never across packings); the window means of ratio_zz are the frame pressures over
+their mean; CV₉₅ = (p₉₅ − p̄)/p̄ of all windows pooled.
+
+**Errors.** Bootstrap (scipy.stats.bootstrap, percentile intervals at `level`) over resampling
+units: the packings when the band has at least `min_units` of them (an ensemble), else
+consecutive blocks of `block` grains of the band (one wide packing: the packing sample), a block
+being far longer than the correlation length. Sums over grains and pairs are additive over units,
+so a resample re-weights per-unit sums. A window belongs to the unit of its first grain, and for
+windows the blocks are max(block, 𝒩) grains long (so that one block's windows do not overlap the
+next block's). Fewer than `min_units` units: no interval (NaN), the estimate is still given.
+
+**Hypothesis (iii).** At each control point, over the ensemble's cells (one per packing: independent
+between packings), the Pearson correlation of a normal and a shear component (11–13 in the fixed
+principal frame, zz–xz in x–z axes) with its Fisher interval (scipy.stats.pearsonr), Spearman's ρ,
+and the correlation of the normal component with the shear's magnitude |Σ_s − E Σ_s|, which sees a
+dependence that leaves the sign-symmetric shear uncorrelated (a shear whose spread grows with the
+normal stress).
+"""
+import warnings
+
+import numpy as np
+from scipy import optimize, stats
+
+from . import application, continuum
+
+COMPONENTS = ("zz", "xx", "xz")
+INDEX = {"zz": (1, 1), "xx": (0, 0), "xz": (0, 1)}
+NORMAL_SHEAR_PAIRS = (("11", "13"), ("33", "13"), ("zz", "xz"), ("xx", "xz"))
+NAN = float("nan")
+
+
+# ---------------------------------------------------------------------------------------------- #
+# the band of one packing
+# ---------------------------------------------------------------------------------------------- #
+def scene_bands(measurement, mean_diameter, cfg):
+    """One band per distinct control-point height of a scene: [{"h", "half_height",
+    "wall_clearance", "points", "packing_sample"}]. A height that carries the scene's packing sample
+    takes the sample's band (its band_half_height and wall_clearance); another takes
+    cfg["band_half_height_D"] · D and cfg["wall_clearance"] (default: the profile's)."""
+    sample = measurement.get("packing_sample")
+    sample_h = measurement["points"][sample["point"]][1] if sample else None
+    clearance = cfg.get("wall_clearance", measurement.get("profile", {}).get("wall_clearance", 0.05))
+    bands = {}
+    for name, (_, h) in measurement["points"].items():
+        band = bands.setdefault(float(h), {"h": float(h), "half_height": cfg["band_half_height_D"] * mean_diameter,
+                                           "wall_clearance": float(clearance), "points": [], "packing_sample": False})
+        band["points"].append(name)
+        if sample and h == sample_h:
+            band.update(half_height=float(sample["band_half_height"]), wall_clearance=float(sample["wall_clearance"]),
+                        packing_sample=True)
+    return sorted(bands.values(), key=lambda b: b["h"])
+
+
+def band_mask(x, h, h_band, half_height, x_min, x_max, wall_clearance):
+    """Grains whose centre lies at h_band ± half_height, farther than wall_clearance from the walls."""
+    x, h = np.asarray(x, float), np.asarray(h, float)
+    return (np.abs(h - h_band) <= half_height) & (x - x_min > wall_clearance) & (x_max - x > wall_clearance)
+
+
+def normalise(stress, area, E):
+    """Ratios and residuals (module docstring) of grains with extensive stress (n, 2, 2) (J/m), cell
+    area (n,) (m²) and continuum tensor E (n, 2, 2) (Pa) at each grain. Returns ({c: ratio},
+    {c: residual}) over COMPONENTS."""
+    sigma = np.asarray(stress, float) / np.asarray(area, float)[:, None, None]
+    E = np.asarray(E, float)
+    scale = {"zz": E[:, 1, 1], "xx": E[:, 0, 0], "xz": 0.5 * (E[:, 0, 0] + E[:, 1, 1])}
+    ratio, residual = {}, {}
+    for c, (i, j) in INDEX.items():
+        ratio[c] = sigma[:, i, j] / scale[c]
+        residual[c] = ratio[c] - E[:, i, j] / scale[c]
+    return ratio, residual
+
+
+def packing_band(x, h, stress, area, params, a, load_level, h_band, half_height, box, wall_clearance):
+    """The band of one packing, x-sorted: {"x", "h", "ratio": {c}, "residual": {c}}; params: that
+    packing's continuum parameters (scalars over continuum.PARAMETERS)."""
+    sel = band_mask(x, h, h_band, half_height, box["x_min"], box["x_max"], wall_clearance)
+    order = np.argsort(np.asarray(x)[sel], kind="stable")
+    xs, hs = np.asarray(x)[sel][order], np.asarray(h)[sel][order]
+    n = len(xs)
+    E = continuum.packing_tensors(xs, hs, {k: np.full(n, v, float) for k, v in params.items()}, a, load_level)
+    ratio, residual = normalise(np.asarray(stress)[sel][order], np.asarray(area)[sel][order], E)
+    return {"x": xs, "h": hs, "ratio": ratio, "residual": residual}
+
+
+# ---------------------------------------------------------------------------------------------- #
+# resampling units
+# ---------------------------------------------------------------------------------------------- #
+def unit_ids(lengths, block, min_units):
+    """Resampling unit of every grain: (list of arrays, one per packing, and the number of units).
+    One unit per packing when at least min_units packings have grains; else consecutive blocks of
+    `block` grains along each packing's band (a last block shorter than half a block joins the one
+    before it)."""
+    lengths = [int(n) for n in lengths]
+    out, next_id = [], 0
+    by_packing = sum(n > 0 for n in lengths) >= min_units
+    for n in lengths:
+        if n == 0:
+            out.append(np.zeros(0, int))
+            continue
+        if by_packing:
+            ids = np.zeros(n, int)
+        else:
+            k = max(1, int(round(n / block)))
+            ids = np.minimum(np.arange(n) // block, k - 1)
+        out.append(ids + next_id)
+        next_id += int(ids.max()) + 1
+    return out, next_id
+
+
+def _bootstrap(statistic, n_units, n_resamples, level, seed):
+    """scipy.stats.bootstrap over unit indices (percentile intervals): (low, high, standard error)
+    of the vector statistic(counts per unit); NaN with fewer than 2 units."""
+    if n_units < 2 or n_resamples < 1:
+        return None
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        res = stats.bootstrap((np.arange(n_units),), lambda idx: statistic(np.bincount(idx.astype(int), minlength=n_units)),
+                              vectorized=False, n_resamples=n_resamples, confidence_level=level,
+                              method="percentile", rng=np.random.default_rng(seed))
+    return res.confidence_interval.low, res.confidence_interval.high, res.standard_error
+
+
+# ---------------------------------------------------------------------------------------------- #
+# pair sums, additive over units
+# ---------------------------------------------------------------------------------------------- #
+def pair_sums(bands, units, n_units, mean_diameter, bin_width, max_distance, max_lag):
+    """Per-unit sums over grains and pairs of the residuals of COMPONENTS (module docstring).
+    bands: list of packing_band dicts; units: unit_ids' arrays. Distances in D."""
+    C, B, K = len(COMPONENTS), int(np.ceil(max_distance / bin_width - 1e-9)), int(max_lag)
+    s = {"n": np.zeros(n_units), "su": np.zeros((C, n_units)), "suu": np.zeros((C, n_units)),
+         "np_r": np.zeros((n_units, B)), "sp_r": np.zeros((C, n_units, B)), "ss_r": np.zeros((C, n_units, B)),
+         "sd_r": np.zeros((n_units, B)),
+         "np_k": np.zeros((n_units, K)), "sp_k": np.zeros((C, n_units, K)), "ss_k": np.zeros((C, n_units, K)),
+         "sd_k": np.zeros((n_units, K))}
+    for band, uid in zip(bands, units):
+        x = band["x"] / mean_diameter
+        n = len(x)
+        if n == 0:
+            continue
+        u = np.stack([band["residual"][c] for c in COMPONENTS])
+        np.add.at(s["n"], uid, 1.0)
+        for ci in range(C):
+            np.add.at(s["su"][ci], uid, u[ci])
+            np.add.at(s["suu"][ci], uid, u[ci] ** 2)
+        for k in range(1, n):
+            dx = x[k:] - x[:-k]
+            if k > K and dx.min() >= max_distance:
+                break
+            prod, tot, left = u[:, :-k] * u[:, k:], u[:, :-k] + u[:, k:], uid[:-k]
+            near = dx < max_distance
+            if near.any():
+                b = np.minimum((dx[near] / bin_width).astype(int), B - 1)
+                np.add.at(s["np_r"], (left[near], b), 1.0)
+                np.add.at(s["sd_r"], (left[near], b), dx[near])
+                for ci in range(C):
+                    np.add.at(s["sp_r"][ci], (left[near], b), prod[ci, near])
+                    np.add.at(s["ss_r"][ci], (left[near], b), tot[ci, near])
+            if k <= K:
+                np.add.at(s["np_k"][:, k - 1], left, 1.0)
+                np.add.at(s["sd_k"][:, k - 1], left, dx)
+                for ci in range(C):
+                    np.add.at(s["sp_k"][ci, :, k - 1], left, prod[ci])
+                    np.add.at(s["ss_k"][ci, :, k - 1], left, tot[ci])
+    return s
+
+
+def correlations(s, w=None):
+    """(ρ(r) (C, B), ρ_k (C, K), mean (C,), variance (C,), pairs per bin (B,), pairs per lag (K,))
+    from per-unit sums s (pair_sums), each unit counted w times (default once)."""
+    w = np.ones(len(s["n"])) if w is None else np.asarray(w, float)
+    n = w @ s["n"]
+    with np.errstate(all="ignore"):
+        m = (s["su"] @ w) / n
+        v = (s["suu"] @ w) / n - m ** 2
+        out = []
+        for tag in ("r", "k"):
+            npairs = w @ s[f"np_{tag}"]
+            sp = np.einsum("u,cub->cb", w, s[f"sp_{tag}"])
+            ss = np.einsum("u,cub->cb", w, s[f"ss_{tag}"])
+            num = sp - m[:, None] * ss + npairs[None, :] * m[:, None] ** 2
+            out.append(np.where(npairs > 0, num / (npairs[None, :] * v[:, None]), np.nan))
+    return out[0], out[1], m, v, w @ s["np_r"], w @ s["np_k"]
+
+
+MIN_PAIRS = 20          # a distance bin with fewer pairs is reported but not fitted
+
+
+def exponential_fit(r, rho, npairs, max_distance):
+    """(c, ℓ) of ρ(r) = c exp(−r/ℓ) fitted by weighted least squares (weights ∝ pair counts) over the
+    bins with at least MIN_PAIRS pairs; c in [0, 1] (the decay of a positive short-range
+    correlation: a negative lobe drives c to 0, where ℓ means nothing), ℓ in (0.02, max_distance);
+    NaN when fewer than 3 bins can be fitted."""
+    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)
+    if good.sum() < 3:
+        return NAN, NAN
+    r, rho, sig = r[good], rho[good], 1.0 / np.sqrt(npairs[good])
+    start = (float(np.clip(rho[0], 0.01, 0.99)), 1.0)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            (c, ell), _ = optimize.curve_fit(lambda t, c, ell: c * np.exp(-t / ell), r, rho, p0=start, sigma=sig,
+                                             bounds=([0.0, 0.02], [1.0, max_distance]))
+    except (RuntimeError, ValueError):
+        return NAN, NAN
+    return float(c), float(ell)
+
+
+def zero_crossing(r, rho, npairs):
+    """First distance where ρ(r) reaches 0 (linear between bin centres with at least MIN_PAIRS
+    pairs); 0 when the first such bin is already ≤ 0, NaN when ρ stays positive."""
+    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)
+    r, rho = r[good], rho[good]
+    if len(r) == 0:
+        return NAN
+    below = np.flatnonzero(rho <= 0)
+    if len(below) == 0:
+        return NAN
+    i = below[0]
+    if i == 0:
+        return 0.0
+    return float(r[i - 1] + (r[i] - r[i - 1]) * rho[i - 1] / (rho[i - 1] - rho[i]))
+
+
+def variance_inflation(rho_k, n_values):
+    """f(𝒩) = 1 + 2 Σ_{k<𝒩, k≤K} (1 − k/𝒩) ρ_k: the variance of the mean of 𝒩 adjacent values over
+    s²/𝒩 (NaN lags count as 0). N_eff = 𝒩/f; f ≤ 0 (an estimate, when strong anticorrelation
+    cancels the variance) means a variance below what the lags resolve."""
+    rho_k = np.nan_to_num(np.asarray(rho_k, float))
+    k = np.arange(1, len(rho_k) + 1)
+    return np.array([1.0 + 2.0 * np.sum((1.0 - k[k < n] / n) * rho_k[k < n]) for n in np.asarray(n_values, float)])
+
+
+def n_effective(rho_k, n_values):
+    """N_eff(𝒩) = 𝒩 / f(𝒩) (variance_inflation); inf where f ≤ 0."""
+    f = variance_inflation(rho_k, n_values)
+    with np.errstate(divide="ignore"):
+        return np.where(f > 0, np.asarray(n_values, float) / f, np.inf)
+
+
+def gamma_cv(mean, variance, n, f, q=0.95):
+    """CV_q of a Gamma law with the window mean's mean and variance f·variance/𝒩; 0 where f ≤ 0."""
+    n, f = np.asarray(n, float), np.asarray(f, float)
+    with np.errstate(all="ignore"):
+        kappa = n * mean ** 2 / (f * variance)
+        cv = stats.gamma.ppf(q, kappa, scale=1.0 / kappa) - 1.0
+    return np.where(f <= 0, 0.0, np.where(np.isfinite(kappa) & (kappa > 0), cv, np.nan))
+
+
+def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, seed=0):
+    """Correlation function, lengths, N_eff and the N_eff-predicted frame of the bands of one scene
+    (list of packing_band dicts) with their bootstrap intervals. cfg: analysis.correlation."""
+    units, n_units = unit_ids([len(b["x"]) for b in bands], cfg["block_grains"], cfg["min_units"])
+    bw, rmax, K = cfg["bin_width_D"], cfg["max_distance_D"], cfg["max_lag"]
+    s = pair_sums(bands, units, n_units, mean_diameter, bw, rmax, K)
+    B = s["np_r"].shape[1]
+    centres = (np.arange(B) + 0.5) * bw
+    n_values = np.asarray(n_values, int)
+    zz = COMPONENTS.index("zz")
+
+    def summarise(w):
+        rho_r, rho_k, m, v, np_r, _ = correlations(s, w)
+        fits = np.array([exponential_fit(centres, rho_r[c], np_r, rmax) for c in range(len(COMPONENTS))])
+        r0 = np.array([zero_crossing(centres, rho_r[c], np_r) for c in range(len(COMPONENTS))])
+        integral = np.nansum(rho_r, axis=1) * bw
+        f = np.stack([variance_inflation(rho_k[c], n_values) for c in range(len(COMPONENTS))])
+        pred = gamma_cv(1.0 + m[zz], v[zz], n_values, f[zz], q)          # ratio_zz = 1 + residual_zz
+        return rho_r, rho_k, fits, r0, integral, f, pred, m, v
+
+    parts = summarise(None)
+    shapes = [np.shape(p) for p in parts]
+    flat = lambda w: np.concatenate([np.ravel(p) for p in summarise(w)])   # noqa: E731
+    boot = _bootstrap(flat, n_units, cfg["bootstrap"], level, seed) if n_units >= cfg["min_units"] else None
+
+    def unflat(v):
+        out, i = [], 0
+        for sh in shapes:
+            size = int(np.prod(sh))
+            out.append(np.reshape(v[i:i + size], sh))
+            i += size
+        return out
+
+    lo, hi, se = (unflat(b) for b in boot) if boot else ([np.full(sh, np.nan) for sh in shapes],) * 3
+    rho_r, rho_k, fits, r0, integral, f, pred, m, v = parts
+    with np.errstate(all="ignore"):
+        mean_r = np.where(s["np_r"].sum(0) > 0, s["sd_r"].sum(0) / s["np_r"].sum(0), np.nan)
+        mean_k = np.where(s["np_k"].sum(0) > 0, s["sd_k"].sum(0) / s["np_k"].sum(0), np.nan)
+    n_grains = int(s["n"].sum())
+    out = {"n_packings": int(sum(len(b["x"]) > 0 for b in bands)), "n_grains": n_grains,
+           "grains_per_packing": [int(len(b["x"])) for b in bands if len(b["x"])],
+           "n_units": int(n_units), "resampling": _resampling_words(bands, cfg),
+           "grains_per_D": _line_density(bands, mean_diameter),
+           "r_D": centres.tolist(), "r_mean_D": mean_r.tolist(), "pairs_r": s["np_r"].sum(0).astype(int).tolist(),
+           "lag": list(range(1, K + 1)), "lag_mean_distance_D": mean_k.tolist(),
+           "pairs_lag": s["np_k"].sum(0).astype(int).tolist(), "n_values": n_values.tolist(), "components": {}}
+    for c, name in enumerate(COMPONENTS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            deff = n_grains * se[7][c] ** 2 / v[c]
+            n_eff_ci = [np.where(hi[5][c] > 0, n_values / hi[5][c], np.inf).tolist(),
+                        np.where(lo[5][c] > 0, n_values / lo[5][c], np.inf).tolist()]
+        entry = {"mean_residual": float(m[c]), "mean_residual_se": float(se[7][c]), "variance": float(v[c]),
+                 "design_effect": float(deff),
+                 "rho_r": rho_r[c].tolist(), "rho_r_ci": [lo[0][c].tolist(), hi[0][c].tolist()],
+                 "rho_r_se": se[0][c].tolist(),
+                 "rho_lag": rho_k[c].tolist(), "rho_lag_ci": [lo[1][c].tolist(), hi[1][c].tolist()],
+                 "rho_lag_se": se[1][c].tolist(),
+                 "amplitude": float(fits[c, 0]), "amplitude_ci": [float(lo[2][c, 0]), float(hi[2][c, 0])],
+                 "length_D": float(fits[c, 1]), "length_ci_D": [float(lo[2][c, 1]), float(hi[2][c, 1])],
+                 "length_se_D": float(se[2][c, 1]),
+                 "zero_crossing_D": float(r0[c]), "zero_crossing_ci_D": [float(lo[3][c]), float(hi[3][c])],
+                 "integral_scale_D": float(integral[c]), "integral_scale_ci_D": [float(lo[4][c]), float(hi[4][c])],
+                 "integral_scale_se_D": float(se[4][c]),
+                 "inflation": f[c].tolist(), "inflation_ci": [lo[5][c].tolist(), hi[5][c].tolist()],
+                 "n_eff": n_effective(rho_k[c], n_values).tolist(), "n_eff_ci": n_eff_ci}
+        entry["white_noise_chi2"], entry["white_noise_pvalue"] = white_noise_test(rho_r[c], se[0][c])
+        entry["correlated"] = bool(entry["white_noise_pvalue"] < 1.0 - level)
+        out["components"][name] = entry
+    out["predicted_cv95"] = pred.tolist()
+    out["predicted_cv95_ci"] = [lo[6].tolist(), hi[6].tolist()]
+    return out
+
+
+def white_noise_test(rho, se):
+    """(χ², p): Σ_b (ρ_b / se_b)² over the bins with a bootstrap standard error, against χ² with
+    that many degrees of freedom (the bins of an uncorrelated field are nearly independent);
+    NaN without standard errors."""
+    rho, se = np.asarray(rho, float), np.asarray(se, float)
+    good = np.isfinite(rho) & np.isfinite(se) & (se > 0)
+    if not good.any():
+        return NAN, NAN
+    chi2 = float(np.sum((rho[good] / se[good]) ** 2))
+    return chi2, float(stats.chi2.sf(chi2, int(good.sum())))
+
+
+def _line_density(bands, mean_diameter):
+    """Grains of the band per D of its length (pooled over packings)."""
+    n = sum(len(b["x"]) for b in bands)
+    length = sum(float(b["x"][-1] - b["x"][0]) for b in bands if len(b["x"]) > 1)
+    return n / (length / mean_diameter) if length > 0 else NAN
+
+
+def _resampling_words(bands, cfg):
+    if sum(len(b["x"]) > 0 for b in bands) >= cfg["min_units"]:
+        return "packings"
+    return f"blocks of {cfg['block_grains']} grains (fewer than {cfg['min_units']} packings)"
+
+
+# ---------------------------------------------------------------------------------------------- #
+# the frame: sliding windows of adjacent grains
+# ---------------------------------------------------------------------------------------------- #
+def window_means(values, n):
+    """Means of every window of n adjacent values of one band (len − n + 1 of them)."""
+    v = np.asarray(values, float)
+    if len(v) < n:
+        return np.zeros(0)
+    c = np.concatenate([[0.0], np.cumsum(v)])
+    return (c[n:] - c[:-n]) / n
+
+
+def cv_quantile(p, q=0.95):
+    """CV_q = (p_q − p̄)/p̄ of frame pressures p."""
+    p = np.asarray(p, float)
+    if len(p) == 0:
+        return NAN
+    mean = p.mean()
+    return float((np.quantile(p, q) - mean) / mean)
+
+
+def min_disjoint_windows(q=0.95):
+    """Fewest non-overlapping windows for a measured p_q: 1/(1 − q) (20 for p₉₅). With fewer, the
+    overlapping windows hold fewer independent frames than one beyond p_q, and their quantile is
+    biased low (on independent grains: 0.04 for 2.8 disjoint windows of 100 against 0.09)."""
+    return int(np.ceil(1.0 / (1.0 - q) - 1e-9))
+
+
+def measured_frame(ratios, n, cfg, q=0.95, level=0.95, seed=0):
+    """CV_q of the sliding-window means of n adjacent grains over every band (list of x-sorted
+    ratio arrays, one per packing) with its bootstrap interval (units: packings, or blocks of
+    max(block, n) grains; module docstring). `enough_windows` is false, and no interval is given,
+    below min_disjoint_windows(q) non-overlapping windows: the value is then only indicative."""
+    windows = [window_means(r, n) for r in ratios]
+    units, n_units = unit_ids([len(w) for w in windows], max(cfg["block_grains"], n), cfg["min_units"])
+    allw = np.concatenate(windows) if windows else np.zeros(0)
+    alluid = np.concatenate(units) if units else np.zeros(0, int)
+    out = {"N": int(n), "n_windows": int(len(allw)), "n_units": int(n_units),
+           "n_disjoint_windows": int(sum(len(r) // n for r in ratios)),
+           "cv95_windows": cv_quantile(allw, q), "cv95_windows_ci": [NAN, NAN], "cv95_windows_se": NAN,
+           "cv_windows": float(np.std(allw, ddof=1) / np.mean(allw)) if len(allw) > 1 else NAN}
+    out["enough_windows"] = bool(out["n_disjoint_windows"] >= min_disjoint_windows(q))
+    if n_units >= cfg["min_units"] and out["enough_windows"]:
+        order = np.argsort(alluid, kind="stable")
+        groups = np.split(allw[order], np.cumsum(np.bincount(alluid, minlength=n_units))[:-1])
+
+        def stat(w):
+            return np.array([cv_quantile(np.concatenate([np.repeat(g, k) for g, k in zip(groups, w) if k]), q)])
+
+        boot = _bootstrap(stat, n_units, cfg["bootstrap"], level, seed)
+        if boot:
+            out["cv95_windows_ci"] = [float(boot[0][0]), float(boot[1][0])]
+            out["cv95_windows_se"] = float(boot[2][0])
+    return out
+
+
+def frame_table(bands, corr, cfg, app_cfg, level=0.95, seed=0):
+    """One row per 𝒩 of app_cfg["n_values"]: Erlang, independent draws from the band's own
+    marginal of ratio_zz (application's Monte Carlo), the measured sliding windows, and the N_eff
+    prediction (band_correlation's `corr`), each with its interval."""
+    q, trials = app_cfg["quantile"], app_cfg["trials"]
+    ratios = [b["ratio"]["zz"] for b in bands]
+    pooled = np.concatenate(ratios) if ratios else np.zeros(0)
+    zz = corr["components"]["zz"]
+    var = float(np.var(pooled)) if len(pooled) else NAN
+    rows = []
+    for i, n in enumerate(int(v) for v in corr["n_values"]):
+        row = {"N": n, "cv95_erlang": float(application.erlang_cv95(n, q))}
+        if len(pooled):
+            rng = np.random.default_rng([seed, 2, i])
+            mc = application.cv95_monte_carlo(application.frame_pressures(application.empirical_sampler(pooled), n,
+                                                                          trials, rng), q, level)
+            row.update({"cv95_independent": mc["cv95"], "cv95_independent_ci": mc["cv95_ci"],
+                        "cv95_independent_se": mc["cv95_se"]})
+        else:
+            row.update({"cv95_independent": NAN, "cv95_independent_ci": [NAN, NAN], "cv95_independent_se": NAN})
+        row.update(measured_frame(ratios, n, cfg, q, level, seed + 7919 * (i + 1)))
+        with np.errstate(all="ignore"):
+            row["n_eff_windows"] = float(var / (row["cv_windows"] * np.mean(pooled)) ** 2) if len(pooled) else NAN
+        row.update({"inflation": zz["inflation"][i], "inflation_ci": [zz["inflation_ci"][0][i], zz["inflation_ci"][1][i]],
+                    "n_eff": zz["n_eff"][i], "n_eff_ci": [zz["n_eff_ci"][0][i], zz["n_eff_ci"][1][i]],
+                    "cv95_predicted": corr["predicted_cv95"][i],
+                    "cv95_predicted_ci": [corr["predicted_cv95_ci"][0][i], corr["predicted_cv95_ci"][1][i]]})
+        rows.append(row)
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------- #
+# hypothesis (iii): normal and shear components at a point
+# ---------------------------------------------------------------------------------------------- #
+def normal_shear(T, theta, expected, level=0.95, n_resamples=1000, seed=0):
+    """Correlations between a normal and a shear component of the sample tensors T (n, 2, 2) at
+    one point, frame θ (the analysis' fixed frame); expected: {component: expected ensemble mean}
+    (the shear's centre for its magnitude). One entry per NORMAL_SHEAR_PAIRS."""
+    comps = continuum.components(np.asarray(T, float), theta)
+    alpha = 1.0 - level
+    out = {}
+    for normal, shear in NORMAL_SHEAR_PAIRS:
+        a, b = comps[normal], comps[shear]
+        good = np.isfinite(a) & np.isfinite(b)
+        a, b = a[good], b[good]
+        n = int(len(a))
+        entry = {"normal": normal, "shear": shear, "n": n}
+        keys = ("pearson", "pearson_ci", "pearson_pvalue", "spearman", "spearman_ci", "spearman_pvalue",
+                "pearson_abs", "pearson_abs_ci", "pearson_abs_pvalue")
+        entry.update({k: ([NAN, NAN] if k.endswith("_ci") else NAN) for k in keys})
+        if n >= 4 and np.std(a) > 0 and np.std(b) > 0:
+            mag = np.abs(b - expected.get(shear, 0.0))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                pr = stats.pearsonr(a, b)
+                ci = pr.confidence_interval(level)
+                entry.update(pearson=float(pr.statistic), pearson_ci=[float(ci.low), float(ci.high)],
+                             pearson_pvalue=float(pr.pvalue))
+                sp = stats.spearmanr(a, b)
+                entry.update(spearman=float(sp.statistic), spearman_pvalue=float(sp.pvalue))
+                if n >= 8 and n_resamples > 0:
+                    res = stats.bootstrap((a, b), lambda u, v: stats.spearmanr(u, v).statistic, paired=True,
+                                          vectorized=False, n_resamples=n_resamples, confidence_level=level,
+                                          method="percentile", rng=np.random.default_rng(seed))
+                    entry["spearman_ci"] = [float(res.confidence_interval.low), float(res.confidence_interval.high)]
+                if np.std(mag) > 0:
+                    pa = stats.pearsonr(a, mag)
+                    ci = pa.confidence_interval(level)
+                    entry.update(pearson_abs=float(pa.statistic), pearson_abs_ci=[float(ci.low), float(ci.high)],
+                                 pearson_abs_pvalue=float(pa.pvalue))
+            entry["independent"] = bool(entry["pearson_pvalue"] >= alpha and entry["spearman_pvalue"] >= alpha
+                                        and not entry["pearson_abs_pvalue"] < alpha)
+        else:
+            entry["independent"] = None
+        out[f"{normal}-{shear}"] = entry
+    return out
