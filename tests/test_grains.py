@@ -135,3 +135,28 @@ def test_writer_memory_does_not_grow_with_the_runs(tmp_path):
     with netCDF4.Dataset(tmp_path / "g.nc") as nc:
         assert nc.dimensions["grain"].size == 400 * 5000
 
+
+def test_smoke_correlation_and_the_study_tables(smoke_run):
+    """The workflow made every scene's correlation.json and the study's independence tables; the
+    packing scene's band is exactly its packing sample (ensemble.nc's sample grains)."""
+    import pandas as pd
+    workdir, _ = smoke_run
+    results = workdir / "results" / "smoke"
+    for scene in ("case1", "case2", "packing"):
+        res = json.loads((results / scene / "correlation.json").read_text())
+        assert [b["h"] for b in res["bands"]] == sorted({xy[1] for xy in smoke_config()["scenes"][scene]
+                                                         ["measurement"]["points"].values()})
+        assert res["bands"][0]["correlation"]["n_grains"] > 0
+    res = json.loads((results / "packing" / "correlation.json").read_text())
+    ens = xr.open_dataset(results / "packing" / "ensemble.nc")
+    band = res["bands"][0]
+    assert band["packing_sample"] and band["correlation"]["n_grains"] == ens.sizes["sample"]
+    tables = {name: pd.read_csv(results / "tables" / f"{name}.csv")
+              for name in ("correlation", "normal_shear", "frame", "packing_sample")}
+    assert set(tables["correlation"]["scene"]) == {"case1", "case2", "packing"}
+    assert {"length_D", "integral_scale_D", "n_eff_100", "white_noise_pvalue"} <= set(tables["correlation"])
+    assert {"cv95_erlang", "cv95_independent", "cv95_windows", "cv95_predicted"} <= set(tables["frame"])
+    assert {"11-13", "zz-xz"} <= set(tables["normal_shear"]["pair"])
+    assert set(tables["packing_sample"]["component"]) == {"zz", "xx", "xz"}
+    for name in ("correlation", "frame"):
+        assert (results / "figures" / f"{name}.png").stat().st_size > 10_000

@@ -11,7 +11,7 @@ CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 def test_chromium_and_chromedriver_are_installed():
     assert CHROMIUM and CHROMEDRIVER, "Debian's chromium and chromium-driver are needed (tools/install.sh test)"
 
-CATEGORIES = ("Case 1", "Case 2", "Application", "Numerics")
+CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics")
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 # Every grain of every packing (issue 16): run files → <scene>/grains.nc; the spatial correlation of
 # the cell stress along the bands at the control heights and the buried frame as sliding windows
-# (<scene>/correlation.json).
+# (<scene>/correlation.json); the study's independence tables and figures.
 
 
 include: "grains_common.smk"
@@ -44,3 +44,67 @@ rule correlate_scene:
     threads: 1
     script:
         "../scripts/correlate_scene.py"
+
+
+rule independence:
+    input:
+        correlations=expand(study_path("{scene}/correlation.json"), scene=GRAIN_SCENES),
+        ensembles=all_ensembles(),
+        analyses=expand(study_path("{scene}/analysis.json"), scene=SCENES),
+    output:
+        json=study_path("independence.json"),
+        correlation=report(
+            study_path("tables/correlation.csv"),
+            caption="../report/correlation_table.rst",
+            category="Independence",
+            labels={"table": "correlation lengths"},
+        ),
+        normal_shear=report(
+            study_path("tables/normal_shear.csv"),
+            caption="../report/normal_shear.rst",
+            category="Independence",
+            labels={"table": "normal-shear correlation (iii)"},
+        ),
+        frame=report(
+            study_path("tables/frame.csv"),
+            caption="../report/frame_table.rst",
+            category="Application",
+            labels={"table": "measured frame CV95 against N"},
+        ),
+        packing_sample=report(
+            study_path("tables/packing_sample.csv"),
+            caption="../report/packing_sample.rst",
+            category="Independence",
+            labels={"table": "packing sample against the ensemble"},
+        ),
+    log:
+        study_path("logs/independence.log"),
+    params:
+        analysis=config["analysis"],
+        scenes=SCENES,
+    threads: 1
+    script:
+        "../scripts/independence.py"
+
+
+rule plot_independence:
+    input:
+        json=study_path("independence.json"),
+    output:
+        correlation=report(
+            study_path("figures/correlation.png"),
+            caption="../report/correlation.rst",
+            category="Independence",
+            labels={"figure": "correlation against distance"},
+        ),
+        frame=report(
+            study_path("figures/frame.png"),
+            caption="../report/frame.rst",
+            category="Application",
+            labels={"figure": "measured frame CV95 against N"},
+        ),
+    log:
+        study_path("logs/plot_independence.log"),
+    threads: 1
+    script:
+        "../scripts/plot_independence.py"

@@ -24,5 +24,10 @@ def grains_runtime(wildcards):
 
 def grains_targets():
     """Every output of this file, for rule all."""
-    return [study_path(f"{scene}/{name}") for scene in GRAIN_SCENES
-            for name in ("grains.nc", "correlation.json", "tables/correlogram.csv")]
+    per_scene = [study_path(f"{scene}/{name}") for scene in GRAIN_SCENES
+                 for name in ("grains.nc", "correlation.json", "tables/correlogram.csv")]
+    return per_scene + [study_path(f"tables/{name}.csv") for name in INDEPENDENCE_TABLES] + [
+        study_path("independence.json"), study_path("figures/correlation.png"), study_path("figures/frame.png")]
+
+
+INDEPENDENCE_TABLES = ("correlation", "normal_shear", "frame", "packing_sample")

@@ -1,0 +1,43 @@
+"""Rule independence: the scenes' correlation.json, ensemble.nc and analysis.json → the study's
+independence tables (correlation lengths and N_eff, hypothesis iii, the measured frame, the packing
+sample against the ensemble) and independence.json for the figures (granular/independence.py)."""
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import xarray as xr
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from granular import independence  # noqa: E402
+from granular.smk import start, write_json  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = start(sm)
+cfg = sm.params.analysis
+
+
+def load(path):
+    with open(path) as f:
+        return independence.none_to_nan(json.load(f))
+
+
+corr = {res["scene"]: res for res in map(load, sm.input.correlations)}
+results = {res["scene"]: res for res in map(load, sm.input.analyses)}
+measurements = {}
+normal_shear = []
+for scene, path in zip(sm.params.scenes, sm.input.ensembles):
+    with xr.open_dataset(path) as ds:
+        ds.load()
+    measurements[scene] = json.loads(ds.attrs.get("measurement_config", "{}"))
+    normal_shear += independence.normal_shear_rows(scene, ds, results[scene], cfg["level"],
+                                                   cfg["correlation"]["bootstrap"], int(cfg["seed"]))
+tables = {"correlation": independence.correlation_rows(corr), "normal_shear": normal_shear,
+          "frame": independence.frame_rows(corr),
+          "packing_sample": independence.packing_sample_rows(results, corr, measurements)}
+EMPTY = {"correlation": "no scene writes grains.nc (gather.grains: false)", "frame": "no scene writes grains.nc",
+         "normal_shear": "no analysed point", "packing_sample": "no scene with a packing sample (and grains.nc)"}
+for name, rows in tables.items():
+    pd.DataFrame(rows or [{"note": EMPTY[name]}]).to_csv(getattr(sm.output, name), index=False)
+    log.info("%s: %d rows", name, len(rows))
+write_json({"scenes": corr, **tables}, sm.output.json)
