@@ -26,26 +26,36 @@ horizontal distance r = |x_i − x_j| falls in a bin of width `bin_width` (in D)
     ρ(r) = Σ_pairs (u_i − ū)(u_j − ū) / (n_pairs · s²),   ū, s² the pooled mean and variance of u.
 
 Along the band's grain order, ρ_k is the same for the pairs (i, i + k) of x-neighbours (lags in
-grains, up to `max_lag`). Reported lengths, in D:
+grains, up to `max_lag`). Reported, in D:
 
-* the **correlation length** ℓ and amplitude c of a fit ρ(r) = c exp(−r/ℓ) (scipy curve_fit, each
-  bin weighted by its pair count; c < 1 is the uncorrelated part of neighbouring cells);
+* the **correlation length** ℓ and amplitude c of a fit ρ(r) = c exp(−r/ℓ), c in [0, 1] (scipy
+  curve_fit over the bins with at least MIN_PAIRS pairs, each weighted by its pair count; c < 1 is
+  the uncorrelated part of neighbouring cells; c → 0, where ℓ means nothing, when ρ turns negative
+  right after the first bins);
+* the **zero crossing** r₀, where ρ(r) first reaches 0;
 * the **integral scale** ℓ_I = ∫₀^{max_distance} ρ(r) dr (model-free; c ℓ for an exponential
-  kernel; negative lobes count).
+  kernel; negative lobes count);
+* a **white-noise test**: χ² = Σ_b (ρ_b / SE_b)² over the bins against χ² with as many degrees of
+  freedom ("correlated" when p < 1 − level).
 
 **Effective number of independent cells** under a frame of width L_f = 𝒩 D touching 𝒩 adjacent
-grains: the variance of the mean of 𝒩 values of a stationary sequence is s²/N_eff with
+grains: the variance of the mean of 𝒩 values of a stationary sequence is f(𝒩)·s²/𝒩 = s²/N_eff with
+the variance inflation
 
-    N_eff(𝒩) = 𝒩 / [1 + 2 Σ_{k=1}^{min(𝒩−1, max_lag)} (1 − k/𝒩) ρ_k]
+    f(𝒩) = 1 + 2 Σ_{k=1}^{min(𝒩−1, max_lag)} (1 − k/𝒩) ρ_k,   N_eff = 𝒩/f
 
-(lags beyond max_lag taken as 0). Its frame: the window mean of 𝒩 ratios, approximated by a Gamma
-law with the measured mean μ and variance s²/N_eff (shape κ = N_eff μ²/s²), gives the predicted
-CV₉₅ = F⁻¹_Γ(κ, 1/κ)(q) − 1: the Erlang law when the grains are independent exponentials
-(κ = 𝒩), larger when they are positively correlated (N_eff < 𝒩).
+(lags beyond max_lag taken as 0; an estimated f ≤ 0, from anticorrelation, means a variance below
+what the lags resolve: N_eff = ∞). Its frame: the window mean of 𝒩 ratios, approximated by a Gamma
+law with the measured mean μ and variance f s²/𝒩 (shape κ = 𝒩 μ²/(f s²)), gives the predicted
+CV₉₅ = F⁻¹_Γ(κ, 1/κ)(q) − 1 (0 where f ≤ 0): the Erlang law when the grains are independent
+exponentials (κ = 𝒩), larger when they are positively correlated (N_eff < 𝒩). The **design effect**
+of the band's mean, deff = n SE²(ū)/s² from the bootstrap, is the same factor for the whole band.
 
 **The frame measured.** A window of 𝒩 adjacent grains slides along each packing's band (every
 start position, never across packings); the window means of ratio_zz are the frame pressures over
-their mean; CV₉₅ = (p₉₅ − p̄)/p̄ of all windows pooled.
+their mean; CV₉₅ = (p₉₅ − p̄)/p̄ of all windows pooled, and N_eff measured on the windows,
+s²/Var(window mean). Below 1/(1 − q) non-overlapping windows (20 for p₉₅) the quantile is only
+indicative (biased low) and gets no interval.
 
 **Errors.** Bootstrap (scipy.stats.bootstrap, percentile intervals at `level`) over resampling
 units: the packings when the band has at least `min_units` of them (an ensemble), else
@@ -272,7 +282,10 @@ def variance_inflation(rho_k, n_values):
     """f(𝒩) = 1 + 2 Σ_{k<𝒩, k≤K} (1 − k/𝒩) ρ_k: the variance of the mean of 𝒩 adjacent values over
     s²/𝒩 (NaN lags count as 0). N_eff = 𝒩/f; f ≤ 0 (an estimate, when strong anticorrelation
     cancels the variance) means a variance below what the lags resolve."""
-    rho_k = np.nan_to_num(np.asarray(rho_k, float))
+    rho_k = np.asarray(rho_k, float)
+    if not np.isfinite(rho_k).any():
+        return np.full(len(n_values), np.nan)       # no pairs at all: nothing measured
+    rho_k = np.nan_to_num(rho_k)
     k = np.arange(1, len(rho_k) + 1)
     return np.array([1.0 + 2.0 * np.sum((1.0 - k[k < n] / n) * rho_k[k < n]) for n in np.asarray(n_values, float)])
 
@@ -280,8 +293,8 @@ def variance_inflation(rho_k, n_values):
 def n_effective(rho_k, n_values):
     """N_eff(𝒩) = 𝒩 / f(𝒩) (variance_inflation); inf where f ≤ 0."""
     f = variance_inflation(rho_k, n_values)
-    with np.errstate(divide="ignore"):
-        return np.where(f > 0, np.asarray(n_values, float) / f, np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.isnan(f), np.nan, np.where(f > 0, np.asarray(n_values, float) / f, np.inf))
 
 
 def gamma_cv(mean, variance, n, f, q=0.95):
@@ -342,8 +355,8 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
     for c, name in enumerate(COMPONENTS):
         with np.errstate(divide="ignore", invalid="ignore"):
             deff = n_grains * se[7][c] ** 2 / v[c]
-            n_eff_ci = [np.where(hi[5][c] > 0, n_values / hi[5][c], np.inf).tolist(),
-                        np.where(lo[5][c] > 0, n_values / lo[5][c], np.inf).tolist()]
+            n_eff_ci = [np.where(np.isnan(b), np.nan, np.where(b > 0, n_values / b, np.inf)).tolist()
+                        for b in (hi[5][c], lo[5][c])]
         entry = {"mean_residual": float(m[c]), "mean_residual_se": float(se[7][c]), "variance": float(v[c]),
                  "design_effect": float(deff),
                  "rho_r": rho_r[c].tolist(), "rho_r_ci": [lo[0][c].tolist(), hi[0][c].tolist()],
