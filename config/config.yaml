@@ -1,4 +1,5 @@
-# Default workstation ensemble: both cases of ../shared/BRIEF.md at the brief's geometry and N.
+# Default workstation ensemble: both cases of ../shared/BRIEF.md at the brief's geometry and N, and a
+# Case 1 packing sample 3 m wide (the brief's is 10 m: config/paper.yaml).
 # Every scene has three parts:
 #   seeds:       which packings to make (first, count)
 #   simulation:  everything the YADE scene reads (schema: workflow/schemas/simulation.schema.yaml)
@@ -49,3 +50,17 @@ scenes:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
       mirror: true
+  packing:
+    case: 1
+    seeds: {first: 1, count: 1}   # one packing: L = 3 m, N = 15 000 took 350 CPU-s here (README)
+    runtime_minutes: 40           # its time limit and priority: it starts before the short case1 packings
+    simulation:
+      <<: *grains
+      n_particles: 15000      # 3 x the N of case1 in a 3 x wider box: the same depth (H = 0.485 m measured)
+      box_width: 3.0          # L [m]: a band of ~280 grains at h_O (the brief's packing sample is 10 m)
+      deposition:
+        friction_deg: 30.0
+    measurement:
+      control_volume: 2.5e-5
+      points: {O: [0.0, 0.10]}
+      packing_sample: {point: O, band_half_height: 0.005, wall_clearance: 0.2}

@@ -15,7 +15,7 @@ ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 # and 5324 and the one packing sample; the workstation default); every config is also checked
 # against its own YAML's seed counts.
 SEEDS = {"paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1},
-         "config.yaml": {"case1": 16, "case2": 1}}
+         "config.yaml": {"case1": 16, "case2": 1, "packing": 1}}
 
 
 def seeds_in_yaml(name):
