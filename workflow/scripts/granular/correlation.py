@@ -447,11 +447,8 @@ def measured_frame(ratios, n, cfg, q=0.95, level=0.95, seed=0):
            "cv_windows": float(np.std(allw, ddof=1) / np.mean(allw)) if len(allw) > 1 else NAN}
     out["enough_windows"] = bool(out["n_disjoint_windows"] >= min_disjoint_windows(q))
     if n_units >= cfg["min_units"] and out["enough_windows"]:
-        order = np.argsort(alluid, kind="stable")
-        groups = np.split(allw[order], np.cumsum(np.bincount(alluid, minlength=n_units))[:-1])
-
-        def stat(w):
-            return np.array([cv_quantile(np.concatenate([np.repeat(g, k) for g, k in zip(groups, w) if k]), q)])
+        def stat(w):                 # every window of a unit drawn k times counts k times
+            return np.array([cv_quantile(np.repeat(allw, w[alluid]), q)])
 
         boot = _bootstrap(stat, n_units, cfg["bootstrap"], level, seed)
         if boot:
