@@ -128,7 +128,8 @@ def study_path(path):
 # results/<scene>/ and the study's files. None of these paths exists in the layout of studies,
 # where results/ holds only study folders.
 OLD_LAYOUT_FILES = ("*/runs/*.npz", "*/extract/*.json", "*/ensemble.nc", "*/scene.json", "summary.json",
-                    "application.json", "report.html", "tables/*.csv", "figures/*.png", "logs/*.log")
+                    "application.json", "independence.json", "report.html", "tables/*.csv", "figures/*.png",
+                    "logs/*.log")
 
 
 def old_layout_entries():
