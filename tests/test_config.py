@@ -16,7 +16,10 @@ ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 # The seeds each scene must get, written out for the two configs users run (the brief's M = 1812
 # and 5324 and the one packing sample; the workstation default); every config is also checked
 # against its own YAML's seed counts.
-SEEDS = {"paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1}, "config.yaml": {"case1": 16, "case2": 1}}
+SEEDS = {
+    "paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1},
+    "config.yaml": {"case1": 16, "case2": 1, "packing": 1},
+}
 
 
 def seeds_in_yaml(name):

@@ -174,6 +174,7 @@ OLD_LAYOUT_FILES = (
     "*/scene.json",
     "summary.json",
     "application.json",
+    "independence.json",
     "report.html",
     "tables/*.csv",
     "figures/*.png",

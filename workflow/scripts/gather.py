@@ -1,14 +1,14 @@
 """Rule gather: one scene's extracts → results/<study>/<scene>/ensemble.nc + failed_runs.tsv."""
 
 from granular.extraction import control_points
-from granular.gather import ensemble_attrs, gather, write_failed_runs
+from granular.gather import FORMAT, gather, scene_attrs, write_failed_runs
 from granular.smk import start
 
 
 def main(sm):
     log = start(sm)
     p = sm.params
-    attrs = ensemble_attrs(p.study, sm.wildcards.scene, p.case, p.simulation, p.measurement)
+    attrs = scene_attrs(FORMAT, p.study, sm.wildcards.scene, p.case, p.simulation, p.measurement)
     failed = gather(sm.input.extracts, sm.output.ensemble, control_points(p.measurement), attrs)
     write_failed_runs(failed, sm.output.failed)
     log.info("%s: %d runs, %d failed", sm.output.ensemble, len(sm.input.extracts), len(failed))

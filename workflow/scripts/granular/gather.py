@@ -244,30 +244,6 @@ FORMAT = "ensemble-2"
 PACKAGES = ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")
 
 
-def ensemble_attrs(study, scene, case, simulation, measurement):
-    """The global attributes of a scene's ensemble.nc (workflow/DATASET.md): what made it, and the
-    scene's physical constants and configs."""
-    attrs = {
-        "format": FORMAT,
-        "study": study,
-        "scene": scene,
-        "case": case,
-        "packages": json.dumps({name: version(name) for name in PACKAGES}),
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "control_volume": measurement["control_volume"],
-        "density": simulation["density"],
-        "gravity": simulation["gravity"],
-        "box_width": simulation["box_width"],
-        "mean_diameter": simulation["mean_diameter"],
-        "simulation_config": json.dumps(simulation, sort_keys=True),
-        "measurement_config": json.dumps(measurement, sort_keys=True),
-    }
-    if "loading" in simulation:
-        attrs["footing_width"] = simulation["loading"]["footing_width"]
-        attrs["surface_load"] = simulation["loading"]["surface_load"]
-    return attrs
-
-
 def write_failed_runs(failed, path):
     """The failed runs (seed, cause) as the scene's failed_runs.tsv."""
     with open(path, "w", newline="") as f:
@@ -290,3 +266,28 @@ def gather(extract_paths, out_path, points, attrs):
         writer.close()
     refuse_mixed_config_hashes(config_hashes)
     return writer.failed
+
+
+def scene_attrs(fmt, study, scene, case, simulation, measurement):
+    """The global attributes every per-scene dataset carries (ensemble.nc, grains.nc): what it is,
+    which study, scene and configs made it, with which software, when, and the constants it needs
+    (V^c, ρ_s, g, L, D; Case 2 the footing's width and load)."""
+    attrs = {
+        "format": fmt,
+        "study": study,
+        "scene": scene,
+        "case": case,
+        "packages": json.dumps({name: version(name) for name in PACKAGES}),
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "control_volume": measurement["control_volume"],
+        "density": simulation["density"],
+        "gravity": simulation["gravity"],
+        "box_width": simulation["box_width"],
+        "mean_diameter": simulation["mean_diameter"],
+        "simulation_config": json.dumps(simulation, sort_keys=True),
+        "measurement_config": json.dumps(measurement, sort_keys=True),
+    }
+    if "loading" in simulation:
+        attrs["footing_width"] = simulation["loading"]["footing_width"]
+        attrs["surface_load"] = simulation["loading"]["surface_load"]
+    return attrs
