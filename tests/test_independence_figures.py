@@ -9,7 +9,7 @@ import pytest
 
 from granular import correlation as co
 from granular import independence_figures
-from granular.smk import nan_to_none
+from granular.outputs import nan_to_none
 from test_figures import check, data_axes, rendered  # noqa: F401  (rendered is a fixture)
 
 D = 0.01

@@ -19,6 +19,8 @@ from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, wr
 SMOKE = smoke_config()
 SCENES = list(SMOKE["scenes"])
 STUDY_JOBS = ("summary", "plot_study", "failed_runs")
+# the independence tables and figures read every scene's analysis.json and correlation.json (issue 16)
+INDEPENDENCE_JOBS = Counter({("independence", None): 1, ("plot_independence", None): 1})
 
 
 @pytest.fixture(scope="module")
@@ -58,6 +60,8 @@ def scene_jobs(scene, *, simulate):
     jobs = Counter(
         {("extract", scene): seeds(scene), ("gather", scene): 1, ("analyse_scene", scene): 1, ("plot_scene", scene): 1}
     )
+    # grains.nc and its correlation (gather.grains, on by default): its attributes carry the measurement
+    jobs += Counter({("gather_grains", scene): 1, ("correlate_scene", scene): 1}) + INDEPENDENCE_JOBS
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
     return jobs
@@ -105,7 +109,9 @@ ANALYSIS_KEYS = {
     "pdf_bins": ((("analysis", "pdf_bins"), 30), Counter({("plot_scene", s): 1 for s in SCENES})),
     "application.trials": (
         (("analysis", "application", "trials"), 500),
-        Counter({("application", None): 1, ("summary", None): 1, ("plot_study", None): 1}),
+        Counter({("application", None): 1, ("summary", None): 1, ("plot_study", None): 1})
+        + Counter({("correlate_scene", s): 1 for s in SCENES})  # the measured frame's Monte Carlo
+        + INDEPENDENCE_JOBS,
     ),
     "ks_mc": (
         (("analysis", "ks_mc"), 19),
@@ -116,7 +122,8 @@ ANALYSIS_KEYS = {
                 ("summary", None): 1,
                 ("plot_study", None): 1,
             }
-        ),
+        )
+        + INDEPENDENCE_JOBS,
     ),
 }
 

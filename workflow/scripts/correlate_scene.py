@@ -8,7 +8,8 @@ import xarray as xr
 
 from granular import correlation, grains
 from granular.analysis import packing_parameters
-from granular.smk import start, write_json
+from granular.outputs import write_json
+from granular.smk import start
 
 
 def main(sm):

@@ -8,7 +8,8 @@ import pandas as pd
 import xarray as xr
 
 from granular import independence
-from granular.smk import start, write_json
+from granular.outputs import write_json
+from granular.smk import start
 
 
 def load(path):
