@@ -565,6 +565,13 @@ def frame_table(bands, corr, cfg, app_cfg, level=0.95, seed=0):
 # ---------------------------------------------------------------------------------------------- #
 # hypothesis (iii): normal and shear components at a point
 # ---------------------------------------------------------------------------------------------- #
+def _pearson(name, x, y, level):
+    """{name, name_ci, name_pvalue}: Pearson's r of (x, y), its Fisher interval at `level`, its p."""
+    r = stats.pearsonr(x, y)
+    ci = r.confidence_interval(level)
+    return {name: float(r.statistic), f"{name}_ci": [float(ci.low), float(ci.high)], f"{name}_pvalue": float(r.pvalue)}
+
+
 def normal_shear(T, theta, expected, level=0.95, n_resamples=1000, seed=0):
     """Correlations between a normal and a shear component of the sample tensors T (n, 2, 2) at
     one point, frame θ (the analysis' fixed frame); expected: {component: expected ensemble mean}
@@ -594,13 +601,7 @@ def normal_shear(T, theta, expected, level=0.95, n_resamples=1000, seed=0):
             mag = np.abs(b - expected.get(shear, 0.0))
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                pr = stats.pearsonr(a, b)
-                ci = pr.confidence_interval(level)
-                entry.update(
-                    pearson=float(pr.statistic),
-                    pearson_ci=[float(ci.low), float(ci.high)],
-                    pearson_pvalue=float(pr.pvalue),
-                )
+                entry.update(_pearson("pearson", a, b, level))
                 sp = stats.spearmanr(a, b)
                 entry.update(spearman=float(sp.statistic), spearman_pvalue=float(sp.pvalue))
                 if n >= 8 and n_resamples > 0:
@@ -616,13 +617,7 @@ def normal_shear(T, theta, expected, level=0.95, n_resamples=1000, seed=0):
                     )
                     entry["spearman_ci"] = [float(res.confidence_interval.low), float(res.confidence_interval.high)]
                 if np.std(mag) > 0:
-                    pa = stats.pearsonr(a, mag)
-                    ci = pa.confidence_interval(level)
-                    entry.update(
-                        pearson_abs=float(pa.statistic),
-                        pearson_abs_ci=[float(ci.low), float(ci.high)],
-                        pearson_abs_pvalue=float(pa.pvalue),
-                    )
+                    entry.update(_pearson("pearson_abs", a, mag, level))
             entry["independent"] = bool(
                 entry["pearson_pvalue"] >= alpha
                 and entry["spearman_pvalue"] >= alpha

@@ -189,6 +189,12 @@ def _header(fig, title, handles, ncol):
     fig.legend(handles=handles, loc="outside upper center", ncol=ncol, frameon=False, title=title, title_fontsize=10)
 
 
+def _message_panel(ax, text):
+    """A panel that says why it has no plot, centred, without axes."""
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes)
+    ax.set_axis_off()
+
+
 def notice_figure(text, path):
     """A figure that says why there is nothing to plot (e.g. every run of the scene failed)."""
     fig, ax = plt.subplots(figsize=(6, 1.5))
@@ -386,15 +392,7 @@ def pdf_figure(point_samples, scene_result, bins, path):
         for ax, c in zip(row, frame, strict=True):
             x = np.sort(comps_of[name][c][np.isfinite(comps_of[name][c])])
             if len(x) < 2:
-                ax.text(
-                    0.5,
-                    0.5,
-                    f"{name}: {LABELS[c]}\n{_count(len(x), packing_sample)}: too few samples",
-                    ha="center",
-                    va="center",
-                    transform=ax.transAxes,
-                )
-                ax.set_axis_off()
+                _message_panel(ax, f"{name}: {LABELS[c]}\n{_count(len(x), packing_sample)}: too few samples")
             elif kind == "tail":
                 _tail_panel(ax, x, c, res["components"][c], name, _count(len(x), packing_sample))
             else:
@@ -486,15 +484,7 @@ def convergence_figure(table, scene, path):
             last = t.iloc[-1]
             ax.plot(cpu, last["standard_error"] * np.sqrt(last["M"] / t["M"].to_numpy()), "--", color="gray", lw=0.7)
         if not drawn:
-            ax.text(
-                0.5,
-                0.5,
-                f"{LABELS[c]}: no point with a standard error at two ensemble sizes",
-                ha="center",
-                va="center",
-                transform=ax.transAxes,
-            )
-            ax.set_axis_off()
+            _message_panel(ax, f"{LABELS[c]}: no point with a standard error at two ensemble sizes")
             continue
         ax.set_xscale("log")
         ax.set_yscale("log")
