@@ -38,7 +38,7 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing costs ~27 min here (README)
+    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing: 698 CPU-s, 15 min here (README)
     runtime_minutes: 60           # its time limit, and its priority: the long packing starts first
     simulation:
       <<: *grains
