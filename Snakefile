@@ -1,7 +1,8 @@
 # Ensemble DEM study of stress statistics in a 2D granular half-space (../shared/BRIEF.md).
 # Scenes × seeds → YADE run files → per-run extracts → <scene>/ensemble.nc → analysis → report, all
 # under results/<study>/ (the config's `study:`); run files → <scene>/grains.nc (every grain) → the
-# spatial correlation and the measured frame (workflow/rules/grains.smk).
+# spatial correlation and the measured frame (workflow/rules/grains.smk). A scene with a `target:`
+# grows batch by batch until its means are precise enough (workflow/rules/adaptive.smk).
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -19,6 +20,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/extract.smk"
 include: "workflow/rules/gather.smk"
+include: "workflow/rules/adaptive.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/grains.smk"
@@ -29,6 +31,7 @@ rule all:
     input:
         all_ensembles(),
         analysis_targets(),
+        adaptive_targets(),
         grains_targets(),
         stability_targets(),
         knob_targets(),

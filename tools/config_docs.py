@@ -22,6 +22,7 @@ SECTIONS = {
     "config.schema.yaml": ("The config file", ""),
     "simulation.schema.yaml": ("A scene's `simulation:`", "scenes.<scene>.simulation."),
     "measurement.schema.yaml": ("A scene's `measurement:`", "scenes.<scene>.measurement."),
+    "target.schema.yaml": ("A scene's `target:`", "scenes.<scene>.target."),
     "analysis.schema.yaml": ("`analysis:`", "analysis."),
 }
 ENTRY_NAMES = {"scenes": "scene", "points": "point"}  # what one entry of a mapping by name is called

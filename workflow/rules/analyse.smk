@@ -42,6 +42,8 @@ rule summary:
     input:
         scenes=expand(study_path("{scene}/analysis.json"), scene=SCENES),
         application=study_path("application.json"),
+        # the decision trail of every scene with a target (workflow/rules/adaptive.smk)
+        targets=target_trails(),
     output:
         summary=study_path("summary.json"),
         components=report(

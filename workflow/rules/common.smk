@@ -2,8 +2,10 @@
 # keys each rule is given as params. A job reruns when its params change, so each gets only the keys
 # it reads.
 import glob
+import json
 import math
 import os
+import re
 import shutil
 import sys
 
@@ -13,9 +15,26 @@ from snakemake.utils import validate
 sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))  # the granular package
 from granular.scene_code import scene_module  # noqa: E402  (yade/*.py that need numpy only)
 
+
+def validate_naming_the_key(data, schema):
+    """snakemake.utils.validate, with the first line of its error naming the key as the config file
+    spells it (scenes.case1.target.relative_se: …); the schema's full message follows."""
+    try:
+        validate(data, schema)
+    except WorkflowError as err:
+        where = re.search(r"^On instance((?:\[[^\]]+\])+):", str(err), re.M)
+        if where is None:
+            raise
+        key = ".".join(part.strip("'\"") for part in re.findall(r"\[([^\]]+)\]", where.group(1)))
+        problem = re.search(r"^ValidationError: (.*)$", str(err), re.M)
+        raise WorkflowError(
+            f"Error validating config file: {key}: {problem.group(1) if problem else 'invalid'}\n{err}"
+        ) from None
+
+
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
-validate(config, "../schemas/config.schema.yaml")
+validate_naming_the_key(config, "../schemas/config.schema.yaml")
 
 # A scene's `simulation:` block is its physics and the run's identity: it is written to scene.json,
 # which every simulate job reads and whose hash each run file records (config_hash). Print settings
@@ -41,6 +60,8 @@ for _scene in config["scenes"].values():
     validate(_scene["measurement"], "../schemas/measurement.schema.yaml")
     for _key in PRINT_SETTINGS:
         _scene["simulation"].pop(_key, None)
+    if "target" in _scene:
+        validate(_scene["target"], "../schemas/target.schema.yaml")
 validate(config.setdefault("analysis", {}), "../schemas/analysis.schema.yaml")
 
 SCENES = list(config["scenes"])
@@ -147,7 +168,35 @@ def check_yade_found(yade_cfg):
         )
 
 
+def check_targets(cfg):
+    """A target's points are the scene's control points, its max_count holds the first batch, and
+    the stability matrix and the knob study (whose rules list every seed when the workflow is read,
+    workflow/rules/stability.smk) have fixed ensembles."""
+    for name, scene in cfg["scenes"].items():
+        target = scene.get("target")
+        if target is None:
+            continue
+        key = f"scenes.{name}.target"
+        points = scene["measurement"]["points"]
+        for point in target.get("points", []):
+            if point not in points:
+                raise WorkflowError(
+                    f"{key}.points: {point!r} is not a control point of scene {name!r} "
+                    f"(measurement.points: {', '.join(points)})"
+                )
+        if target["max_count"] < scene["seeds"]["count"]:
+            raise WorkflowError(
+                f"{key}.max_count: {target['max_count']} is below the first batch "
+                f"(seeds.count = {scene['seeds']['count']})"
+            )
+        if cfg.get("stability_matrix") or name.startswith("knob_"):
+            raise WorkflowError(
+                f"{key}: the stability matrix and the knob study run fixed ensembles; remove the target"
+            )
+
+
 check_case_matches_loading(config["scenes"])
+check_targets(config)
 check_footing_fits_box(config["scenes"])
 check_points_inside_packing(config["scenes"])
 check_named_references(config)
@@ -222,9 +271,84 @@ def scene_case(scene):
     return scene_config(scene)["case"]
 
 
-def scene_seeds(scene):
+def first_batch(scene):
+    """seeds.first … seeds.first + seeds.count − 1: the ensemble, or the first batch of a target."""
     seeds = scene_config(scene)["seeds"]
     return list(range(seeds["first"], seeds["first"] + seeds["count"]))
+
+
+def scene_seeds(scene):
+    """The seeds of the scene's ensemble, in order: its seeds block, or for a scene with a target
+    every batch the decisions requested (only inside an input function: it waits for the
+    checkpoints)."""
+    if scene_target(scene) is None:
+        return first_batch(scene)
+    return [seed for batch in target_batches(scene) for seed in batch]
+
+
+def first_seed(scene):
+    return scene_config(scene)["seeds"]["first"]
+
+
+def seed_count_bound(scene):
+    """The most packings the ensemble can hold: seeds.count, or target.max_count."""
+    target = scene_target(scene)
+    return target["max_count"] if target else scene_config(scene)["seeds"]["count"]
+
+
+# Adaptive ensembles (issue 14, workflow/rules/adaptive.smk): a scene's `target:` grows the ensemble
+# batch by batch; the checkpoint decide_batch writes the decision after each batch, and the seeds
+# are found by walking those decisions from the first batch on.
+def scene_target(scene):
+    """The scene's target block with its defaults (batch: seeds.count, points: every control
+    point), or None for a fixed ensemble."""
+    target = scene_config(scene).get("target")
+    if target is None:
+        return None
+    return {
+        "relative_se": target["relative_se"],
+        "max_count": target["max_count"],
+        "batch": target.get("batch", scene_config(scene)["seeds"]["count"]),
+        "points": target.get("points", list(scene_measurement(scene)["points"])),
+        "components": target["components"],
+    }
+
+
+ADAPTIVE_SCENES = [scene for scene in SCENES if scene_config(scene).get("target") is not None]
+
+
+def decision_file(scene, batch):
+    return study_path(f"{scene}/target/batch_{batch}.json")
+
+
+def decision(scene, batch):
+    """The decision after batch `batch` of the scene (the checkpoint's output). Until the checkpoint
+    has run (or while it must run again) this raises Snakemake's IncompleteCheckpointException,
+    which makes the calling input function wait for it."""
+    with open(checkpoints.decide_batch.get(scene=scene, batch=batch).output[0]) as f:
+        return json.load(f)
+
+
+def target_batches(scene, upto=None):
+    """[[seeds of batch 0], [batch 1], …]: batch 0 is the seeds block, each next one what the
+    decision before it requested, up to the decision that stopped (or up to batch `upto`)."""
+    batches = [first_batch(scene)]
+    while upto is None or len(batches) <= upto:
+        requested = decision(scene, len(batches) - 1)["next_batch"]
+        if requested is None:
+            if upto is not None:
+                raise WorkflowError(
+                    f"{decision_file(scene, upto)}: no such batch, the decision after batch "
+                    f"{len(batches) - 1} stopped the ensemble"
+                )
+            break
+        batches.append(list(range(requested["first"], requested["first"] + requested["count"])))
+    return batches
+
+
+def scene_decisions(scene):
+    """Every decision file of the scene, batch 0 to the stop (for an input function)."""
+    return [decision_file(scene, k) for k in range(len(target_batches(scene)))]
 
 
 def simulate_resource(scene, name):

@@ -18,7 +18,7 @@ def grains_runtime(wildcards):
     """Minutes for gather_grains: ~1 s of Voronoi cells per 5000 grains here (2.1 s for 15 000),
     twice that, and half an hour to spare."""
     sim = scene_simulation(wildcards.scene)
-    grains = sim["n_particles"] * scene_config(wildcards.scene)["seeds"]["count"]
+    grains = sim["n_particles"] * seed_count_bound(wildcards.scene)  # an adaptive scene: its max_count
     return 30 + math.ceil(2 * grains / 5000 / 60)
 
 

@@ -39,7 +39,7 @@ rule plot_scene:
 
 rule plot_packing:
     input:
-        run=lambda w: run_file(w.scene, scene_seeds(w.scene)[0]),
+        run=lambda w: run_file(w.scene, first_seed(w.scene)),
     output:
         png=report(
             study_path("{scene}/figures/packing.png"),

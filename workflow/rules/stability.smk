@@ -1,7 +1,8 @@
 # Numerical checks of the scene (issue 6): the stability matrix (config/stability.yaml) and the
 # error-against-cost study of the numerical knobs (config/knobs.yaml). Both read every scene's
 # ensemble.nc (and the run files, for the radii and weight that the checks need, and the simulate
-# benchmarks, the only timing of a failed run).
+# benchmarks, the only timing of a failed run). Their seed lists are functions: the rules exist in
+# every config, and a scene with a target knows its seeds only from its checkpoints (adaptive.smk).
 
 
 include: "stability_common.smk"
@@ -10,8 +11,8 @@ include: "stability_common.smk"
 rule stability_table:
     input:
         ensembles=all_ensembles(),
-        runs=per_run_files(run_file, SCENES),
-        benchmarks=per_run_files(simulate_benchmark_file, SCENES),
+        runs=lambda w: per_run_files(run_file, SCENES),
+        benchmarks=lambda w: per_run_files(simulate_benchmark_file, SCENES),
     output:
         table=report(
             study_path("tables/stability.csv"),
@@ -24,7 +25,7 @@ rule stability_table:
         study_path("logs/stability_table.log"),
     params:
         scenes={scene: stability_keys(scene) for scene in SCENES},
-        seeds={scene: scene_seeds(scene) for scene in SCENES},
+        seeds=lambda w: {scene: scene_seeds(scene) for scene in SCENES},
     threads: 1
     script:
         "../scripts/stability_table.py"
@@ -34,7 +35,7 @@ rule knob_study:
     input:
         ensembles=[ensemble_path(scene) for scene in knob_scenes()],
         # the CPU time of a failed run, which its run file does not have
-        benchmarks=per_run_files(simulate_benchmark_file, knob_scenes()),
+        benchmarks=lambda w: per_run_files(simulate_benchmark_file, knob_scenes()),
     output:
         table=report(
             study_path("tables/knobs.csv"),
@@ -54,7 +55,7 @@ rule knob_study:
         study_path("logs/knob_study.log"),
     params:
         scenes={scene: scene_simulation(scene) for scene in knob_scenes()},
-        seeds={scene: scene_seeds(scene) for scene in knob_scenes()},
+        seeds=lambda w: {scene: scene_seeds(scene) for scene in knob_scenes()},
         default_scene=f"{KNOB_PREFIX}default",
     threads: 1
     script:

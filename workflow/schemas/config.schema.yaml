@@ -33,7 +33,7 @@ properties:
           description: "the packings of the ensemble: seeds first, first + 1, …, first + count − 1 (one run file each); more seeds later run only the new ones"
           properties:
             first: {type: integer, minimum: 0, description: "first seed (a negative seed is not reproducible in YADE)"}
-            count: {type: integer, minimum: 1, description: "number of packings M"}
+            count: {type: integer, minimum: 1, description: "number of packings M; with a target, the first batch"}
           required: [first, count]
           additionalProperties: false
         runtime_minutes: {type: integer, minimum: 1, description: "this scene's YADE job time limit (default: yade.runtime_minutes)"}
@@ -48,6 +48,7 @@ properties:
           default: {}
         simulation: {$ref: "simulation.schema.yaml", description: "the scene's physics, written to results/<study>/<scene>/scene.json for YADE: a change reruns the scene's packings"}
         measurement: {$ref: "measurement.schema.yaml", description: "what the extraction measures in each packing: a change re-extracts the packings without rerunning YADE"}
+        target: {$ref: "target.schema.yaml", description: "optional: grow the ensemble in batches until the ensemble means are precise enough (seeds.count is the first batch; README, Adaptive ensembles). Not part of the scene's physics: a change reruns only the batch decisions and what reads them, never a packing"}
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
   analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}

@@ -1,4 +1,5 @@
-"""Rule summary: scene analyses + application → results/<study>/summary.json and tables/*.csv."""
+"""Rule summary: scene analyses + application (+ the decision trails of the scenes with a target) →
+results/<study>/summary.json and tables/*.csv."""
 
 import json
 
@@ -20,6 +21,11 @@ def main(sm):
         app = json.load(f)
     summary = analysis.study_summary(scenes, app["rows"], sm.params.analysis["level"])
     summary["application_source"] = app["source"]
+    summary["targets"] = {}  # the decision trail of every scene with a target (issue 14)
+    for path in sm.input.targets:
+        with open(path) as f:
+            trail = json.load(f)
+        summary["targets"][trail["scene"]] = {k: trail[k] for k in ("target", "stopped", "batches")}
     write_json(summary, sm.output.summary)
     pd.DataFrame(analysis.component_rows(scenes)).to_csv(sm.output.components, index=False)
     pd.DataFrame(analysis.scene_rows(scenes)).to_csv(sm.output.scenes, index=False)
