@@ -23,6 +23,7 @@ from workflow_util import (
     dry_run_jobs,
     file_states,
     run_sh,
+    simulate_jobs_in_log,
     smoke_config,
     snakemake,
     snakemake_command,
@@ -84,20 +85,6 @@ def same_run(path, reference):
     for meta in metas:
         meta.pop("timing", None)
     return metas[0] == metas[1]
-
-
-def simulate_jobs_in_log(text, rule="simulate"):
-    """({jobid: seed} of the `rule` jobs the log shows started, {jobids it shows finished})."""
-    started = {
-        int(m.group(1)): int(m.group(2))
-        for m in re.finditer(
-            rf"^(?:local)?rule {rule}:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)",
-            text,
-            re.M,
-        )
-    }
-    finished = {int(j) for j in re.findall(rf"^Finished jobid: (\d+) \(Rule: {rule}\)", text, re.M)}
-    return started, {j for j in finished if j in started}
 
 
 def process_identity(pid):

@@ -14,7 +14,7 @@ def test_chromium_and_chromedriver_are_installed():
     assert CHROMIUM and CHROMEDRIVER, "Debian's chromium and chromium-driver are needed (tools/install.sh test)"
 
 
-CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics")
+CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics", "Ensemble size")
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,8 @@ from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, wr
 
 SMOKE = smoke_config()
 SCENES = list(SMOKE["scenes"])
-STUDY_JOBS = ("summary", "plot_study", "failed_runs")
+# the planning table (issue 14) reads every scene's ensemble.nc and simulate benchmarks
+STUDY_JOBS = ("summary", "plot_study", "failed_runs", "planning")
 # the independence tables and figures read every scene's analysis.json and correlation.json (issue 16)
 INDEPENDENCE_JOBS = Counter({("independence", None): 1, ("plot_independence", None): 1})
 

@@ -194,3 +194,39 @@ def test_slurm_dry_run_of_a_study_after_another_plans_nothing_and_keeps_to_its_f
     assert files and all(f.startswith("results/study_c/") for f in files), files
     assert file_states(workdir / "results" / "study_a") == a_files
     assert not (workdir / "results" / "study_c").exists()  # a dry run writes nothing
+
+
+def test_each_batch_of_an_adaptive_scene_is_one_array(cluster, tmp_path):
+    """Issue 14 through the cluster profile: a target too strict to be met runs smoke's case1 to
+    max_count in batches of 2. The decision after a batch makes the next batch's simulate jobs ready
+    together, so each batch goes to SLURM as one array of its seeds; the decisions run on the login
+    node (a local rule), not as SLURM jobs."""
+    study = "adaptive_slurm"
+    config = study_config(study, n_particles=120, seeds=2)
+    config["scenes"]["case1"]["target"] = {"relative_se": 0.001, "max_count": 4, "batch": 2}
+    configfile = write_config(tmp_path / "adaptive.yaml", config)
+    target = f"results/{study}/case1/ensemble.nc"
+    command = snakemake_command(tmp_path, target, profiles=SLURM_PROFILES, configfile=configfile)
+    result = subprocess.run(
+        command,
+        cwd=tmp_path,
+        env=cluster.env(),
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=SNAKEMAKE_TIMEOUT,
+    )
+    log = result.stdout + result.stderr
+    assert result.returncode == 0, f"{log[-6000:]}\n{squeue_table(cluster)}\n{slurm_job_logs(tmp_path)}"
+    run_id = re.search(r"SLURM run ID: (\S+)", log).group(1)
+    jobs = [job for job in cluster.jobs() if job["name"] == run_id]
+    assert jobs and all(job["state"] == "COMPLETED" for job in jobs), squeue_table(cluster)
+    simulate = [job for job in jobs if rule_of(job["comment"]) == "simulate"]
+    assert all("_" in job["id"] for job in simulate), squeue_table(cluster)  # array tasks only
+    arrays = Counter(job["id"].split("_")[0] for job in simulate)
+    assert sorted(arrays.values()) == [2, 2], squeue_table(cluster)  # two batches, one array each
+    assert "decide_batch" not in {rule_of(job["comment"]) for job in jobs}
+    decisions = [json.loads((tmp_path / f"results/{study}/case1/target/batch_{k}.json").read_text()) for k in (0, 1)]
+    assert [(d["n_runs"], d["stop"]) for d in decisions] == [(2, False), (4, True)]
+    with xr.open_dataset(tmp_path / target) as ds:
+        assert list(ds["run"].values) == [1, 2, 3, 4]

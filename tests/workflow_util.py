@@ -1,5 +1,6 @@
 """Run the real Snakefile in a scratch directory (results land there, the repo stays clean)."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -91,13 +92,16 @@ def job_counts(dry_run_output):
     return counts
 
 
+RULE_WORDS = ("rule", "localrule", "checkpoint", "localcheckpoint")
+
+
 def dry_run_jobs(dry_run_output):
     """The jobs a dry run lists: [{"rule", "wildcards": {name: value}, "resources": {name: value}}],
-    one per "rule <name>:" / "localrule <name>:" block."""
+    one per "rule <name>:" / "localrule <name>:" block (checkpoints too)."""
     jobs, job = [], None
     for line in dry_run_output.splitlines():
         words = line.split()
-        if len(words) == 2 and words[0] in ("rule", "localrule") and words[1].endswith(":"):
+        if len(words) == 2 and words[0] in RULE_WORDS and words[1].endswith(":"):
             job = {"rule": words[1][:-1], "wildcards": {}, "resources": {}}
             jobs.append(job)
         elif job is not None and line.startswith("    ") and ": " in line:
@@ -107,3 +111,17 @@ def dry_run_jobs(dry_run_output):
         elif not line.strip():
             job = None
     return jobs
+
+
+def simulate_jobs_in_log(text, rule="simulate"):
+    """({jobid: seed} of the `rule` jobs the log shows started, {jobids it shows finished})."""
+    started = {
+        int(m.group(1)): int(m.group(2))
+        for m in re.finditer(
+            rf"^(?:local)?rule {rule}:\n(?:    .*\n)*?    jobid: (\d+)\n(?:    .*\n)*?    wildcards: scene=\w+, seed=(\d+)",
+            text,
+            re.M,
+        )
+    }
+    finished = {int(j) for j in re.findall(rf"^Finished jobid: (\d+) \(Rule: {rule}\)", text, re.M)}
+    return started, {j for j in finished if j in started}
