@@ -7,14 +7,7 @@
 # and core-hours a relative SE of 10 %, 5 %, 2 %, 1 % needs.
 
 
-def batch_inputs(wildcards):
-    """The extracts of batches 0…k (k = the batch wildcard) and the decision after batch k − 1."""
-    k = int(wildcards.batch)
-    batches = target_batches(wildcards.scene, upto=k)
-    inputs = {"extracts": [extract_file(wildcards.scene, seed) for batch in batches for seed in batch]}
-    if k > 0:
-        inputs["previous"] = decision_file(wildcards.scene, k - 1)
-    return inputs
+include: "adaptive_common.smk"
 
 
 # A local job (on SLURM: the login node): it reads small JSON files, and each batch waits for it.
@@ -34,15 +27,6 @@ checkpoint decide_batch:
     threads: 1
     script:
         "../scripts/decide_batch.py"
-
-
-def trail_inputs(wildcards):
-    seeds = scene_seeds(wildcards.scene)
-    return {
-        "decisions": scene_decisions(wildcards.scene),
-        "ensemble": ensemble_path(wildcards.scene),
-        "benchmarks": [simulate_benchmark_file(wildcards.scene, seed) for seed in seeds],
-    }
 
 
 rule target_trail:
@@ -71,14 +55,6 @@ rule target_trail:
         "../scripts/target_trail.py"
 
 
-def planning_inputs(wildcards):
-    """Every scene's ensemble.nc and the simulate benchmarks of its seeds (named by scene)."""
-    inputs = {f"ensemble_{scene}": ensemble_path(scene) for scene in SCENES}
-    for scene in SCENES:
-        inputs[f"benchmarks_{scene}"] = [simulate_benchmark_file(scene, seed) for seed in scene_seeds(scene)]
-    return inputs
-
-
 rule planning:
     input:
         unpack(planning_inputs),
@@ -98,18 +74,3 @@ rule planning:
     threads: 1
     script:
         "../scripts/planning.py"
-
-
-def target_trails():
-    """The trail of every adaptive scene (summary.json reads them)."""
-    return [study_path(f"{scene}/target/trail.json") for scene in ADAPTIVE_SCENES]
-
-
-def adaptive_targets():
-    """Every output of this file, for rule all."""
-    per_scene = [
-        study_path(f"{scene}/{name}")
-        for scene in ADAPTIVE_SCENES
-        for name in ("target/trail.json", "tables/target_trail.csv", "figures/target_se.png")
-    ]
-    return per_scene + [study_path("tables/planning.csv")]
