@@ -35,8 +35,9 @@ scenes:
   case1:
     case: 1
     seeds: {first: 1, count: 8}   # the first batch
-    # SE/|mean| of Σ_zz and Σ_xx at O at most 10 %: with a CV of about 0.7, some 50 packings
-    target: {points: [O], components: [zz, xx], relative_se: 0.10, batch: 8, max_count: 96}
+    # SE/|mean| of Σ_zz and Σ_xx at O at most 15 %: at their CV of 0.8–0.9 (measured), 30–40
+    # packings; here met after the 4th batch (M = 32), ~4 CPU-s each
+    target: {points: [O], components: [zz, xx], relative_se: 0.15, batch: 8, max_count: 96}
     simulation:
       <<: *grains
       deposition: {friction_deg: 30.0}
@@ -47,8 +48,9 @@ scenes:
   case2:
     case: 2
     seeds: {first: 1, count: 6}
-    # O, and A pooled with its mirror A_m (the two cells averaged per packing): at most 15 %
-    target: {points: [O, A], components: [zz, xx], relative_se: 0.15, batch: 6, max_count: 36}
+    # O, and A pooled with its mirror A_m (the two cells averaged per packing): at most 15 %. O's
+    # CV is about 1 (A's pooled 0.5–0.6): 15 % needs ~45 packings, so this one stops at max_count
+    target: {points: [O, A], components: [zz, xx], relative_se: 0.15, batch: 6, max_count: 24}
     simulation:
       <<: *grains
       n_particles: 300

@@ -163,3 +163,13 @@ def test_a_run_made_after_a_print_setting_change_pools_with_the_old_runs(study, 
     with xr.open_dataset(runs.parent / "ensemble.nc") as ds:
         assert list(ds["run"].values) == list(range(1, new_seed + 1))
         assert set(ds["status"].values) == {"ok"}
+
+
+def test_a_target_is_no_physics_it_plans_the_decision_and_no_packing(study):
+    """A `target:` block (issue 14) is not part of the scene (scene.json, config_hash): added to case1,
+    whose first batch (its seeds block) is made, the plan starts at the first batch decision and
+    holds no simulate, extract or scene_config job (the jobs after the decision are listed because a
+    dry run cannot know the decision; tests/test_adaptive.py runs it)."""
+    got = planned(study, changed((("scenes", "case1", "target"), {"relative_se": 0.9, "max_count": seeds("case1")})))
+    assert got[("decide_batch", "case1")] == 1, got
+    assert not {rule for rule, _ in got} & {"simulate", "extract", "scene_config"}, got

@@ -34,8 +34,11 @@ def target_figure(trail, scene, path):
             ax.plot(x[at], rel[at], "o", color=f"C{i}", ms=4)
         ax.axhline(target, color="k", ls="--", lw=1.0)
         ax.axvline(x[stopped["n_runs"] - 1], color="gray", ls=":", lw=1.2)
-        ax.set_xscale("log" if x[-1] > 10 * max(x[0], 1e-12) else "linear")
+        log_x = x[-1] > 10 * max(x[0], 1e-12)
+        ax.set_xscale("log" if log_x else "linear")
         ax.set_yscale("log")
+        if log_x:
+            figures._log_axis(ax.xaxis)
         figures._log_axis(ax.yaxis)
         ax.set_xlabel(xlabel)
         ax.set_ylabel("relative SE of the ensemble mean")
