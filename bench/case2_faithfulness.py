@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 QUANTITIES = ["porosity", "H", "K0", "settlement", "footing_force"]
+COST = ("iterations", "cpu_time")
 COMPONENTS = {"zz": 1.0, "xx": 1.0, "xz": None}  # None: the mirror's sign flips
 
 
@@ -86,10 +87,16 @@ def main(argv=None):
         print("| protocol | quantity | mean ± SE (M) | reference mean ± SE (M) | difference / combined SE | ratio |")
         print("|---|---|---|---|---|---|")
         fmt = "| {protocol} | {quantity} | {mean:.4g} ± {se:.2g} ({M}) | {ref_mean:.4g} ± {ref_se:.2g} ({ref_M}) | {diff_se:+.2f} | {ratio:.3g} |"
-    else:
-        fmt = "{protocol} {quantity}: {mean:.4g} ± {se:.2g} (M={M}) vs {ref_mean:.4g} ± {ref_se:.2g} (M={ref_M}): {diff_se:+.2f} SE, ratio {ratio:.3g}"
+    else:  # the bench's line format (bench/README.md): science judged in combined SEs, cost by its ratio
+        fmt = (
+            "case2.{figure}.{quantity}: {protocol} {mean:.4g} ± {se:.2g} (M = {M}), reference "
+            "{ref_mean:.4g} ± {ref_se:.2g} (M = {ref_M}); difference {diff_se:+.2f} SE; {judge}"
+        )
     for row in rows:
-        print(fmt.format(**row))
+        cost = row["quantity"] in COST
+        figure = "ensemble_cost" if cost else "faithfulness"
+        judge = f"speed-up {1 / row['ratio']:.2f}×" if cost else "target |d| <= 1 SE"
+        print(fmt.format(**row, figure=figure, judge=judge))
 
 
 if __name__ == "__main__":
