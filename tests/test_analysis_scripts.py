@@ -224,7 +224,7 @@ def test_scripts_end_to_end(ensembles, tmp_path):
     _run(
         "summarise.py",
         _sm(
-            {"scenes": analyses, "application": app["json"]},
+            {"scenes": analyses, "application": app["json"], "targets": []},  # no scene with a target
             {"summary": str(tmp_path / "summary.json"), **tables},
             tmp_path / "sum.log",
             {"analysis": cfg},
