@@ -136,7 +136,7 @@ properties:
         type: boolean
         default: true
       stiffness_factor:
-        description: speed lever (issue 12) - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition")
+        description: speed lever (issue 12) - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition"). Not faithful at the brief's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
         type: number
         exclusiveMinimum: 0
         maximum: 1
