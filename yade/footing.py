@@ -1,8 +1,14 @@
-"""Case 2 footing: a rigid box on the free surface, brought to the target force 2a·p, held.
+"""Case 2 footing: a rigid box on the free surface, brought to the target force 2a·p.
 
-Two approaches (`loading.approach`):
+Three approaches (`loading.approach`):
+- "until_force": the study's protocol. A kinematic box moved down at a set `push_speed` from the
+  free surface; the stage ends at the first step at which the vertical force on it reaches 2a·p,
+  with no wait for rest, and that state is the one measured (`FirstReach`). With
+  `after_first_reach: rest` the box is then fixed where it is and the packing relaxes to rest
+  under it; the force that remains is what the run records.
 - "push": a fixed (kinematic) box whose velocity is set after every step: `max_speed` below
-  `approach_fraction` · target, then a stiffness-scaled servo with hysteresis (`Pusher`).
+  `approach_fraction` · target, then a stiffness-scaled servo with hysteresis (`Pusher`), held at
+  2a·p until the packing is at rest (at the brief's load a bearing failure, PROTOCOL.md).
 - "load": a free rigid body (only vertical translation) under a downward force ramped linearly from
   0 to the target in `ramp_time`, then held (`Loader`). At rest the grains carry exactly the applied
   force, so no servo is needed; the packing, not a set speed, decides how fast the footing sinks.
@@ -10,6 +16,7 @@ Two approaches (`loading.approach`):
 
 import math
 
+import measure
 import stages
 from yade.wrapper import FrictMat
 
@@ -125,6 +132,55 @@ class Pusher(Footing):
         O.bodies[self.id].state.vel = (0, 0, -max(-cap, min(cap, speed)))
 
 
+class FirstReach(Footing):
+    """Kinematic footing moved down at `push_speed` until the first step whose vertical force is at
+    least 2a·p. `reached` holds that step's state (force, the step before's force, base, settlement,
+    kinetic energy, unbalanced force); afterwards the footing stays where it is."""
+
+    def __init__(self, scene):
+        super().__init__(scene)
+        self.scene = scene
+        self.reached = None
+        O.bodies[self.id].state.vel = (0, 0, -self.load["push_speed"])
+
+    def state(self):
+        return "fixed" if self.reached else "push"
+
+    def record_force(self):
+        """After every step of the relaxation: the force history only (the footing stays fixed)."""
+        self.history.append(self.force()[1])
+
+    def step(self):
+        """After every step: True at the first step whose force reaches the target (the footing is
+        then fixed: velocity 0)."""
+        fx, fz = self.force()
+        self.history.append(fz)
+        if self.reached is not None or fz < self.target:
+            return False
+        O.bodies[self.id].state.vel = (0, 0, 0)
+        sample = measure.sample(self.scene)
+        self.hold_iter = O.iter
+        self.reached = {
+            "iter": O.iter,
+            "steps": O.iter - self.iter0,
+            "time": O.time,
+            "force": [fx, fz],
+            "force_previous_step": self.history[-2] if len(self.history) > 1 else float("nan"),
+            "bottom_h": self.bottom(),
+            "settlement": self.start_bottom - self.bottom(),
+            "kinetic_energy": sample["kinetic_energy"],
+            "unbalanced_force": sample["unbalanced_force"],
+        }
+        return True
+
+    def summary(self):
+        out = super().summary()
+        out["push_speed"] = self.load["push_speed"]
+        out["after_first_reach"] = self.load["after_first_reach"]
+        out["first_reach"] = self.reached
+        return out
+
+
 class Loader(Footing):
     """Free rigid footing (vertical translation only, mass ρ_s · 2a · thickness) under a downward
     force ramped from 0 to the target over `ramp_time` s, a permanent force in YADE's container.
@@ -178,7 +234,11 @@ def surface_under(scene, half_width):
 
 
 def footing_stage(scene):
-    kind = Loader if scene.cfg["loading"]["approach"] == "load" else Pusher
+    approach = scene.cfg["loading"]["approach"]
+    if approach == "until_force":
+        first_reach_stage(scene)
+        return
+    kind = Loader if approach == "load" else Pusher
     foot = scene.footing = kind(scene)
     scene.energy_input += foot.target * scene.cloud_height
     scene.newton.damping = scene.cfg["loading"]["damping"]
@@ -193,3 +253,20 @@ def footing_stage(scene):
         foot.note_hold()
 
     stages.run_stage(scene, "footing", scene.cfg["loading"]["max_time"], done, each_step=each_step)
+
+
+def first_reach_stage(scene):
+    """Approach "until_force": stage "footing" ends at the first reach of 2a·p (a cap of max_time
+    without it exits not converged); with `after_first_reach: rest` a stage "relax" follows, the
+    footing fixed, until the packing is at rest, and its force then is the run's footing force."""
+    foot = scene.footing = FirstReach(scene)
+    scene.energy_input += foot.target * scene.cloud_height
+    scene.newton.damping = scene.cfg["loading"]["damping"]
+    max_time = scene.cfg["loading"]["max_time"]
+    stages.run_stage(scene, "footing", max_time, lambda state: False, each_step=foot.step)
+    if scene.cfg["loading"]["after_first_reach"] == "rest":
+
+        def at_rest(state):
+            return stages.at_rest(scene, state)
+
+        stages.run_stage(scene, "relax", max_time, at_rest, each_step=foot.record_force)

@@ -36,10 +36,13 @@ class Scene:
         soft = ["stiffen"] if cfg["deposition"]["stiffness_factor"] < 1 else []
         if "loading" not in cfg:
             self.stage_names = ["deposition"] + soft
-        elif early:  # order as in scene.run
-            self.stage_names = ["deposition"] + soft + ["friction_switch", "settle", "footing"]
-        else:
-            self.stage_names = ["deposition"] + soft + ["friction_switch", "footing"]
+        else:  # order as in scene.run
+            load = cfg["loading"]
+            relax = (
+                ["relax"] if load.get("approach") == "until_force" and load.get("after_first_reach") == "rest" else []
+            )
+            self.stage_names = ["deposition"] + soft + ["friction_switch"] + (["settle"] if early else [])
+            self.stage_names += ["footing"] + relax
         self.records, self.timing, self.footing = [], {}, None
         self.last_print = time.perf_counter()
         self.start = self.wall0 = self.last_print
@@ -111,18 +114,24 @@ def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
     """Step until done(state) at a check (every check_interval steps); guards at every check.
     The cap is simulated time (max_time s), not steps, so stiffer grains (smaller dt) get the same
     physical time to come to rest. Driven by O.step() (O.run(n, True) sleeps ~20 ms per call here);
-    each_step() after every step, on_check(state) after the guards at every check."""
+    each_step() after every step, on_check(state) after the guards at every check. An each_step()
+    that returns True ends the stage at that very step (the guards still run on its state), not at
+    the next check: the footing approach "until_force" stops at the first step that reaches 2a·p."""
     interval = scene.cfg["equilibrium"]["check_interval"]
     wall0, cpu0, it0, t0 = time.perf_counter(), time.process_time(), O.iter, O.time
     cap_steps = max(1, math.ceil(max_time / O.dt))
     while True:
+        stop = False
         for _ in range(min(interval, it0 + cap_steps - O.iter)):
             O.step()
-            if each_step is not None:
-                each_step()
+            if each_step is not None and each_step():
+                stop = True
+                break
         state = measure.sample(scene)
         guards.check(scene, state, name)
         progress(scene, name, state)
+        if stop:
+            break
         if on_check is not None:
             on_check(state)
         if done(state):

@@ -177,10 +177,20 @@ properties:
         type: number
         exclusiveMinimum: 0
       approach:
-        description: '"push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction); "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
+        description: '"until_force" - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, with no wait for rest, and that state is measured (after_first_reach); "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the brief''s load a bearing failure; "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
         type: string
-        enum: [push, load]
+        enum: [until_force, push, load]
         default: push
+      push_speed:
+        description: approach "until_force" only - the footing's constant downward speed (m/s) until its force first reaches 2a·p (PROTOCOL.md, "Push speed")
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+      after_first_reach:
+        description: approach "until_force" only - "stop" ends the simulation at the first reach of 2a·p and measures that state (the study); "rest" then fixes the footing where it is and lets the packing come to rest (stage "relax"), and records the force that remains
+        type: string
+        enum: [stop, rest]
+        default: stop
       ramp_time:
         description: approach "load" only - time (s) over which the applied force rises linearly to 2a·p
         type: number

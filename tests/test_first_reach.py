@@ -1,0 +1,101 @@
+"""The footing approach "until_force" (the study's protocol: push at a set speed, stop at the first
+step whose vertical force reaches 2a·p) on a tiny real scene. The oracle is a force history recorded
+by a PyRunner of the test's own (YADE's O.forces after every step's interaction loop,
+tests/yade_first_reach.py), and the kinetic energy recomputed from the bodies' velocities; the
+run file written by yade/scene.py must record the same state."""
+
+import json
+import subprocess
+
+import pytest
+from scene_util import REPO, YADE, have_yade, load, run_scene
+
+SCRIPT = REPO / "tests" / "yade_first_reach.py"
+LOAD = {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 8000.0, "approach": "until_force"}
+# 300 disks, 20 D wide, frictionless deposition (Case 2): ~6 s of YADE; 1 cm/s so that the first
+# reach takes tens of steps, not one
+SCENE = {
+    "n_particles": 300,
+    "box_width": 0.2,
+    "deposition": {"friction_deg": 0.0},
+    "loading": dict(LOAD, push_speed=0.01),
+}
+
+
+def run_probe(tmp_path, cfg, seed=1):
+    cfg_path = tmp_path / "scene.json"
+    cfg_path.write_text(json.dumps(dict(cfg, name="first_reach")))
+    out = tmp_path / "out.json"
+    proc = subprocess.run(
+        YADE + [str(SCRIPT), str(cfg_path), str(seed), str(out)], capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
+    return json.loads(out.read_text())
+
+
+@pytest.fixture(scope="module")
+def stopped(tmp_path_factory):
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+    return run_probe(tmp_path_factory.mktemp("stop"), SCENE)
+
+
+def test_stops_at_the_first_step_whose_force_reaches_the_target(stopped):
+    summary, history = stopped["summary"], stopped["history"]
+    target = 0.045 * 8000.0
+    assert summary["target_force"] == pytest.approx(target, rel=1e-12)
+    reach = summary["first_reach"]
+    forces = [f for _, f, _ in history]
+    assert len(forces) > 10, forces  # the push took tens of steps: the test can see a first reach
+    assert forces[-1] >= target > max(forces[:-1]), (forces[-3:], target)
+    assert reach["force"][1] == forces[-1] and reach["force_previous_step"] == forces[-2]
+    # the stage ends at that very step: no step after it, and the run's final force is that force
+    assert history[-1][0] + 1 == reach["iter"] == stopped["final_iter"]
+    assert summary["force"][1] == forces[-1]
+    assert reach["steps"] == len(history) == summary["approach_steps"]
+    # the footing moved at the set speed: its height drops by v·dt per step (YADE's own positions)
+    heights = [z for _, _, z in history]
+    dt = stopped["stages"][-1]["dt"]
+    steps = [a - b for a, b in zip(heights[:-1], heights[1:], strict=True)]
+    assert max(steps) == pytest.approx(0.01 * dt, rel=1e-9) and min(steps) == pytest.approx(0.01 * dt, rel=1e-9)
+    assert reach["settlement"] == pytest.approx(summary["start_bottom_h"] - summary["bottom_h"], abs=1e-15)
+
+
+def test_kinetic_energy_at_the_stop_is_half_m_v_squared_of_the_bodies(stopped):
+    reach = stopped["summary"]["first_reach"]
+    total = stopped["ke_translational"] + stopped["ke_rotational"]
+    assert stopped["ke_translational"] > 0  # the packing is moving when the footing first reaches 2a·p
+    assert reach["kinetic_energy"] == pytest.approx(total, rel=1e-9)
+
+
+def test_fixed_then_rest_keeps_the_footing_where_it_first_reached(tmp_path):
+    """after_first_reach: rest fixes the footing at its first-reach position; the packing relaxes
+    to rest (stage "relax") and the run records the force that remains, below the first reach's."""
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+    cfg = dict(SCENE, loading=dict(SCENE["loading"], after_first_reach="rest"))
+    res = run_probe(tmp_path, cfg)
+    summary, history = res["summary"], res["history"]
+    reach = summary["first_reach"]
+    names = [s["name"] for s in res["stages"]]
+    assert names[-2:] == ["footing", "relax"], names
+    assert summary["bottom_h"] == reach["bottom_h"]  # not moved after the first reach
+    after = [z for it, _, z in history if it + 1 > reach["iter"]]
+    assert after and max(after) == min(after) == history[reach["steps"] - 1][2]
+    assert summary["force"][1] == history[-1][1] < reach["force"][1]
+    assert res["stages"][-1]["unbalanced_force"] < 0.01  # the documented rest criterion
+
+
+def test_run_file_records_the_state_at_the_first_reach(tmp_path, stopped):
+    """yade/scene.py on the same scene: the run file's footing block, kinetic energy and unbalanced
+    force are those of the first-reach step (the same seed gives the same state as the probe)."""
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+    proc, out = run_scene(SCENE, 1, tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
+    arrays, meta = load(out)
+    foot = meta["footing"]
+    reach = foot["first_reach"]
+    assert foot["approach"] == "until_force" and foot["push_speed"] == 0.01
+    assert reach["force"][1] >= foot["target_force"] > reach["force_previous_step"]
+    assert meta["kinetic_energy"] == reach["kinetic_energy"] and meta["unbalanced_force"] == reach["unbalanced_force"]
+    assert [s["name"] for s in meta["stages"]][-1] == "footing"
+    assert reach == stopped["summary"]["first_reach"]  # the probe's PyRunner changed nothing
+    assert arrays["stress"].shape == (300, 2, 2) and arrays["preload_stress"].shape == (300, 2, 2)

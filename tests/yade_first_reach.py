@@ -1,0 +1,64 @@
+"""Run by tests/test_first_reach.py as: yade -n -x -j1 tests/yade_first_reach.py <scene config .json> <seed> <out .json>
+
+A Case 2 scene with `loading.approach: until_force`, run through the scene's own stages, with a
+PyRunner appended at the end of YADE's engine list that records the vertical force on the footing
+(YADE's O.forces, after the interaction loop of every step) independently of footing.py. Writes that
+history, the footing summary footing.py recorded, and the kinetic energy recomputed from the bodies'
+velocities (½ m v² + ½ I ω², dynamic bodies) beside the one the footing recorded at the stop."""
+
+import json
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
+sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
+
+import builtins  # noqa: E402
+
+import footing  # noqa: E402
+import scene_config  # noqa: E402
+import stages  # noqa: E402
+from yade.wrapper import Box, PyRunner  # noqa: E402
+
+from yade import O  # noqa: E402
+
+cfg, raw = scene_config.load(sys.argv[1])
+seed, out = int(sys.argv[2]), sys.argv[3]
+scene = stages.Scene(cfg, seed)
+stages.build(scene)
+stages.deposition(scene)
+stages.friction_switch(scene)
+builtins.first_reach_history = []
+builtins.first_reach_box = Box
+O.engines = O.engines + [
+    PyRunner(
+        iterPeriod=1,
+        command=(
+            "import builtins\n"
+            "from yade import O\n"
+            "b = O.bodies[len(O.bodies) - 1]\n"
+            "if isinstance(b.shape, builtins.first_reach_box):\n"
+            "    builtins.first_reach_history.append((O.iter, O.forces.f(b.id)[2], b.state.pos[2]))\n"
+        ),
+    )
+]
+footing.footing_stage(scene)
+translational = rotational = 0.0
+for b in O.bodies:
+    if b.dynamic:
+        v, w, inertia = b.state.vel, b.state.angVel, b.state.inertia
+        translational += 0.5 * b.state.mass * v.dot(v)
+        rotational += 0.5 * sum(inertia[k] * w[k] ** 2 for k in range(3))
+with open(out, "w") as handle:
+    json.dump(
+        {
+            "history": builtins.first_reach_history,
+            "summary": scene.footing.summary(),
+            "stages": scene.records,
+            "final_iter": O.iter,
+            "ke_translational": translational,
+            "ke_rotational": rotational,
+        },
+        handle,
+    )
+sys.exit(0)
