@@ -5,10 +5,21 @@ tests/yade_first_reach.py), and the kinetic energy recomputed from the bodies' v
 run file written by yade/scene.py must record the same state."""
 
 import json
+import math
 import subprocess
+import sys
 
+import numpy as np
 import pytest
+import xarray as xr
+
 from scene_util import REPO, YADE, have_yade, load, run_scene
+
+sys.path.insert(0, str(REPO / "workflow" / "scripts"))
+from granular import analysis, continuum
+from granular.extraction import control_points, extract_run
+from granular.gather import FORMAT, gather, scene_attrs
+from granular.runfile import read_run
 
 SCRIPT = REPO / "tests" / "yade_first_reach.py"
 LOAD = {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 8000.0, "approach": "until_force"}
@@ -99,3 +110,50 @@ def test_run_file_records_the_state_at_the_first_reach(tmp_path, stopped):
     assert [s["name"] for s in meta["stages"]][-1] == "footing"
     assert reach == stopped["summary"]["first_reach"]  # the probe's PyRunner changed nothing
     assert arrays["stress"].shape == (300, 2, 2) and arrays["preload_stress"].shape == (300, 2, 2)
+
+
+def strip_by_hand(x, h, p, a, x0, level):
+    """The brief's strip-load formulas, written out here: (σ_xx, σ_hh, σ_xh) in the data's frame (h
+    up), so the mixed component is minus the one in the depth frame."""
+    zp = level - h
+    t1, t2 = math.atan((x - x0 + a) / zp), math.atan((x - x0 - a) / zp)
+    alpha = t1 - t2
+    s1c1, s2c2 = math.sin(t1) * math.cos(t1), math.sin(t2) * math.cos(t2)
+    return (
+        p / math.pi * (alpha - s1c1 + s2c2),
+        p / math.pi * (alpha + s1c1 - s2c2),
+        -p / math.pi * (math.sin(t1) ** 2 - math.sin(t2) ** 2),
+    )
+
+
+def test_expected_values_use_the_measured_load_and_position(tmp_path):
+    """From a real until_force run file through the pipeline's extract, gather and per-packing
+    parameters: the continuum tensor at a point equals the brief's formulas evaluated by hand with
+    the load the footing actually had at the stop (F/2a, not the target p), its actual centre and
+    base, and the packing's own gravity fit."""
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+
+    proc, out = run_scene(SCENE, 2, tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
+    _, meta = load(out)
+    simulation = {k: v for k, v in json.loads((tmp_path / "scene.json").read_text()).items() if k != "name"}
+    simulation.update(mean_diameter=0.01, density=2600.0, gravity=9.81, box_width=0.2)
+    bands = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
+    measurement = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.06], "A": [0.04, 0.06]}, "profile": bands}
+    extract = extract_run(read_run(out), measurement, simulation)
+    (tmp_path / "2.json").write_text(json.dumps(extract))
+    attrs = scene_attrs(FORMAT, "test", "case2", 2, simulation, measurement)
+    gather([tmp_path / "2.json"], tmp_path / "ensemble.nc", control_points(measurement), attrs)
+    with xr.open_dataset(tmp_path / "ensemble.nc") as ds:
+        params, a = analysis.packing_parameters(ds.load())
+    foot = meta["footing"]
+    p_actual = foot["first_reach"]["force"][1] / 0.045
+    assert a == 0.0225 and params["p"][0] == pytest.approx(p_actual, rel=1e-12)
+    assert p_actual != pytest.approx(8000.0, rel=1e-6)  # the actual load, not the target
+    H, gamma, K0 = (float(params[k][0]) for k in ("H", "gamma", "K0"))
+    x, h = 0.04, 0.06
+    for level_name, level in (("surface", H), ("base", foot["bottom_h"])):
+        T = continuum.packing_tensors(x, h, params, a, level_name)[0]
+        sxx, shh, sxh = strip_by_hand(x, h, p_actual, a, foot["x_center"], level)
+        want = [[K0 * gamma * (H - h) + sxx, sxh], [sxh, gamma * (H - h) + shh]]
+        np.testing.assert_allclose(T, want, rtol=1e-12)
