@@ -25,6 +25,7 @@ include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/grains.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/protocols.smk"
 
 
 rule all:
@@ -35,3 +36,4 @@ rule all:
         grains_targets(),
         stability_targets(),
         knob_targets(),
+        protocol_targets(),

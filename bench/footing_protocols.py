@@ -21,23 +21,15 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), os.pardir, "yade"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 
 import footing
 import record
 import scene_config
 import stages
+from plan import merged
 
 from yade import O
-
-
-def merged(base, overrides):
-    out = copy.deepcopy(base)
-    for key, value in overrides.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = merged(out[key], value)
-        else:
-            out[key] = value
-    return out
 
 
 def checked(raw, name):

@@ -11,6 +11,7 @@ yade:
   runtime_minutes: 60
   mem_mb: 2000
   progress_interval_s: 30.0
+  keep_deposits: false      # 5324 deposited packings would keep ~13 GB; one Case 2 scene shares none
 
 grain_defaults: &grains
   n_particles: 5000

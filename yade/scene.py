@@ -1,8 +1,10 @@
-"""Entry point: yade -n -x -j1 yade/scene.py <scene config .json> <seed> <output .npz>
+"""Entry point: yade -n -x -j1 yade/scene.py [--deposit | --from-deposit <deposit .yade.gz>] <scene config .json> <seed> <output>
 
 Builds the scene's stages (deposition; Case 2 adds friction switch and footing) from the config,
-runs them to static equilibrium and writes the run file of yade/FORMAT.md. Exit codes: 0 ok,
-2 bad config/arguments, 3 guard tripped, 4 not converged."""
+runs them and writes the run file of yade/FORMAT.md. A Case 2 scene can be run in two halves that
+meet at the deposited packing (yade/deposit.py): `--deposit` runs the deposition and writes the
+saved packing (output .yade.gz); `--from-deposit` loads one and runs the footing stages (output the
+run file). Exit codes: 0 ok, 2 bad config/arguments, 3 guard tripped, 4 not converged."""
 
 import os
 import sys
@@ -10,57 +12,97 @@ import sys
 # yade execs this file with its own globals (__file__ is /usr/bin/yade): locate siblings by argv[0]
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 
+import deposit
 import footing
 import guards
 import record
 import scene_config
 import stages
 
+USAGE = "arguments: expected [--deposit | --from-deposit <deposit .yade.gz>] <scene config .json> <seed> <output>"
+
 
 def parse(argv):
+    mode, source = "whole", None
+    if argv[:1] == ["--deposit"]:
+        mode, argv = "deposit", argv[1:]
+    elif argv[:1] == ["--from-deposit"] and len(argv) > 1:
+        mode, source, argv = "from_deposit", argv[1], argv[2:]
     if len(argv) != 3:
-        raise scene_config.ConfigError("arguments: expected <scene config .json> <seed> <output .npz>")
+        raise scene_config.ConfigError(USAGE)
     cfg, raw = scene_config.load(argv[0])
+    if mode != "whole" and "loading" not in cfg:
+        raise scene_config.ConfigError(f"--deposit/--from-deposit: only a Case 2 scene (with loading) has one, {USAGE}")
     try:
         seed = int(argv[1])
     except ValueError:
         seed = -1
     if seed < 0:
         raise scene_config.ConfigError(f"seed: must be a non-negative integer, got {argv[1]!r}")
-    return cfg, raw, seed, argv[2]
+    return mode, source, cfg, raw, seed, argv[2]
 
 
-def run(cfg, raw, seed, out):
-    scene = stages.Scene(cfg, seed)
-    stages.build(scene)
+def announce(scene):
+    cfg = scene.cfg
     print(
-        f"[scene] {cfg['name']} seed={seed} N={len(scene.grain_ids)} dt={scene.dt:.4g}s "
+        f"[scene] {cfg['name']} seed={scene.seed} N={len(scene.grain_ids)} dt={scene.dt:.4g}s "
         f"stages={scene.stage_names} cloud_height={scene.cloud_height:.4g}m",
         flush=True,
     )
+
+
+def deposited(cfg, seed):
+    """Build and deposit; Case 2: also the early friction switch and its settle, then the pre-load
+    record. Returns (scene, preload or None)."""
+    scene = stages.Scene(cfg, seed)
+    stages.build(scene)
+    announce(scene)
     early = stages.deposition(scene) and "loading" in cfg
     if "stiffen" in scene.stage_names:  # deposition.stiffness_factor < 1: back to E, frictionless
         stages.stiffen(scene, to_rest=not early)
     if early:  # loading.switch_ke_ratio: friction on once landed
         stages.friction_switch(scene)
         stages.settle(scene)
-    preload = None
-    if "loading" in cfg:
-        preload = record.preload(scene)  # the continuum is fitted on the packing before the load
-        if not early:
-            stages.friction_switch(scene)
-        footing.footing_stage(scene)
+    # the continuum is fitted on the packing before the load
+    return scene, (record.preload(scene) if "loading" in cfg else None)
+
+
+def loaded(scene):
+    """The footing stages on a deposited packing (friction φ₁ first, unless the early switch did)."""
+    if "switch_ke_ratio" not in scene.cfg["loading"]:
+        stages.friction_switch(scene)
+    footing.footing_stage(scene)
+
+
+def run(mode, source, cfg, raw, seed, out):
+    if mode == "from_deposit":
+        scene, preload = deposit.load(source, cfg, raw, seed)
+        announce(scene)
+        loaded(scene)
+        extra = {"deposit": {"file": os.path.basename(source), "deposition_hash": deposit.identity_hash(raw)}}
+        record.write(scene, raw, out, preload, extra=extra)
+        return
+    scene, preload = deposited(cfg, seed)
+    if mode == "deposit":
+        deposit.save(scene, raw, out, preload)
+        print(f"[scene] wrote deposit {out}", flush=True)
+        return
+    if preload is not None:
+        loaded(scene)
     record.write(scene, raw, out, preload)
 
 
 def main(argv):
     try:
-        cfg, raw, seed, out = parse(argv)
+        mode, source, cfg, raw, seed, out = parse(argv)
     except scene_config.ConfigError as err:
         print(f"[scene] bad config: {err}", file=sys.stderr, flush=True)
         return 2
     try:
-        run(cfg, raw, seed, out)
+        run(mode, source, cfg, raw, seed, out)
+    except deposit.DepositMismatch as err:
+        print(f"[scene] bad deposit: {err}", file=sys.stderr, flush=True)
+        return 2
     except guards.Stop as stop:
         print(f"[scene] {stop}", file=sys.stderr, flush=True)
         print(f"[scene] {stop}", flush=True)

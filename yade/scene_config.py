@@ -13,6 +13,23 @@ SCHEMA = os.path.join(
 )
 
 
+# the loading keys that the deposition reads: with an early friction switch (switch_ke_ratio) the
+# packing settles under φ₁ before the pre-load record; without it, none
+DEPOSITION_LOADING_KEYS = ("switch_ke_ratio", "friction_deg")
+
+
+def deposition_identity(raw):
+    """What a Case 2 scene's deposition (and pre-load record) depends on, from the scene config as
+    given: every key but `name` and the loading keys of the footing stage. Scenes with the same
+    identity share one deposited packing per seed (yade/deposit.py)."""
+    out = {k: v for k, v in raw.items() if k not in ("name", "loading")}
+    if "loading" in raw:
+        load = raw["loading"]
+        early = "switch_ke_ratio" in load
+        out["loading"] = {k: load[k] for k in DEPOSITION_LOADING_KEYS if k in load and early}
+    return out
+
+
 class ConfigError(ValueError):
     """Bad scene config; str() names the offending key."""
 

@@ -1,4 +1,12 @@
-# Simulation: the scene's physics → results/<study>/<scene>/scene.json → one YADE run file per seed.
+# Simulation: the scene's physics → results/<study>/<scene>/scene.json → one YADE run file per seed;
+# Case 2 in two jobs that meet at the deposited packing, shared by the scenes of one deposition.
+
+
+include: "simulate_common.smk"
+
+
+wildcard_constraints:
+    deposition="[0-9a-f]{16}",
 
 
 rule scene_config:
@@ -8,8 +16,46 @@ rule scene_config:
         study_path("{scene}/logs/scene_config.log"),
     params:
         simulation=lambda w: scene_simulation(w.scene),
+        name=lambda w: w.scene,
     script:
         "../scripts/write_scene_config.py"
+
+
+# The deposition of the Case 2 scenes that share it (simulate_common.smk); its name is its hash.
+rule deposition_config:
+    output:
+        study_path("deposits/{deposition}/deposition.json"),
+    log:
+        study_path("deposits/{deposition}/logs/deposition_config.log"),
+    params:
+        simulation=lambda w: DEPOSITIONS[w.deposition],
+        name=lambda w: f"deposition_{w.deposition}",
+    script:
+        "../scripts/write_scene_config.py"
+
+
+# One deposited packing (YADE's saved simulation, yade/deposit.py) per deposition and seed (temporary
+# with yade.keep_deposits false: deleted once every scene that shares it has run); its status says whether the
+# deposition failed (a guard, not converged), so that those scenes record the run as failed.
+rule deposit:
+    input:
+        config=study_path("deposits/{deposition}/deposition.json"),
+        scene=scene_script(),
+    output:
+        state=deposit_output(study_path("deposits/{deposition}/{seed}.yade.gz")),
+        status=study_path("deposits/{deposition}/{seed}.json"),
+    log:
+        study_path("deposits/{deposition}/logs/{seed}.log"),
+    benchmark:
+        study_path("deposits/{deposition}/benchmarks/{seed}.tsv")
+    priority: lambda w: deposition_resource(w.deposition, "runtime_minutes") + 1
+    retries: config["yade"]["retries"]
+    threads: 1
+    resources:
+        runtime=lambda w: deposition_resource(w.deposition, "runtime_minutes"),
+        mem_mb=lambda w: deposition_resource(w.deposition, "mem_mb"),
+    script:
+        "../scripts/run_scene.py"
 
 
 # No params: the scene (scene.json) and the seed are the run's whole identity. How YADE is started
@@ -17,8 +63,7 @@ rule scene_config:
 # params change reruns the job and none of them changes a packing.
 rule simulate:
     input:
-        config=study_path("{scene}/scene.json"),
-        scene=scene_script(),
+        unpack(simulate_inputs),
     output:
         run=study_path("{scene}/runs/{seed}.npz"),
     log:

@@ -16,13 +16,15 @@ properties:
       runtime_minutes: {type: integer, minimum: 1, default: 30, description: "SLURM time limit per YADE job"}
       mem_mb: {type: integer, minimum: 100, default: 1000, description: "memory per YADE job"}
       progress_interval_s: {type: number, exclusiveMinimum: 0, default: 10.0, description: "wall-clock seconds between YADE's progress lines in a simulate log. A print setting, not part of any scene: it is kept out of scene.json and the run files' config_hash, so changing it reruns nothing"}
+      keep_deposits: {type: boolean, default: true, description: "keep the deposited packings of the Case 2 scenes (results/<study>/deposits/<id>/<seed>.yade.gz, ~2.5 MB per packing of 5000 grains) after every scene that shares them has run. true - a changed loading key (another footing protocol) reruns only that scene's footing stages; false - each is deleted once used (for large ensembles: the paper's 5324 packings would keep ~13 GB), and a change in one scene deposits again and reruns every scene that shares the deposition (bit-identical results, paid twice)"}
     additionalProperties: false
     default: {}
   scenes:
     type: object
     description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/); a scene named knob_* belongs to the knob study (workflow/rules/stability.smk)"
     minProperties: 1
-    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+    # a scene's name is its folder under results/<study>/; deposits, tables, figures and logs are the study's own
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$", not: {enum: [deposits, tables, figures, logs]}}
     additionalProperties:
       type: object
       description: "one scene: an ensemble of packings made the same way (seeds), the physics YADE runs (simulation) and what is measured in each packing (measurement)"
@@ -52,6 +54,13 @@ properties:
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
   analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}
+  protocol_study:
+    type: object
+    description: "the Case 2 protocol study (config/case2_protocols.yaml): Case 2 scenes that differ only in their footing protocol and share one deposition (so every seed's packing is the same in all of them), compared side by side against the push speed -> results/<study>/tables/protocols.csv, protocol_steps.csv and figures/protocols.png (workflow/rules/protocols.smk)"
+    properties:
+      scenes: {type: array, items: {type: string}, minItems: 2, uniqueItems: true, description: "the scenes compared, by name: Case 2, one deposition, the same seeds"}
+    required: [scenes]
+    additionalProperties: false
   stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (workflow/rules/stability.smk)"}
 patternProperties:
   "_defaults$":

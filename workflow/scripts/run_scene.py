@@ -1,9 +1,11 @@
-"""Run one YADE scene for one seed (rule `simulate`).
+"""Run one YADE scene for one seed (rule `simulate`), or a shared deposition (rule `deposit`).
 
 The scene's exit code decides what happens (yade/FORMAT.md):
-0 → the scene wrote the run file; 3 (guard) or 4 (not converged) → the run is recorded as failed in a
-run file with status "failed" and the cause, so the ensemble goes on and the run is not retried;
-anything else (bad config, crash, kill) → this job fails, and Snakemake's `retries` try it again.
+0 → the scene wrote the run file (the deposit); 3 (guard) or 4 (not converged) → the run is
+recorded as failed in a run file with status "failed" and the cause, so the ensemble goes on and the
+run is not retried (a deposit: a status file with the cause and an empty state file, and every scene
+that shares it records its run as failed with that cause, without starting YADE); anything else (bad
+config, crash, kill) → this job fails, and Snakemake's `retries` try it again.
 """
 
 import os
@@ -28,9 +30,10 @@ RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 PROGRESS_ENV = "SCENE_PROGRESS_INTERVAL_S"
 
 
-def yade_command(yade, scene_script, scene_json, seed, out):
-    """`yade`: the config's `yade:` block (launcher, network isolation)."""
-    command = [yade["executable"], "-n", "-x", "-j1", scene_script, scene_json, str(seed), out]
+def yade_command(yade, scene_script, scene_json, seed, out, mode=()):
+    """`yade`: the config's `yade:` block (launcher, network isolation); `mode`: the scene's
+    --deposit or --from-deposit <file> (yade/scene.py)."""
+    command = [yade["executable"], "-n", "-x", "-j1", scene_script, *mode, scene_json, str(seed), out]
     if yade["isolate_network"]:
         command = ["unshare", "--net", "--map-root-user"] + command
     return command
@@ -75,40 +78,71 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
+def write_status(path, status):
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(status, sort_keys=True))
+    os.replace(tmp, path)
+
+
+def failed_meta(config_path, seed, code, cause):
+    """A failed run's meta: the scene's own config_hash (yade/runfile.py), so the gather can tell a
+    failed run's config too."""
+    scene = json.loads(Path(config_path).read_text())
+    return {
+        "format_version": FORMAT_VERSION,
+        "status": "failed",
+        "seed": seed,
+        "scene": scene.get("name"),
+        "config_hash": scene_module("runfile").config_hash(scene),
+        "exit_code": code,
+        "kind": RECORDED_FAILURES[code],
+        "cause": cause,
+    }
+
+
+def record_failed_run(out, meta):
+    tmp = f"{out}.tmp"
+    with open(tmp, "wb") as f:
+        write_failed_run(f, meta)
+    os.replace(tmp, out)
+
+
 def main(sm):
     logger = start(sm)
-    out, log = sm.output.run, sm.log[0]
+    deposit_job = sm.rule == "deposit"
+    out, log = (sm.output.state if deposit_job else sm.output.run), sm.log[0]
     seed = int(sm.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
+    mode = ["--deposit"] if deposit_job else []
+    if "deposit" in sm.input.keys():  # Case 2: the footing stages on the shared deposited packing
+        status = json.loads(Path(sm.input.deposit_status).read_text())
+        if status["status"] != "ok":
+            cause = f"deposition failed: {status['cause']}"
+            record_failed_run(out, failed_meta(sm.input.config, seed, status["exit_code"], cause))
+            logger.info("%s: recorded as failed, %s", out, cause)
+            return
+        mode = ["--from-deposit", sm.input.deposit]
     # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
     # neither the launcher nor the print interval changes a packing
     yade = sm.config["yade"]
     env = dict(os.environ, OMP_NUM_THREADS="1", **{PROGRESS_ENV: str(yade["progress_interval_s"])})
-    command = yade_command(yade, sm.input.scene, sm.input.config, seed, out)
+    command = yade_command(yade, sm.input.scene, sm.input.config, seed, out, mode)
     logger.info("running %s", command)
     log_file = sys.stderr  # the job's log (start): YADE's output follows this line in it
     log_file.flush()
     yade_output = log_file.tell()
     code = run_yade(command, log_file, env)
     if code == 0 and Path(out).exists():
+        if deposit_job:
+            write_status(sm.output.status, {"status": "ok", "seed": seed})
         return
     if code in RECORDED_FAILURES:
-        # the scene's own config_hash (yade/runfile.py), so the gather can tell a failed run's config too
-        scene = json.loads(Path(sm.input.config).read_text())
-        meta = {
-            "format_version": FORMAT_VERSION,
-            "status": "failed",
-            "seed": seed,
-            "scene": scene.get("name"),
-            "config_hash": scene_module("runfile").config_hash(scene),
-            "exit_code": code,
-            "kind": RECORDED_FAILURES[code],
-            "cause": last_message(log, yade_output),
-        }
-        tmp = f"{out}.tmp"
-        with open(tmp, "wb") as f:
-            write_failed_run(f, meta)
-        os.replace(tmp, out)
+        cause = last_message(log, yade_output)
+        if deposit_job:
+            Path(out).write_bytes(b"")  # the rule's output; the status says there is no packing
+            write_status(sm.output.status, {"status": "failed", "seed": seed, "exit_code": code, "cause": cause})
+            return
+        record_failed_run(out, failed_meta(sm.input.config, seed, code, cause))
         return
     fail(f"YADE exited with code {code} for seed {seed}: {last_message(log, yade_output)} (log: {log})")
 

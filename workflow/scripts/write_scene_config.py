@@ -1,5 +1,6 @@
-"""Rule scene_config: a scene's physics (its `simulation:` block) as the JSON the YADE scene reads,
-results/<study>/<scene>/scene.json (yade/FORMAT.md); its hash is the run files' config_hash."""
+"""Rules scene_config and deposition_config: a scene's physics (its `simulation:` block) as the JSON
+the YADE scene reads, results/<study>/<scene>/scene.json (yade/FORMAT.md; its hash is the run files'
+config_hash), or a shared deposition's (results/<study>/deposits/<id>/deposition.json)."""
 
 import json
 
@@ -8,7 +9,7 @@ from granular.smk import start
 
 def main(sm):
     log = start(sm)
-    scene = dict(sm.params.simulation, name=sm.wildcards.scene)
+    scene = dict(sm.params.simulation, name=sm.params.name)
     with open(sm.output[0], "w") as f:
         json.dump(scene, f, indent=1, sort_keys=True)
     log.info("wrote %s (%d keys)", sm.output[0], len(scene))

@@ -5,7 +5,7 @@ Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see work
 
 import numpy as np
 
-from . import cells, gravity_fit
+from . import cells, gravity_fit, order
 from .outputs import nan_to_none
 
 
@@ -119,6 +119,7 @@ def extract_run(run, measurement, simulation):
     )
     fit["porosity_disks"] = float(1.0 - np.sum(np.pi * run.r**2) / ((x_max - x_min) * fit["H"]))
     fit["surface_mean_top"] = float(np.mean(pre_zs))
+    fit["hexatic_order"] = order.hexatic_order(unloaded.x, unloaded.h, run.r, x_min, x_max, box["floor_h"])[0]
     reactions = meta["reactions"]
     footing = meta.get("footing")
     # forces by the grains on the boundaries balance the weight: Σ F_z = −W

@@ -43,7 +43,37 @@ RUN_VARIABLES = {
         lambda e: e["meta"]["footing"]["settlement"],
     ),
     "footing_force_x": ("N/m", "horizontal force on the footing", lambda e: e["meta"]["footing"]["force"][0]),
+    "footing_steps": ("1", "time steps of the footing stages (footing, relax)", lambda e: _footing_total(e, "steps")),
+    "footing_cpu_time": ("s", "CPU time of the footing stages (footing, relax)", lambda e: _footing_total(e, "cpu")),
+    "first_reach_force": (
+        "N/m",
+        "vertical force on the footing at its first reach of 2a p (approach until_force)",
+        lambda e: e["meta"]["footing"]["first_reach"]["force"][1],
+    ),
+    "first_reach_settlement": (
+        "m",
+        "footing settlement at its first reach of 2a p (approach until_force)",
+        lambda e: e["meta"]["footing"]["first_reach"]["settlement"],
+    ),
+    "first_reach_kinetic_energy": (
+        "J/m",
+        "kinetic energy of the grains at the footing's first reach of 2a p (approach until_force)",
+        lambda e: e["meta"]["footing"]["first_reach"]["kinetic_energy"],
+    ),
 }
+FOOTING_STAGES = ("footing", "relax")
+
+
+def _footing_total(extract, what):
+    """Steps or CPU seconds of the run's footing stages (NaN without a footing)."""
+    meta = extract["meta"]
+    if "footing" not in meta:
+        return None
+    if what == "steps":
+        return sum(s["iterations"] for s in meta["stages"] if s["name"] in FOOTING_STAGES)
+    return sum(meta["timing"][name]["cpu_s"] for name in FOOTING_STAGES if name in meta["timing"])
+
+
 FIT_VARIABLES = {
     "H": ("m", "fitted free-surface height, sigma_zz = gamma (H - h)"),
     "H_se": ("m", "standard error of H"),
@@ -57,6 +87,7 @@ FIT_VARIABLES = {
     "K0_band_mean": ("1", "mean over the fitted bands of sigma_xx / sigma_zz"),
     "K0_slope": ("1", "slope of sigma_xx regressed on sigma_zz over the fitted bands"),
     "surface_mean_top": ("m", "mean top of the free-surface columns of the unloaded packing"),
+    "hexatic_order": ("1", "mean |psi_6| of the unloaded packing's interior grains (granular/order.py)"),
 }
 PROFILES = {
     "profile": "unloaded packing (the gravity fit's input)",

@@ -1,0 +1,103 @@
+"""A deposited packing saved for its footing stages: Case 2 scenes whose deposition is the same
+(scene_config.deposition_identity) load one saved packing per seed instead of each depositing its
+own, so protocols are compared on identical packings and the deposition is paid once.
+
+The file is YADE's own O.save (bodies, contacts with their forces, materials, engines, dt, time),
+and the scene's Python state rides in O.tags["scene_state"] as JSON (floats round-trip exactly):
+what the later stages read of the Scene, the deposition's records and timing, and the pre-load
+record (record.preload) that the run file carries. Two continuations of one saved file are
+bit-identical (ENVIRONMENT.md); the file is written atomically under a name that YADE reads by its
+ending (.yade.gz) and that cannot be mistaken for it (.<name>.tmp-<pid>.yade.gz)."""
+
+import json
+import os
+import time
+
+import numpy as np
+import runfile
+import scene_config
+import stages
+from yade.wrapper import InsertionSortCollider, InteractionLoop, NewtonIntegrator
+
+from yade import O
+
+STATE_TAG = "scene_state"
+FORMAT = 1
+# Scene attributes the stages after the deposition read, saved as they are
+SCALARS = ("weight", "ke_scale", "energy_input", "cloud_height", "ceiling", "dt", "settle_switch_iter")
+
+
+def identity_hash(raw):
+    """sha256 of the scene config's deposition identity (what the deposit depends on)."""
+    return runfile.config_hash(scene_config.deposition_identity(raw))
+
+
+def save(scene, raw, path, preload):
+    arrays, meta = preload
+    state = {
+        "format": FORMAT,
+        "seed": scene.seed,
+        "deposition_hash": identity_hash(raw),
+        "records": scene.records,
+        "timing": scene.timing,
+        "cpu_s": time.process_time() - scene.cpu0,
+        "wall_s": time.perf_counter() - scene.wall0,
+        "grain_ids": scene.grain_ids,
+        "radius": [scene.radius[i] for i in scene.grain_ids],
+        "boundary_ids": scene.boundary_ids,
+        "engine_names": scene.engine_names,
+        "functor_names": scene.functor_names,
+        "scalars": {k: getattr(scene, k) for k in SCALARS},
+        "preload_meta": meta,
+        "preload_arrays": {k: np.asarray(v).tolist() for k, v in arrays.items()},
+    }
+    O.tags[STATE_TAG] = json.dumps(state)
+    directory, name = os.path.split(os.path.abspath(path))
+    suffix = ".yade.gz"
+    if not name.endswith(suffix):
+        raise ValueError(f"deposit file {path}: must end with {suffix} (YADE picks the format by the name)")
+    tmp = os.path.join(directory, f".{name[: -len(suffix)]}.tmp-{os.getpid()}{suffix}")
+    try:
+        O.save(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+class DepositMismatch(ValueError):
+    """The deposit was made for another deposition or seed than the scene asks for."""
+
+
+def load(path, cfg, raw, seed):
+    """(scene, preload) from a deposit made by `save` for this scene's deposition and seed."""
+    O.load(path)
+    state = json.loads(O.tags[STATE_TAG])
+    want = identity_hash(raw)
+    if state["deposition_hash"] != want or state["seed"] != seed:
+        raise DepositMismatch(
+            f"deposit {path}: made for deposition {state['deposition_hash'][:12]} seed {state['seed']}, "
+            f"the scene asks for deposition {want[:12]} seed {seed}"
+        )
+    scene = stages.Scene(cfg, seed)
+    scene.records, scene.timing = state["records"], state["timing"]
+    scene.grain_ids = state["grain_ids"]
+    scene.radius = dict(zip(scene.grain_ids, state["radius"], strict=True))
+    scene.boundary_ids = state["boundary_ids"]
+    scene.engine_names, scene.functor_names = state["engine_names"], state["functor_names"]
+    for key, value in state["scalars"].items():
+        setattr(scene, key, value)
+    # the run's timing includes its deposition (timing.total of the run file)
+    scene.cpu0 = time.process_time() - state["cpu_s"]
+    scene.wall0 = time.perf_counter() - state["wall_s"]
+    kinds = {InsertionSortCollider: "collider", InteractionLoop: "loop", NewtonIntegrator: "newton"}
+    for engine in O.engines:
+        for kind, attr in kinds.items():
+            if isinstance(engine, kind):
+                setattr(scene, attr, engine)
+    arrays = {
+        k: np.asarray(v, dtype=np.int32 if k == "n_contacts" else np.float64)
+        for k, v in state["preload_arrays"].items()
+    }
+    return scene, (arrays, state["preload_meta"])
