@@ -245,6 +245,7 @@ def scene_analysis(ds, cfg):
             if k in ds
         },
         "settlement": settlement_summary(ds, ok, cfg["level"]),
+        "footing_state": footing_state(ds, ok, a, cfg["level"]) if loaded else None,
         "points": {},
     }
     out["H"], out["porosity"], out["K0"] = mean["H"], out["per_run"]["porosity"]["mean"], mean["K0"]
@@ -347,6 +348,25 @@ def settlement_summary(ds, ok, level=0.95):
     out["mean_over_D"] = out["settlement"]["mean"] / D if D > 0 else float("nan")
     out["bearing"] = bearing_regime(ds, ok, out["settlement"]["mean"])
     return out
+
+
+def footing_state(ds, ok, a, level=0.95):
+    """Case 2: the footing protocol (approach, push speed) and the state the runs ended in: the
+    actual load F/2a (kPa) and its ratio to the target, the grains' kinetic energy and unbalanced
+    force at the end (approach until_force: at the first reach of 2a·p, not at rest)."""
+    load = json.loads(ds.attrs.get("simulation_config", "{}")).get("loading", {})
+    approach = load.get("approach", "push")
+    force = np.asarray(ds["footing_force"].values[ok], float)
+    target = 2 * a * float(ds.attrs["surface_load"])
+    return {
+        "approach": approach,
+        "push_speed": load.get("push_speed", 0.05) if approach == "until_force" else None,
+        "after_first_reach": load.get("after_first_reach", "stop") if approach == "until_force" else None,
+        "load_kpa": sample_stats.sample_mean(force / (2 * a) / 1e3, level),
+        "load_over_target": sample_stats.sample_mean(force / target, level),
+        "kinetic_energy": sample_stats.sample_mean(np.asarray(ds["kinetic_energy"].values[ok], float), level),
+        "unbalanced_force": sample_stats.sample_mean(np.asarray(ds["unbalanced_force"].values[ok], float), level),
+    }
 
 
 def bearing_regime(ds, ok, settlement):
@@ -552,6 +572,7 @@ def scene_rows(scene_results):
                 "settlement_lo": (settle.get("interval") or [float("nan")] * 2)[0],
                 "settlement_hi": (settle.get("interval") or [float("nan")] * 2)[1],
                 "load_over_bearing_capacity": (bearing or {}).get("load_over_q_ult_surface", float("nan")),
+                **footing_state_columns(res.get("footing_state")),
                 **{
                     f"{k}_per_run": res["per_run"].get(k, {}).get("mean", float("nan"))
                     for k in ("K0_band_mean", "K0_slope")
@@ -559,6 +580,21 @@ def scene_rows(scene_results):
             }
         )
     return rows
+
+
+def footing_state_columns(state):
+    """The scenes table's footing-protocol columns (empty/NaN in Case 1)."""
+    state = state or {}
+    speed = state.get("push_speed")
+    protocol = state.get("approach", "")
+    if speed is not None:
+        protocol = f"{protocol} {100 * speed:g} cm/s, {state['after_first_reach']}"
+    mean = {k: (state.get(k) or {}).get("mean", float("nan")) for k in ("load_kpa", "kinetic_energy")}
+    return {
+        "footing_protocol": protocol,
+        "footing_load_kpa": mean["load_kpa"],
+        "kinetic_energy_end": mean["kinetic_energy"],
+    }
 
 
 def rotation_rows(scene_results):
