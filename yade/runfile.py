@@ -1,15 +1,58 @@
 """Write the run file of yade/FORMAT.md (stdlib + numpy only; read by workflow/scripts/granular)."""
 
+import contextlib
+import glob
 import hashlib
 import json
 import os
-import tempfile
 
 import numpy as np
 
 FORMAT_VERSION = 2
 # per-grain arrays of the packing before the load (Case 2 only), stored as "preload_<name>"
 PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts")
+
+
+# A file being written is a temporary next to its target, named after it and the writing process:
+# .<name>.tmp-<pid> (e.g. runs/.5.npz.tmp-4711). A kill (SIGKILL runs no cleanup) can leave one
+# behind; its name ends in neither the target's suffix nor any other output's, so no glob for run
+# files (*.npz) or outputs matches it, and the next writer of the same target removes it
+# (remove_stale_temporaries). The workflow's own outputs use the same names (granular/outputs.py).
+TEMPORARY_MARK = ".tmp-"
+
+
+def temporary_path(path, pid=None):
+    """The temporary file a process writes `path` through: <dir>/.<name>.tmp-<pid>."""
+    directory, name = os.path.split(os.fspath(path))
+    return os.path.join(directory, f".{name}{TEMPORARY_MARK}{os.getpid() if pid is None else pid}")
+
+
+def remove_stale_temporaries(path):
+    """Remove the temporaries of `path` that earlier (killed) writers left; returns their paths.
+    Call it before writing `path`, when no other writer of `path` can be running."""
+    stale = glob.glob(glob.escape(temporary_path(path, pid="")) + "*")
+    for tmp in stale:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+    return stale
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """`with atomic_path(path) as tmp:` write the file `tmp` (temporary_path), which becomes `path`
+    (os.replace) when the block ends without an error and is removed when it raises. Stale
+    temporaries of `path` are removed first."""
+    remove_stale_temporaries(path)
+    tmp = temporary_path(path)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def config_hash(raw_config):
@@ -28,21 +71,13 @@ def _grain_arrays(x, h, stress, n_contacts):
 
 
 def write_run(path, meta, id, x, h, r, stress, n_contacts, preload=None):
-    """Write atomically: temp file in the target directory, then os.replace. `preload`: the
-    PRELOAD_ARRAYS of the packing before the load (Case 2), written as preload_<name>."""
+    """Write atomically (atomic_path). `preload`: the PRELOAD_ARRAYS of the packing before the
+    load (Case 2), written as preload_<name>."""
     meta = dict(meta, format_version=FORMAT_VERSION)
     arrays = dict(
         id=np.asarray(id, dtype=np.int64), r=np.asarray(r, dtype=np.float64), **_grain_arrays(x, h, stress, n_contacts)
     )
     if preload:
         arrays.update({f"preload_{k}": v for k, v in _grain_arrays(**preload).items()})
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".npz", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, meta=np.array(json.dumps(meta, sort_keys=True)), **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        np.savez(handle, meta=np.array(json.dumps(meta, sort_keys=True)), **arrays)
