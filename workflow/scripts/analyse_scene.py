@@ -4,7 +4,7 @@ import pandas as pd
 import xarray as xr
 
 from granular import analysis
-from granular.outputs import write_json
+from granular.outputs import write_frame, write_json
 from granular.smk import start
 
 
@@ -22,7 +22,7 @@ def main(sm):
         result["load_level"] or "no load",
     )
     write_json(result, sm.output.analysis)
-    pd.DataFrame(analysis.convergence_rows(ds, result)).to_csv(sm.output.convergence, index=False)
+    write_frame(pd.DataFrame(analysis.convergence_rows(ds, result)), sm.output.convergence)
 
 
 main(snakemake)

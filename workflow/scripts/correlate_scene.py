@@ -8,7 +8,7 @@ import xarray as xr
 
 from granular import correlation, grains
 from granular.analysis import packing_parameters
-from granular.outputs import write_json
+from granular.outputs import write_frame, write_json
 from granular.smk import start
 
 
@@ -96,7 +96,7 @@ def main(sm):
                     }
                 )
     write_json(out, sm.output.json)
-    pd.DataFrame(rows).to_csv(sm.output.correlogram, index=False)
+    write_frame(pd.DataFrame(rows), sm.output.correlogram)
 
 
 main(snakemake)

@@ -2,13 +2,14 @@
 
 import csv
 
+from granular.outputs import atomic_path
 from granular.smk import start
 
 
 def main(sm):
     log = start(sm)
     n_failed = 0
-    with open(sm.output[0], "w", newline="") as out:
+    with atomic_path(sm.output[0]) as tmp, open(tmp, "w", newline="") as out:
         writer = csv.writer(out)
         writer.writerow(["scene", "seed", "cause"])
         for scene, path in zip(sm.params.scenes, sm.input, strict=True):

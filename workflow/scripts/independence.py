@@ -8,7 +8,7 @@ import pandas as pd
 import xarray as xr
 
 from granular import independence
-from granular.outputs import write_json
+from granular.outputs import write_frame, write_json
 from granular.smk import start
 
 
@@ -45,7 +45,7 @@ def main(sm):
         "packing_sample": "no scene with a packing sample (and grains.nc)",
     }
     for name, rows in tables.items():
-        pd.DataFrame(rows or [{"note": EMPTY[name]}]).to_csv(getattr(sm.output, name), index=False)
+        write_frame(pd.DataFrame(rows or [{"note": EMPTY[name]}]), getattr(sm.output, name))
         log.info("%s: %d rows", name, len(rows))
     write_json({"scenes": corr, **tables}, sm.output.json)
 

@@ -9,7 +9,7 @@ import pandas as pd
 import xarray as xr
 
 from granular import analysis, application, continuum
-from granular.outputs import write_json
+from granular.outputs import write_frame, write_json
 from granular.smk import start
 
 
@@ -49,7 +49,7 @@ def main(sm):
         },
         sm.output.json,
     )
-    pd.DataFrame(rows).to_csv(sm.output.table, index=False)
+    write_frame(pd.DataFrame(rows), sm.output.table)
 
 
 main(snakemake)

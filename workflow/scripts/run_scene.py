@@ -16,6 +16,7 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+from granular.outputs import atomic_path  # noqa: E402
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
 from granular.scene_code import scene_module  # noqa: E402
 from granular.smk import fail, start  # noqa: E402
@@ -75,11 +76,20 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
+# Temporaries of the writer before issue 27 (tempfile.mkstemp(prefix=".tmp-", suffix=".npz")): not
+# named after their target, they match runs/*.npz. No writer makes them any more, so any one of them
+# is debris of a killed write.
+LEGACY_TEMPORARIES = ".tmp-*.npz"
+
+
 def main(sm):
-    logger = start(sm)
+    logger = start(sm)  # also removes the stale temporaries of this job's run file (smk.start)
     out, log = sm.output.run, sm.log[0]
     seed = int(sm.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
+    for stale in Path(out).parent.glob(LEGACY_TEMPORARIES):
+        stale.unlink(missing_ok=True)
+        logger.info("removed %s, left by a killed writer", stale)
     # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
     # neither the launcher nor the print interval changes a packing
     yade = sm.config["yade"]
@@ -105,10 +115,8 @@ def main(sm):
             "kind": RECORDED_FAILURES[code],
             "cause": last_message(log, yade_output),
         }
-        tmp = f"{out}.tmp"
-        with open(tmp, "wb") as f:
+        with atomic_path(out) as tmp, open(tmp, "wb") as f:
             write_failed_run(f, meta)
-        os.replace(tmp, out)
         return
     fail(f"YADE exited with code {code} for seed {seed}: {last_message(log, yade_output)} (log: {log})")
 

@@ -6,7 +6,7 @@ import json
 import pandas as pd
 
 from granular import analysis
-from granular.outputs import write_json
+from granular.outputs import write_frame, write_json
 from granular.smk import start
 
 
@@ -27,13 +27,14 @@ def main(sm):
             trail = json.load(f)
         summary["targets"][trail["scene"]] = {k: trail[k] for k in ("target", "stopped", "batches")}
     write_json(summary, sm.output.summary)
-    pd.DataFrame(analysis.component_rows(scenes)).to_csv(sm.output.components, index=False)
-    pd.DataFrame(analysis.scene_rows(scenes)).to_csv(sm.output.scenes, index=False)
-    pd.DataFrame(analysis.rotation_rows(scenes)).to_csv(sm.output.rotation, index=False)
+    write_frame(pd.DataFrame(analysis.component_rows(scenes)), sm.output.components)
+    write_frame(pd.DataFrame(analysis.scene_rows(scenes)), sm.output.scenes)
+    write_frame(pd.DataFrame(analysis.rotation_rows(scenes)), sm.output.rotation)
     reg = summary["b_P"]["regression"]
-    pd.DataFrame(summary["b_P"]["points"]).to_csv(sm.output.bp_points, index=False)
-    pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in reg.items()}]).to_csv(
-        sm.output.bp_regression, index=False
+    write_frame(pd.DataFrame(summary["b_P"]["points"]), sm.output.bp_points)
+    write_frame(
+        pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in reg.items()}]),
+        sm.output.bp_regression,
     )
     log.info("b-P regression over %d points: %s", reg["n"], reg)
 

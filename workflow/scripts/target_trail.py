@@ -8,7 +8,7 @@ import xarray as xr
 
 from granular import stopping, target_figures, trail
 from granular.benchmark import read_benchmark
-from granular.outputs import write_json
+from granular.outputs import write_frame, write_json
 from granular.smk import start
 
 
@@ -23,7 +23,7 @@ def main(sm):
     cpu = [read_benchmark(path)["cpu_s"] for path in sm.input.benchmarks]
     result = {"scene": sm.wildcards.scene, **trail.scene_trail(decisions, runs, cpu)}
     write_json(result, sm.output.trail)
-    pd.DataFrame(trail.trail_rows(result)).to_csv(sm.output.table, index=False)
+    write_frame(pd.DataFrame(trail.trail_rows(result)), sm.output.table)
     target_figures.target_figure(result, sm.wildcards.scene, sm.output.figure)
     log.info("%s: %s", sm.wildcards.scene, result["stopped"])
 

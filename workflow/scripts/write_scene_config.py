@@ -3,13 +3,14 @@ results/<study>/<scene>/scene.json (yade/FORMAT.md); its hash is the run files' 
 
 import json
 
+from granular.outputs import atomic_path
 from granular.smk import start
 
 
 def main(sm):
     log = start(sm)
     scene = dict(sm.params.simulation, name=sm.wildcards.scene)
-    with open(sm.output[0], "w") as f:
+    with atomic_path(sm.output[0]) as tmp, open(tmp, "w") as f:
         json.dump(scene, f, indent=1, sort_keys=True)
     log.info("wrote %s (%d keys)", sm.output[0], len(scene))
 

@@ -14,6 +14,8 @@ Legibility rules (issue 19; tests/test_figures.py checks them on small and large
 * Every panel has axis labels with units and says how many samples (M packings, n grains) it shows.
 """
 
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -28,6 +30,7 @@ from matplotlib.transforms import Bbox
 from scipy import stats
 
 from . import analysis, continuum
+from .outputs import atomic_path
 
 LABELS = {
     "xx": r"$\Sigma_{xx}$",
@@ -69,8 +72,13 @@ def _num(v):
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
+    """Written atomically (outputs.atomic_path); the format is the path's suffix (the temporary's
+    name does not end in it)."""
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=Path(path).suffix.lstrip(".") or "png", dpi=DPI, bbox_inches="tight")
+    finally:
+        plt.close(fig)
 
 
 def _count(n, packing_sample=False):

@@ -12,6 +12,8 @@ from importlib.metadata import version
 import netCDF4
 import numpy as np
 
+from .outputs import atomic_path
+
 COMPONENTS = ("xx", "xz", "zx", "zz")
 NAN = float("nan")
 CHUNKS = {"run": 512, "bin": 64, "sample": 4096}  # chunk length along each unlimited dimension
@@ -246,7 +248,7 @@ PACKAGES = ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")
 
 def write_failed_runs(failed, path):
     """The failed runs (seed, cause) as the scene's failed_runs.tsv."""
-    with open(path, "w", newline="") as f:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=["seed", "cause"], delimiter="\t")
         writer.writeheader()
         writer.writerows(failed)
@@ -254,17 +256,19 @@ def write_failed_runs(failed, path):
 
 def gather(extract_paths, out_path, points, attrs):
     """Write `out_path` from the extracts, one at a time; returns the failed runs. Refuses extracts
-    of runs made with different scene configs (refuse_mixed_config_hashes)."""
-    writer = EnsembleWriter(out_path, points, attrs)
-    config_hashes = {}
-    try:
-        for path in extract_paths:
-            extract = read_extract(path)
-            config_hashes[path] = extract["meta"].get("config_hash")
-            writer.add(extract)
-    finally:
-        writer.close()
-    refuse_mixed_config_hashes(config_hashes)
+    of runs made with different scene configs (refuse_mixed_config_hashes). Written atomically: a
+    refused or interrupted gather leaves no `out_path`."""
+    with atomic_path(out_path) as tmp:
+        writer = EnsembleWriter(tmp, points, attrs)
+        config_hashes = {}
+        try:
+            for path in extract_paths:
+                extract = read_extract(path)
+                config_hashes[path] = extract["meta"].get("config_hash")
+                writer.add(extract)
+        finally:
+            writer.close()
+        refuse_mixed_config_hashes(config_hashes)
     return writer.failed
 
 

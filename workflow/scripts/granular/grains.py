@@ -20,6 +20,7 @@ import netCDF4
 import numpy as np
 
 from .gather import COMPONENTS, refuse_mixed_config_hashes
+from .outputs import atomic_path
 
 FORMAT = "grains-1"
 GRAIN_CHUNK = 1 << 15  # grains per HDF5 chunk (256 KiB of float64)
@@ -153,19 +154,20 @@ class GrainsWriter:
 def gather_grains(run_paths, out_path, attrs, cell_areas, read_run, log=None):
     """Write `out_path` from the run files, one at a time. cell_areas(run) → V^m per grain;
     read_run(path) → runfile.Run. Refuses run files of different scene configs (as the ensemble's
-    gather does). Returns the writer's counts {n_runs, n_grains, failed}."""
-    writer = GrainsWriter(out_path, attrs)
-    hashes = {}
-    try:
-        for path in run_paths:
-            run = read_run(path)
-            hashes[str(path)] = run.meta.get("config_hash") if run.ok else None
-            writer.add(run, cell_areas(run) if run.ok else None)
-            if log:
-                log.info("%s: %d grains", path, len(run.id) if run.ok else 0)
-    finally:
-        writer.close()
-    refuse_mixed_config_hashes(hashes)
+    gather does). Returns the writer's counts {n_runs, n_grains, failed}. Written atomically."""
+    with atomic_path(out_path) as tmp:
+        writer = GrainsWriter(tmp, attrs)
+        hashes = {}
+        try:
+            for path in run_paths:
+                run = read_run(path)
+                hashes[str(path)] = run.meta.get("config_hash") if run.ok else None
+                writer.add(run, cell_areas(run) if run.ok else None)
+                if log:
+                    log.info("%s: %d grains", path, len(run.id) if run.ok else 0)
+        finally:
+            writer.close()
+        refuse_mixed_config_hashes(hashes)
     return {"n_runs": writer.n_runs, "n_grains": writer.n_grains, "failed": writer.failed}
 
 

@@ -4,16 +4,23 @@
 import logging
 import sys
 
+from .outputs import remove_stale_temporaries
+
 
 def start(sm):
     """Send warnings, logging and uncaught errors of the script to its log file; returns a logger
     named after the rule. An uncaught error's traceback goes to the log, and its message (with the
-    log's path) also to the job's own stderr, where Snakemake's console shows it."""
+    log's path) also to the job's own stderr, where Snakemake's console shows it. The temporaries a
+    killed earlier job left beside this job's outputs (outputs.atomic_path) are removed: Snakemake
+    runs one job per output at a time, so none of them is being written."""
     log = open(sm.log[0], "w")
     sys.stderr = log
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s", force=True)
     logging.captureWarnings(True)
     logger = logging.getLogger(sm.rule)
+    for output in sm.output:
+        for stale in remove_stale_temporaries(output):
+            logger.info("removed %s, left by a killed writer", stale)
 
     def report(kind, error, traceback):
         logger.error("stopped by an error", exc_info=(kind, error, traceback))
