@@ -75,8 +75,15 @@ def test_slurm_profile_dry_run_plans_the_same_jobs_with_the_scenes_limits(tmp_pa
 @pytest.mark.parametrize("name", CONFIGS)
 def test_config_lints_clean(tmp_path, name):
     result = snakemake(tmp_path, "--lint", configfile=REPO / "config" / name, check=False)
-    lints = set(re.findall(r"^\s+\* (.+?):\s*$", result.stdout + result.stderr, re.M))
-    assert "Lints for" in result.stdout + result.stderr or result.returncode == 0
+    output = result.stdout + result.stderr
+    blocks = re.split(r"^Lints for ", output, flags=re.M)[1:]
+    # --lint exits 1 when it has findings: a failure must be findings (blocks), not a crash
+    assert result.returncode == 0 or blocks, output[-3000:]
+    lints = set()
+    for block in blocks:  # each block lists its findings as "    * <finding>:"; none may go unread
+        found = re.findall(r"^    \* (.+?):\s*$", block, re.M)
+        assert found, block[:2000]
+        lints.update(found)
     assert lints <= ACCEPTED_LINTS, lints
 
 
@@ -184,6 +191,18 @@ WRONG_BUT_VALID = [
         "analysis.application.point",
     ),
     ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"), "yade.executable"),
+    # issue 27: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
+    (
+        "control volume wider than the box",
+        lambda c: _set(c, ("scenes", "case1", "measurement", "control_volume"), 1.0),
+        "scenes.case1.measurement.control_volume",
+    ),
+    # packing: N = 400 in a 0.3 m box, H_max = 0.2096 m; 0.05 m² is 0.224 m wide, narrower than the box
+    (
+        "control volume taller than any packing",
+        lambda c: _set(c, ("scenes", "packing", "measurement", "control_volume"), 0.05),
+        "scenes.packing.measurement.control_volume",
+    ),
 ]
 
 
@@ -203,8 +222,12 @@ def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
 
 def test_points_near_the_limits_are_accepted(tmp_path):
     """The checks are not stricter than they say: a point just inside the wall, one below the height
-    bound (0.262 m), a footing just narrower than the box all dry-run."""
+    bound (0.262 m), a footing just narrower than the box, control volumes just narrower than case1's
+    box (0.1196 m against 0.12 m) and just lower than the packing scene's bound (0.2074 m against
+    0.2096 m) all dry-run."""
     config = smoke_config()
+    _set(config, ("scenes", "case1", "measurement", "control_volume"), 0.1196**2)
+    _set(config, ("scenes", "packing", "measurement", "control_volume"), 0.043)
     _set(config, ("scenes", "case1", "measurement", "points", "O"), [0.059, 0.26])
     _set(config, ("scenes", "case2", "simulation", "loading", "footing_width"), 0.19)
     result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "edge.yaml", config), check=False)

@@ -116,6 +116,27 @@ def check_points_inside_packing(scenes):
                 )
 
 
+def check_control_volume_fits_packing(scenes):
+    """The control volume V^c (m²) is a square of side √V^c around each point: it must fit across the
+    box (side < box_width) and below the highest surface the grains could make (side < max_settled_height),
+    else Σ^c = σ^m V^c describes a region larger than the packing (a value in the wrong unit, e.g.)."""
+    for name, scene in scenes.items():
+        sim, vc = scene["simulation"], scene["measurement"]["control_volume"]
+        side, width, top = math.sqrt(vc), sim["box_width"], max_settled_height(sim)
+        key = f"scenes.{name}.measurement.control_volume"
+        if not side < width:
+            raise WorkflowError(
+                f"{key}: {vc:g} m² is a square of side {side:.4g} m, not narrower than the box "
+                f"(simulation.box_width = {width:g} m)"
+            )
+        if not side < top:
+            raise WorkflowError(
+                f"{key}: {vc:g} m² is a square of side {side:.4g} m, taller than any possible packing: "
+                f"{sim['n_particles']} grains of D = {sim['mean_diameter']:g} m in a box {width:g} m wide "
+                f"settle below {top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
+            )
+
+
 def check_footing_fits_box(scenes):
     for name, scene in scenes.items():
         loading = scene["simulation"].get("loading")
@@ -199,6 +220,7 @@ check_case_matches_loading(config["scenes"])
 check_targets(config)
 check_footing_fits_box(config["scenes"])
 check_points_inside_packing(config["scenes"])
+check_control_volume_fits_packing(config["scenes"])
 check_named_references(config)
 check_yade_found(config["yade"])
 
