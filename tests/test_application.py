@@ -1,14 +1,30 @@
-"""Buried frame: Monte Carlo CV₉₅ against the Erlang closed form."""
+"""Buried frame: Monte Carlo CV₉₅ against the Erlang law computed here with scipy.stats.gamma, and the
+Monte Carlo's own error bars calibrated by repeating it over seeds."""
 
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
 
 from granular import application as app
+
+
+def erlang_cv95(n, q=0.95):
+    """The oracle, not the module's: the mean of n iid Exp(1) is Gamma(n, scale 1/n), mean 1."""
+    return stats.gamma.ppf(q, n, scale=1.0 / n) - 1.0
+
+
+def quantile_se_bound(n, trials, q=0.95):
+    """An upper bound of the SD of the Monte Carlo CV_q = p̂_q/p̄ − 1 over `trials` Erlang frames, from
+    the asymptotic variance of a sample quantile, q(1 − q)/(trials f(ξ_q)²), and of the sample mean,
+    ξ_q²/(n trials) (their covariance is positive for this right-skewed law, so the sum bounds)."""
+    xi = stats.gamma.ppf(q, n, scale=1.0 / n)
+    f = stats.gamma.pdf(xi, n, scale=1.0 / n)
+    return np.sqrt(q * (1 - q) / (trials * f**2) + xi**2 / (n * trials))
 
 
 def test_erlang_closed_form_limits():
@@ -16,15 +32,37 @@ def test_erlang_closed_form_limits():
     assert app.erlang_cv95(1) == pytest.approx(-np.log(0.05) - 1)
     # large 𝒩: Gaussian limit z/√𝒩
     assert app.erlang_cv95(10_000) == pytest.approx(app.gaussian_cv95(10_000), rel=0.01)
+    for n in (1, 2, 5, 10, 50, 200):
+        assert app.erlang_cv95(n) == pytest.approx(erlang_cv95(n), rel=1e-12)
 
 
 def test_monte_carlo_agrees_with_erlang_within_mc_error():
-    rows = app.application_table([1, 2, 5, 10, 50, 200], trials=10_000, seed=7)
+    trials = 10_000
+    rows = app.application_table([1, 2, 5, 10, 50, 200], trials=trials, seed=7)
     for row in rows:
-        assert abs(row["cv95_mc"] - row["cv95_erlang"]) < 3.5 * row["cv95_mc_se"], row
-        assert row["cv_mc"] == pytest.approx(row["inv_sqrt_N"], rel=0.05)
-        lo, hi = row["cv95_mc_ci"]
-        assert lo < row["cv95_mc"] < hi
+        n = row["N"]
+        assert row["cv95_erlang"] == pytest.approx(erlang_cv95(n), rel=1e-12)
+        assert abs(row["cv95_mc"] - erlang_cv95(n)) < 4 * quantile_se_bound(n, trials), row
+        assert row["cv_mc"] == pytest.approx(1 / np.sqrt(n), rel=0.05)
+
+
+@pytest.mark.parametrize("n", [1, 5, 50])
+def test_the_monte_carlo_error_bars_are_calibrated(n):
+    """Repeated over 400 seeds: the spread of CV₉₅ matches the reported cv95_mc_se (mean within ±15 %;
+    the quantile's interval alone, before issue 27, was 26–55 % too wide), and the interval covers the true CV₉₅ (gamma.ppf) about 95 % of the time, checked
+    both ways: not too narrow (< 0.95 − 4 SE), not too wide (> 0.95 + 4 SE, which an interval twice
+    too wide would reach: it covers 99.99 %)."""
+    reps, trials = 400, 2_000
+    truth = erlang_cv95(n)
+    rows = [app.application_table([n], trials=trials, seed=1000 + k)[0] for k in range(reps)]
+    estimates = np.array([r["cv95_mc"] for r in rows])
+    ses = np.array([r["cv95_mc_se"] for r in rows])
+    assert np.mean(ses) == pytest.approx(np.std(estimates, ddof=1), rel=0.15)
+    # the sample quantile's O(1/trials) bias is small next to one estimate's error
+    assert abs(np.mean(estimates) - truth) < 0.25 * np.mean(ses)
+    coverage = np.mean([r["cv95_mc_ci"][0] <= truth <= r["cv95_mc_ci"][1] for r in rows])
+    binomial_se = np.sqrt(0.95 * 0.05 / reps)
+    assert abs(coverage - 0.95) < 4 * binomial_se, coverage
 
 
 def test_measured_sample_bootstrap():
@@ -33,13 +71,15 @@ def test_measured_sample_bootstrap():
     rows = app.application_table([1, 10], trials=10_000, seed=1, empirical=measured)
     for row in rows:
         # an exponential measured sample gives the Erlang value up to its own sampling error
-        assert row["cv95_measured"] == pytest.approx(row["cv95_erlang"], abs=4 * row["cv95_measured_se"] + 0.03)
+        assert row["cv95_measured"] == pytest.approx(erlang_cv95(row["N"]), abs=4 * row["cv95_measured_se"] + 0.03)
     # a narrower measured distribution (Gamma shape 4) gives a smaller CV₉₅ than the exponential
     narrow = app.application_table([10], trials=5_000, seed=2, empirical=rng.gamma(4.0, 1.0, 4000))[0]
-    assert narrow["cv95_measured"] < 0.75 * narrow["cv95_erlang"]
+    assert narrow["cv95_measured"] < 0.75 * erlang_cv95(10)
 
 
 def test_seeded():
     a = app.application_table([3], trials=2000, seed=11)
     b = app.application_table([3], trials=2000, seed=11)
+    c = app.application_table([3], trials=2000, seed=12)
     assert a == b
+    assert a[0]["cv95_mc"] != c[0]["cv95_mc"] and a[0]["mean_mc"] != c[0]["mean_mc"]  # the seed is used

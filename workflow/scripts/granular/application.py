@@ -5,9 +5,14 @@ exponential grain stresses of mean μ, p is Erlang (Gamma with shape 𝒩 and sc
 coefficient of variation 1/√𝒩, and CV₉₅ = (p₉₅ − p̄)/p̄ = F⁻¹_Γ(𝒩, 1/𝒩)(0.95) − 1.
 
 Monte Carlo: `trials` frames per 𝒩, each the mean of 𝒩 draws; p̄ = mean over the trials, p₉₅ their
-0.95 sample quantile. Its Monte Carlo error comes from the distribution-free order-statistic
-interval of the quantile (ranks n q ± z √(n q (1 − q))), divided by p̄. The draws come from an
-exponential (the hypothesis) or by bootstrap from a measured sample (the real distribution).
+0.95 sample quantile. Its Monte Carlo error is the delta method's for the ratio p₉₅/p̄: the variance
+of p₉₅ from the distribution-free order-statistic interval of the quantile (ranks n q ± z √(n q (1 − q))),
+that of p̄, and their covariance (Bahadur: −E[(p − p̄) 1{p ≤ p₉₅}] / (n f(p₉₅)), with 1/f(p₉₅) from the
+same interval). The two covary positively, so the ratio scatters less than p₉₅/p̄ alone: the
+quantile's interval divided by p̄ (this module before issue 27) was 1.3–1.6× too wide, covering the
+true CV₉₅ 98.5–99.5 % of the time at a stated 95 % (tests/test_application.py calibrates it over
+seeds). The draws come from an exponential (the hypothesis) or by bootstrap from a measured sample
+(the real distribution).
 """
 
 import numpy as np
@@ -49,19 +54,27 @@ def frame_pressures(sampler, n, trials, rng, chunk=2_000_000):
 
 
 def cv95_monte_carlo(pressures, q=0.95, level=0.95):
-    """CV_q of a set of frame pressures with its order-statistic interval and standard error."""
+    """CV_q of a set of frame pressures with its standard error (the module docstring's delta method)
+    and the interval CV_q ± z SE."""
     p = np.sort(np.asarray(pressures, float))
     m = len(p)
     mean = p.mean()
-    cv = (np.quantile(p, q) - mean) / mean
+    quantile = np.quantile(p, q)
+    cv = (quantile - mean) / mean
     z = stats.norm.ppf(0.5 + level / 2)
-    half = z * np.sqrt(m * q * (1 - q))
-    lo_i, hi_i = int(np.clip(np.floor(m * q - half), 0, m - 1)), int(np.clip(np.ceil(m * q + half), 0, m - 1))
-    ci = [(p[lo_i] - mean) / mean, (p[hi_i] - mean) / mean]
+    half = z * np.sqrt(q * (1 - q) / m)  # in probability: the ranks m q ± z √(m q (1 − q)), interpolated
+    lo, hi = np.quantile(p, [max(q - half, 0.0), min(q + half, 1.0)])
+    quantile_se = (hi - lo) / (2 * z)  # √(q(1 − q)/m) / f(p_q)
+    inv_density = quantile_se / np.sqrt(q * (1 - q) / m) if q * (1 - q) > 0 else 0.0
+    covariance = -np.mean((p - mean) * (p <= quantile)) * inv_density / m
+    mean_var = p.var(ddof=1) / m
+    ratio = quantile / mean
+    var = (quantile_se**2 - 2 * ratio * covariance + ratio**2 * mean_var) / mean**2
+    se = float(np.sqrt(max(var, 0.0)))
     return {
         "cv95": float(cv),
-        "cv95_ci": [float(c) for c in ci],
-        "cv95_se": float((ci[1] - ci[0]) / (2 * z)),
+        "cv95_ci": [float(cv - z * se), float(cv + z * se)],
+        "cv95_se": se,
         "mean": float(mean),
         "cv": float(p.std(ddof=1) / mean),
     }
