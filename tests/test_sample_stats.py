@@ -3,6 +3,7 @@ ensemble profile's gravity regression (granular/gravity_fit.py)."""
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from granular import gravity_fit
 from granular import sample_stats as st
@@ -58,12 +59,48 @@ def test_laplace_recovers_diversity(rng):
     assert st.laplace_analysis(g, 0.0, n_mc=199, seed=4)["fitted"]["ks_pvalue"] < 0.01
 
 
+def coverage_within(hits, level=0.95, reps=None):
+    """Whether a coverage (or rejection) rate from `reps` repetitions is `level` within 4 binomial
+    SEs, both ways: too narrow an interval (or too liberal a test) fails, and so does too wide a one
+    (or too conservative a test)."""
+    hits = np.asarray(hits, float)
+    reps = reps or len(hits)
+    return abs(hits.mean() - level) < 4 * np.sqrt(level * (1 - level) / reps)
+
+
 def test_gamma_fit_shape_within_ci(rng):
     x = rng.gamma(1.6, 2.0, 5000)
     res = st.gamma_fit(x)
     assert abs(res["shape"] - 1.6) < 4 * res["shape_se"]
-    assert res["shape_ci"][0] < res["shape"] < res["shape_ci"][1]
+    assert res["shape_ci"] == pytest.approx(
+        [res["shape"] - 1.96 * res["shape_se"], res["shape"] + 1.96 * res["shape_se"]]
+    )
     assert res["scale"] == pytest.approx(2.0, rel=0.1)
+
+
+def test_gamma_fit_standard_errors_are_calibrated(rng):
+    """Repeated samples (600 of 400 draws, shape 1.6): shape_se and scale_se match the spread of the
+    estimates (within ±10 %), and shape_ci covers the true shape 95 % of the time, both ways."""
+    fits = [st.gamma_fit(rng.gamma(1.6, 2.0, 400)) for _ in range(600)]
+    shapes, scales = np.array([f["shape"] for f in fits]), np.array([f["scale"] for f in fits])
+    assert np.mean([f["shape_se"] for f in fits]) == pytest.approx(np.std(shapes, ddof=1), rel=0.1)
+    assert np.mean([f["scale_se"] for f in fits]) == pytest.approx(np.std(scales, ddof=1), rel=0.1)
+    assert coverage_within([f["shape_ci"][0] <= 1.6 <= f["shape_ci"][1] for f in fits])
+
+
+def test_ks_pvalues_reject_a_true_exponential_at_their_nominal_rate(rng):
+    """1000 exponential samples (n = 100) against their true mean: the KS p-value against the
+    predicted exponential and the parametric-bootstrap (Lilliefors) one against the fitted exponential
+    are ≤ 0.05 for 5 % of them, both ways: a plain kstest against the fitted exponential (no
+    bootstrap) rejects far less often than that, and would fail here."""
+    reps = 1000
+    rejected = {"predicted": [], "fitted": []}
+    for k in range(reps):
+        res = st.exponential_analysis(rng.exponential(2.0, 100), 2.0, n_mc=99, seed=k)
+        for which in rejected:
+            rejected[which].append(res[which]["ks_pvalue"] <= 0.05)
+    for which, hits in rejected.items():
+        assert coverage_within(hits, level=0.05), (which, np.mean(hits))
 
 
 @pytest.mark.parametrize(
@@ -93,7 +130,16 @@ def test_linear_regression_ci(rng):
     assert abs(res["slope"] - np.tan(np.radians(20))) < 4 * res["slope_se"]
     assert abs(res["intercept"]) < 4 * res["intercept_se"]
     assert res["phi_star_deg"] == pytest.approx(20, abs=0.5)
-    assert res["phi_star_ci_deg"][0] < res["phi_star_deg"] < res["phi_star_ci_deg"][1]
+    assert res["phi_star_ci_deg"] == pytest.approx(list(np.degrees(np.arctan(res["slope_ci"]))))
+
+
+def test_linear_regression_intervals_are_calibrated(rng):
+    """1000 repetitions: slope_ci and phi_star_ci_deg (the slope's interval mapped through arctan)
+    cover the true slope and Φ* = 20° 95 % of the time, both ways."""
+    x = np.linspace(1, 10, 12)
+    fits = [st.linear_regression(x, np.tan(np.radians(20)) * x + rng.normal(0, 0.3, x.size)) for _ in range(1000)]
+    assert coverage_within([f["slope_ci"][0] <= np.tan(np.radians(20)) <= f["slope_ci"][1] for f in fits])
+    assert coverage_within([f["phi_star_ci_deg"][0] <= 20.0 <= f["phi_star_ci_deg"][1] for f in fits])
 
 
 def test_mean_tensor_rotation(rng):
@@ -124,6 +170,24 @@ def test_ensemble_profile(rng):
     assert res["gamma"] == pytest.approx(gamma, abs=4 * res["gamma_se"])
     assert res["K0"] == pytest.approx(K0, rel=0.02) and res["r2"] > 0.99
     assert res["porosity"] == pytest.approx(1 - gamma / (2600 * 9.81), abs=0.01)
+
+
+def test_gravity_fit_standard_errors_are_calibrated(rng):
+    """The ensemble profile of test_ensemble_profile, repeated 1000 times: H_se and gamma_se match the
+    spread of H and γ (within ±10 %), and H ± t·H_se, γ ± t·gamma_se (t of n_bands − 2 degrees of
+    freedom) cover the true H and γ 95 % of the time, both ways."""
+    h = np.linspace(0.0125, 0.4375, 18)
+    gamma, H, K0 = 2.1e4, 0.46, 0.55
+    fits = []
+    for _ in range(1000):
+        szz = gamma * (H - h) + rng.normal(0, 50, (6, h.size))
+        sxx = K0 * gamma * (H - h) + rng.normal(0, 50, (6, h.size))
+        fits.append(gravity_fit.ensemble_profile(h, szz, sxx, 2600.0, 9.81))
+    t = stats.t.ppf(0.975, h.size - 2)
+    for key, truth in (("H", H), ("gamma", gamma)):
+        values, ses = np.array([f[key] for f in fits]), np.array([f[f"{key}_se"] for f in fits])
+        assert np.mean(ses) == pytest.approx(np.std(values, ddof=1), rel=0.1), key
+        assert coverage_within(np.abs(values - truth) <= t * ses), key
 
 
 def test_mean_difference_test_has_its_stated_size_and_power(rng):
