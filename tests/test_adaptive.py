@@ -7,6 +7,7 @@ pipeline wrote is the decision rule applied to the runs it counted; a run SIGKIL
 and run again loses and recomputes nothing and ends with the same decisions and ensemble; failed
 runs are counted, not used; bad target values are refused naming the key."""
 
+import copy
 import json
 import math
 import os
@@ -23,14 +24,15 @@ from scipy import stats
 
 from granular import planning, stopping
 from granular.benchmark import read_benchmark
-from granular.outputs import nan_to_none
 from workflow_util import (
     dry_run_jobs,
     file_states,
+    group_members,
     simulate_jobs_in_log,
     smoke_config,
     snakemake,
     snakemake_command,
+    wait_until,
     write_config,
 )
 
@@ -83,9 +85,22 @@ def test_the_decision_uses_the_standard_error_of_the_ok_runs():
     assert [q["met"] for q in d["quantities"]] == [False, True]
     assert not d["stop"] and d["reason"] == stopping.CONTINUE and d["worst"]["component"] == "zz"
     assert d["next_batch"] == {"first": 7, "count": 3}
+    snapshot = copy.deepcopy(runs)
     d = stopping.decide(runs, dict(target, relative_se=0.25), 1, 1)
     assert d["stop"] and d["reason"] == stopping.STOP_TARGET and d["next_batch"] is None
-    assert d == stopping.decide(runs, dict(target, relative_se=0.25), 1, 1)  # a function of its inputs
+    # a function of its inputs alone: it leaves them as they were, a copy of them gives the same
+    # decision, and a changed value changes it (the last run's zz doubled: its SE is no longer met)
+    assert all(
+        a["seed"] == b["seed"]
+        and a["stress"].keys() == b["stress"].keys()
+        and all(np.array_equal(a["stress"][k], b["stress"][k]) for k in a["stress"])
+        for a, b in zip(runs, snapshot, strict=True)
+    )
+    assert stopping.decide(copy.deepcopy(runs), dict(target, relative_se=0.25), 1, 1) == d
+    changed = copy.deepcopy(runs)
+    changed[-1]["stress"]["O"][1, 1] *= 2
+    other = stopping.decide(changed, dict(target, relative_se=0.25), 1, 1)
+    assert not other["stop"] and other["quantities"][0]["relative_se"] > d["quantities"][0]["relative_se"]
 
 
 def test_the_last_batch_is_cut_at_max_count_and_max_count_stops():
@@ -254,17 +269,35 @@ def test_a_changed_target_reruns_no_packing_extract_or_gather(history):
 
 
 def test_every_decision_is_the_rule_applied_to_the_runs_it_counted(history):
-    """The decision is a pure function of the finished runs: recomputed here from the extracts."""
-    from granular.gather import read_extract
-
-    work = history["work"]
+    """Each decision the pipeline wrote, recomputed without the module: the relative SE of each target
+    quantity by scipy.stats.sem over the ok runs of ensemble.nc it counted (seeds 1 … n_runs), the
+    stop by the README's rule (every quantity at or below relative_se, else n_runs ≥ max_count, else
+    the next `batch` seeds, cut at max_count)."""
+    ds = history["strict"]["ensemble"]
     target = history["strict"]["decisions"][-1]["target"]
+    assert [d["batch"] for d in history["strict"]["decisions"]] == [0, 1, 2]
     for d in history["strict"]["decisions"]:
-        runs = [
-            stopping.run_record(read_extract(work / SCENE / "extract" / f"{s}.json")) for s in range(1, d["n_runs"] + 1)
+        counted = ds.sel(run=list(range(1, d["n_runs"] + 1)))
+        ok = counted["status"].values == "ok"
+        assert (d["n_runs"], d["n_ok"], d["n_failed"]) == (len(ok), int(ok.sum()), int((~ok).sum()))
+        met = []
+        assert [(q["point"], q["component"]) for q in d["quantities"]] == [
+            (p, c) for p in target["points"] for c in target["components"]
         ]
-        again = json.loads(json.dumps(nan_to_none(stopping.decide(runs, target, 1, d["batch"]))))
-        assert {k: v for k, v in d.items() if k != "scene"} == again
+        for q in d["quantities"]:
+            assert not q["pooled"]  # smoke's case1 has no mirror points
+            values = counted["extensive_stress"].sel(point=q["point"], component=q["component"]).values[ok]
+            want = stats.sem(values) / abs(np.mean(values))
+            assert q["n"] == len(values) and math.isclose(q["relative_se"], want, rel_tol=1e-9), (q, want)
+            assert q["met"] == (want <= target["relative_se"])
+            met.append(q["met"])
+        if all(met):
+            assert d["stop"] and d["reason"] == stopping.STOP_TARGET and d["next_batch"] is None
+        elif d["n_runs"] >= target["max_count"]:
+            assert d["stop"] and d["reason"] == stopping.STOP_MAX_COUNT and d["next_batch"] is None
+        else:
+            count = min(target["batch"], target["max_count"] - d["n_runs"])
+            assert not d["stop"] and d["next_batch"] == {"first": d["n_runs"] + 1, "count": count}
 
 
 def test_the_trail_figure_and_planning_table_are_written(history):
@@ -300,16 +333,23 @@ def test_a_kill_between_batches_loses_and_recomputes_nothing(history, tmp_path):
     first_decision = work / SCENE / "target" / "batch_0.json"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
-    deadline = time.time() + 300
-    while not (first_decision.exists() and DECIDED.search(log_path.read_text())):
-        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
-        time.sleep(0.05)
+
+    def decided():
+        assert first.poll() is None, "the run ended before the kill"
+        return first_decision.exists() and DECIDED.search(log_path.read_text())
+
+    assert wait_until(decided, 600), "no first decision"
     os.killpg(first.pid, signal.SIGKILL)
     first.wait()
+    wait_until(lambda: not group_members(first.pid), 120)
+    assert not group_members(first.pid), "processes of the killed run are still there"
     started, finished = simulate_jobs_in_log(log_path.read_text())
     done = {started[j] for j in finished}
     assert {1, 2} <= done and done != set(range(1, 7)), done
-    kept = {k: v for k, v in seed_files(work).items() if k.startswith("runs/") and int(k[5:-4]) in done}
+    # runs/<seed>.npz of the finished seeds only: a temporary a killed write left (.<seed>.npz.tmp-<pid>)
+    # is no run file
+    run_file = re.compile(r"^runs/(\d+)\.npz$")
+    kept = {k: v for k, v in seed_files(work).items() if (m := run_file.match(k)) and int(m.group(1)) in done}
     decision_0 = file_states(work / SCENE / "target")["batch_0.json"]
     time.sleep(1.0)
     snakemake(work, "--unlock", configfile=configfile)
@@ -317,6 +357,7 @@ def test_a_kill_between_batches_loses_and_recomputes_nothing(history, tmp_path):
     assert simulated_seeds(rerun.stdout + rerun.stderr) == sorted(set(range(1, 7)) - done)
     after = seed_files(work)
     assert {k: after[k] for k in kept} == kept
+    assert {k for k in after if k.startswith("runs/")} == {f"runs/{s}.npz" for s in range(1, 7)}  # no debris
     assert file_states(work / SCENE / "target")["batch_0.json"] == decision_0
     assert decisions(work) == history["strict"]["decisions"]
     with xr.open_dataset(work / SCENE / "ensemble.nc") as ds:

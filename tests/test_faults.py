@@ -22,11 +22,13 @@ from workflow_util import (
     SNAKEMAKE,
     dry_run_jobs,
     file_states,
+    group_members,
     run_sh,
     simulate_jobs_in_log,
     smoke_config,
     snakemake,
     snakemake_command,
+    wait_until,
     write_config,
 )
 
@@ -98,60 +100,87 @@ def process_identity(pid):
     return None if fields[0] in ("Z", "X") else (fields[19], argv)
 
 
+def survivors_of(tree, pgid, timeout=120):
+    """The processes of `tree` ({pid: process_identity}) or of process group `pgid` still alive
+    after waiting up to `timeout` s for them to end."""
+
+    def alive():
+        return {pid: i for pid, i in tree.items() if i and process_identity(pid) == i} | {
+            pid: process_identity(pid) for pid in group_members(pgid)
+        }
+
+    wait_until(lambda: not alive(), timeout, interval=0.1)
+    return alive()
+
+
+def killed_case1_setup(tmp_path, count, n_particles=None):
+    """smoke's case1 alone with `count` seeds, run once uninterrupted in tmp_path/reference: (config
+    file, target, the work directory for the run to kill, its runs/)."""
+    config = smoke_config()
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = count
+    if n_particles:
+        config["scenes"]["case1"]["simulation"]["n_particles"] = n_particles
+    configfile = write_config(tmp_path / "kill.yaml", config)
+    target = "results/smoke/case1/ensemble.nc"
+    snakemake(tmp_path / "reference", target, configfile=configfile)  # uninterrupted
+    work = tmp_path / "work"
+    return configfile, target, work, work / "results" / "smoke" / "case1" / "runs"
+
+
 def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
     """SIGKILL to the Snakemake of a run (only that process: it cannot pass the signal on) in the
     middle of simulate, then the same command again. Held to 0 lost, 0 duplicated, 0 recomputed:
     no YADE or job process of the killed run survives it (none writes a run file afterwards); every
     run file of a job the log had finished is untouched (bytes and mtime); the rerun does exactly the
-    jobs that were running at the kill and those not started; every run file, redone or kept, is
+    jobs that were running at the kill (read from the log after it) and those not started; every run file, redone or kept, is
     bit-identical to an uninterrupted run's; the ensemble holds every seed once. The rerun is
     ./run.sh (it lifts the lock the killed Snakemake left)."""
-    config = smoke_config()
-    config["scenes"] = {"case1": config["scenes"]["case1"]}
-    config["scenes"]["case1"]["seeds"]["count"] = 6
-    config["scenes"]["case1"]["simulation"]["n_particles"] = 300
-    configfile = write_config(tmp_path / "kill.yaml", config)
-    target = "results/smoke/case1/ensemble.nc"
-    snakemake(tmp_path / "reference", target, configfile=configfile)  # uninterrupted
-    work = tmp_path / "work"
-    runs = work / "results" / "smoke" / "case1" / "runs"
+    configfile, target, work, runs = killed_case1_setup(tmp_path, 6, n_particles=300)
     # what ./run.sh runs (the workstation profile), minus its report
     command = snakemake_command(work, target, profiles=["workstation"], configfile=configfile)
     log_path = tmp_path / "killed.log"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
-    deadline = time.time() + 300
-    while True:
-        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
+
+    def mid_ensemble():
+        assert first.poll() is None, "the run ended before the kill"
         started, finished = simulate_jobs_in_log(log_path.read_text())
-        running = {started[j] for j in started if j not in finished}
-        tree = {pid: process_identity(pid) for pid in descendants(first.pid) - {first.pid}}
-        if len(finished) >= 2 and running and yade_scene_under(first.pid):
-            break
-        time.sleep(0.05)
-    finished_seeds = {started[j] for j in finished}
-    kept = {f"{seed}.npz": file_states(runs)[f"{seed}.npz"] for seed in finished_seeds}
+        return len(finished) >= 2 and len(finished) < len(started) and yade_scene_under(first.pid)
+
+    assert wait_until(mid_ensemble, 600), "no moment with two runs finished and one running"
+    tree = {pid: process_identity(pid) for pid in descendants(first.pid) - {first.pid}}
     first.kill()  # SIGKILL, to the Snakemake process alone
     first.wait()
-    time.sleep(3.0)  # the job processes notice within 0.2 s
-    survivors = {pid: ident for pid, ident in tree.items() if ident and process_identity(pid) == ident}
+    # the job processes notice within 0.2 s; wait for them (and every process of the run's group)
+    survivors = survivors_of(tree, first.pid)
     assert not survivors, f"processes of the killed run survive it: {survivors}"
-    assert {p.name for p in runs.glob("*.npz")} <= set(kept) | {f"{s}.npz" for s in running}
-    # only what was running or not started is planned, and then done
+    # read after the kill: a job may have finished between the last look at the log and the kill
+    started, finished = simulate_jobs_in_log(log_path.read_text())
+    finished_seeds = {started[j] for j in finished}
+    running = {started[j] for j in started if j not in finished}
+    assert len(finished_seeds) >= 2 and running, (finished_seeds, running)
+    kept = {f"{seed}.npz": file_states(runs)[f"{seed}.npz"] for seed in finished_seeds}
+    # no temporary or other debris: only finished runs and runs of jobs caught running
+    assert {p.name for p in runs.iterdir()} <= set(kept) | {f"{s}.npz" for s in running}
+    # only what was running or not started is planned, and then done: every job caught running whose
+    # run file is missing; one whose file and record Snakemake completed just before the kill (its
+    # "Finished" line not printed yet) may be kept, and is checked bit for bit below
     planned = {
         int(j["wildcards"]["seed"])
         for j in dry_run_jobs(snakemake(work, target, "-n", configfile=configfile).stdout)
         if j["rule"] == "simulate"
     }
-    assert planned == set(range(1, 7)) - finished_seeds, (planned, finished_seeds, running)
-    assert running <= planned
+    not_started = set(range(1, 7)) - set(started.values())
+    missing = {s for s in running if not (runs / f"{s}.npz").exists()}
+    assert not_started | missing <= planned <= not_started | running, (planned, finished_seeds, running)
     time.sleep(1.0)  # a rewrite would show in the mtimes
     rerun = run_sh(work, configfile, target)  # the documented recovery: the same command again
     redone = {int(j["wildcards"]["seed"]) for j in dry_run_jobs(rerun.stdout + rerun.stderr) if j["rule"] == "simulate"}
     assert redone == planned
     after = file_states(runs)
     assert {name: after[name] for name in kept} == kept
-    assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]
+    assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]  # no temporary either
     reference = tmp_path / "reference" / "results" / "smoke" / "case1" / "runs"
     for name in after:
         assert same_run(runs / name, reference / name), name
@@ -160,18 +189,78 @@ def test_killed_snakemake_loses_duplicates_and_recomputes_nothing(tmp_path):
         assert list(ds["run"].values) == list(range(1, 7)) and set(ds["status"].values) == {"ok"}
 
 
+PAUSE_HOOK = REPO / "tests" / "pause_write"  # sitecustomize.py: a pause inside numpy.savez
+
+
+def pause_write_env(directory, claim, release=None):
+    """The environment under which the first numpy.savez into `directory` pauses with its file open
+    and writes "<path of that file>\n<pid>\n" to `claim` (tests/pause_write/sitecustomize.py)."""
+    env = dict(os.environ, PAUSE_WRITE_IN=str(directory), PAUSE_WRITE_CLAIM=str(claim))
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(PAUSE_HOOK), os.environ.get("PYTHONPATH")]))
+    if release:
+        env["PAUSE_WRITE_RELEASE"] = str(release)
+    return env
+
+
+def open_by(pid, path):
+    """Whether process `pid` has `path` open."""
+    try:
+        return any(os.readlink(fd) == str(path) for fd in Path(f"/proc/{pid}/fd").iterdir())
+    except OSError:
+        return False
+
+
+def test_a_kill_in_the_middle_of_a_run_file_write_leaves_no_temporary_and_the_rerun_redoes_it(tmp_path):
+    """Deterministic, whatever the load: the first run-file write of the run pauses inside its
+    numpy.savez with its temporary file written and open (a hook the test controls, in the YADE
+    process's own Python), the whole run is SIGKILLed there (Ctrl-C's last resort, scancel), and the
+    same command runs again. The rerun leaves nothing in runs/ but <seed>.npz, and redoes the killed
+    seed bit-identically to an uninterrupted run."""
+    configfile, target, work, runs = killed_case1_setup(tmp_path, 3)
+    runs.mkdir(parents=True)
+    claim = tmp_path / "paused"
+    command = snakemake_command(work, target, profiles=["workstation"], configfile=configfile)
+    with open(tmp_path / "killed.log", "w") as log:
+        first = subprocess.Popen(
+            command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT, env=pause_write_env(runs, claim)
+        )
+
+    def paused():
+        assert first.poll() is None, "the run ended without pausing in a write"
+        return claim.exists()
+
+    try:
+        assert wait_until(paused, 600), "no run-file write paused"
+        temporary, writer = claim.read_text().split()
+        temporary, writer = Path(temporary), int(writer)
+        # the writer is YADE (… scene.py <scene.json> <seed> <run file>), writing runs/<seed>.npz
+        argv = Path(f"/proc/{writer}/cmdline").read_bytes().decode().split("\0")
+        out = work / next(a for a in argv if a.endswith(".npz"))  # relative to the work directory
+        seed = int(out.stem)
+        assert out.parent == runs and any(a.endswith("yade/scene.py") for a in argv), argv
+        assert temporary.parent == runs and temporary.exists() and open_by(writer, temporary)
+        assert writer in group_members(first.pid)  # of this run
+    finally:
+        os.killpg(first.pid, signal.SIGKILL)  # the whole run, the paused writer with it
+        first.wait()
+    assert not survivors_of({}, first.pid)
+    assert temporary.exists() and not (runs / f"{seed}.npz").exists()  # the kill landed mid-write
+
+    run_sh(work, configfile, target)  # the documented recovery: the same command again
+    assert sorted(p.name for p in runs.iterdir()) == [f"{s}.npz" for s in range(1, 4)]
+    reference = tmp_path / "reference" / "results" / "smoke" / "case1" / "runs"
+    for s in range(1, 4):
+        assert same_run(runs / f"{s}.npz", reference / f"{s}.npz"), s
+    with xr.open_dataset(work / target) as ds:
+        assert list(ds["run"].values) == [1, 2, 3] and set(ds["status"].values) == {"ok"}
+
+
 def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     """The same kill during extract (every run file already there): the run files are all untouched,
     so is every extract the log had finished; the rerun does only the extracts that were running or
     not started, no simulate; the ensemble equals an uninterrupted run's (timing values aside)."""
-    config = smoke_config()
-    config["scenes"] = {"case1": config["scenes"]["case1"]}
-    config["scenes"]["case1"]["seeds"]["count"] = 6
-    configfile = write_config(tmp_path / "kill.yaml", config)
-    target = "results/smoke/case1/ensemble.nc"
+    configfile, target, work, _ = killed_case1_setup(tmp_path, 6)
     run_targets = [f"results/smoke/case1/runs/{seed}.npz" for seed in range(1, 7)]
-    snakemake(tmp_path / "reference", target, configfile=configfile)  # uninterrupted
-    work = tmp_path / "work"
     snakemake(work, *run_targets, configfile=configfile)  # simulate only
     scene_dir = work / "results" / "smoke" / "case1"
     runs_before = file_states(scene_dir / "runs")
@@ -179,24 +268,30 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     log_path = tmp_path / "killed.log"
     with open(log_path, "w") as log:
         first = subprocess.Popen(command, start_new_session=True, stdout=log, stderr=subprocess.STDOUT)
-    deadline = time.time() + 300
-    while True:
-        assert first.poll() is None and time.time() < deadline, "the run ended before the kill"
+
+    def mid_extracts():
+        assert first.poll() is None, "the run ended before the kill"
         started, finished = simulate_jobs_in_log(log_path.read_text(), "extract")
-        running = {started[j] for j in started if j not in finished}
-        if finished and running:
-            break
-        time.sleep(0.02)
-    finished_seeds = {started[j] for j in finished}
-    extracts = file_states(scene_dir / "extract")
-    kept = {f"{seed}.json": extracts[f"{seed}.json"] for seed in finished_seeds}
+        return finished and len(finished) < len(started)
+
+    assert wait_until(mid_extracts, 600, interval=0.02), "no moment with an extract finished and one running"
+    tree = {pid: process_identity(pid) for pid in descendants(first.pid) - {first.pid}}
     first.kill()
     first.wait()
-    time.sleep(3.0)
+    # an orphaned extract runs on to its end (it writes its own temporary, .<seed>.json.tmp-<pid>, not
+    # the rerun's): wait until it has, so that it cannot replace a file under the rerun
+    survivors = survivors_of(tree, first.pid)
+    assert not survivors, f"processes of the killed run still running: {survivors}"
+    started, finished = simulate_jobs_in_log(log_path.read_text(), "extract")
+    finished_seeds = {started[j] for j in finished}
+    running = {started[j] for j in started if j not in finished}
+    extracts = file_states(scene_dir / "extract")
+    kept = {f"{seed}.json": extracts[f"{seed}.json"] for seed in finished_seeds}
     planned = dry_run_jobs(snakemake(work, target, "-n", configfile=configfile).stdout)
     assert not [j for j in planned if j["rule"] == "simulate"]
     planned_seeds = {int(j["wildcards"]["seed"]) for j in planned if j["rule"] == "extract"}
-    assert planned_seeds == set(range(1, 7)) - finished_seeds, (planned_seeds, finished_seeds, running)
+    not_started = set(range(1, 7)) - set(started.values())
+    assert not_started <= planned_seeds <= not_started | running, (planned_seeds, finished_seeds, running)
     time.sleep(1.0)
     rerun = run_sh(work, configfile, target)
     done = dry_run_jobs(rerun.stdout + rerun.stderr)
@@ -205,6 +300,7 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     assert file_states(scene_dir / "runs") == runs_before
     after = file_states(scene_dir / "extract")
     assert {name: after[name] for name in kept} == kept
+    assert sorted(after) == [f"{seed}.json" for seed in range(1, 7)]  # no temporary left
     timing = ("wall_time", "cpu_time")
     with xr.open_dataset(work / target) as got, xr.open_dataset(tmp_path / "reference" / target) as want:
         got, want = got.drop_vars(timing), want.drop_vars(timing)
@@ -450,7 +546,8 @@ def test_the_yade_watch_sees_only_its_own_process_tree():
         start_new_session=True,
     )
     try:
-        time.sleep(0.5)
+        # wait for both children to be there (on a loaded machine a start takes what it takes)
+        assert wait_until(lambda: yade_scene_under(inside.pid) and yade_scene_under(decoy.pid), 120)
         assert subprocess.run(["pgrep", "-f", "yade/scene.py"], capture_output=True).returncode == 0
         assert not yade_scene_under(root.pid)
         assert yade_scene_under(inside.pid)
@@ -462,11 +559,17 @@ def test_the_yade_watch_sees_only_its_own_process_tree():
 
 
 def ports_opened_by_a_run(tmp_path, isolate_network):
+    """Host ports on which the run's processes listen: watched all through the run, and for certain
+    while a YADE of the run is alive with its servers up: its first run-file write pauses (the hook of
+    tests/pause_write) until the ports have been read, then goes on."""
     config = smoke_config()
     config["yade"]["isolate_network"] = isolate_network
     config["scenes"] = {"case1": config["scenes"]["case1"]}
     config["scenes"]["case1"]["seeds"]["count"] = 2
     configfile = write_config(tmp_path / "ports.yaml", config)
+    runs = tmp_path / "results" / "smoke" / "case1" / "runs"
+    runs.mkdir(parents=True)
+    claim, release = tmp_path / "paused", tmp_path / "release"
     job = subprocess.Popen(
         [
             str(REPO / ".venv" / "bin" / "snakemake"),
@@ -482,15 +585,26 @@ def ports_opened_by_a_run(tmp_path, isolate_network):
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        env=pause_write_env(runs, claim, release),
     )
     seen = set()
     yade_seen = False
-    while job.poll() is None:
-        seen |= listening_ports_of(job.pid)
-        yade_seen = yade_seen or yade_scene_under(job.pid)
-        time.sleep(0.1)
+    try:
+        while job.poll() is None:
+            seen |= listening_ports_of(job.pid)
+            yade_seen = yade_seen or yade_scene_under(job.pid)
+            if claim.exists() and not release.exists():  # a YADE of the run, paused in its write
+                writer = int(claim.read_text().split()[1])
+                assert writer in descendants(job.pid) and yade_scene_under(job.pid)
+                # YADE starts its servers before the scene runs: they are up, or isolated, by now
+                seen |= listening_ports_of(job.pid)
+                yade_seen = True
+                release.touch()
+            time.sleep(0.1)
+    finally:
+        release.touch()
     assert job.returncode == 0
-    assert yade_seen, "YADE never ran while we watched"
+    assert yade_seen and claim.exists(), "no YADE of the run was seen while it ran"
     return seen
 
 

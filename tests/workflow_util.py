@@ -3,6 +3,7 @@
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import yaml
@@ -63,18 +64,21 @@ def run_sh(workdir, configfile, *args, timeout=900):
 
 
 def file_states(directory):
-    """{path relative to directory: (size, mtime_ns, sha256)} of every file under it."""
+    """{path relative to directory: (size, mtime_ns, sha256)} of every file under it. A file that
+    vanishes during the scan (a temporary renamed to its target, say) is left out, not an error."""
     import hashlib
 
-    return {
-        str(p.relative_to(directory)): (
-            p.stat().st_size,
-            p.stat().st_mtime_ns,
-            hashlib.sha256(p.read_bytes()).hexdigest(),
-        )
-        for p in sorted(Path(directory).rglob("*"))
-        if p.is_file()
-    }
+    states = {}
+    for p in sorted(Path(directory).rglob("*")):
+        try:
+            if not p.is_file():
+                continue
+            before = p.stat()
+            digest = hashlib.sha256(p.read_bytes()).hexdigest()
+        except FileNotFoundError:
+            continue
+        states[str(p.relative_to(directory))] = (before.st_size, before.st_mtime_ns, digest)
+    return states
 
 
 def job_counts(dry_run_output):
@@ -125,3 +129,28 @@ def simulate_jobs_in_log(text, rule="simulate"):
     }
     finished = {int(j) for j in re.findall(rf"^Finished jobid: (\d+) \(Rule: {rule}\)", text, re.M)}
     return started, {j for j in finished if j in started}
+
+
+def group_members(pgid):
+    """The live processes of process group `pgid` (a Snakemake started with start_new_session and what
+    it started, which stay in its group)."""
+    members = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] not in ("Z", "X"):
+            members.add(int(stat.parent.name))
+    return members
+
+
+def wait_until(condition, timeout, interval=0.05):
+    """condition() once it is true; its last (false) value after `timeout` s. A bound on a loaded
+    machine, not a timing the test relies on: the test waits only as long as the condition needs."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(interval)
