@@ -53,10 +53,15 @@ def test_every_rule_script_is_glue_of_one_shape(path):
     assert "sys.path" not in text, "Snakemake already puts the script's folder on sys.path"
 
 
-@pytest.mark.parametrize("path", GRANULAR, ids=[p.name for p in GRANULAR])
+ANALYSIS_MODULES = [p for p in GRANULAR if p.name != "smk.py"]  # smk.py is the glue itself
+
+
+def test_the_glue_is_among_the_modules_checked_against():
+    assert "smk.py" in {p.name for p in GRANULAR} and len(ANALYSIS_MODULES) == len(GRANULAR) - 1
+
+
+@pytest.mark.parametrize("path", ANALYSIS_MODULES, ids=[p.name for p in ANALYSIS_MODULES])
 def test_the_analysis_modules_do_not_import_the_snakemake_glue(path):
-    if path.name == "smk.py":
-        return
     tree = ast.parse(path.read_text())
     imported = set()
     for node in ast.walk(tree):
