@@ -315,9 +315,16 @@ def test_expected_summary_fixed_frame_and_shear():
     assert summary["13"]["expected"] == pytest.approx(0.0, abs=1e-12 * summary["11"]["expected"])
     assert summary["13"]["sd"] > 1e-3 * summary["11"]["expected"]  # x0 moves the per-packing axes
     assert summary["xz"]["expected"] < 0 and summary["theta"]["expected"] > 0  # right of the footing, h up
-    other, _, f2 = continuum.expected_summary(E, 0.95, theta=0.1)
-    assert f2 == 0.1 and other["theta"]["expected"] == pytest.approx(frame)
-    assert other["11"]["expected"] == pytest.approx(np.mean(continuum.rotate(E, 0.1)[0]))
+    other, _, _ = continuum.expected_summary(E, 0.95, theta=0.1)
+    assert other["theta"]["expected"] == pytest.approx(frame)  # θ̄ is the data's, whatever the frame
+    # the given frame is used as is: its components by the frame's unit vectors (e₁ = (−sin θ, cos θ),
+    # e₃ = (cos θ, sin θ) in (x, h)), computed here, Σ_ab = e_aᵀ sym(E) e_b
+    e1, e3 = np.array([-np.sin(0.1), np.cos(0.1)]), np.array([np.cos(0.1), np.sin(0.1)])
+    sym = (E + np.swapaxes(E, 1, 2)) / 2
+    for key, (u, v) in {"11": (e1, e1), "33": (e3, e3), "13": (e1, e3)}.items():
+        assert other[key]["expected"] == pytest.approx(np.mean(np.einsum("i,nij,j->n", u, sym, v))), key
+    # and it is not the principal frame: there Σ₁₃ would vanish
+    assert abs(other["13"]["expected"]) > 1e-2 * abs(other["11"]["expected"])
     # NaN tensors are left out; nothing left: NaN summary
     E[3] = np.nan
     assert continuum.expected_summary(E)[0]["zz"]["n"] == n - 1
