@@ -30,6 +30,52 @@ def test_cells_of_a_lattice_tile_the_box_and_interior_cells_are_squares(tmp_path
     assert np.allclose(area, 1e-4, rtol=1e-9)  # every cell is a D × D square here
 
 
+def test_interior_cells_of_a_hexagonal_packing_are_regular_hexagons():
+    """Equal disks of diameter d on a triangular lattice (rows √3/2 d apart, every other row shifted
+    by d/2): a cell away from the walls, the floor and the surface is the regular hexagon of area
+    √3/2 d² (no square symmetry to hide a wrong bisector); the cells still tile the domain."""
+    d, columns, rows = 0.01, 10, 9
+    width = columns * d
+    x, h = [], []
+    for k in range(rows):
+        shift = 0.25 * d if k % 2 == 0 else 0.75 * d
+        for i in range(columns - (k % 2)):
+            x.append(-width / 2 + shift + i * d)
+            h.append(d / 2 + k * np.sqrt(3) / 2 * d)
+    x, h = np.array(x), np.array(h)
+    r = np.full(len(x), d / 2)
+    box = {"x_min": -width / 2, "x_max": width / 2, "floor_h": 0.0}
+    _, domain, area = cells.packing_cells(x, h, r, box, column_width=d)
+    assert area.sum() == pytest.approx(domain.area, rel=1e-12)
+    interior = (np.abs(x) < width / 2 - 1.5 * d) & (h > d) & (h < h.max() - d)
+    assert interior.sum() >= 20
+    assert np.allclose(area[interior], np.sqrt(3) / 2 * d**2, rtol=1e-9)
+    assert not np.allclose(area[~interior], np.sqrt(3) / 2 * d**2, rtol=1e-3)  # the edges are not
+
+
+def test_cells_of_an_irregular_polydisperse_packing_are_the_rectangles_worked_out_by_hand():
+    """Disks of different radii on a grid of unequal spacings: each Voronoi cell of the centres is the
+    rectangle between the midpoints to its neighbours (the wall, the floor, the flat free surface at
+    the top disks' tops for the outer ones), its area worked out here without Voronoi. V^m is the
+    cell of the centres, whatever the radii."""
+    xs = np.array([-0.045, -0.033, -0.02, -0.004, 0.01, 0.022, 0.04])  # box −0.05 … 0.05
+    hs = np.array([0.006, 0.017, 0.03, 0.041])
+    rng = np.random.default_rng(5)
+    X, Hh = np.meshgrid(xs, hs)
+    x, h = X.ravel(), Hh.ravel()
+    r = rng.uniform(0.003, 0.005, len(x))
+    r[h == hs[-1]] = 0.004  # the top disks' tops: a flat surface at 0.045 m
+    walls = np.concatenate([[-0.05], (xs[1:] + xs[:-1]) / 2, [0.05]])
+    levels = np.concatenate([[0.0], (hs[1:] + hs[:-1]) / 2, [hs[-1] + 0.004]])
+    width = dict(zip(xs, np.diff(walls), strict=True))
+    height = dict(zip(hs, np.diff(levels), strict=True))
+    by_hand = np.array([width[a] * height[b] for a, b in zip(x, h, strict=True)])
+    _, domain, area = cells.packing_cells(x, h, r, BOX, column_width=0.01)
+    assert domain.area == pytest.approx(0.1 * 0.045, rel=1e-12)
+    assert np.allclose(area, by_hand, rtol=1e-9, atol=0)
+    assert len(set(np.round(by_hand, 12))) > 10  # the cells differ from one another
+
+
 def test_cells_clip_to_an_uneven_free_surface(tmp_path):
     arrays = lattice_run()
     keep = ~((arrays["h"] > 0.07) & (arrays["x"] > 0.0))  # remove the top row on the right half
