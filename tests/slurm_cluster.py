@@ -25,6 +25,13 @@ PACKAGES = ("slurm-wlm", "munge")
 DAEMONS = ("munged", "slurmctld", "slurmd")
 
 
+# How long slurmctld keeps a finished job (s). Without accounting, squeue is the only status check
+# (profiles/slurm-test) and a job it has forgotten is never seen to finish: every test run through
+# this cluster must end well within it (tests/test_slurm.py's SNAKEMAKE_TIMEOUT), however loaded the
+# machine is.
+MIN_JOB_AGE_S = 3600
+
+
 def unavailable_reason():
     """Why a cluster cannot be brought up here, or None if it can."""
     if os.geteuid() != 0:
@@ -157,8 +164,9 @@ class Cluster:
                     "SelectTypeParameters=CR_Core_Memory",
                     "SchedulerType=sched/backfill",
                     "MpiDefault=none",
-                    # finished jobs stay visible to squeue for 10 min: the status check without accounting
-                    "MinJobAge=600",
+                    # finished jobs stay visible to squeue for MIN_JOB_AGE_S: the status check without
+                    # accounting, and the tests' listing of a run's jobs after it, rely on it
+                    f"MinJobAge={MIN_JOB_AGE_S}",
                     "ReturnToService=2",
                     "KillWait=5",
                     "InactiveLimit=0",
@@ -227,7 +235,7 @@ class Cluster:
         return result
 
     def jobs(self):
-        """Every job and array task slurmctld still knows (MinJobAge keeps finished ones 10 min):
+        """Every job and array task slurmctld still knows (MinJobAge keeps finished ones MIN_JOB_AGE_S):
         a list of dicts with id, state, name (the Snakemake run id) and comment (rule_<name>…)."""
         out = self.run("squeue", "--states=all", "--noheader", "--array", "--format=%i|%T|%j|%k").stdout
         return [

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from slurm_cluster import Cluster, unavailable_reason
+from slurm_cluster import MIN_JOB_AGE_S, Cluster, unavailable_reason
 from workflow_util import file_states, job_counts, smoke_config, snakemake_command, study_config, write_config
 
 SCENES = ("case1", "case2", "packing")
@@ -23,7 +23,11 @@ TIMING_VARIABLES = ("wall_time", "cpu_time")  # per-run dataset variables that d
 TIMING_ATTRS = ("created",)
 TIMING_META = ("timing",)  # run-file header keys that do
 SLURM_PROFILES = ("slurm", "slurm-test")  # the cluster's profile, then the test cluster's settings
-SNAKEMAKE_TIMEOUT = 450  # s, a bound: the run takes 2–4 min here
+# s, a bound, not a timing: the run takes 2–4 min here on a quiet machine; several times that on a
+# loaded one still passes, and it stays below the time slurmctld keeps finished jobs (MIN_JOB_AGE_S),
+# after which the squeue status check would never see a job finish
+SNAKEMAKE_TIMEOUT = 1800
+assert SNAKEMAKE_TIMEOUT < MIN_JOB_AGE_S / 1.5
 
 
 @pytest.fixture(scope="module")
@@ -49,8 +53,9 @@ def cluster():
 @pytest.fixture(scope="module")
 def slurm_run(cluster, tmp_path_factory, request):
     """config/smoke.yaml through the SLURM profile, in a scratch directory: (workdir, log, seconds).
-    The local reference run (smoke_run) runs meanwhile, in the gaps between the status polls, unless
-    an earlier test made it already."""
+    The local reference run (smoke_run) is made first, unless an earlier test made it already: run
+    side by side they would share the two cores and the SLURM run's time bound."""
+    request.getfixturevalue("smoke_run")
     workdir = tmp_path_factory.mktemp("slurm")
     configfile = write_config(workdir / "smoke.yaml", smoke_config())
     targets = [f"results/smoke/{scene}/ensemble.nc" for scene in SCENES]
@@ -68,7 +73,6 @@ def slurm_run(cluster, tmp_path_factory, request):
             text=True,
         )
     try:
-        request.getfixturevalue("smoke_run")
         returncode = run.wait(timeout=max(1.0, start + SNAKEMAKE_TIMEOUT - time.monotonic()))
     except subprocess.TimeoutExpired:
         pytest.fail(
@@ -111,7 +115,7 @@ def test_every_job_went_through_slurm(cluster, slurm_run):
     run_id = re.search(r"SLURM run ID: (\S+)", log)
     assert run_id, log[-3000:]
     jobs = [job for job in cluster.jobs() if job["name"] == run_id.group(1)]
-    # slurmctld still knows every job of the run (MinJobAge = 600 s): one row per job or array task
+    # slurmctld still knows every job of the run (MinJobAge, MIN_JOB_AGE_S): one row per job or array task
     assert jobs and all(job["state"] == "COMPLETED" for job in jobs), squeue_table(cluster)
     per_rule = Counter(rule_of(job["comment"]) for job in jobs)
     seeds = sum(smoke_config()["scenes"][scene]["seeds"]["count"] for scene in SCENES)

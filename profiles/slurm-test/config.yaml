@@ -5,4 +5,4 @@
 slurm-init-seconds-before-status-checks: 5  # the test cluster starts a job within a second and the
                                             # smoke jobs last seconds: the real 20 s wait before each
                                             # poll would dominate the test's run time. Still far below
-                                            # MinJobAge/3 (600 s/3), so the squeue status check holds
+                                            # MinJobAge/3 (3600 s/3 on the test cluster), so the squeue status check holds
