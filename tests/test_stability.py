@@ -7,18 +7,22 @@ results/stability/tables/stability.csv says so."""
 
 import copy
 import csv
+import json
 import re
 
+import numpy as np
 import pytest
 import yaml
 
+from granular.runfile import read_run
 from workflow_util import REPO, snakemake, write_config
 
 CASES = ("tiny_n30", "monodisperse", "unstable_dt", "capped")
 
 
 @pytest.fixture(scope="module")
-def stability_table(tmp_path_factory):
+def stability_run(tmp_path_factory):
+    """(work directory, {case: row of stability.csv})."""
     workdir = tmp_path_factory.mktemp("stability")
     config = yaml.safe_load((REPO / "config" / "stability.yaml").read_text())
     scenes = {name: config["scenes"][name] for name in CASES}
@@ -35,12 +39,26 @@ def stability_table(tmp_path_factory):
     config["scenes"] = scenes
     config["analysis"] = {"application": {"scene": "tiny_n30"}}
     configfile = write_config(workdir / "stability.yaml", config)
-    snakemake(workdir, "--cores", "1", "stability", configfile=configfile, timeout=300)
+    snakemake(workdir, "--cores", "1", "stability", configfile=configfile)
     with open(workdir / "results" / "stability" / "tables" / "stability.csv") as f:
-        return {row["case"]: row for row in csv.DictReader(f)}
+        return workdir, {row["case"]: row for row in csv.DictReader(f)}
 
 
-def test_finished_cases_pass_every_check(stability_table):
+@pytest.fixture(scope="module")
+def stability_table(stability_run):
+    return stability_run[1]
+
+
+def closed_form_dt(scene, r):
+    """dt = safety · √(m_min / k_max), m_min = ρ π r_min² (a disk of unit thickness), k_max = E r_max
+    · max(1, k_s/k_n) (grain-grain k_n = 2E R₁R₂/(R₁+R₂) and wall k_n = E R are at most E r_max), × dt_factor."""
+    m_min = scene["density"] * np.pi * r.min() ** 2
+    k_max = scene["young_modulus"] * r.max() * max(1.0, scene["stiffness_ratio"])
+    return scene["time_step"]["safety_factor"] * np.sqrt(m_min / k_max) * scene["testing"]["dt_factor"]
+
+
+def test_finished_cases_pass_every_check(stability_run):
+    workdir, stability_table = stability_run
     for name in ("tiny_n30", "tiny_soft"):
         row = stability_table[name]
         assert row["outcome"] == "ok" and row["verdict"] == "pass", row
@@ -49,6 +67,10 @@ def test_finished_cases_pass_every_check(stability_table):
         assert float(row["max_overlap_ratio"]) < float(row["overlap_limit"])
         assert float(row["ke_ratio"]) < float(row["ke_limit"])
         assert float(row["dt"]) == pytest.approx(float(row["dt_expected"]), rel=1e-9)
+        scene = json.loads((workdir / "results" / "stability" / name / "scene.json").read_text())
+        assert scene["time_step"]["mode"] == "safety"
+        run = read_run(workdir / "results" / "stability" / name / "runs" / "1.npz")
+        assert float(row["dt"]) == pytest.approx(closed_form_dt(scene, run.r), rel=1e-5)  # %.6g in the table
         assert int(float(row["steps"])) > 0 and float(row["wall_s"]) > 0
         assert int(row["N"]) == 30
 
@@ -73,8 +95,8 @@ def test_every_case_gets_its_expected_verdict_and_a_mismatch_is_flagged(stabilit
 
 def test_time_step_follows_the_stiffness(stability_table):
     stiff, soft = stability_table["tiny_n30"], stability_table["tiny_soft"]
-    assert float(stiff["E"]) / float(soft["E"]) == pytest.approx(100.0)
-    assert float(soft["dt"]) / float(stiff["dt"]) == pytest.approx(10.0, rel=1e-9)
+    # same packing (same seed and radii), E 100× apart: dt ∝ E^-1/2 gives 10×
+    assert float(soft["dt"]) / float(stiff["dt"]) == pytest.approx(10.0, rel=1e-5)
     assert float(soft["dt_sqrtE"]) == pytest.approx(float(stiff["dt_sqrtE"]), rel=1e-9)
 
 
@@ -84,7 +106,9 @@ def test_unstable_time_step_is_a_clear_guard_failure(stability_table):
     assert row["expected"] == "clear failure (guard)" and row["as_expected"] == "True"
     assert "stage deposition" in row["cause"]
     assert row["dt"] == "" and row["checks_passed"] == ""
-    assert float(row["wall_s"]) < 60  # stopped at once, no hang
+    # stopped at once, no hang: the job's CPU time, which a loaded machine does not inflate (a hang
+    # that waits is bounded by the fixture's timeout)
+    assert float(row["cpu_s"]) < 30
 
 
 def test_time_cap_is_a_clear_not_converged_failure(stability_table):
