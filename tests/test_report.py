@@ -14,6 +14,8 @@ def test_chromium_and_chromedriver_are_installed():
     assert CHROMIUM and CHROMEDRIVER, "Debian's chromium and chromium-driver are needed (tools/install.sh test)"
 
 
+# s: a bound for a loaded machine, not a timing: every wait ends as soon as its condition holds
+RENDER_TIMEOUT = 120
 CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics", "Ensemble size")
 
 
@@ -48,7 +50,7 @@ def browser():
     driver.quit()
 
 
-def wait_for(find, timeout=10.0):
+def wait_for(find, timeout=RENDER_TIMEOUT):
     deadline = time.time() + timeout
     while time.time() < deadline:
         found = find()
@@ -58,7 +60,7 @@ def wait_for(find, timeout=10.0):
     return find()
 
 
-def click_text(driver, text, timeout=10.0):
+def click_text(driver, text, timeout=RENDER_TIMEOUT):
     """Click the element showing `text`. The report's sidebar re-renders just after a page load, so a
     click can land on the list that is being replaced (intercepted or stale): find it again and retry."""
     from selenium.common.exceptions import ElementClickInterceptedException, StaleElementReferenceException
@@ -82,18 +84,21 @@ def click_text(driver, text, timeout=10.0):
 
 
 def shown_png(driver):
+    """(content hash, natural width) of every PNG the page shows now (none while it renders)."""
+    from selenium.common.exceptions import StaleElementReferenceException
     from selenium.webdriver.common.by import By
 
-    images = wait_for(
-        lambda: [
+    try:
+        images = [
             i
             for i in driver.find_elements(By.TAG_NAME, "img")
             if (i.get_attribute("src") or "").startswith("data:image/png")
         ]
-    )
-    return [
-        (hash(i.get_attribute("src")), driver.execute_script("return arguments[0].naturalWidth", i)) for i in images
-    ]
+        return [
+            (hash(i.get_attribute("src")), driver.execute_script("return arguments[0].naturalWidth", i)) for i in images
+        ]
+    except StaleElementReferenceException:  # replaced while read: not rendered yet
+        return []
 
 
 def rows(driver):
@@ -128,36 +133,63 @@ def sidebar_entries(driver):
     ]
 
 
+def view_state(driver):
+    """What the current view shows once rendered: ("rows", n) when it lists n results, ("menu",
+    entries) when it lists the subcategories of a category; None while the page still shows the top
+    level (its sidebar lists the categories) or nothing yet."""
+    from selenium.common.exceptions import StaleElementReferenceException
+
+    try:
+        found = rows(driver)
+        if found:
+            return ("rows", len(found))
+        entries = sidebar_entries(driver)
+    except StaleElementReferenceException:
+        return None
+    return ("menu", entries) if entries and not set(entries) & set(CATEGORIES) else None
+
+
 def open_view(driver, report, path):
+    """Open the category (path [category]) or subcategory ([category, sub]) view and wait until it is
+    rendered: returns its view_state. A subcategory view is a list of results."""
+    from selenium.webdriver.support.ui import WebDriverWait
+
     driver.get(report.as_uri())
     for name in path:
         click_text(driver, name)
-    time.sleep(0.3)
+    wait = WebDriverWait(driver, RENDER_TIMEOUT, poll_frequency=0.1)
+    if len(path) > 1:  # the menu it was opened from may still be shown: wait for the results
+        return wait.until(lambda d: (s := view_state(d)) and s[0] == "rows" and s, f"no results in {path}")
+    return wait.until(view_state, f"the view {path} did not render")
 
 
 def test_report_shows_every_figure(report, browser, smoke_run):
     from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import WebDriverWait
 
     workdir, _ = smoke_run
     figures = sorted(p.relative_to(workdir) for p in (workdir / "results").rglob("figures/*.png"))
-    leaves = []  # category or (category, subcategory) views
+    leaves = {}  # category or (category, subcategory) views → their number of results
     for category in CATEGORIES:
-        open_view(browser, report, [category])
-        if wait_for(lambda: rows(browser), 2):
-            leaves.append([category])
+        kind, what = open_view(browser, report, [category])
+        if kind == "rows":
+            leaves[(category,)] = what
         else:
-            leaves += [[category, sub] for sub in sidebar_entries(browser)]
+            for sub in what:
+                leaves[(category, sub)] = open_view(browser, report, [category, sub])[1]
     seen = set()  # the figures (by content) the browser has shown
-    for path in leaves:
-        open_view(browser, report, path)
-        for i in range(len(wait_for(lambda: rows(browser), 5))):
-            if len(rows(browser)) <= i:  # the result view replaced the list: come back
-                open_view(browser, report, path)
+    for path, n_rows in leaves.items():
+        for i in range(n_rows):
+            open_view(browser, report, list(path))  # the list again: a result's view replaces it
             eye = rows(browser)[i].find_elements(By.XPATH, ".//a[@iconname='eye']")
-            if eye:
-                eye[0].click()
-                new = wait_for(lambda: [(src, w) for src, w in shown_png(browser) if src not in seen], 5)
-                for src, width in new:
-                    assert width > 100, (path, i)
-                    seen.add(src)
+            # a table's eye is a download link (href data:text/csv…); a figure's opens it in the page
+            if not eye or (eye[0].get_attribute("href") or "").startswith("data:"):
+                continue
+            eye[0].click()
+            shown = WebDriverWait(browser, RENDER_TIMEOUT, poll_frequency=0.1).until(
+                lambda d: [(src, w) for src, w in shown_png(d) if w > 0], f"result {i} of {path} showed no figure"
+            )
+            for src, width in shown:
+                assert width > 100, (path, i)
+                seen.add(src)
     assert len(seen) >= len(figures), (len(seen), figures, leaves)
