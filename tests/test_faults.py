@@ -247,7 +247,8 @@ def test_a_kill_in_the_middle_of_a_run_file_write_leaves_no_temporary_and_the_re
     assert temporary.exists() and not (runs / f"{seed}.npz").exists()  # the kill landed mid-write
 
     run_sh(work, configfile, target)  # the documented recovery: the same command again
-    assert sorted(p.name for p in runs.iterdir()) == [f"{s}.npz" for s in range(1, 4)]
+    left = sorted(p.name for p in runs.iterdir())
+    assert left == [f"{s}.npz" for s in range(1, 4)], f"runs/ after the rerun: {left}"
     reference = tmp_path / "reference" / "results" / "smoke" / "case1" / "runs"
     for s in range(1, 4):
         assert same_run(runs / f"{s}.npz", reference / f"{s}.npz"), s
