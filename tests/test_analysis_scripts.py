@@ -168,9 +168,13 @@ def test_study_summary_bp_regression(results):
 
 
 def _sm(inputs, outputs, log, params=None, wildcards=None, rule="test"):
+    """The `snakemake` object a script gets: its input and output are Snakemake's named lists (files
+    by name and in order; granular.smk.start goes through the outputs)."""
+    from snakemake.iocontainers import Namedlist
+
     return SimpleNamespace(
-        input=SimpleNamespace(**inputs),
-        output=SimpleNamespace(**outputs),
+        input=Namedlist(fromdict=inputs),
+        output=Namedlist(fromdict=outputs),
         log=[str(log)],
         params=SimpleNamespace(**(params or {})),
         wildcards=SimpleNamespace(**(wildcards or {})),
