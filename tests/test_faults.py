@@ -54,11 +54,10 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     ]
     runs = tmp_path / "work" / "results" / "smoke" / "case1" / "runs"
     first = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 300
-    while time.time() < deadline and len(run_files(runs) if runs.exists() else {}) < 2:
-        time.sleep(0.2)
+    wait_until(lambda: first.poll() is not None or len(run_files(runs) if runs.exists() else {}) >= 2, 600, 0.2)
     os.killpg(first.pid, signal.SIGKILL)
     first.wait()
+    wait_until(lambda: not group_members(first.pid), 120)
     finished = run_files(runs)
     assert 2 <= len(finished) < 6, "the kill must land in the middle of the ensemble"
     time.sleep(1.0)  # let mtimes of any rewrite differ
@@ -67,6 +66,7 @@ def test_killed_run_resumes_with_the_documented_command(tmp_path):
     assert second.returncode == 0, second.stdout[-2000:] + second.stderr[-4000:]
     after = run_files(runs)
     assert sorted(after) == [f"{seed}.npz" for seed in range(1, 7)]
+    assert sorted(p.name for p in runs.iterdir()) == sorted(after)  # nothing else: no temporary
     # A file Snakemake had recorded as finished is kept as it was; only incomplete ones are redone.
     kept = [name for name in finished if after[name] == finished[name]]
     assert len(kept) >= len(finished) - 2, (finished, after)  # at most the two jobs caught running
