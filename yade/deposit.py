@@ -6,8 +6,9 @@ The file is YADE's own O.save (bodies, contacts with their forces, materials, en
 and the scene's Python state rides in O.tags["scene_state"] as JSON (floats round-trip exactly):
 what the later stages read of the Scene, the deposition's records and timing, and the pre-load
 record (record.preload) that the run file carries. Two continuations of one saved file are
-bit-identical (ENVIRONMENT.md); the file is written atomically under a name that YADE reads by its
-ending (.yade.gz) and that cannot be mistaken for it (.<name>.tmp-<pid>.yade.gz)."""
+bit-identical (yade/PROTOCOL.md, Stages); the file is written atomically through a temporary named after it
+(.<name>.tmp-<pid>.yade.gz: runfile's temporary name, plus the ending by which YADE picks the
+format), which the next writer of the same deposit removes if a kill left it."""
 
 import json
 import os
@@ -52,11 +53,12 @@ def save(scene, raw, path, preload):
         "preload_arrays": {k: np.asarray(v).tolist() for k, v in arrays.items()},
     }
     O.tags[STATE_TAG] = json.dumps(state)
-    directory, name = os.path.split(os.path.abspath(path))
     suffix = ".yade.gz"
-    if not name.endswith(suffix):
+    if not str(path).endswith(suffix):
         raise ValueError(f"deposit file {path}: must end with {suffix} (YADE picks the format by the name)")
-    tmp = os.path.join(directory, f".{name[: -len(suffix)]}.tmp-{os.getpid()}{suffix}")
+    runfile.remove_stale_temporaries(path)
+    # runfile's temporary name (.<name>.tmp-<pid>, removed by the next writer) + the ending YADE reads
+    tmp = runfile.temporary_path(path) + suffix
     try:
         O.save(tmp)
         os.replace(tmp, path)

@@ -18,6 +18,7 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+from granular.outputs import atomic_path  # noqa: E402
 from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
 from granular.scene_code import scene_module  # noqa: E402
 from granular.smk import fail, start  # noqa: E402
@@ -78,10 +79,15 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
+# Temporaries of the writer before issue 27 (tempfile.mkstemp(prefix=".tmp-", suffix=".npz")): not
+# named after their target, they match runs/*.npz. No writer makes them any more, so any one of them
+# is debris of a killed write.
+LEGACY_TEMPORARIES = ".tmp-*.npz"
+
+
 def write_status(path, status):
-    tmp = Path(path).with_name(f".{Path(path).name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(status, sort_keys=True))
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp, open(tmp, "w") as f:
+        json.dump(status, f, sort_keys=True)
 
 
 def failed_meta(config_path, seed, code, cause):
@@ -101,18 +107,19 @@ def failed_meta(config_path, seed, code, cause):
 
 
 def record_failed_run(out, meta):
-    tmp = f"{out}.tmp"
-    with open(tmp, "wb") as f:
+    with atomic_path(out) as tmp, open(tmp, "wb") as f:
         write_failed_run(f, meta)
-    os.replace(tmp, out)
 
 
 def main(sm):
-    logger = start(sm)
+    logger = start(sm)  # also removes the stale temporaries of this job's outputs (smk.start)
     deposit_job = sm.rule == "deposit"
     out, log = (sm.output.state if deposit_job else sm.output.run), sm.log[0]
     seed = int(sm.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
+    for stale in Path(out).parent.glob(LEGACY_TEMPORARIES):
+        stale.unlink(missing_ok=True)
+        logger.info("removed %s, left by a killed writer", stale)
     mode = ["--deposit"] if deposit_job else []
     if "deposit" in sm.input.keys():  # Case 2: the footing stages on the shared deposited packing
         status = json.loads(Path(sm.input.deposit_status).read_text())

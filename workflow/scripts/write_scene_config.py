@@ -4,13 +4,14 @@ config_hash), or a shared deposition's (results/<study>/deposits/<id>/deposition
 
 import json
 
+from granular.outputs import atomic_path
 from granular.smk import start
 
 
 def main(sm):
     log = start(sm)
     scene = dict(sm.params.simulation, name=sm.params.name)
-    with open(sm.output[0], "w") as f:
+    with atomic_path(sm.output[0]) as tmp, open(tmp, "w") as f:
         json.dump(scene, f, indent=1, sort_keys=True)
     log.info("wrote %s (%d keys)", sm.output[0], len(scene))
 
