@@ -45,6 +45,11 @@ def study(tmp_path_factory):
     work = tmp_path_factory.mktemp("protocols")
     configfile = write_config(work / "protocols.yaml", protocol_config())
     planned = dry_run_jobs(snakemake(work, *TARGETS, "-n", configfile=configfile).stdout)
+    # what a deposit killed mid-write (O.save) leaves: its temporary, named after the target
+    deposition = next(j["wildcards"]["deposition"] for j in planned if j["rule"] == "deposit")
+    folder = work / "results" / STUDY / "deposits" / deposition
+    folder.mkdir(parents=True)
+    (folder / ".1.yade.gz.tmp-99999.yade.gz").write_bytes(b"half a packing")
     result = snakemake(work, *TARGETS, configfile=configfile)
     return work, configfile, planned, result
 
@@ -56,7 +61,8 @@ def test_one_deposit_per_seed_shared_by_every_protocol(study):
     assert len({j["wildcards"]["deposition"] for j in deposits}) == 1
     assert len([j for j in planned if j["rule"] == "simulate"]) == 3 * len(SEEDS)
     folder = next((work / "results" / STUDY / "deposits").iterdir())
-    assert sorted(p.name for p in folder.glob("*.yade.gz")) == [f"{s}.yade.gz" for s in SEEDS]  # kept
+    # kept, and the stale temporary of a killed deposit is gone
+    assert sorted(p.name for p in folder.iterdir() if p.name.endswith(".yade.gz")) == [f"{s}.yade.gz" for s in SEEDS]
     assert [json.loads((folder / f"{s}.json").read_text())["status"] for s in SEEDS] == ["ok"] * len(SEEDS)
 
 
