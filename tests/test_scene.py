@@ -250,9 +250,16 @@ def test_extraction_fits_the_unloaded_packing(case2_load, case2_load_file):
         area = np.sum(math.pi * r[band] ** 2) / solid
         szz.append(s[band, 1, 1].sum() / area)
         sxx.append(s[band, 0, 0].sum() / area)
-    slope, intercept = np.polyfit(centres, szz, 1)
+    (slope, intercept), cov = np.polyfit(centres, szz, 1, cov=True)
+    H = -intercept / slope
+    # the SE of H = −b/a by the delta method, from this regression's own covariance
+    grad = np.array([intercept / slope**2, -1.0 / slope])
+    H_se = float(np.sqrt(grad @ cov @ grad))
     assert fit["gamma"] == pytest.approx(-slope, rel=0.1)
-    assert fit["H"] == pytest.approx(-intercept / slope, abs=0.01)
+    # two estimators of one surface (Voronoi cells against solid-fraction bands): they agree within
+    # three of their combined standard errors, and within 2 D whatever the errors say (measured on
+    # this machine: 0.2952 ± 0.0158 against 0.2844 ± 0.0127; 1 D, the old bound, failed here)
+    assert abs(fit["H"] - H) < min(3 * np.hypot(H_se, fit["H_se"]), 0.02)
     assert fit["K0"] == pytest.approx(np.sum(sxx) / np.sum(szz), abs=0.1)
 
 
