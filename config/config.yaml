@@ -38,16 +38,18 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing: 698 CPU-s, 15 min here (README)
+    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing, its frictionless deposition to rest ~530 CPU-s (README)
     runtime_minutes: 60           # its time limit, and its priority: the long packing starts first
     simulation:
       <<: *grains
       deposition:
-        friction_deg: 0.0     # φ₀ = 0
+        friction_deg: 0.0     # φ₀ = 0, to rest (the study's)
       loading:
         friction_deg: 30.0    # φ₁ = π/6
         footing_width: 0.045  # 2a [m]
         surface_load: 44400.0 # p [Pa]
+        approach: until_force # the study's: pushed at a set speed, stopped at the first reach of 2a·p
+        push_speed: 0.1       # m/s: the gentlest speed whose median settlement at the stop is < 0.2 D (PROTOCOL.md, "Push speed")
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}

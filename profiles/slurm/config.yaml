@@ -15,8 +15,9 @@ slurm-status-command: squeue  # without an accounting database sacct never sees 
                               # The plugin switches to sacct by itself if MinJobAge < 3 x the
                               # initial status-check wait below (60 s)
 slurm-init-seconds-before-status-checks: 20  # do not poll before the first jobs can have started
-slurm-array-jobs: simulate,extract  # thousands of short YADE/extract jobs go in as arrays:
+slurm-array-jobs: deposit,simulate,extract  # thousands of short YADE/extract jobs go in as arrays:
                                     # one sbatch per batch of ready tasks instead of one per seed
+                                    # (deposit: the Case 2 depositions, shared by the scenes of one)
 slurm-array-limit: 1000     # tasks per array submission (the plugin also caps it at MaxArraySize-1)
 slurm-no-account: true      # submit without -A. Plugin 2.8 ignores this flag (it guesses an account
                             # with sacct and submits without one if that fails); if your site needs
