@@ -119,7 +119,9 @@ def test_every_job_went_through_slurm(cluster, slurm_run):
     assert jobs and all(job["state"] == "COMPLETED" for job in jobs), squeue_table(cluster)
     per_rule = Counter(rule_of(job["comment"]) for job in jobs)
     seeds = sum(smoke_config()["scenes"][scene]["seeds"]["count"] for scene in SCENES)
-    assert per_rule == {"scene_config": 3, "simulate": seeds, "extract": seeds, "gather": 3}, per_rule
+    deposits = smoke_config()["scenes"]["case2"]["seeds"]["count"]  # Case 2's depositions, one per seed
+    want = {"scene_config": 3, "deposition_config": 1, "deposit": deposits, "simulate": seeds, "extract": seeds}
+    assert per_rule == dict(want, gather=3), per_rule
     # the seeds of one scene become ready together, so simulate always goes in as (at least) one array
     array_tasks = Counter(rule_of(job["comment"]) for job in jobs if "_" in job["id"])
     assert array_tasks["simulate"] >= 2, squeue_table(cluster)
