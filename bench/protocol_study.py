@@ -3,7 +3,13 @@ plan continue from one deposited packing per seed, so they are paired), through 
 own extraction, gather, scene analysis and protocol table (granular/protocols.py): the same numbers
 rule protocol_study computes for config/case2_protocols.yaml.
 
-    .venv/bin/python bench/protocol_study.py <out dir> <plan.json> [<out dir> <plan.json> ...] --to <dir> [--points <json>]
+    .venv/bin/python bench/protocol_study.py <out dir> <plan.json> [<out dir> <plan.json> ...] --to <dir>
+        [--points <json>] [--compare <variant>:<variant>[,...]]
+
+--compare a:b compares two variants of the same footing protocol on different depositions, paired by
+seed (the same start packing): the deposited packing (porosity, H, K₀, hexatic order), Σ at the
+points at the stop and the deposition's CPU time, as b − a in units of the SE of the paired
+difference (the faithfulness of a faster deposition b against the reference a).
 
 Writes <dir>/protocols.csv, protocol_steps.csv, protocols.png and <dir>/<variant>/ensemble.nc,
 analysis.json; prints one markdown row per variant and the speed steps."""
@@ -66,20 +72,64 @@ def ensemble(variant, runs, simulation, out):
     return ds
 
 
+DEPOSITION_QUANTITIES = ("porosity", "H", "K0", "hexatic_order")
+
+
+def per_seed(ds, name):
+    ok = analysis.ok_runs(ds)
+    return dict(zip((int(r) for r in ds["run"].values[ok]), np.asarray(ds[name].values[ok], float), strict=True))
+
+
+def compare(a, b, ens, values):
+    """Lines of the paired comparison of variant b against a (module docstring)."""
+    lines = []
+    for q in DEPOSITION_QUANTITIES + ("deposition_cpu",):
+        if q == "deposition_cpu":
+            da = {
+                s: v - f
+                for (s, v), f in zip(
+                    per_seed(ens[a], "cpu_time").items(), per_seed(ens[a], "footing_cpu_time").values(), strict=True
+                )
+            }
+            db = {
+                s: v - f
+                for (s, v), f in zip(
+                    per_seed(ens[b], "cpu_time").items(), per_seed(ens[b], "footing_cpu_time").values(), strict=True
+                )
+            }
+        else:
+            da, db = per_seed(ens[a], q), per_seed(ens[b], q)
+        d, se, n = protocols.paired_difference(da, db)
+        ma = np.mean([da[k] for k in sorted(set(da) & set(db))]) if n else float("nan")
+        lines.append(
+            f"{b} - {a}: {q:14s} {ma:.5g} {d:+.4g} ± {se:.2g} ({d / se if se > 0 else float('nan'):+.2f} SE, M={n})"
+        )
+    for point in sorted(set(values[a]) & set(values[b])):
+        for c in protocols.COMPONENTS:
+            i, j = protocols.COMPONENT_INDEX[c]
+            da = {k: t[i, j] for k, t in values[a][point].items()}
+            db = {k: t[i, j] for k, t in values[b][point].items()}
+            d, se, n = protocols.paired_difference(da, db)
+            lines.append(
+                f"{b} - {a}: Σ_{c}({point})      {d:+.4g} ± {se:.2g} ({d / se if se > 0 else float('nan'):+.2f} SE, M={n})"
+            )
+    return lines
+
+
 def main(args):
     to = Path(args[args.index("--to") + 1])
     if "--points" in args:
         MEASUREMENT["points"] = json.loads(args[args.index("--points") + 1])
     pairs = args[: args.index("--to")]
     cfg = analysis_config()
-    rows, values, points = [], {}, []
+    rows, values, points, ens = [], {}, [], {}
     for out_dir, plan_path in zip(pairs[::2], pairs[1::2], strict=True):
         plan = json.loads(Path(plan_path).read_text())
         for variant, spec in plan["variants"].items():
             runs = sorted(Path(out_dir, variant).glob("[0-9]*.npz"), key=lambda p: int(p.stem))
             if len(runs) < 2:
                 continue
-            ds = ensemble(variant, runs, variant_simulation(plan, spec), to / variant)
+            ds = ens[variant] = ensemble(variant, runs, variant_simulation(plan, spec), to / variant)
             result = analysis.scene_analysis(ds, cfg)
             write_json(result, to / variant / "analysis.json")
             row = protocols.scene_row(variant, ds, result)
@@ -122,6 +172,12 @@ def main(args):
             f"{s['deposition']}: {s['from']} -> {s['to']}: max|z| {s['max_abs_z']:.2f}, "
             f"{s['n_beyond_1se']} of {s['n_compared']} beyond 1 SE, chi2 p {s['chi2_p']:.3g}, same within 1 SE: {s['same_within_1se']}"
         )
+    if "--compare" in args:
+        for pair in args[args.index("--compare") + 1].split(","):
+            a, b = pair.split(":")
+            if a in ens and b in ens:
+                print()
+                print("\n".join(compare(a, b, ens, values)))
 
 
 if __name__ == "__main__":
