@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granular.gather import TIMING_VARIABLES
 from granular.runfile import read_run
 from workflow_util import (
     REPO,
@@ -302,9 +303,8 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     after = file_states(scene_dir / "extract")
     assert {name: after[name] for name in kept} == kept
     assert sorted(after) == [f"{seed}.json" for seed in range(1, 7)]  # no temporary left
-    timing = ("wall_time", "cpu_time")
     with xr.open_dataset(work / target) as got, xr.open_dataset(tmp_path / "reference" / target) as want:
-        got, want = got.drop_vars(timing), want.drop_vars(timing)
+        got, want = got.drop_vars(TIMING_VARIABLES), want.drop_vars(TIMING_VARIABLES)
         got.attrs.pop("created", None), want.attrs.pop("created", None)
         xr.testing.assert_identical(got, want)
         assert list(got["run"].values) == list(range(1, 7))

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from granular.gather import TIMING_VARIABLES
 from slurm_cluster import MIN_JOB_AGE_S, Cluster, unavailable_reason
 from workflow_util import file_states, job_counts, smoke_config, snakemake_command, study_config, write_config
 
 SCENES = ("case1", "case2", "packing")
-TIMING_VARIABLES = ("wall_time", "cpu_time")  # per-run dataset variables that depend on the machine's load
 TIMING_ATTRS = ("created",)
 TIMING_META = ("timing",)  # run-file header keys that do
 SLURM_PROFILES = ("slurm", "slurm-test")  # the cluster's profile, then the test cluster's settings

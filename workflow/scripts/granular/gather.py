@@ -64,6 +64,8 @@ RUN_VARIABLES = {
     ),
 }
 FOOTING_STAGES = ("footing", "relax")
+# run variables that depend on the machine and its load, not on (config, seed, YADE version)
+TIMING_VARIABLES = ("wall_time", "cpu_time", "footing_cpu_time")
 
 
 def _footing_total(extract, what):
