@@ -7,7 +7,7 @@ system's services is touched and `stop()` knows exactly what to end. Clients (sb
 scontrol, and Snakemake's SLURM plugin, which runs them) find the cluster through `SLURM_CONF`:
 use `cluster.env()` as the environment of anything that talks to it.
 
-The configuration is the one in ../shared/NOTES.md that was checked on this machine.
+The configuration is the one ENVIRONMENT.md describes, checked on a Debian 12 machine.
 """
 
 import ctypes
@@ -139,7 +139,7 @@ class Cluster:
         self.conf.write_text(
             "\n".join(
                 [
-                    "# one-node test cluster (tests/slurm_cluster.py); settings from ../shared/NOTES.md",
+                    "# one-node test cluster (tests/slurm_cluster.py); settings from ENVIRONMENT.md",
                     "ClusterName=snaketest",
                     "SlurmctldHost=localhost",
                     f"SlurmctldPort={_free_port()}",
