@@ -34,3 +34,17 @@ def load(path):
         arrays = {k: data[k] for k in data.files if k != "meta"}
         meta = json.loads(str(data["meta"]))
     return arrays, meta
+
+
+def run_yade_script(script, cfg, seed, directory, name):
+    """yade -n -x -j1 <script> <cfg .json> <seed> <out .json> (a test's own YADE script, real YADE,
+    isolated network); asserts it ran and returns the JSON it wrote."""
+    directory = Path(directory)
+    cfg_path = directory / "scene.json"
+    cfg_path.write_text(json.dumps(dict(cfg, name=name)))
+    out = directory / "out.json"
+    proc = subprocess.run(
+        YADE + [str(script), str(cfg_path), str(seed), str(out)], capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
+    return json.loads(out.read_text())

@@ -6,14 +6,13 @@ run file written by yade/scene.py must record the same state."""
 
 import json
 import math
-import subprocess
 import sys
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from scene_util import REPO, YADE, have_yade, load, run_scene
+from scene_util import REPO, have_yade, load, run_scene, run_yade_script
 
 sys.path.insert(0, str(REPO / "workflow" / "scripts"))
 from granular import analysis, continuum
@@ -34,14 +33,7 @@ SCENE = {
 
 
 def run_probe(tmp_path, cfg, seed=1):
-    cfg_path = tmp_path / "scene.json"
-    cfg_path.write_text(json.dumps(dict(cfg, name="first_reach")))
-    out = tmp_path / "out.json"
-    proc = subprocess.run(
-        YADE + [str(SCRIPT), str(cfg_path), str(seed), str(out)], capture_output=True, text=True, timeout=300
-    )
-    assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
-    return json.loads(out.read_text())
+    return run_yade_script(SCRIPT, cfg, seed, tmp_path, "first_reach")
 
 
 @pytest.fixture(scope="module")

@@ -4,10 +4,7 @@ tests/yade_stress_vs_bodystress.py). bodyStressTensors is YADE's C++ implementat
 code with measure.py; multiplied back by the sphere volume 4/3 π r³ it divides by, transposed (its
 first index is the force) and with the sign flipped (compression negative), it is the run file's Σ."""
 
-import json
-import subprocess
-
-from scene_util import REPO, YADE, have_yade
+from scene_util import REPO, have_yade, run_yade_script
 
 SCRIPT = REPO / "tests" / "yade_stress_vs_bodystress.py"
 # 300 disks, 20 D wide, frictional (so contacts carry shear forces): ~2 s of YADE
@@ -15,14 +12,7 @@ SCENE = {"n_particles": 300, "box_width": 0.2, "deposition": {"friction_deg": 30
 
 
 def compare(tmp_path, cfg, seed=1):
-    cfg_path = tmp_path / "scene.json"
-    cfg_path.write_text(json.dumps(dict(cfg, name="bodystress")))
-    out = tmp_path / "out.json"
-    proc = subprocess.run(
-        YADE + [str(SCRIPT), str(cfg_path), str(seed), str(out)], capture_output=True, text=True, timeout=300
-    )
-    assert proc.returncode == 0 and out.exists(), proc.stdout[-2000:] + proc.stderr[-4000:]
-    return json.loads(out.read_text())
+    return run_yade_script(SCRIPT, cfg, seed, tmp_path, "bodystress")
 
 
 def test_grain_stress_matches_yade_body_stress_tensors(tmp_path):

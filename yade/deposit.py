@@ -11,7 +11,6 @@ bit-identical (yade/PROTOCOL.md, Stages); the file is written atomically through
 format), which the next writer of the same deposit removes if a kill left it."""
 
 import json
-import os
 import time
 
 import numpy as np
@@ -56,16 +55,8 @@ def save(scene, raw, path, preload):
     suffix = ".yade.gz"
     if not str(path).endswith(suffix):
         raise ValueError(f"deposit file {path}: must end with {suffix} (YADE picks the format by the name)")
-    runfile.remove_stale_temporaries(path)
-    # runfile's temporary name (.<name>.tmp-<pid>, removed by the next writer) + the ending YADE reads
-    tmp = runfile.temporary_path(path) + suffix
-    try:
+    with runfile.atomic_path(path, suffix) as tmp:  # + the ending by which YADE picks the format
         O.save(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 class DepositMismatch(ValueError):

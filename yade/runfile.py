@@ -40,12 +40,13 @@ def remove_stale_temporaries(path):
 
 
 @contextlib.contextmanager
-def atomic_path(path):
-    """`with atomic_path(path) as tmp:` write the file `tmp` (temporary_path), which becomes `path`
+def atomic_path(path, suffix=""):
+    """`with atomic_path(path) as tmp:` write the file `tmp` (temporary_path, + `suffix` for a
+    writer that picks its format by the file's ending, e.g. YADE's O.save), which becomes `path`
     (os.replace) when the block ends without an error and is removed when it raises. Stale
     temporaries of `path` are removed first."""
     remove_stale_temporaries(path)
-    tmp = temporary_path(path)
+    tmp = temporary_path(path) + suffix
     try:
         yield tmp
         os.replace(tmp, path)
