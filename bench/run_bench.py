@@ -49,13 +49,20 @@ CASE2 = {
     "deposition": {"friction_deg": 0.0},
     "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0},
 }
-# Case 2 protocols side by side (issue 12): the default of main 4ec6b86 (its 0.01 m footing; every
-# other key as today's defaults), and the speed levers under test (yade/PROTOCOL.md, "Soft deposition")
+# Case 2 protocols side by side: the default of main 4ec6b86 (its 0.01 m footing; every other key
+# as the schema's defaults, which are 4ec6b86's: a footing pushed at 5 cm/s and held at 2a·p until
+# rest after a deposition to rest), and today's default, read from config/config.yaml
 PREVIOUS_DEFAULT = {"loading": {"footing_thickness": 0.01}}
-FAST = {
-    "deposition": {"stiffness_factor": 0.03},
-    "loading": {"approach": "load", "ramp_time": 0.25, "switch_ke_ratio": 1.0e-4},
-}
+
+
+def default_case2():
+    """The deposition and loading keys of config/config.yaml's Case 2 scene (figure 9's "default")."""
+    import yaml
+
+    sim = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["scenes"]["case2"]["simulation"]
+    return {"deposition": sim["deposition"], "loading": sim["loading"]}
+
+
 BANDS = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
 RESULTS = {}
 BENCH_STUDY = "bench"  # the bench configs' study: their Snakemake runs write here
@@ -436,10 +443,10 @@ def stage_steps(meta):
 
 
 def item_case2_cost(work, n, width, seed=1):
-    """(9) one Case 2 packing per protocol at the brief's geometry, side by side: the fast protocol
-    against the previous default (target >= 10×) and the plain protocol (target >= 20×)."""
+    """(9) one Case 2 packing per protocol at the brief's geometry, side by side: today's default
+    against the previous default (target >= 5×) and the plain protocol (target >= 15×)."""
     runs = {}
-    for tag, extra in (("fast", FAST), ("previous_default", PREVIOUS_DEFAULT), ("plain", PLAIN)):
+    for tag, extra in (("default", default_case2()), ("previous_default", PREVIOUS_DEFAULT), ("plain", PLAIN)):
         meta, wall, cpu = run_yade(scene(n, width, CASE2, extra), seed, work / f"case2cost_{tag}.npz")
         runs[tag] = {
             "cpu_s": cpu,
@@ -447,7 +454,7 @@ def item_case2_cost(work, n, width, seed=1):
             "steps": stage_steps(meta),
             "settlement_mm": 1e3 * meta["footing"]["settlement"],
         }
-    new = runs["fast"]
+    new = runs["default"]
 
     def describe(r):
         st = r["steps"]
@@ -456,14 +463,16 @@ def item_case2_cost(work, n, width, seed=1):
             f"{st['hold']} steps, settlement {r['settlement_mm']:.1f} mm)"
         )
 
-    for tag, target in (("previous_default", 10), ("plain", 20)):
+    for tag, target in (("previous_default", 5), ("plain", 15)):
         ratio = runs[tag]["cpu_s"] / new["cpu_s"]
+        steps_ratio = sum(runs[tag]["steps"].values()) / sum(new["steps"].values())
         say(
             f"9.case2.vs_{tag}",
-            f"N={n} L={width} m seed {seed}: fast {describe(new)}; {tag} "
-            f"{describe(runs[tag])}; speed-up {ratio:.2f}× (target >= {target})",
+            f"N={n} L={width} m seed {seed}: default {describe(new)}; {tag} "
+            f"{describe(runs[tag])}; speed-up {ratio:.2f}× in CPU-s, {steps_ratio:.2f}× in steps (target >= {target})",
             speedup=ratio,
-            fast=new,
+            steps_speedup=steps_ratio,
+            default=new,
             other=runs[tag],
         )
 
