@@ -91,3 +91,28 @@ def test_band_without_grains_is_nan_not_zero(tmp_path):
     gather([path], tmp_path / "ensemble.nc", control_points(measurement), {"scene": "handmade", "case": 1})
     prof = xr.open_dataset(tmp_path / "ensemble.nc")["profile_sigma_zz"].values[0]
     assert np.isnan(prof[0]) and np.isnan(prof[2]) and prof[1] == pytest.approx(szz[1])
+
+
+def test_datasets_record_the_workflow_version_and_commit(tmp_path):
+    """The version is the one the citation file declares; the commit is git's own answer for the
+    checkout the code runs from (and "unknown" outside one)."""
+    import subprocess
+    from pathlib import Path
+
+    import yaml
+
+    from granular.gather import scene_attrs
+    from granular.version import source_commit
+
+    root = Path(__file__).resolve().parents[1]
+    attrs = scene_attrs("f", "study", "scene", 1, dict(SIMULATION), MEASUREMENT)
+    assert attrs["workflow_version"] == str(yaml.safe_load((root / "CITATION.cff").read_text())["version"])
+    git = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True)
+    if git.returncode == 0:
+        assert attrs["workflow_commit"].removesuffix("-dirty") == git.stdout.strip()
+    assert source_commit(tmp_path) == "unknown"
+    paths = make_extracts(tmp_path, [1, 2])
+    gather(paths, tmp_path / "e.nc", control_points(MEASUREMENT), attrs)
+    with xr.open_dataset(tmp_path / "e.nc") as ds:
+        assert ds.attrs["workflow_version"] == attrs["workflow_version"]
+        assert ds.attrs["workflow_commit"] == attrs["workflow_commit"]

@@ -13,6 +13,7 @@ import netCDF4
 import numpy as np
 
 from .outputs import atomic_path
+from .version import __version__, source_commit
 
 COMPONENTS = ("xx", "xz", "zx", "zz")
 NAN = float("nan")
@@ -315,6 +316,8 @@ def scene_attrs(fmt, study, scene, case, simulation, measurement):
         "scene": scene,
         "case": case,
         "packages": json.dumps({name: version(name) for name in PACKAGES}),
+        "workflow_version": __version__,
+        "workflow_commit": source_commit(),
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "control_volume": measurement["control_volume"],
         "density": simulation["density"],
