@@ -19,7 +19,17 @@ def test_sample_mean(rng):
     m = st.sample_mean(x)
     assert m["n"] == 4000 and m["se"] == pytest.approx(2.0 / np.sqrt(4000), rel=0.05)
     assert abs(m["mean"] - 3.0) < 4 * m["se"]
-    assert m["ci"][1] - m["ci"][0] == pytest.approx(2 * 1.96 * m["se"], rel=1e-3)
+    assert m["ci"] == pytest.approx(stats.t.interval(0.95, 3999, loc=m["mean"], scale=m["se"]), rel=1e-12)
+
+
+def test_sample_mean_interval_is_students_and_covers_at_small_m(rng):
+    """At M = 5 the t interval covers a normal mean 95 % of the time; the normal one would
+    cover ~88 % (so the test tells them apart: 4000 draws, SE of the coverage 0.0035)."""
+    x = rng.normal(1.0, 2.0, 5)
+    m = st.sample_mean(x, 0.9)
+    assert m["ci"] == pytest.approx(stats.t.interval(0.9, 4, loc=np.mean(x), scale=stats.sem(x)), rel=1e-12)
+    hits = [lo <= 1.0 <= hi for lo, hi in (st.sample_mean(rng.normal(1.0, 2.0, 5))["ci"] for _ in range(4000))]
+    assert abs(np.mean(hits) - 0.95) < 0.012
 
 
 def test_exponential_recovers_mean_and_tests(rng):
@@ -151,6 +161,30 @@ def test_mean_tensor_rotation(rng):
     lo, hi = res["measured_ci_deg"]
     assert lo < res["measured_deg"] < hi and abs(res["difference_deg"]) < 2 * (hi - lo)
     assert not st.mean_tensor_rotation(T, 0.0, n_boot=300, seed=5)["predicted_in_ci"]
+
+
+def test_mean_tensor_rotation_interval_matches_a_hand_bootstrap(rng):
+    """scipy's percentile bootstrap of θ against a loop written here (resample the runs, θ of the
+    mean by the closed form ½·atan2, unwrapped around the estimate): the same interval within the
+    Monte-Carlo error of 4000 resamples; fewer than two runs give no interval."""
+    th = np.radians(30.0)
+    e1, e3 = np.array([-np.sin(th), np.cos(th)]), np.array([np.cos(th), np.sin(th)])
+    T = 2.0 * np.outer(e1, e1) + np.outer(e3, e3) + rng.normal(0, 0.4, (16, 2, 2))
+    res = st.mean_tensor_rotation(T, th, n_boot=4000, seed=3)
+
+    def angle(t):  # the module's θ of a tensor, by the closed form
+        s = (t + t.T) / 2
+        return 0.5 * np.arctan2(-2 * s[0, 1], s[1, 1] - s[0, 0])
+
+    assert angle(2.0 * np.outer(e1, e1) + np.outer(e3, e3)) == pytest.approx(th)  # the convention, noise-free
+    theta = angle(T.mean(axis=0))
+    assert res["measured_deg"] == pytest.approx(np.degrees(theta), abs=1e-9)
+    boot = np.array([angle(T[rng.integers(0, 16, 16)].mean(axis=0)) for _ in range(4000)])
+    boot = theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
+    lo, hi = np.degrees(np.quantile(boot, [0.025, 0.975]))
+    width = hi - lo
+    assert res["measured_ci_deg"] == pytest.approx([lo, hi], abs=0.08 * width)
+    assert np.isnan(st.mean_tensor_rotation(T[:1], th)["measured_ci_deg"]).all()
 
 
 def test_mean_and_spread_adds_the_values_own_errors():

@@ -39,13 +39,15 @@ def mean_and_spread(values, se=None):
 
 
 def sample_mean(x, level=0.95):
-    """Sample mean with standard error sd/√n and its normal-theory interval."""
+    """Sample mean with standard error sd/√n and its Student-t interval (n − 1 degrees of freedom:
+    at M = 16 it is ~8 % wider than the normal one, which undercovers at small M)."""
     x = _clean(x)
     n = len(x)
     mean = float(np.mean(x)) if n else float("nan")
     sd = float(np.std(x, ddof=1)) if n > 1 else float("nan")
     se = sd / np.sqrt(n) if n > 1 else float("nan")
-    return {"n": n, "mean": mean, "sd": sd, "se": float(se), "ci": [mean - _z(level) * se, mean + _z(level) * se]}
+    half = stats.t.ppf(0.5 + level / 2, n - 1) * se if n > 1 else float("nan")
+    return {"n": n, "mean": mean, "sd": sd, "se": float(se), "ci": [mean - half, mean + half]}
 
 
 def mean_difference_test(d, level=0.95):
@@ -241,8 +243,8 @@ def linear_regression(x, y, level=0.95):
 
 
 def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
-    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with a bootstrap
-    interval (resampling the runs), against the predicted θ. Angles in degrees; the difference is
+    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with a
+    percentile bootstrap interval (scipy.stats.bootstrap, resampling the runs), against the predicted θ. Angles in degrees; the difference is
     taken modulo 180° into (−90°, 90°]."""
     from .continuum import rotation_angle
 
@@ -250,13 +252,24 @@ def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
     T = T[np.all(np.isfinite(T), axis=(-2, -1))]
     n = len(T)
     theta = float(rotation_angle(T.mean(axis=0)))
-    rng = np.random.default_rng(seed)
-    boot = np.empty(n_boot)
-    for i in range(n_boot):
-        boot[i] = rotation_angle(T[rng.integers(0, n, n)].mean(axis=0))
-    # unwrap around the estimate (θ is defined modulo π)
-    boot = theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
-    lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
+
+    def statistic(idx):
+        # θ of the resampled runs' mean, unwrapped around the estimate (θ is defined modulo π)
+        boot = rotation_angle(T[idx.astype(int)].mean(axis=0))
+        return theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
+
+    if n < 2:  # no resampling of fewer than two runs
+        lo = hi = float("nan")
+    else:
+        lo, hi = stats.bootstrap(
+            (np.arange(n),),
+            statistic,
+            vectorized=False,
+            n_resamples=n_boot,
+            confidence_level=level,
+            method="percentile",
+            rng=np.random.default_rng(seed),
+        ).confidence_interval
     diff = (theta - predicted_theta + np.pi / 2) % np.pi - np.pi / 2
     return {
         "n": int(n),
