@@ -1,6 +1,6 @@
 """The cluster path on a real scheduler: a one-node SLURM cluster on this machine (tests/slurm_cluster.py)
 runs config/smoke.yaml through profiles/slurm (plus the profiles/slurm-test overlay), every job goes
-through sbatch (simulate as job arrays), and the results equal a local run's bit for bit, except the
+through sbatch (a packing's simulate and extract as one group job, the depositions as job arrays), and the results equal a local run's bit for bit, except the
 timing-dependent values. Needs root and Debian's slurm-wlm + munge (tools/install.sh test)."""
 
 import atexit
@@ -120,11 +120,20 @@ def test_every_job_went_through_slurm(cluster, slurm_run):
     per_rule = Counter(rule_of(job["comment"]) for job in jobs)
     seeds = sum(smoke_config()["scenes"][scene]["seeds"]["count"] for scene in SCENES)
     deposits = smoke_config()["scenes"]["case2"]["seeds"]["count"]  # Case 2's depositions, one per seed
-    want = {"scene_config": 3, "deposition_config": 1, "deposit": deposits, "simulate": seeds, "extract": seeds}
+    # a packing's simulate and extract are one cluster job (the profile's group "packing"): one job
+    # per seed, not two; no simulate or extract goes in on its own
+    # (the plugin names a group job after its group and rules: packing_extract_simulate)
+    per_rule = Counter("packing" if rule.startswith("packing_") else rule for rule in per_rule.elements())
+    want = {"scene_config": 3, "deposition_config": 1, "deposit": deposits, "packing": seeds}
     assert per_rule == dict(want, gather=3), per_rule
-    # the seeds of one scene become ready together, so simulate always goes in as (at least) one array
+    # and in those jobs both ran: every seed has its run file and its extract
+    for scene in SCENES:
+        for seed in range(1, smoke_config()["scenes"][scene]["seeds"]["count"] + 1):
+            for path in (f"runs/{seed}.npz", f"extract/{seed}.json"):
+                assert (workdir / "results" / "smoke" / scene / path).exists(), (scene, path)
+    # the depositions of one deposition config become ready together: they go in as (at least) one array
     array_tasks = Counter(rule_of(job["comment"]) for job in jobs if "_" in job["id"])
-    assert array_tasks["simulate"] >= 2, squeue_table(cluster)
+    assert array_tasks["deposit"] >= 2, squeue_table(cluster)
     assert re.search(r"Submitted array job .* SLURM job ID \d+", log), log[-3000:]
     # Snakemake saw the same ids: every job id squeue lists was named in Snakemake's output
     named = set(re.findall(r"SLURM jobid (\d+)", log)) | set(re.findall(r"SLURM job ID (\d+)", log))
@@ -202,11 +211,11 @@ def test_slurm_dry_run_of_a_study_after_another_plans_nothing_and_keeps_to_its_f
     assert not (workdir / "results" / "study_c").exists()  # a dry run writes nothing
 
 
-def test_each_batch_of_an_adaptive_scene_is_one_array(cluster, tmp_path):
-    """Issue 14 through the cluster profile: a target too strict to be met runs smoke's case1 to
-    max_count in batches of 2. The decision after a batch makes the next batch's simulate jobs ready
-    together, so each batch goes to SLURM as one array of its seeds; the decisions run on the login
-    node (a local rule), not as SLURM jobs."""
+def test_each_packing_of_an_adaptive_scene_is_one_job(cluster, tmp_path):
+    """Batches through the cluster profile: a target too strict to be met runs smoke's case1 to
+    max_count in batches of 2. The decision after a batch makes the next batch's packings ready
+    together; each packing (simulate and extract, the group `packing`) goes to SLURM as one job,
+    two per batch; the decisions run on the login node (a local rule), not as SLURM jobs."""
     study = "adaptive_slurm"
     config = study_config(study, n_particles=120, seeds=2)
     config["scenes"]["case1"]["target"] = {"relative_se": 0.001, "max_count": 4, "batch": 2}
@@ -227,10 +236,9 @@ def test_each_batch_of_an_adaptive_scene_is_one_array(cluster, tmp_path):
     run_id = re.search(r"SLURM run ID: (\S+)", log).group(1)
     jobs = [job for job in cluster.jobs() if job["name"] == run_id]
     assert jobs and all(job["state"] == "COMPLETED" for job in jobs), squeue_table(cluster)
-    simulate = [job for job in jobs if rule_of(job["comment"]) == "simulate"]
-    assert all("_" in job["id"] for job in simulate), squeue_table(cluster)  # array tasks only
-    arrays = Counter(job["id"].split("_")[0] for job in simulate)
-    assert sorted(arrays.values()) == [2, 2], squeue_table(cluster)  # two batches, one array each
+    rules = Counter(rule_of(job["comment"]) for job in jobs)
+    packings = [job for job in jobs if rule_of(job["comment"]).startswith("packing_")]
+    assert len(packings) == 4 and not {"simulate", "extract"} & set(rules), rules  # 2 batches x 2 seeds
     assert "decide_batch" not in {rule_of(job["comment"]) for job in jobs}
     decisions = [json.loads((tmp_path / f"results/{study}/case1/target/batch_{k}.json").read_text()) for k in (0, 1)]
     assert [(d["n_runs"], d["stop"]) for d in decisions] == [(2, False), (4, True)]

@@ -15,9 +15,13 @@ slurm-status-command: squeue  # without an accounting database sacct never sees 
                               # The plugin switches to sacct by itself if MinJobAge < 3 x the
                               # initial status-check wait below (60 s)
 slurm-init-seconds-before-status-checks: 20  # do not poll before the first jobs can have started
-slurm-array-jobs: deposit,simulate,extract  # thousands of short YADE/extract jobs go in as arrays:
-                                    # one sbatch per batch of ready tasks instead of one per seed
-                                    # (deposit: the Case 2 depositions, shared by the scenes of one)
+groups:                     # a packing's simulate and its seconds-long extract run in one cluster job
+  - simulate=packing        # (Snakemake's job groups: one job per seed instead of two, half the jobs
+  - extract=packing         # the scheduler sees). A group job cannot be an array task (plugin 2.8)
+group-components:           # connected simulate -> extract pairs per group job: 1 = one packing per
+  - packing=1               # job; raise it (e.g. packing=8) to bundle packings into one job of up to that many cores
+slurm-array-jobs: deposit   # the Case 2 depositions (shared by the scenes of one) go in as arrays:
+                            # one sbatch per batch of ready tasks instead of one per seed
 slurm-array-limit: 1000     # tasks per array submission (the plugin also caps it at MaxArraySize-1)
 slurm-no-account: true      # submit without -A. Plugin 2.8 ignores this flag (it guesses an account
                             # with sacct and submits without one if that fails); if your site needs
