@@ -38,12 +38,13 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 1}   # one N = 5000 Case 2 packing, its frictionless deposition to rest ~530 CPU-s (README)
-    runtime_minutes: 60           # its time limit, and its priority: the long packing starts first
+    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 40 000-100 000 steps of deposition each, 200-700 CPU-s here (README)
+    runtime_minutes: 30           # its time limit, and its priority: after the packing sample, before case1
     simulation:
       <<: *grains
       deposition:
         friction_deg: 0.0     # φ₀ = 0, to rest (the study's)
+        settle_damping: 0.01  # once landed: 2-4x fewer steps to the same rest (PROTOCOL.md, "Fast deposition")
       loading:
         friction_deg: 30.0    # φ₁ = π/6
         footing_width: 0.045  # 2a [m]

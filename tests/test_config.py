@@ -18,7 +18,7 @@ ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 # against its own YAML's seed counts.
 SEEDS = {
     "paper.yaml": {"case1": 1812, "case2": 5324, "packing": 1},
-    "config.yaml": {"case1": 16, "case2": 1, "packing": 1},
+    "config.yaml": {"case1": 16, "case2": 8, "packing": 1},
 }
 
 
