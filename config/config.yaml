@@ -38,13 +38,12 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 40 000-100 000 steps of deposition each, 200-700 CPU-s here (README)
-    runtime_minutes: 30           # its time limit, and its priority: after the packing sample, before case1
+    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 110 000-170 000 steps of deposition to rest each, 870-1 380 CPU-s here (README)
+    runtime_minutes: 60           # its time limit, and its priority: the long depositions start first
     simulation:
       <<: *grains
       deposition:
         friction_deg: 0.0     # φ₀ = 0, to rest (the study's)
-        settle_damping: 0.01  # once landed: 2-4x fewer steps to the same rest (PROTOCOL.md, "Fast deposition")
       loading:
         friction_deg: 30.0    # φ₁ = π/6
         footing_width: 0.045  # 2a [m]
