@@ -38,7 +38,7 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 110 000-170 000 steps of deposition to rest each, 870-1 380 CPU-s here (README)
+    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 109 000-173 000 steps of deposition to rest each, 790-1 380 CPU-s here (README)
     runtime_minutes: 60           # its time limit, and its priority: the long depositions start first
     simulation:
       <<: *grains
