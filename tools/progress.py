@@ -30,6 +30,9 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
+from granular.benchmark import read_benchmark
+
 STALE_S = 120.0  # a log not written for this long belongs to a job that is no longer running
 PROGRESS = re.compile(r"^\[progress\] (.*)$")
 # the last line of a YADE run that ended (yade/scene.py, guards.py) or of a job that failed
@@ -158,14 +161,14 @@ def watch(results, interval, since, parent=None):
 
 
 def cpu_seconds(paths):
+    """CPU seconds of Snakemake benchmark files (granular.benchmark; an empty or vanished one adds 0)."""
     total = 0.0
     for path in paths:
         try:
-            with open(path) as f:
-                rows = list(csv.DictReader(f, delimiter="\t"))
+            cpu = read_benchmark(path)["cpu_s"]
         except OSError:
             continue
-        total += sum(float(r.get("cpu_time") or 0.0) for r in rows[-1:])
+        total += cpu if math.isfinite(cpu) else 0.0
     return total
 
 
