@@ -17,6 +17,9 @@ rule scene_config:
     params:
         simulation=lambda w: scene_simulation(w.scene),
         name=lambda w: w.scene,
+    # a priority is not inherited upstream: without its own, this seconds-long job would wait behind
+    # every higher-priority simulate job of the other scenes, and with it the scene's packings
+    priority: lambda w: simulate_resource(w.scene, "runtime_minutes") + 1
     script:
         "../scripts/write_scene_config.py"
 
@@ -30,6 +33,8 @@ rule deposition_config:
     params:
         simulation=lambda w: DEPOSITIONS[w.deposition],
         name=lambda w: f"deposition_{w.deposition}",
+    # above its deposits (see scene_config): the longest jobs of the run must not start last
+    priority: lambda w: deposition_resource(w.deposition, "runtime_minutes") + 2
     script:
         "../scripts/write_scene_config.py"
 
