@@ -150,7 +150,7 @@ def packing_run(rng, n):
     stress = np.zeros((n, 2, 2))
     stress[:, 1, 1] = rng.exponential(1.0, n) * (h.max() + r - h) * 2e4 * (2 * r) ** 2
     meta = {"box": {"x_min": -0.25, "x_max": 0.25, "floor_h": 0.0}, "seed": 1}
-    return SimpleNamespace(x=x, h=h, r=np.full(n, r), stress=stress, meta=meta), np.full(n, (2 * r) ** 2)
+    return SimpleNamespace(x=x, h=h, r=np.full(n, r), stress=stress, meta=meta, contacts=None), np.full(n, (2 * r) ** 2)
 
 
 @pytest.fixture(scope="module", params=SIZES, ids=[f"M{m}" for m in SIZES])

@@ -13,6 +13,7 @@ format), which the next writer of the same deposit removes if a kill left it."""
 import json
 import time
 
+import measure
 import numpy as np
 import runfile
 import scene_config
@@ -90,7 +91,16 @@ def load(path, cfg, raw, seed):
             if isinstance(engine, kind):
                 setattr(scene, attr, engine)
     arrays = {
-        k: np.asarray(v, dtype=np.int32 if k == "n_contacts" else np.float64)
+        k: np.asarray(v, dtype={"n_contacts": np.int32, "contact_id": np.int64}.get(k, np.float64))
         for k, v in state["preload_arrays"].items()
     }
+    missing = [k for k in runfile.PRELOAD_ARRAYS if k not in arrays]
+    # A deposit saved before run-file format 3 has no velocities and contacts in its pre-load
+    # record; its saved state is the pre-load packing itself, so they are measured on it.
+    if missing:
+        fresh, _ = measure.final(scene)
+        if not all(np.array_equal(fresh[k], arrays[k]) for k in ("x", "h", "stress")):
+            raise DepositMismatch(f"deposit {path}: its saved state is not the pre-load packing it records")
+        arrays.update({k: fresh[k] for k in missing})
+        print(f"[scene] deposit {path}: measured {missing} on the saved pre-load state (older deposit)", flush=True)
     return scene, (arrays, state["preload_meta"])

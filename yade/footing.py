@@ -85,6 +85,7 @@ class Footing:
             "width": 2 * self.half_width,
             "x_center": O.bodies[self.id].state.pos[0],
             "bottom_h": self.bottom(),
+            "thickness": 2 * self.half_thick,
             "start_bottom_h": self.start_bottom,
             "settlement": self.start_bottom - self.bottom(),
             "approach": self.load["approach"],

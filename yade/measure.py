@@ -53,25 +53,30 @@ def grain_unbalanced_force(scene):
 
 
 def final(scene):
-    """Per-grain arrays (FORMAT.md) and the boundary sums for meta. Not YADE's bodyStressTensors():
+    """Per-grain arrays, the contact arrays (FORMAT.md) and the boundary sums for meta. Not YADE's bodyStressTensors():
     it divides by a 3D sphere volume and gives no per-contact boundary sums or counts; the same
     contact loop here gives all three (tests/test_measure_yade.py checks it against YADE's own)."""
     index = {b: k for k, b in enumerate(scene.grain_ids)}
     n = len(index)
     pos = np.array([[O.bodies[i].state.pos[0], O.bodies[i].state.pos[2]] for i in scene.grain_ids])
+    vel = np.array([[O.bodies[i].state.vel[0], O.bodies[i].state.vel[2]] for i in scene.grain_ids])
     raw = np.zeros((n, 2, 2))
     contacts = np.zeros(n, dtype=np.int32)
     names = {v: k for k, v in scene.boundary_ids.items()}
     reactions = {name: np.zeros(2) for name in scene.boundary_ids}
     moments = {name: np.zeros((2, 2)) for name in scene.boundary_ids}
-    tangents = []
+    tangents, pairs, points, normal, shear = [], [], [], [], []
     for inter in O.interactions:
         if not inter.isReal:
             continue
         cp = np.array([inter.geom.contactPoint[0], inter.geom.contactPoint[2]])
-        f3 = inter.phys.normalForce + inter.phys.shearForce  # force on id2; −f on id1
-        f2 = np.array([f3[0], f3[2]])
+        fn, fs = inter.phys.normalForce, inter.phys.shearForce  # forces on id2; −f on id1
+        f2 = np.array([fn[0] + fs[0], fn[2] + fs[2]])
         tangents.append(inter.phys.tangensOfFrictionAngle)
+        pairs.append((inter.id1, inter.id2))
+        points.append(cp)
+        normal.append((fn[0], fn[2]))
+        shear.append((fs[0], fs[2]))
         for body, force in ((inter.id1, -f2), (inter.id2, f2)):
             if body in index:
                 k = index[body]
@@ -88,6 +93,11 @@ def final(scene):
         "r": np.array([scene.radius[i] for i in scene.grain_ids]),
         "stress": -raw,
         "n_contacts": contacts,
+        "velocity": vel,
+        "contact_id": np.array(pairs, dtype=np.int64).reshape(-1, 2),
+        "contact_point": np.array(points, dtype=np.float64).reshape(-1, 2),
+        "contact_normal_force": np.array(normal, dtype=np.float64).reshape(-1, 2),
+        "contact_shear_force": np.array(shear, dtype=np.float64).reshape(-1, 2),
     }
     sums = {
         "reactions": {k: v.tolist() for k, v in reactions.items()},

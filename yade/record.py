@@ -44,6 +44,7 @@ def write(scene, raw, out, preload=None, extra=None):
         "numpy_version": np.__version__,
         "n_particles": len(scene.grain_ids),
         "box": {"x_min": -cfg["box_width"] / 2, "x_max": cfg["box_width"] / 2, "floor_h": 0.0},
+        "boundary_ids": scene.boundary_ids,
         "dt": scene.dt,
         "stages": scene.records,
         "engines": scene.engine_names,

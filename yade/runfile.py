@@ -8,9 +8,11 @@ import os
 
 import numpy as np
 
-FORMAT_VERSION = 2
-# per-grain arrays of the packing before the load (Case 2 only), stored as "preload_<name>"
-PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts")
+FORMAT_VERSION = 3
+# one row per real contact (grain-grain and grain-boundary), FORMAT.md "Contacts"
+CONTACT_ARRAYS = ("contact_id", "contact_point", "contact_normal_force", "contact_shear_force")
+# arrays of the packing before the load (Case 2 only), stored as "preload_<name>"
+PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts", "velocity") + CONTACT_ARRAYS
 
 
 # A file being written is a temporary next to its target, named after it and the writing process:
@@ -62,23 +64,30 @@ def config_hash(raw_config):
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _grain_arrays(x, h, stress, n_contacts):
+def _state_arrays(
+    x, h, stress, n_contacts, velocity, contact_id, contact_point, contact_normal_force, contact_shear_force
+):
     return dict(
         x=np.asarray(x, dtype=np.float64),
         h=np.asarray(h, dtype=np.float64),
         stress=np.asarray(stress, dtype=np.float64).reshape(-1, 2, 2),
         n_contacts=np.asarray(n_contacts, dtype=np.int32),
+        velocity=np.asarray(velocity, dtype=np.float64).reshape(-1, 2),
+        contact_id=np.asarray(contact_id, dtype=np.int64).reshape(-1, 2),
+        contact_point=np.asarray(contact_point, dtype=np.float64).reshape(-1, 2),
+        contact_normal_force=np.asarray(contact_normal_force, dtype=np.float64).reshape(-1, 2),
+        contact_shear_force=np.asarray(contact_shear_force, dtype=np.float64).reshape(-1, 2),
     )
 
 
-def write_run(path, meta, id, x, h, r, stress, n_contacts, preload=None):
-    """Write atomically (atomic_path). `preload`: the PRELOAD_ARRAYS of the packing before the
-    load (Case 2), written as preload_<name>."""
+def write_run(path, meta, id, r, preload=None, **state):
+    """Write atomically (atomic_path). `state`: x, h, stress, n_contacts, velocity and the
+    CONTACT_ARRAYS;
+    `preload`: the PRELOAD_ARRAYS of the packing before the load (Case 2), written as
+    preload_<name>."""
     meta = dict(meta, format_version=FORMAT_VERSION)
-    arrays = dict(
-        id=np.asarray(id, dtype=np.int64), r=np.asarray(r, dtype=np.float64), **_grain_arrays(x, h, stress, n_contacts)
-    )
+    arrays = dict(id=np.asarray(id, dtype=np.int64), r=np.asarray(r, dtype=np.float64), **_state_arrays(**state))
     if preload:
-        arrays.update({f"preload_{k}": v for k, v in _grain_arrays(**preload).items()})
+        arrays.update({f"preload_{k}": v for k, v in _state_arrays(**preload).items()})
     with atomic_path(path) as tmp, open(tmp, "wb") as handle:
         np.savez(handle, meta=np.array(json.dumps(meta, sort_keys=True)), **arrays)
