@@ -26,6 +26,7 @@ include: "workflow/rules/report.smk"
 include: "workflow/rules/grains.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/protocols.smk"
+include: "workflow/rules/vtk.smk"
 
 
 rule all:
@@ -37,3 +38,4 @@ rule all:
         stability_targets(),
         knob_targets(),
         protocol_targets(),
+        vtk_targets(),

@@ -61,6 +61,18 @@ properties:
       scenes: {type: array, items: {type: string}, minItems: 2, uniqueItems: true, description: "the scenes compared, by name: Case 2, one deposition, the same seeds"}
     required: [scenes]
     additionalProperties: false
+  vtk:
+    type: object
+    description: "VTK files of recorded states for ParaView (README, \"Looking at a packing\"): results/<study>/<scene>/vtk/<seed>_<state>_{grains,contacts,boundaries}.vtu, state final (Case 2: loaded, at the footing's stop) and, in Case 2, preload. Written from the run files, after the simulation: changing this key reruns no packing"
+    properties:
+      seeds:
+        description: "which seeds of every scene get VTK files: first (default) - the scene's first seed; none; or a list of seed numbers (each scene writes those of its seeds block that it has)"
+        oneOf:
+          - {type: string, enum: [first, none]}
+          - {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
+        default: first
+    additionalProperties: false
+    default: {}
   stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (workflow/rules/stability.smk)"}
 patternProperties:
   "_defaults$":
