@@ -108,6 +108,13 @@ def _value(read, extract):
     return NAN if value is None else float(value)
 
 
+def set_units(var, units, long_name):
+    """CF's units and long_name of a variable: a string variable (labels) gets no units."""
+    var.long_name = long_name
+    if var.dtype is not str:
+        var.units = units
+
+
 class EnsembleWriter:
     def __init__(self, path, points, attrs):
         self.nc = netCDF4.Dataset(path, "w", format="NETCDF4")
@@ -167,7 +174,7 @@ class EnsembleWriter:
     def _var(self, name, dtype, dims, units, long_name):
         fill = {"f8": NAN}.get(dtype) if isinstance(dtype, str) else None
         var = self.nc.createVariable(name, dtype, dims, fill_value=fill, chunksizes=self._chunks(dims))
-        var.units, var.long_name = units, long_name
+        set_units(var, units, long_name)
         return var
 
     def _chunks(self, dims):
@@ -306,11 +313,19 @@ def gather(extract_paths, out_path, points, attrs):
     return writer.failed
 
 
+CONVENTIONS = "CF-1.8"  # workflow/DATASET.md, "Conventions"
+REFERENCE = "Tejada, I. G.: Boussinesq-like problems in discrete media (the study this workflow reproduces; SCIENCE.md)"
+
+
 def scene_attrs(fmt, study, scene, case, simulation, measurement):
     """The global attributes every per-scene dataset carries (ensemble.nc, grains.nc): what it is,
     which study, scene and configs made it, with which software, when, and the constants it needs
     (V^c, ρ_s, g, L, D; Case 2 the footing's width and load)."""
     attrs = {
+        "Conventions": CONVENTIONS,
+        "title": f"{scene} of study {study}: Case {case} DEM packings ({fmt})",
+        "source": f"YADE discrete-element simulations run by the granular stress-statistics workflow {__version__}",
+        "references": REFERENCE,
         "format": fmt,
         "study": study,
         "scene": scene,

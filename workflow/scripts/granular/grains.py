@@ -19,7 +19,7 @@ import json
 import netCDF4
 import numpy as np
 
-from .gather import COMPONENTS, refuse_mixed_config_hashes
+from .gather import COMPONENTS, refuse_mixed_config_hashes, set_units
 from .outputs import atomic_path
 
 FORMAT = "grains-1"
@@ -96,7 +96,7 @@ class GrainsWriter:
         var = self.nc.createVariable(name, dtype, dims, chunksizes=chunks if dtype is not str else None, **extra)
         if dims[0] == "grain":
             var.set_var_chunk_cache(size=CHUNK_CACHE)
-        var.units, var.long_name = units, long_name
+        set_units(var, units, long_name)
         return var
 
     def add(self, run, cell_area=None):
