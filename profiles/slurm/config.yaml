@@ -18,6 +18,7 @@ slurm-init-seconds-before-status-checks: 20  # do not poll before the first jobs
 groups:                     # a packing's simulate and its seconds-long extract run in one cluster job
   - simulate=packing        # (Snakemake's job groups: one job per seed instead of two, half the jobs
   - extract=packing         # the scheduler sees). A group job cannot be an array task (plugin 2.8)
+  - vtk=packing             # the VTK files of a chosen seed join its packing's job (seconds)
 group-components:           # connected simulate -> extract pairs per group job: 1 = one packing per
   - packing=1               # job; raise it (e.g. packing=8) to bundle packings into one job of up to that many cores
 slurm-array-jobs: deposit   # the Case 2 depositions (shared by the scenes of one) go in as arrays:
