@@ -15,6 +15,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -446,10 +447,18 @@ def item_case2_cost(work, n, width, seed=1):
     """(9) one Case 2 packing per protocol at the brief's geometry, side by side: today's default
     against the previous default (target >= 5×) and the plain protocol (target >= 15×)."""
     runs = {}
-    for tag, extra in (("default", default_case2()), ("previous_default", PREVIOUS_DEFAULT), ("plain", PLAIN)):
-        meta, wall, cpu = run_yade(scene(n, width, CASE2, extra), seed, work / f"case2cost_{tag}.npz")
+    protocols = {"plain": PLAIN, "default": default_case2(), "previous_default": PREVIOUS_DEFAULT}
+
+    def one(tag):  # the scene's own CPU time (meta timing): the runs share the machine's cores
+        meta, wall, _ = run_yade(scene(n, width, CASE2, protocols[tag]), seed, work / f"case2cost_{tag}.npz")
+        return tag, meta, wall
+
+    # side by side, two at a time (plain, the longest, first): the three see the same load
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        done = list(pool.map(one, protocols))
+    for tag, meta, wall in done:
         runs[tag] = {
-            "cpu_s": cpu,
+            "cpu_s": meta["timing"]["total"]["cpu_s"],
             "wall_s": wall,
             "steps": stage_steps(meta),
             "settlement_mm": 1e3 * meta["footing"]["settlement"],
@@ -507,7 +516,7 @@ def main():
     ap.add_argument(
         "--case2-only",
         action="store_true",
-        help="only figure 9: Case 2 protocols side by side (≈ 45 min of one core at N = 5000)",
+        help="only figure 9: Case 2 protocols side by side, two at a time (at N = 5000 the plain protocol alone is 600 000 steps, 30-100 min of one core)",
     )
     args = ap.parse_args()
     work = args.workdir or Path(tempfile.mkdtemp(prefix="bench-"))
