@@ -9,14 +9,17 @@ from granular.smk import fail, start
 def main(sm):
     log = start(sm)
     run = read_run(sm.input.run)
-    if not run.ok:
-        fail(f"{sm.input.run}: the run failed ({run.meta.get('cause')}), it has no state to write")
+    paths = {part: sm.output[part] for part in vtk_export.PARTS}
+    if not run.ok:  # recorded as failed (failed_runs.tsv): empty files, so that the study goes on
+        log.warning("run %s failed (%s): writing empty VTK files", sm.input.run, run.meta.get("cause"))
+        vtk_export.write_empty(paths)
+        return
     state = run if sm.wildcards.state == "final" else run.preload
     if state is None:
         fail(f"{sm.input.run}: no {sm.wildcards.state} state (only Case 2 records a pre-load state)")
     area = cell_areas(state, sm.params.mean_diameter)
     try:
-        vtk_export.write_state(run, sm.wildcards.state, area, {part: sm.output[part] for part in vtk_export.PARTS})
+        vtk_export.write_state(run, sm.wildcards.state, area, paths)
     except ValueError as err:
         fail(str(err))
     log.info("%d grains, %d contacts -> %s", len(state.id), len(state.contacts.id), sm.output.grains)

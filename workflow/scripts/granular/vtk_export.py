@@ -99,13 +99,21 @@ def boundaries_mesh(meta, top, footing=True):
     return meshio.Mesh(_xyz(pts[:, 0], pts[:, 1]), cells, cell_data={"boundary_id": data})
 
 
+def write_empty(paths):
+    """The three files with no points or cells (a failed run has no state to show)."""
+    for part in PARTS:
+        with atomic_path(paths[part]) as tmp:
+            meshio.Mesh(np.zeros((0, 3)), []).write(tmp, file_format="vtu")
+
+
 def write_state(run, state_name, cell_area, paths):
     """Write the three files of one state: `paths` {part: path}; state_name "final" or "preload"."""
     state = run if state_name == "final" else run.preload
     if state.contacts is None:
         raise ValueError(
             f"run file of seed {run.meta.get('seed')} has no contact arrays (format_version "
-            f"{run.meta.get('format_version')}, yade/FORMAT.md): rerun the scene for VTK output"
+            f"{run.meta.get('format_version')}, yade/FORMAT.md): rerun the scene for VTK output "
+            "(e.g. snakemake --forcerun simulate), or set vtk: {seeds: none}"
         )
     top = float(np.max(state.h + state.r))
     meshes = {
