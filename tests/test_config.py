@@ -96,6 +96,7 @@ BAD_VALUES = [
     (("scenes", "case2", "simulation", "loading", "footing_width"), "wide", "footing_width"),
     (("scenes", "case2", "simulation", "deposition", "friction_deg"), 95.0, "friction_deg"),
     (("scenes", "case1", "simulation", "youngs_modulus"), 1e10, "youngs_modulus"),
+    (("vtk", "seeds"), "all", "seeds"),
 ]
 
 
@@ -104,7 +105,7 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
     config = smoke_config()
     node = config
     for key in keys[:-1]:
-        node = node[key]
+        node = node.setdefault(key, {})
     node[keys[-1]] = value
     result = snakemake(tmp_path, configfile=write_config(tmp_path / "bad.yaml", config), check=False)
     assert result.returncode != 0
