@@ -543,15 +543,15 @@ def packing_figure(run, area, points, path, title=""):
     shown = (run.x + run.r >= x0) & (run.x - run.r <= x1)
     lo, hi = np.percentile(sigma[shown], [1, 99])
     height = float(np.clip(0.8 * WIDTH * depth / (x1 - x0) + 1.3, 2.6, 6.5))
-    if footing is not None:
-        height += 4.2
+    if len(views) > 1:
+        height += 0.7 * WIDTH * (views[1][3] - views[1][2]) / (views[1][1] - views[1][0]) + 0.6
     fig, axes = plt.subplots(
         len(views),
         1,
         figsize=(WIDTH, height),
         layout="constrained",
         squeeze=False,
-        height_ratios=[depth / (x1 - x0)] + [(v[3] - v[2]) / (v[1] - v[0]) * 0.45 for v in views[1:]],
+        height_ratios=[depth / (x1 - x0)] + [(v[3] - v[2]) / (v[1] - v[0]) * 0.7 for v in views[1:]],
     )
     chains = force_chain_segments(run)
     lines = []
@@ -563,7 +563,7 @@ def packing_figure(run, area, points, path, title=""):
         col.set_clim(max(lo, 0), hi)
         ax.add_collection(col)
         if chains is not None:
-            lines.append(ax.add_collection(LineCollection(chains[0], colors="k", capstyle="round")))
+            lines.append(ax.add_collection(LineCollection(chains[0], colors="k", alpha=0.8, capstyle="round")))
         if footing is not None:
             ax.add_patch(
                 Rectangle(
@@ -593,8 +593,8 @@ def packing_figure(run, area, points, path, title=""):
     _save(fig, path)
 
 
-CHAIN_WIDTH = 0.2  # force-chain line width at the mean contact force, in mean grain diameters
-CHAIN_CAP = 4.0  # widest line: CHAIN_CAP × the mean's (a diameter and less)
+CHAIN_WIDTH = 0.12  # force-chain line width at the mean contact force, in mean grain diameters
+CHAIN_CAP = 5.0  # widest line: CHAIN_CAP × the mean's (0.6 D)
 
 
 def force_chain_segments(run):
