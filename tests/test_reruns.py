@@ -65,8 +65,9 @@ def scene_jobs(scene, *, simulate):
     jobs += Counter({("gather_grains", scene): 1, ("correlate_scene", scene): 1}) + INDEPENDENCE_JOBS
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
+        jobs.update({("vtk", scene): 1})  # the first seed's final state (vtk.seeds' default)
         if "loading" in SMOKE["scenes"][scene]["simulation"]:  # Case 2: its deposition, one per seed
-            jobs.update({("deposition_config", None): 1, ("deposit", None): seeds(scene)})
+            jobs.update({("deposition_config", None): 1, ("deposit", None): seeds(scene), ("vtk", scene): 1})
     return jobs
 
 
