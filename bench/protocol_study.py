@@ -12,7 +12,7 @@ points at the stop and the deposition's CPU time, as b − a in units of the SE 
 difference (the faithfulness of a faster deposition b against the reference a).
 
 Writes <dir>/protocols.csv, protocol_steps.csv, protocols.png and <dir>/<variant>/ensemble.nc,
-analysis.json; prints one markdown row per variant and the speed steps."""
+analysis.json, seeds.csv (one row per packing: keep it, bench/data/); prints one markdown row per variant and the speed steps."""
 
 import json
 import sys
@@ -116,6 +116,26 @@ def compare(a, b, ens, values):
     return lines
 
 
+SEED_COLUMNS = ("iterations", "cpu_time", "footing_steps", "footing_cpu_time", "settlement", "footing_force")
+SEED_COLUMNS += ("kinetic_energy", "porosity", "H", "K0", "hexatic_order")
+
+
+def seed_rows(ds, point_values):
+    """One row per ok packing: its costs, pre-load fit, stop state and Σ at each point (mirrors
+    pooled): the per-seed record to keep (bench/data/), from which any paired comparison can be redone."""
+    rows = []
+    for k, seed in enumerate(int(s) for s in ds["run"].values):
+        if str(ds["status"].values[k]) != "ok":
+            continue
+        row = {"seed": seed, **{name: float(ds[name].values[k]) for name in SEED_COLUMNS}}
+        for point, per_seed in point_values.items():
+            for c in protocols.COMPONENTS:
+                i, j = protocols.COMPONENT_INDEX[c]
+                row[f"S{c}_{point}"] = float(per_seed[seed][i, j])
+        rows.append(row)
+    return rows
+
+
 def main(args):
     to = Path(args[args.index("--to") + 1])
     if "--points" in args:
@@ -137,6 +157,7 @@ def main(args):
             rows.append(row)
             values[variant] = protocols.point_values(ds)
             points = points or list(values[variant])
+            write_table(seed_rows(ds, values[variant]), to / variant / "seeds.csv")
     # the speed steps within one deposition only (pairs share packings)
     steps = []
     for dep in sorted({r["deposition"] for r in rows}):
