@@ -21,12 +21,12 @@ done
 [ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
 # the study's results: results/<study>/ of the config these arguments give (the report goes there)
 results=$(.venv/bin/python tools/results_dir.py "$@")
-# every 30 s, one line per running packing (scene, seed, stage, progress, wall time): tools/progress.py
-.venv/bin/python tools/progress.py watch "$workdir/$results" --interval 30 --since "$(date +%s)" --parent $$ &
+# every 30 s, one line per running packing (scene, seed, stage, progress, wall time): src/granular/io/progress.py
+.venv/bin/python -m granular.io.progress watch "$workdir/$results" --interval 30 --since "$(date +%s)" --parent $$ &
 watcher=$!
 trap 'kill "$watcher" 2>/dev/null || true' EXIT
 .venv/bin/snakemake --profile profiles/workstation "$@"
 kill "$watcher" 2>/dev/null || true
 .venv/bin/snakemake --profile profiles/workstation "$@" --report "$results/report.html"
-.venv/bin/python tools/progress.py summary "$workdir/$results" || echo "run.sh: no summary (tools/progress.py failed)"
+.venv/bin/python -m granular.io.progress summary "$workdir/$results" || echo "run.sh: no summary (granular.io.progress failed)"
 echo "run.sh: report at $workdir/$results/report.html"

@@ -1,6 +1,8 @@
 """Case 2 footing protocols side by side on the same packings (issue 11 part 4, issue 12).
 
-    yade -n -x -j1 bench/footing_protocols.py <plan.json> <seed> <out dir>
+    bench/yade bench/footing_protocols.py <plan.json> <seed> <out dir>
+
+(bench/yade: YADE with yade/ and bench/ on the script's path.)
 
 plan.json: {"base": <scene config (simulation block)>,
             "depositions": {name: <overrides of base>, ...},
@@ -19,9 +21,6 @@ import json
 import os
 import sys
 import time
-
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), os.pardir, "yade"))
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 
 import footing
 import record

@@ -17,9 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-from granular.extraction import extract_run
-from granular.runfile import read_run
+from granular.io.runfile import read_run
+from granular.physics.extraction import extract_run
 
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81}
 PROFILE = {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.02, "surface_clearance": 0.04}

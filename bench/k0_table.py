@@ -4,7 +4,7 @@
 
 Per variant (a folder of run files of the same geometry and seeds), through the pipeline's own
 extraction (cells, bands, fit): mean ± SE over the packings of K₀ by its three definitions
-(granular.gravity_fit.fit_gravity_profile), porosity, H and the steps; against the variant "default"
+(granular.physics.gravity_fit.fit_gravity_profile), porosity, H and the steps; against the variant "default"
 the difference in units of the combined SE. Then, on the "default" runs, K₀ (ratio of band sums)
 at several wall clearances and fitted depth ranges.
 """
@@ -14,9 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-from granular.extraction import extract_run
-from granular.runfile import read_run
+from granular.io.runfile import read_run
+from granular.physics.extraction import extract_run
 
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81}
 PROFILE = {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.03, "surface_clearance": 0.05}

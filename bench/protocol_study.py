@@ -1,6 +1,6 @@
 """The Case 2 protocol study on run files written by bench/footing_protocols.py (variants of one
 plan continue from one deposited packing per seed, so they are paired), through the workflow's
-own extraction, gather, scene analysis and protocol table (granular/protocols.py): the same numbers
+own extraction, gather, scene analysis and protocol table (src/granular/studies/protocols.py): the same numbers
 rule protocol_study computes for config/case2_protocols.yaml.
 
     .venv/bin/python bench/protocol_study.py <out dir> <plan.json> [<out dir> <plan.json> ...] --to <dir>
@@ -21,17 +21,15 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 import yaml
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from plan import merged
 
-from granular import analysis, protocols
-from granular.extraction import control_points, extract_run
-from granular.gather import FORMAT, gather, scene_attrs
-from granular.outputs import write_json, write_table
-from granular.protocol_figures import protocol_figure
-from granular.runfile import read_run
+from granular import analysis
+from granular.figures.protocols import protocol_figure
+from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs
+from granular.io.outputs import write_json, write_table
+from granular.io.runfile import read_run
+from granular.physics.extraction import control_points, extract_run
+from granular.studies import protocols
 
 ROOT = Path(__file__).resolve().parents[1]
 MEASUREMENT = {

@@ -1,14 +1,11 @@
 """YADE's raw rate on a dense packing: rebuild a settled run file's disks (same materials, disk
 masses, engines as yade/scene.py) and run `steps` steps in one O.run with no Python checks.
-Usage: yade -n -x -j1 bench/raw_rate.py <scene.json> <run.npz> <steps>   (prints one JSON line)"""
+Usage: bench/yade bench/raw_rate.py <scene.json> <run.npz> <steps>   (prints one JSON line)"""
 
 import json
 import math
-import os
 import sys
 import time
-
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), os.pardir, "yade"))
 
 import disks
 import numpy as np

@@ -22,7 +22,8 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 PY = sys.executable
-YADE = ["unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
+# the bench's own YADE scripts (raw_rate.py) import the scene's modules: yade/ on their path
+YADE = ["env", f"PYTHONPATH={REPO / 'yade'}", "unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
 GRAINS = {
     "mean_diameter": 0.01,
     "diameter_spread": 0.05,
@@ -340,10 +341,9 @@ def item_raw_rate(work, n, width, cost):
 
 GATHER_CHILD = r"""
 import json, resource, sys, time
-sys.path.insert(0, "{scripts}")
 from pathlib import Path
-from granular.extraction import control_points
-from granular.gather import gather
+from granular.physics.extraction import control_points
+from granular.io.ensemble_dataset import gather
 meas = json.loads(sys.argv[2])
 paths = sorted(Path(sys.argv[1]).glob("*.json"), key=lambda p: int(p.stem))
 t0 = time.perf_counter()
@@ -355,9 +355,8 @@ print(json.dumps({{"n": len(paths), "wall_s": wall, "max_rss_mb": resource.getru
 
 def item_gather(work, sizes, template_run, simulation):
     """(6) gather of synthetic extracts made from one real extract (same size and layout)."""
-    sys.path.insert(0, str(REPO / "workflow" / "scripts"))
-    from granular.extraction import extract_run
-    from granular.runfile import read_run
+    from granular.io.runfile import read_run
+    from granular.physics.extraction import extract_run
 
     meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10], "A": [0.05, 0.10]}, "mirror": True, "profile": BANDS}
     base = extract_run(read_run(template_run), meas, simulation)
@@ -375,7 +374,7 @@ def item_gather(work, sizes, template_run, simulation):
                 p["extensive_stress"] = (np.asarray(p["extensive_stress"]) * rng.exponential()).tolist()
             (d / f"{seed}.json").write_text(json.dumps(e))
         proc = subprocess.run(
-            [PY, "-c", GATHER_CHILD.format(scripts=REPO / "workflow" / "scripts"), str(d), json.dumps(meas)],
+            [PY, "-c", GATHER_CHILD.format(), str(d), json.dumps(meas)],
             capture_output=True,
             text=True,
         )

@@ -1,4 +1,5 @@
-"""Shared test setup: the repo's paths, the analysis package on sys.path, the tools the tests run."""
+"""Shared test setup: the repo's paths and the tools the tests run (the analysis package `granular` is
+installed in the virtualenv by tools/install.sh)."""
 
 import os
 import shutil
@@ -9,7 +10,48 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "workflow" / "scripts"))
+
+# Tiers. `./test.sh -m quick` (under three minutes: unit, oracle and schema tests) runs the tests that
+# run no Snakemake workflow and use no fixture that runs YADE or Snakemake: a test is "quick" unless
+# its own code names a workflow runner (WORKFLOW_RUNNERS), a fixture it uses names any runner
+# (RUNNERS: module- and session-scoped scenes, clusters and studies), or it is marked `slow` (for one
+# that runs them through a helper this check cannot see). A test that runs a tiny YADE scene itself (an
+# oracle: seconds) stays quick. `./test.sh` runs every tier, on two workers (pytest-xdist): the tests
+# that share a workflow run (a session fixture) stay on one worker (xdist_group "workflow"), so that
+# run is made once, and the SLURM tests with them (one cluster).
+WORKFLOW_FIXTURES = {"smoke_run", "studies"}
+WORKFLOW_RUNNERS = {"snakemake", "run_sh", "snakemake_exe"}
+RUNNERS = WORKFLOW_RUNNERS | {"run_scene", "run_yade_script", "YADE", "SCENE", "subprocess"}
+
+
+def _names(code):
+    names = set(code.co_names) | set(code.co_varnames)
+    for const in code.co_consts:
+        if hasattr(const, "co_names"):
+            names |= _names(const)
+    return names
+
+
+def _runs_something(item):
+    function = getattr(item, "function", None)
+    if function is not None and WORKFLOW_RUNNERS & _names(function.__code__):
+        return True
+    info = getattr(item, "_fixtureinfo", None)
+    for name in getattr(item, "fixturenames", ()):
+        for fixturedef in info.name2fixturedefs.get(name, ()) if info else ():
+            code = getattr(fixturedef.func, "__code__", None)
+            if code is not None and "_pytest" not in code.co_filename and RUNNERS & _names(code):
+                return True
+    return False
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        fixtures = set(getattr(item, "fixturenames", ()))
+        if fixtures & WORKFLOW_FIXTURES or "slurm" in item.nodeid:
+            item.add_marker(pytest.mark.xdist_group("workflow"))
+        if not (fixtures & WORKFLOW_FIXTURES or _runs_something(item) or item.get_closest_marker("slow")):
+            item.add_marker(pytest.mark.quick)
 
 
 @pytest.fixture(scope="session")

@@ -9,7 +9,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 SCENE = REPO / "yade" / "scene.py"
-YADE = ["unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
+# the tests' own YADE scripts (tests/yade_*.py) import the scene's modules: yade/ is on their path
+# through PYTHONPATH (yade/scene.py finds its siblings itself)
+YADE = ["env", f"PYTHONPATH={REPO / 'yade'}", "unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
 
 
 def have_yade():

@@ -1,9 +1,9 @@
 """Synthetic ensemble.nc files laid out as workflow/DATASET.md, for testing the analysis.
 
 The per-run extracts are made up and written with the workflow's own writer
-(granular.gather.EnsembleWriter), so the file has exactly the layout the gather rule produces.
+(granular.io.ensemble_dataset.EnsembleWriter), so the file has exactly the layout the gather rule produces.
 
-The continuum the samples follow is NOT granular.continuum: it is built here independently, in the
+The continuum the samples follow is NOT granular.physics.continuum: it is built here independently, in the
 data's frame (x, h) with h UP, compression positive:
   * gravity: σ_xx = K₀γ(H − h), σ_hh = γ(H − h), σ_xh = 0;
   * the strip load: Flamant's line load integrated over the strip with scipy.integrate.quad — a line
@@ -25,10 +25,8 @@ from pathlib import Path
 import numpy as np
 from scipy import integrate
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-
-from granular.extraction import control_points
-from granular.gather import EnsembleWriter
+from granular.io.ensemble_dataset import EnsembleWriter
+from granular.physics.extraction import control_points
 
 TRUTH = {
     "H": 0.46,

@@ -22,8 +22,9 @@ import pytest
 import xarray as xr
 from scipy import stats
 
-from granular import planning, stopping
-from granular.benchmark import read_benchmark
+from granular.io.benchmark import read_benchmark
+from granular.stats import stopping
+from granular.studies import ensemble_planning
 from workflow_util import (
     dry_run_jobs,
     file_states,
@@ -145,7 +146,7 @@ def test_the_running_relative_se_is_the_se_of_each_prefix():
 def test_the_planning_rows_follow_from_the_cv_and_the_cpu_per_packing():
     runs = [ok_run(s, O=(1.0 + s, 3.0 - 0.4 * s)) for s in range(1, 5)] + [failed_run(5)]
     cpu = [10.0, 12.0, 11.0, 9.0, 3.0]  # the failed run's CPU counts in the cost
-    rows = {r["component"]: r for r in planning.scene_rows("s", 1, ["O"], runs, cpu)}
+    rows = {r["component"]: r for r in ensemble_planning.scene_rows("s", 1, ["O"], runs, cpu)}
     zz = np.array([3.0 - 0.4 * s for s in range(1, 5)])
     cv = np.std(zz, ddof=1) / zz.mean()
     assert math.isclose(rows["zz"]["cv"], cv, rel_tol=1e-12)

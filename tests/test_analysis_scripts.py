@@ -14,8 +14,6 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "workflow" / "scripts"
-sys.path.insert(0, str(SCRIPTS))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import synthetic_ensemble as synth  # noqa: E402
 from granular import analysis  # noqa: E402
@@ -169,7 +167,7 @@ def test_study_summary_bp_regression(results):
 
 def _sm(inputs, outputs, log, params=None, wildcards=None, rule="test"):
     """The `snakemake` object a script gets: its input and output are Snakemake's named lists (files
-    by name and in order; granular.smk.start goes through the outputs)."""
+    by name and in order; granular.io.snakemake_job.start goes through the outputs)."""
     from snakemake.iocontainers import Namedlist
 
     return SimpleNamespace(

@@ -1,16 +1,11 @@
 """Buried frame: Monte Carlo CV₉₅ against the Erlang law computed here with scipy.stats.gamma, and the
 Monte Carlo's own error bars calibrated by repeating it over seeds."""
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 from scipy import stats
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-
-from granular import application as app
+from granular.studies import application as app
 
 
 def erlang_cv95(n, q=0.95):

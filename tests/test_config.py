@@ -191,7 +191,6 @@ WRONG_BUT_VALID = [
         lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
         "analysis.application.point",
     ),
-    ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"), "yade.executable"),
     # issue 27: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
     (
         "control volume wider than the box",
@@ -219,6 +218,25 @@ def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
     assert named + ":" in message, message[-3000:]
     assert "Error validating config file" not in message  # the schema did accept it
     assert not (tmp_path / "results").exists()
+
+
+def test_without_yade_a_dry_run_works_and_the_simulate_job_names_what_is_missing(tmp_path):
+    """YADE is needed by the jobs that run it, not to read the workflow: with a launcher that is not
+    on PATH the dry run plans every job, and the real run's first YADE job fails naming
+    yade.executable (Snakemake prints the failed job's log)."""
+    config = smoke_config()
+    config["yade"]["executable"] = "yade-2099.01"
+    config["scenes"] = {"case1": config["scenes"]["case1"]}
+    config["scenes"]["case1"]["seeds"]["count"] = 1
+    configfile = write_config(tmp_path / "no_yade.yaml", config)
+    dry = snakemake(tmp_path, "-n", configfile=configfile, check=False)
+    assert dry.returncode == 0, (dry.stdout + dry.stderr)[-3000:]
+    assert job_counts(dry.stdout + dry.stderr)["simulate"] == 1
+    run = snakemake(tmp_path, "--retries", "0", "results/smoke/case1/runs/1.npz", configfile=configfile, check=False)
+    message = run.stdout + run.stderr
+    assert run.returncode != 0, message[-3000:]
+    assert "YADE is missing: yade.executable 'yade-2099.01' is not found on PATH" in message, message[-3000:]
+    assert not (tmp_path / "results" / "smoke" / "case1" / "runs" / "1.npz").exists()
 
 
 def test_points_near_the_limits_are_accepted(tmp_path):

@@ -2,17 +2,13 @@
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import integrate
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from granular import continuum
+from granular.physics import continuum
 
 HANDMADE = Path(__file__).resolve().parent / "yade_handmade_contacts.py"
 
@@ -109,6 +105,20 @@ def flamant_strip_h_up(x, h, h_surface, p, a, x0=0.0):
 
 
 H_SURF = 0.45
+
+
+def one_packing(x, h, H, gamma, K0, p=0.0, a=0.0, x0=0.0, h_load=None):
+    """continuum.packing_tensors (what the analysis calls) for one packing's parameters at the
+    points (x, h) of any shape: every point is a packing with the same parameters."""
+    x, h = np.broadcast_arrays(np.asarray(x, float), np.asarray(h, float))
+    n = x.size
+    params = {"H": np.full(n, H), "gamma": np.full(n, gamma), "K0": np.full(n, K0)}
+    if p:
+        params.update(p=np.full(n, p), x0=np.full(n, x0), h_base=np.full(n, H if h_load is None else h_load))
+    level = "surface" if h_load is None else "base"
+    return continuum.packing_tensors(x.ravel(), h.ravel(), params, a, level).reshape(x.shape + (2, 2))
+
+
 POINTS = [
     (0.0, 0.1),
     (0.08, 0.12),
@@ -129,8 +139,8 @@ def test_strip_load_matches_flamant_integral_in_the_data_frame(x, zp):
     got = continuum.strip_load_stress(x, zp, p, a)
     want = flamant_strip_h_up(x, h, H_SURF, p, a)
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * p)
-    # and through total_stress (no gravity), as the analysis calls it
-    T = continuum.total_stress(x, h, H_SURF, 0.0, 0.0, p, a)
+    # and through packing_tensors (no gravity), as the analysis calls it
+    T = one_packing(x, h, H_SURF, 0.0, 0.0, p, a)
     np.testing.assert_allclose([T[0, 0], T[1, 1], T[0, 1]], want, rtol=1e-7, atol=1e-9 * p)
     # physical sign in (x, h-up): the load pushes grains away from the footing, σ_xh < 0 right of it
     if abs(x) > 1e-12:
@@ -138,11 +148,11 @@ def test_strip_load_matches_flamant_integral_in_the_data_frame(x, zp):
 
 
 def _divergence(x, h, step, **kw):
-    """Central finite differences of continuum.total_stress in (x, h):
+    """Central finite differences of the field packing_tensors gives (one_packing) in (x, h):
     (∂σ_xx/∂x + ∂σ_xh/∂h, ∂σ_xh/∂x + ∂σ_hh/∂h)."""
 
     def T(xx, hh):
-        return continuum.total_stress(xx, hh, **kw)
+        return one_packing(xx, hh, **kw)
 
     dTdx = (T(x + step, h) - T(x - step, h)) / (2 * step)
     dTdh = (T(x, h + step) - T(x, h - step)) / (2 * step)
@@ -169,7 +179,7 @@ def test_total_field_is_in_equilibrium_in_the_data_frame(x0, h_load):
     assert np.max(np.abs(rx) / scale) < 1e-6, np.max(np.abs(rx) / scale)
     assert np.max(np.abs(rh + gamma) / scale) < 1e-6, np.max(np.abs(rh + gamma) / scale)
     # both signs of x are on the grid, and the load's shear matters there (the test has power)
-    sxz = continuum.total_stress(X, Hh, H, gamma, K0, p, a, x0, h_load)[..., 0, 1]
+    sxz = one_packing(X, Hh, H, gamma, K0, p, a, x0, h_load)[..., 0, 1]
     assert np.any(sxz > 0.01 * p) and np.any(sxz < -0.01 * p)
 
 
@@ -178,7 +188,10 @@ def test_strip_load_principal_stresses(x, zp):
     p, a = 44400.0, 0.0225
     T = continuum.tensor(*continuum.strip_load_stress(x, zp, p, a))
     s1, s3, theta = continuum.principal_stresses(T)
-    w1, w3 = continuum.strip_load_principal(x, zp, p, a)
+    # the closed form of the strip load's principal stresses: (p/π)(α ± sin α), α the angle the
+    # strip subtends at the point
+    alpha = np.arctan((x + a) / zp) - np.arctan((x - a) / zp)
+    w1, w3 = p / np.pi * (alpha + np.sin(alpha)), p / np.pi * (alpha - np.sin(alpha))
     assert s1 == pytest.approx(w1, rel=1e-10)
     assert s3 == pytest.approx(w3, rel=1e-10, abs=1e-9 * p)
     # the rotation θ diagonalises the tensor and puts σ₁ on axis 1
@@ -199,13 +212,13 @@ def test_strip_load_offset_and_mirror_symmetry():
 
 
 def test_gravity_principal_axes_and_shear_ratio():
-    T = continuum.total_stress(0.0, 0.1, H=0.5, gamma=2.0e4, K0=0.5)
+    T = one_packing(0.0, 0.1, H=0.5, gamma=2.0e4, K0=0.5)
     assert T[1, 1] == pytest.approx(8000.0) and T[0, 0] == pytest.approx(4000.0) and T[0, 1] == 0
     s1, s3, theta = continuum.principal_stresses(T)
     assert (s1, s3, theta) == pytest.approx((8000.0, 4000.0, 0.0))
     assert continuum.shear_ratio(s1, s3) == pytest.approx(1 / 3)
     # above the surface: nothing
-    assert np.all(continuum.total_stress(0.0, 0.6, H=0.5, gamma=2.0e4, K0=0.5) == 0)
+    assert np.all(one_packing(0.0, 0.6, H=0.5, gamma=2.0e4, K0=0.5) == 0)
 
 
 def test_rotation_angle_convention():
@@ -245,18 +258,17 @@ def test_packing_tensors_one_continuum_per_packing():
     for level, key in (("surface", "H"), ("base", "h_base")):
         T = continuum.packing_tensors(0.08, 0.35, params, a, level)
         for i in range(0, n, 7):
-            want = continuum.total_stress(
-                0.08,
-                0.35,
-                params["H"][i],
-                params["gamma"][i],
-                params["K0"][i],
-                params["p"][i],
-                a,
-                params["x0"][i],
-                params[key][i],
+            # gravity (γ(H − h) vertical, K₀ times it horizontal) plus the strip load at that
+            # packing's level, by the independent Flamant integral
+            depth = params["H"][i] - 0.35
+            load = flamant_strip_h_up(0.08, 0.35, params[key][i], params["p"][i], a, params["x0"][i])
+            want = np.array(
+                [
+                    [params["K0"][i] * params["gamma"][i] * depth + load[0], load[2]],
+                    [load[2], params["gamma"][i] * depth + load[1]],
+                ]
             )
-            np.testing.assert_allclose(T[i], want, rtol=1e-13)
+            np.testing.assert_allclose(T[i], want, rtol=1e-7, atol=1e-9 * 44400)
     # Case 1 (no load keys, or NaN load) and a NaN parameter
     T1 = continuum.packing_tensors(0.0, 0.1, {k: params[k] for k in ("H", "gamma", "K0")})
     np.testing.assert_allclose(T1[:, 1, 1], params["gamma"] * (params["H"] - 0.1))
@@ -334,7 +346,7 @@ def test_expected_summary_fixed_frame_and_shear():
 def test_bearing_capacity_factors_against_tabulated_values():
     """Oracle: the tabulated Prandtl N_q and Vesić N_γ (e.g. Das, Principles of Foundation
     Engineering, table 4.2): φ = 30°: N_q = 18.40, N_γ = 22.40; φ = 20°: 6.40, 5.39."""
-    from granular.continuum import bearing_capacity
+    from granular.physics.continuum import bearing_capacity
 
     for phi, n_q, n_gamma in ((30.0, 18.40, 22.40), (20.0, 6.40, 5.39)):
         assert bearing_capacity(1.0, 2.0, phi) == pytest.approx(n_gamma, rel=2e-3)  # ½ γ B N_γ, γB = 2

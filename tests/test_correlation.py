@@ -1,4 +1,4 @@
-"""The correlation estimator and the window-mean frame (granular/correlation.py) on synthetic fields
+"""The correlation estimator and the window-mean frame (src/granular/stats/correlation.py) on synthetic fields
 whose answer is known: an exponential kernel of known length, independent draws, iid exponential
 grains (the Erlang law) and a correlated exponential field (a larger CV₉₅, as its N_eff predicts);
 the continuum normalisation removes the gravity gradient; hypothesis (iii) sees a shear whose spread
@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from granular import application
-from granular import correlation as co
+from granular.stats import correlation as co
+from granular.stats import grain_bands, normal_shear
+from granular.studies import application, measured_frame
 
 D = 0.01
 CFG = {"bin_width_D": 0.5, "max_distance_D": 20.0, "max_lag": 20, "block_grains": 25, "min_units": 8, "bootstrap": 300}
@@ -30,7 +31,11 @@ def ou_field(rng, n, ell):
 
 def band(x, values):
     """A packing_band-like dict whose three components all carry `values` (a ratio of mean 1)."""
-    return {"x": x, "ratio": {c: values for c in co.COMPONENTS}, "residual": {c: values - 1.0 for c in co.COMPONENTS}}
+    return {
+        "x": x,
+        "ratio": {c: values for c in grain_bands.COMPONENTS},
+        "residual": {c: values - 1.0 for c in grain_bands.COMPONENTS},
+    }
 
 
 def exponential_field(rng, n, ell):
@@ -75,7 +80,7 @@ def test_window_mean_of_independent_exponential_grains_is_erlang():
     rng = np.random.default_rng(11)
     bands = [band(np.arange(500) * D, rng.exponential(1.0, 500)) for _ in range(40)]
     corr = co.band_correlation(bands, D, CFG, [1, 5, 10, 20, 50], seed=4)
-    rows = co.frame_table(bands, corr, CFG, APP, seed=4)
+    rows = measured_frame.frame_table(bands, corr, CFG, APP, seed=4)
     for r in rows:
         lo, hi = r["cv95_windows_ci"]
         assert lo < r["cv95_erlang"] < hi, r
@@ -89,7 +94,7 @@ def test_window_mean_of_a_correlated_field_follows_its_effective_n():
     rng = np.random.default_rng(12)
     bands = [exponential_field(rng, 500, 2.0) for _ in range(40)]
     corr = co.band_correlation(bands, D, CFG, [5, 10, 20, 50], seed=5)
-    rows = co.frame_table(bands, corr, CFG, APP, seed=5)
+    rows = measured_frame.frame_table(bands, corr, CFG, APP, seed=5)
     for r in rows:
         lo, hi = r["cv95_windows_ci"]
         assert lo > 1.3 * r["cv95_erlang"], r  # larger than the Erlang law, clearly
@@ -101,10 +106,10 @@ def test_window_mean_of_a_correlated_field_follows_its_effective_n():
 
 
 def test_windows_slide_over_adjacent_grains_and_never_across_packings():
-    assert np.allclose(co.window_means([1, 2, 3, 4], 2), [1.5, 2.5, 3.5])
-    assert len(co.window_means([1, 2], 3)) == 0
+    assert np.allclose(measured_frame.window_means([1, 2, 3, 4], 2), [1.5, 2.5, 3.5])
+    assert len(measured_frame.window_means([1, 2], 3)) == 0
     cfg = dict(CFG, min_units=2, bootstrap=0)
-    out = co.measured_frame([np.ones(10), np.full(10, 3.0)], 5, cfg)
+    out = measured_frame.measured_frame([np.ones(10), np.full(10, 3.0)], 5, cfg)
     assert out["n_windows"] == 12 and out["n_disjoint_windows"] == 4
     # every window lies inside one packing: means 1 and 3 only, the 95 % quantile is 3 and p̄ = 2
     assert out["cv95_windows"] == pytest.approx(0.5)
@@ -126,7 +131,7 @@ def test_normalisation_by_the_local_continuum_removes_the_gravity_gradient():
         stress = np.zeros((n, 2, 2))
         stress[:, 1, 1], stress[:, 0, 0] = szz * 1e-4, 0.5 * szz * 1e-4
         normalised.append(
-            co.packing_band(
+            grain_bands.packing_band(
                 x,
                 h,
                 stress,
@@ -156,7 +161,7 @@ def test_scene_bands_one_per_control_height():
         "profile": {"wall_clearance": 0.05},
         "packing_sample": {"point": "C", "band_half_height": 0.004, "wall_clearance": 0.2},
     }
-    bands = co.scene_bands(measurement, D, {"band_half_height_D": 0.5})
+    bands = grain_bands.scene_bands(measurement, D, {"band_half_height_D": 0.5})
     assert [(b["h"], b["points"], b["half_height"], b["wall_clearance"], b["packing_sample"]) for b in bands] == [
         (0.1, ["C"], 0.004, 0.2, True),
         (0.35, ["O", "A"], 0.005, 0.05, False),
@@ -171,9 +176,11 @@ def test_normal_shear_sees_a_dependence_that_leaves_the_shear_uncorrelated():
     def tensors(s13):
         return np.stack([np.stack([s33, s13], -1), np.stack([s13, s11], -1)], -2)  # θ = 0: 1 = z, 3 = x
 
-    independent = co.normal_shear(tensors(rng.laplace(0.0, 0.5, n)), 0.0, {"13": 0.0, "xz": 0.0}, n_resamples=200)
+    independent = normal_shear.normal_shear(
+        tensors(rng.laplace(0.0, 0.5, n)), 0.0, {"13": 0.0, "xz": 0.0}, n_resamples=200
+    )
     assert independent["11-13"]["independent"] and independent["zz-xz"]["independent"]
-    scaled = co.normal_shear(
+    scaled = normal_shear.normal_shear(
         tensors(rng.laplace(0.0, 1.0, n) * s11 * 0.3), 0.0, {"13": 0.0, "xz": 0.0}, n_resamples=200
     )
     e = scaled["11-13"]

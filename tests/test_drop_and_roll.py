@@ -5,16 +5,14 @@ for equal radii, a wide spread, and exact ties (equal disks touching exactly, di
 disk exactly at a wall)."""
 
 import itertools
-import sys
 import time
 
 import numpy as np
 import pytest
 
-from conftest import REPO
+from granular.io.yade_modules import scene_module
 
-sys.path.insert(0, str(REPO / "yade"))
-import drop_and_roll
+drop_and_roll = scene_module("drop_and_roll")  # yade/drop_and_roll.py: numpy only
 
 L, R_MEAN = 0.2, 0.005
 TOUCH = 1e-8  # oracle: a gap below TOUCH · r is a contact (looser than the module's 1e-9)

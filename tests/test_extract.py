@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from granular import cells
-from granular.extraction import control_points, extract_run
-from granular.runfile import RunFileError, read_run
+from granular.io.runfile import RunFileError, read_run
+from granular.physics import cells
+from granular.physics.extraction import control_points, extract_run
 from handmade import lattice_run, write_run
 
 MEASUREMENT = {

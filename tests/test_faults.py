@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granular.gather import TIMING_VARIABLES
-from granular.runfile import read_run
+from granular.io.ensemble_dataset import TIMING_VARIABLES
+from granular.io.runfile import read_run
 from workflow_util import (
     REPO,
     SNAKEMAKE,
@@ -366,7 +366,7 @@ def test_corrupt_run_file_stops_with_its_name(smoke_run, tmp_path):
     assert result.returncode != 0
     assert "results/smoke/case1/runs/2.npz" in result.stdout + result.stderr
     assert "not a readable run file" in result.stdout + result.stderr
-    # and the extract's log has the traceback (every script sets up its log with granular.smk.start)
+    # and the extract's log has the traceback (every script sets up its log with granular.io.snakemake_job.start)
     log = (copy / "results" / "smoke" / "case1" / "logs" / "extract" / "2.log").read_text()
     assert "Traceback" in log and "RunFileError" in log and "not a readable run file" in log
     # nothing already computed is lost

@@ -23,9 +23,13 @@ matplotlib.use("Agg")
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.text import Text
 
-from granular import analysis, application, continuum, figures, gravity_fit
+from granular import analysis, figures
+from granular.figures import style
+from granular.physics import continuum, gravity_fit
 
 # continuum tensors (J/m, compression positive) of a Case-2-like scene: O under the footing, A and B
+from granular.studies import application
+
 # off-axis with their mirrors (σ_xz flips sign), and a packing sample at O
 POINTS = {
     "O": ([0.0, 0.35], [[0.30, 0.0], [0.0, 0.80]]),
@@ -162,7 +166,7 @@ def study(request):
 def rendered(monkeypatch, tmp_path):
     """Calls a figure function and returns its figure, drawn at the size it is saved."""
     figs = []
-    save = figures._save
+    save = style.save
 
     def keep(fig, path):
         fig.set_dpi(110)
@@ -170,7 +174,7 @@ def rendered(monkeypatch, tmp_path):
         figs.append(fig)
         save(fig, path)
 
-    monkeypatch.setattr(figures, "_save", keep)
+    monkeypatch.setattr(style, "save", keep)
 
     def render(name, fn, *args, **kwargs):
         keep_dir = os.environ.get("KEEP_FIGURES")

@@ -6,19 +6,17 @@ run file written by yade/scene.py must record the same state."""
 
 import json
 import math
-import sys
 
 import numpy as np
 import pytest
 import xarray as xr
 
+from granular import analysis
+from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs
+from granular.io.runfile import read_run
+from granular.physics import continuum
+from granular.physics.extraction import control_points, extract_run
 from scene_util import REPO, have_yade, load, run_scene, run_yade_script
-
-sys.path.insert(0, str(REPO / "workflow" / "scripts"))
-from granular import analysis, continuum
-from granular.extraction import control_points, extract_run
-from granular.gather import FORMAT, gather, scene_attrs
-from granular.runfile import read_run
 
 SCRIPT = REPO / "tests" / "yade_first_reach.py"
 LOAD = {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 8000.0, "approach": "until_force"}

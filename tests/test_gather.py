@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granular.extraction import control_points, extract_run
-from granular.gather import gather, refuse_mixed_config_hashes
-from granular.runfile import read_run
+from granular.io.ensemble_dataset import gather, refuse_mixed_config_hashes
+from granular.io.runfile import read_run
+from granular.physics.extraction import control_points, extract_run
 from handmade import lattice_run, write_run
 from test_extract import MEASUREMENT, SIMULATION
 
@@ -101,7 +101,7 @@ def test_datasets_record_the_workflow_version_and_commit(tmp_path):
 
     import yaml
 
-    from granular.gather import scene_attrs
+    from granular.io.ensemble_dataset import scene_attrs
     from granular.version import source_commit
 
     root = Path(__file__).resolve().parents[1]

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granular import grains
-from granular.extraction import cell_areas
-from granular.runfile import read_run, write_failed_run
+from granular.io import grain_dataset
+from granular.io.runfile import read_run, write_failed_run
+from granular.physics.extraction import cell_areas
 from handmade import lattice_run, write_run
-from workflow_util import REPO, smoke_config
+from workflow_util import smoke_config
 
 
 def same_bits(a, b):
@@ -34,11 +34,11 @@ def test_smoke_grains_equal_the_run_files_bit_for_bit(smoke_run, scene):
     ens = xr.open_dataset(folder / "ensemble.nc")
     assert list(ds["run"].values) == list(ens["run"].values)
     assert ds["count"].attrs["sample_dimension"] == "grain"
-    assert ds.attrs["config_hash"] == ens.attrs["config_hash"] and ds.attrs["format"] == grains.FORMAT
+    assert ds.attrs["config_hash"] == ens.attrs["config_hash"] and ds.attrs["format"] == grain_dataset.FORMAT
     for name, units in (("x", "m"), ("h", "m"), ("r", "m"), ("cell_area", "m2"), ("stress", "J/m")):
         assert ds[name].attrs["units"] == units
         assert ds[name].encoding["zlib"] and ds[name].encoding["shuffle"]
-    start = grains.offsets(ds["count"].values)
+    start = grain_dataset.offsets(ds["count"].values)
     assert start[-1] == ds.sizes["grain"] and list(ds["first_grain"].values) == list(start[:-1])
     for k, seed in enumerate(ds["run"].values):
         run = read_run(folder / "runs" / f"{seed}.npz")
@@ -61,8 +61,8 @@ def test_smoke_grains_equal_the_run_files_bit_for_bit(smoke_run, scene):
 def test_iter_runs_reads_every_run_in_blocks(smoke_run):
     workdir, _ = smoke_run
     path = workdir / "results" / "smoke" / "case1" / "grains.nc"
-    whole = {seed: v for seed, v in grains.iter_runs(path)}
-    small = {seed: v for seed, v in grains.iter_runs(path, max_grains=150)}  # fewer grains than one run
+    whole = {seed: v for seed, v in grain_dataset.iter_runs(path)}
+    small = {seed: v for seed, v in grain_dataset.iter_runs(path, max_grains=150)}  # fewer grains than one run
     assert list(whole) == list(small) == [1, 2, 3]
     for seed in whole:
         for name in ("x", "stress", "cell_area"):
@@ -77,14 +77,14 @@ def test_failed_run_keeps_its_place_with_count_zero(tmp_path):
         write_run(tmp_path / "3.npz", lattice_run(rows=9, seed=3)),
     ]
     write_failed_run(paths[1], {"format_version": 2, "status": "failed", "seed": 2, "cause": "guard: NaN"})
-    out = grains.gather_grains(
+    out = grain_dataset.gather_grains(
         paths, tmp_path / "grains.nc", {"scene": "handmade"}, lambda run: cell_areas(run, 0.01), read_run
     )
     assert out == {"n_runs": 3, "n_grains": 80 + 90, "failed": [2]}
     ds = xr.open_dataset(tmp_path / "grains.nc")
     assert list(ds["count"].values) == [80, 0, 90] and list(ds["status"].values) == ["ok", "failed", "ok"]
     assert json.loads(ds.attrs["failed_seeds"]) == [2] and ds.attrs["box_x_min"] == -0.05
-    assert [s for s, _ in grains.iter_runs(tmp_path / "grains.nc")] == [1, 3]
+    assert [s for s, _ in grain_dataset.iter_runs(tmp_path / "grains.nc")] == [1, 3]
     third = read_run(paths[2])
     assert same_bits(ds["x"].values[80:], third.x)
     # the lattice's cells are D × D squares: V^m = D²
@@ -98,15 +98,14 @@ def test_runs_of_another_scene_config_are_refused(tmp_path):
     other["meta"] = np.array(json.dumps(meta))
     paths = [write_run(tmp_path / "1.npz", lattice_run(seed=1)), write_run(tmp_path / "2.npz", other)]
     with pytest.raises(ValueError, match="2 different scene configs"):
-        grains.gather_grains(paths, tmp_path / "grains.nc", {}, lambda run: cell_areas(run, 0.01), read_run)
+        grain_dataset.gather_grains(paths, tmp_path / "grains.nc", {}, lambda run: cell_areas(run, 0.01), read_run)
 
 
 WRITER = textwrap.dedent("""
     import sys
     from types import SimpleNamespace
     import numpy as np
-    sys.path.insert(0, {scripts!r})
-    from granular.grains import GrainsWriter
+    from granular.io.grain_dataset import GrainsWriter
 
     def rss_mb():
         for line in open("/proc/self/status"):
@@ -133,7 +132,7 @@ def test_writer_memory_does_not_grow_with_the_runs(tmp_path):
     """400 runs of 5000 grains (≈ 170 MB of values): the writer's resident memory after run 400 is
     within a few MB of that after run 150 (by then the 4 MiB chunk caches are full; with netCDF's
     default 64 MiB each it grew by 140 MB over these runs) and stays far below the data written."""
-    code = WRITER.format(scripts=str(REPO / "workflow" / "scripts"), path=str(tmp_path / "g.nc"), runs=400)
+    code = WRITER.format(path=str(tmp_path / "g.nc"), runs=400)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     at_150, at_400 = map(float, out.split())
     assert at_400 - at_150 < 8 and at_400 < 150, (at_150, at_400)

@@ -7,9 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from granular import correlation as co
-from granular import independence_figures
-from granular.outputs import nan_to_none
+from granular.figures import band_correlation
+from granular.io.outputs import nan_to_none
+from granular.stats import correlation as co
+from granular.stats import grain_bands
+from granular.studies import measured_frame
 from test_figures import check, data_axes, rendered  # noqa: F401  (rendered is a fixture)
 
 D = 0.01
@@ -24,12 +26,12 @@ def scene(rng, case, packings, grains, sample):
         bands.append(
             {
                 "x": np.sort(rng.uniform(0, grains * D, grains)),
-                "ratio": {c: v for c in co.COMPONENTS},
-                "residual": {c: v - 1 for c in co.COMPONENTS},
+                "ratio": {c: v for c in grain_bands.COMPONENTS},
+                "residual": {c: v - 1 for c in grain_bands.COMPONENTS},
             }
         )
     corr = co.band_correlation(bands, D, CFG, APP["n_values"], seed=1)
-    frame = co.frame_table(bands, corr, CFG, APP, seed=1)
+    frame = measured_frame.frame_table(bands, corr, CFG, APP, seed=1)
     band = {
         "h": 0.1,
         "half_height": 0.005,
@@ -53,13 +55,13 @@ def scenes():
 
 
 def test_correlation_figure(scenes, rendered):  # noqa: F811
-    fig = rendered("correlation", independence_figures.correlation_figure, scenes)
+    fig = rendered("correlation", band_correlation.correlation_figure, scenes)
     check(fig, "correlation_figure")
     assert len(data_axes(fig)) == 3
 
 
 def test_frame_figure(scenes, rendered):  # noqa: F811
-    fig = rendered("frame", independence_figures.frame_figure, scenes)
+    fig = rendered("frame", band_correlation.frame_figure, scenes)
     check(fig, "frame_figure")
     title = data_axes(fig)[0].get_title()
     assert "= 100: Erlang 0.170" in title and "packing, h = 0.1 m: measured" in title
@@ -67,8 +69,8 @@ def test_frame_figure(scenes, rendered):  # noqa: F811
 
 def test_no_band_gives_a_notice(rendered):  # noqa: F811
     for name, fn in (
-        ("correlation", independence_figures.correlation_figure),
-        ("frame", independence_figures.frame_figure),
+        ("correlation", band_correlation.correlation_figure),
+        ("frame", band_correlation.frame_figure),
     ):
         fig = rendered(f"{name}_none", fn, {})
         check(fig, name, count=False)

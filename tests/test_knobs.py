@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granular.runfile import read_run
+from granular.io.runfile import read_run
 from workflow_util import smoke_config, snakemake, write_config
 
 SEEDS = 2

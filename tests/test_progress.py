@@ -1,4 +1,4 @@
-"""The console progress of run.sh (tools/progress.py): live lines for a real YADE run while it runs
+"""The console progress of run.sh (src/granular/io/progress.py): live lines for a real YADE run while it runs
 and none once it has ended, a watcher that does not outlive run.sh, and the end-of-run summary
 against the smoke run's own files."""
 
@@ -14,11 +14,10 @@ from pathlib import Path
 
 import pytest
 
+from granular.io import progress
 from scene_util import SCENE, YADE, have_yade
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "tools"))
-import progress  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not have_yade(), reason="needs yade")
 TINY = {"n_particles": 300, "box_width": 0.3, "deposition": {"friction_deg": 30.0}, "progress_interval_s": 0.2}
@@ -67,8 +66,9 @@ def test_log_fraction_is_the_log_distance_from_peak_to_threshold():
 
 def test_the_watcher_stops_when_run_sh_is_gone(tmp_path):
     """A killed run.sh runs no trap: the watcher must notice its parent is gone by itself."""
-    tool = REPO / "tools" / "progress.py"
-    script = f'"{sys.executable}" "{tool}" watch "{tmp_path}" --interval 1 --parent $$ & echo $!; sleep 60'
+    script = (
+        f'"{sys.executable}" -m granular.io.progress watch "{tmp_path}" --interval 1 --parent $$ & echo $!; sleep 60'
+    )
     shell = subprocess.Popen(["bash", "-c", script], stdout=subprocess.PIPE, text=True)
     watcher = int(shell.stdout.readline())
     os.kill(shell.pid, signal.SIGKILL)

@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from granular.runfile import read_run
+from granular.io.runfile import read_run
 from workflow_util import dry_run_jobs, smoke_config, snakemake, write_config
 
 STUDY = "protocols_test"

@@ -13,7 +13,7 @@ from collections import Counter
 import pytest
 import xarray as xr
 
-from granular.runfile import read_run
+from granular.io.runfile import read_run
 from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, write_config
 
 SMOKE = smoke_config()

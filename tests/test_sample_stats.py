@@ -1,12 +1,12 @@
-"""Fits and tests (granular/sample_stats.py) on synthetic samples with known parameters, and the
-ensemble profile's gravity regression (granular/gravity_fit.py)."""
+"""Fits and tests (src/granular/stats/sample_stats.py) on synthetic samples with known parameters, and the
+ensemble profile's gravity regression (src/granular/physics/gravity_fit.py)."""
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from granular import gravity_fit
-from granular import sample_stats as st
+from granular.physics import gravity_fit
+from granular.stats import sample_stats as st
 
 
 @pytest.fixture

@@ -227,8 +227,8 @@ def test_extraction_fits_the_unloaded_packing(case2_load, case2_load_file):
     """H, γ, K₀ of a Case 2 run come from the pre-load state: against a band regression done here on
     the pre-load arrays (bands of solid area / solid fraction, test_vertical_stress_gradient's
     estimator, not the pipeline's cells), and not from the loaded state (whose K₀ under a strip differs)."""
-    from granular.extraction import extract_run
-    from granular.runfile import read_run
+    from granular.io.runfile import read_run
+    from granular.physics.extraction import extract_run
 
     arrays, meta = case2_load
     run = read_run(case2_load_file)
@@ -313,8 +313,8 @@ def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_lo
     area fraction (the fit sees the stress, which walls and the surface layer bias: in a 50-D-wide
     Case 1 box the two differed by 0.04, yade/PROTOCOL.md "What sets K₀"; 2 D and 0.06 are the
     stated tolerances)."""
-    from granular.extraction import extract_run
-    from granular.runfile import read_run
+    from granular.io.runfile import read_run
+    from granular.physics.extraction import extract_run
 
     if which == "case1":
         arrays, meta = case1["a"]

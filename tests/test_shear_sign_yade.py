@@ -20,7 +20,7 @@ sample; ≈ 35 CPU-s in all).
 import numpy as np
 import pytest
 
-from granular import continuum
+from granular.physics import continuum
 from scene_util import have_yade, load, run_scene
 
 A = 0.0225

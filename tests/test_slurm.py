@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granular.gather import TIMING_VARIABLES
+from granular.io.ensemble_dataset import TIMING_VARIABLES
 from slurm_cluster import MIN_JOB_AGE_S, Cluster, unavailable_reason
 from workflow_util import file_states, job_counts, smoke_config, snakemake_command, study_config, write_config
 

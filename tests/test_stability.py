@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from granular.runfile import read_run
+from granular.io.runfile import read_run
 from workflow_util import REPO, snakemake, write_config
 
 CASES = ("tiny_n30", "monodisperse", "unstable_dt", "capped")

@@ -8,7 +8,7 @@ import re
 import shutil
 import subprocess
 
-from granular.runfile import read_run
+from granular.io.runfile import read_run
 from workflow_util import REPO, file_states, job_counts, smoke_config, snakemake, write_config
 
 WORKSTATION = str(REPO / "profiles" / "workstation")

@@ -1,9 +1,12 @@
-"""The codebase's habits, enforced (issue 15): ruff's lint and format and snakefmt report nothing
-(settings in pyproject.toml, versions pinned in requirements.lock), and every rule script is glue of
-one shape: main(snakemake), its log through granular.smk.start, no sys.path edits; the physics
-modules do not import the Snakemake glue."""
+"""The codebase's habits, enforced: ruff's lint and format and snakefmt report nothing (settings in
+pyproject.toml, versions pinned in requirements.lock); every rule script is glue of one shape:
+main(snakemake), its log through granular.io.snakemake_job.start; no code of the workflow, the tests
+or the bench edits the import path (the analysis package is installed, the YADE scripts get yade/
+from their caller); the package's layers hold (import-linter's contract in pyproject.toml); and the
+analysis modules do not import the Snakemake glue."""
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -13,11 +16,16 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 SCRIPTS = sorted((REPO / "workflow" / "scripts").glob("*.py"))
-GRANULAR = sorted((REPO / "workflow" / "scripts" / "granular").glob("*.py"))
+GRANULAR = sorted((REPO / "src" / "granular").rglob("*.py"))
+GLUE = REPO / "src" / "granular" / "io" / "snakemake_job.py"
+OWN_CODE = sorted(p for part in ("workflow", "tests", "bench", "tools") for p in (REPO / part).rglob("*.py")) + sorted(
+    (REPO / "workflow" / "rules").glob("*.smk")
+)
 CHECKS = {
     "ruff check": [str(BIN / "ruff"), "check", "--no-cache", "."],
     "ruff format": [str(BIN / "ruff"), "format", "--no-cache", "--check", "--diff", "."],
     "snakefmt": [str(BIN / "snakefmt"), "--check", "--diff", "Snakefile", "workflow/rules"],
+    "lint-imports": [str(BIN / "lint-imports"), "--no-cache"],
 }
 
 
@@ -48,19 +56,45 @@ def test_every_rule_script_is_glue_of_one_shape(path):
         and _name(last.value.func) == "main"
         and [a.id for a in last.value.args if isinstance(a, ast.Name)] == ["snakemake"]
     ), "the script must end with main(snakemake)"
-    assert "start" in {_name(call.func) for call in _calls(tree)}, "its log is not set up by granular.smk.start"
+    assert "start" in {_name(call.func) for call in _calls(tree)}, (
+        "its log is not set up by granular.io.snakemake_job.start"
+    )
+
+
+def _edits_the_import_path(tree):
+    """The import path touched in any way (insert, append, assignment) or site.addsitedir called."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+            if (node.value.id, node.attr) in {("sys", "path"), ("site", "addsitedir")}:
+                return node.lineno
+    return None
+
+
+@pytest.mark.parametrize("path", OWN_CODE, ids=[str(p.relative_to(REPO)) for p in OWN_CODE])
+def test_no_code_edits_the_import_path(path):
     text = path.read_text()
-    assert "sys.path" not in text, "Snakemake already puts the script's folder on sys.path"
+    if path.suffix == ".smk":  # Snakemake's syntax: the Python inside it, by its tokens
+        found = re.search(r"\bsys\s*\.\s*path\b|\baddsitedir\b", text)
+        line = text[: found.start()].count("\n") + 1 if found else None
+    else:
+        line = _edits_the_import_path(ast.parse(text))
+    assert line is None, f"{path.relative_to(REPO)}:{line} edits the import path (install the package instead)"
 
 
-ANALYSIS_MODULES = [p for p in GRANULAR if p.name != "smk.py"]  # smk.py is the glue itself
+def test_the_import_path_check_sees_an_edit():
+    # yade/scene.py runs under Debian's Python and puts its own folder on the path (as it must)
+    assert _edits_the_import_path(ast.parse((REPO / "yade" / "scene.py").read_text())) is not None
+    assert _edits_the_import_path(ast.parse("import sys\nprint(sys.argv)")) is None
+
+
+ANALYSIS_MODULES = [p for p in GRANULAR if p != GLUE]  # the glue itself
 
 
 def test_the_glue_is_among_the_modules_checked_against():
-    assert "smk.py" in {p.name for p in GRANULAR} and len(ANALYSIS_MODULES) == len(GRANULAR) - 1
+    assert GLUE in GRANULAR and len(ANALYSIS_MODULES) == len(GRANULAR) - 1
 
 
-@pytest.mark.parametrize("path", ANALYSIS_MODULES, ids=[p.name for p in ANALYSIS_MODULES])
+@pytest.mark.parametrize("path", ANALYSIS_MODULES, ids=[str(p.relative_to(REPO)) for p in ANALYSIS_MODULES])
 def test_the_analysis_modules_do_not_import_the_snakemake_glue(path):
     tree = ast.parse(path.read_text())
     imported = set()
@@ -70,4 +104,4 @@ def test_the_analysis_modules_do_not_import_the_snakemake_glue(path):
             imported.update(alias.name for alias in node.names)
         elif isinstance(node, ast.Import):
             imported.update(alias.name for alias in node.names)
-    assert not {"smk", "granular.smk"} & imported, f"{path.name} imports granular/smk.py"
+    assert not {"snakemake_job", "granular.io.snakemake_job"} & imported, f"{path.name} imports the Snakemake glue"

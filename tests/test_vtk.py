@@ -12,8 +12,8 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 
 from granular import figures
-from granular.extraction import cell_areas
-from granular.runfile import RunFileError, read_run
+from granular.io.runfile import RunFileError, read_run
+from granular.physics.extraction import cell_areas
 
 DISK_DENSITY = 2600.0  # config/smoke.yaml's ρ_s
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from granular.extraction import control_points, extract_run
-from granular.runfile import read_run
+from granular.io.runfile import read_run
+from granular.physics.extraction import control_points, extract_run
 from workflow_util import job_counts, smoke_config, snakemake, write_config
 
 PER_RUN = (

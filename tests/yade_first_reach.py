@@ -6,21 +6,16 @@ PyRunner appended at the end of YADE's engine list that records the vertical for
 history, the footing summary footing.py recorded, and the kinetic energy recomputed from the bodies'
 velocities (½ m v² + ½ I ω², dynamic bodies) beside the one the footing recorded at the stop."""
 
+import builtins
 import json
-import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
-sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
+import footing
+import scene_config
+import stages
+from yade.wrapper import Box, PyRunner
 
-import builtins  # noqa: E402
-
-import footing  # noqa: E402
-import scene_config  # noqa: E402
-import stages  # noqa: E402
-from yade.wrapper import Box, PyRunner  # noqa: E402
-
-from yade import O  # noqa: E402
+from yade import O
 
 cfg, raw = scene_config.load(sys.argv[1])
 seed, out = int(sys.argv[2]), sys.argv[3]

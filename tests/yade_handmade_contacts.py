@@ -9,16 +9,12 @@ extraction, measures it. Input: {"young": E, "poisson": k_s/k_n, "grains": [[x, 
 "floor": true|false}. Output: measure.final's stress, n_contacts, x, h, r and reactions."""
 
 import json
-import os
 import sys
 from types import SimpleNamespace
 
-HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
-sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
-
-import disks  # noqa: E402
-import measure  # noqa: E402
-from yade.wrapper import (  # noqa: E402
+import disks
+import measure
+from yade.wrapper import (
     Bo1_Sphere_Aabb,
     Bo1_Wall_Aabb,
     ForceResetter,
@@ -31,7 +27,7 @@ from yade.wrapper import (  # noqa: E402
     Law2_ScGeom_FrictPhys_CundallStrack,
 )
 
-from yade import O, utils  # noqa: E402
+from yade import O, utils
 
 spec = json.load(open(sys.argv[1]))
 mat = O.materials.append(FrictMat(young=spec["young"], poisson=spec["poisson"], density=2600.0, frictionAngle=0.5))

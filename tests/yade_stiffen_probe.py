@@ -7,17 +7,13 @@ closed forms of YADE's Ip2_FrictMat_FrictMat_FrictPhys at E (grain-grain k_n = 2
 k_n = E r, k_s = k_n · k_s/k_n), computed in the test from the radii written here."""
 
 import json
-import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
-sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
+import measure
+import scene_config
+import stages
 
-import measure  # noqa: E402
-import scene_config  # noqa: E402
-import stages  # noqa: E402
-
-from yade import O  # noqa: E402
+from yade import O
 
 cfg, _ = scene_config.load(sys.argv[1])
 scene = stages.Scene(cfg, 1)

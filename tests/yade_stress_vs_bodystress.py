@@ -10,18 +10,14 @@ restricted to (x, z). Writes the max relative difference (over grains, relative 
 
 import json
 import math
-import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
-sys.path.insert(0, os.path.join(HERE, os.pardir, "yade"))
+import measure
+import numpy as np
+import scene_config
+import stages
 
-import measure  # noqa: E402
-import numpy as np  # noqa: E402
-import scene_config  # noqa: E402
-import stages  # noqa: E402
-
-from yade import O, utils  # noqa: E402
+from yade import O, utils
 
 cfg, raw = scene_config.load(sys.argv[1])
 seed, out = int(sys.argv[2]), sys.argv[3]

@@ -33,3 +33,9 @@ if [ "$(cat .venv/.requirements.sha256 2>/dev/null)" != "$lock_sum" ]; then
     .venv/bin/pip install -q -r requirements.lock
     echo "$lock_sum" > .venv/.requirements.sha256
 fi
+# The analysis package src/granular (pyproject.toml), editable: the workflow's scripts, the tests and
+# the bench import this checkout's code. Reinstalled when the venv's `granular` is another checkout's.
+if ! .venv/bin/python -c "import granular, sys; sys.exit(granular.__file__ != '$PWD/src/granular/__init__.py')" 2>/dev/null; then
+    echo "install.sh: installing the analysis package (src/granular) into .venv, editable"
+    .venv/bin/pip install -q --no-build-isolation --no-deps -e . >/dev/null
+fi

@@ -1,4 +1,4 @@
-"""Write the run file of yade/FORMAT.md (stdlib + numpy only; read by workflow/scripts/granular)."""
+"""Write the run file of yade/FORMAT.md (stdlib + numpy only; read by src/granular)."""
 
 import contextlib
 import glob
@@ -19,7 +19,7 @@ PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts", "velocity") + CONTACT_ARRAYS
 # .<name>.tmp-<pid> (e.g. runs/.5.npz.tmp-4711). A kill (SIGKILL runs no cleanup) can leave one
 # behind; its name ends in neither the target's suffix nor any other output's, so no glob for run
 # files (*.npz) or outputs matches it, and the next writer of the same target removes it
-# (remove_stale_temporaries). The workflow's own outputs use the same names (granular/outputs.py).
+# (remove_stale_temporaries). The workflow's own outputs use the same names (src/granular/io/outputs.py).
 TEMPORARY_MARK = ".tmp-"
 
 

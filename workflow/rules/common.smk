@@ -6,14 +6,12 @@ import json
 import math
 import os
 import re
-import shutil
 import sys
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))  # the granular package
-from granular.scene_code import scene_module  # noqa: E402  (yade/*.py that need numpy only)
+from granular.io.yade_modules import scene_module  # noqa: E402  (yade/*.py that need numpy only)
 
 
 def validate_naming_the_key(data, schema):
@@ -173,22 +171,6 @@ def check_named_references(cfg):
         )
 
 
-def check_yade_found(yade_cfg):
-    """The YADE launcher (and unshare, when the network is isolated) must be on PATH here: the jobs
-    run it by that name (on a cluster, the login node needs the same PATH as the nodes)."""
-    exe = yade_cfg["executable"]
-    if shutil.which(exe) is None:
-        raise WorkflowError(
-            f"yade.executable: {exe!r} is not found on PATH (nor as an executable file); "
-            "install YADE (tools/install.sh) or give its full path"
-        )
-    if yade_cfg["isolate_network"] and shutil.which("unshare") is None:
-        raise WorkflowError(
-            "yade.isolate_network: true needs `unshare` (util-linux) on PATH; "
-            "install it or set isolate_network: false"
-        )
-
-
 def check_targets(cfg):
     """A target's points are the scene's control points, its max_count holds the first batch, and
     the stability matrix and the knob study (whose rules list every seed when the workflow is read,
@@ -222,7 +204,6 @@ check_footing_fits_box(config["scenes"])
 check_points_inside_packing(config["scenes"])
 check_control_volume_fits_packing(config["scenes"])
 check_named_references(config)
-check_yade_found(config["yade"])
 
 
 def results_dir():
@@ -416,7 +397,7 @@ def simulate_benchmark_file(scene, seed):
 
 def per_run_files(path_of, scenes):
     """path_of(scene, seed) for every seed of every scene, scene by scene, seed by seed: the order
-    granular.smk.per_run reads them back in."""
+    granular.io.snakemake_job.per_run reads them back in."""
     return [path_of(scene, seed) for scene in scenes for seed in scene_seeds(scene)]
 
 

@@ -1,5 +1,5 @@
 # The Case 2 protocol study (config key protocol_study): scenes that share one deposition and
-# differ in the footing protocol, compared against the push speed (granular/protocols.py).
+# differ in the footing protocol, compared against the push speed (src/granular/studies/protocols.py).
 
 
 include: "protocols_common.smk"

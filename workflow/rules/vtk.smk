@@ -1,4 +1,4 @@
-# VTK files for ParaView (granular/vtk_export.py, README "Looking at a packing"): per chosen seed
+# VTK files for ParaView (src/granular/io/vtk_files.py, README "Looking at a packing"): per chosen seed
 # (config `vtk.seeds`) and recorded state, grains, contacts and boundaries, from the run file.
 
 

@@ -1,5 +1,5 @@
 # Helpers of workflow/rules/vtk.smk: which seeds get VTK files, and the targets of the workflow.
-from granular.vtk_export import PARTS as VTK_PARTS
+from granular.io.vtk_files import PARTS as VTK_PARTS
 
 
 def vtk_seeds(scene):

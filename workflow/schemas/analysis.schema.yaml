@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   The `analysis:` block of config/*.yaml (workflow/rules/analyse.smk validates it and fills the
-  defaults). Statistics in workflow/scripts/granular/{continuum,sample_stats,application,analysis}.py.
+  defaults). Statistics in src/granular/physics/continuum.py, src/granular/stats/sample_stats.py, src/granular/studies/application.py, src/granular/analysis/.py.
 type: object
 properties:
   level:
@@ -63,7 +63,7 @@ properties:
     description: >
       Spatial correlation of the cell stress along a band at each control height, the effective number
       of independent cells under a frame, and the frame measured as sliding windows of adjacent grains
-      (workflow/scripts/granular/correlation.py; from grains.nc). The frame's N values, trials and
+      (src/granular/stats/correlation.py; from grains.nc). The frame's N values, trials and
       quantile are application's.
     properties:
       band_half_height_D:

@@ -1,5 +1,5 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: What the extraction measures in each packing (workflow/scripts/granular/extraction.py).
+description: What the extraction measures in each packing (src/granular/physics/extraction.py).
 type: object
 properties:
   control_volume: {type: number, exclusiveMinimum: 0, description: "V^c [m²]: Σ^c = σ^m V^c"}

@@ -4,7 +4,7 @@ description: >
   standard error of the ensemble mean of every target quantity is at most `relative_se`, or until
   `max_count` packings were run. `seeds.count` is the first batch; after each batch a Snakemake
   checkpoint (workflow/rules/adaptive.smk) reads the extracts of the runs so far and decides whether
-  to run the next one (workflow/scripts/granular/stopping.py). Not part of the scene's physics
+  to run the next one (src/granular/stats/stopping.py). Not part of the scene's physics
   (scene.json, config_hash): changing it reruns only the decisions and what reads them, never a
   packing.
 type: object

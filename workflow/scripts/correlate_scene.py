@@ -1,15 +1,17 @@
 """Rule correlate_scene: <scene>/grains.nc + ensemble.nc → correlation.json (the spatial correlation
-along the band at each control height and the measured frame; granular/correlation.py) and the
+along the band at each control height and the measured frame; src/granular/stats/correlation.py) and the
 correlation function as a table."""
 
 import numpy as np
 import pandas as pd
 import xarray as xr
 
-from granular import correlation, grains
 from granular.analysis import packing_parameters
-from granular.outputs import write_frame, write_json
-from granular.smk import start
+from granular.io import grain_dataset
+from granular.io.outputs import write_frame, write_json
+from granular.io.snakemake_job import start
+from granular.stats import correlation, grain_bands
+from granular.studies import measured_frame
 
 
 def main(sm):
@@ -25,12 +27,12 @@ def main(sm):
     D = float(ds.attrs["mean_diameter"])
     loaded = "footing_width" in ds.attrs
     load_level = sm.params.analysis.get("load_level", "surface") if loaded else "surface"
-    bands = correlation.scene_bands(measurement, D, cfg)
+    bands = grain_bands.scene_bands(measurement, D, cfg)
     with xr.open_dataset(sm.input.grains) as g:
         box = {k: float(g.attrs.get(f"box_{k}", float("nan"))) for k in ("x_min", "x_max", "floor_h")}
     packings = {b["h"]: [] for b in bands}
     skipped = []
-    for run_seed, v in grains.iter_runs(sm.input.grains):
+    for run_seed, v in grain_dataset.iter_runs(sm.input.grains):
         p = per_seed.get(run_seed)
         if p is None or not np.all(np.isfinite([p["H"], p["gamma"], p["K0"]])):  # no continuum: NaN fit
             skipped.append(run_seed)
@@ -38,7 +40,7 @@ def main(sm):
         for b in bands:
             packings[b["h"]].append(
                 dict(
-                    correlation.packing_band(
+                    grain_bands.packing_band(
                         v["x"],
                         v["h"],
                         v["stress"],
@@ -68,7 +70,7 @@ def main(sm):
         corr = correlation.band_correlation(
             band, D, cfg, app_cfg["n_values"], app_cfg["quantile"], level, seed + 101 * i
         )
-        frame = correlation.frame_table(band, corr, cfg, app_cfg, level, seed + 101 * i)
+        frame = measured_frame.frame_table(band, corr, cfg, app_cfg, level, seed + 101 * i)
         log.info(
             "band h = %g m: %d packings, %d grains (%s); zz: l = %.3g D, l_I = %.3g D",
             b["h"],

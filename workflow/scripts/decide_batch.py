@@ -1,10 +1,10 @@
 """Checkpoint decide_batch: the extracts of batches 0…k of a scene with a target →
-results/<study>/<scene>/target/batch_<k>.json, stop or the next batch (granular.stopping)."""
+results/<study>/<scene>/target/batch_<k>.json, stop or the next batch (granular.stats.stopping)."""
 
-from granular import stopping
-from granular.gather import read_extract
-from granular.outputs import write_json
-from granular.smk import start
+from granular.io.ensemble_dataset import read_extract
+from granular.io.outputs import write_json
+from granular.io.snakemake_job import start
+from granular.stats import stopping
 
 
 def main(sm):

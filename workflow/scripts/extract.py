@@ -2,10 +2,10 @@
 
 import json
 
-from granular.extraction import extract_run
-from granular.outputs import atomic_path
-from granular.runfile import read_run
-from granular.smk import start
+from granular.io.outputs import atomic_path
+from granular.io.runfile import read_run
+from granular.io.snakemake_job import start
+from granular.physics.extraction import extract_run
 
 
 def main(sm):

@@ -2,8 +2,8 @@
 
 import csv
 
-from granular.outputs import atomic_path
-from granular.smk import start
+from granular.io.outputs import atomic_path
+from granular.io.snakemake_job import start
 
 
 def main(sm):

@@ -1,8 +1,8 @@
 """Rule gather: one scene's extracts → results/<study>/<scene>/ensemble.nc + failed_runs.tsv."""
 
-from granular.extraction import control_points
-from granular.gather import FORMAT, gather, scene_attrs, write_failed_runs
-from granular.smk import start
+from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs, write_failed_runs
+from granular.io.snakemake_job import start
+from granular.physics.extraction import control_points
 
 
 def main(sm):

@@ -3,11 +3,11 @@ layout: workflow/DATASET.md, "The per-grain dataset")."""
 
 from pathlib import Path
 
-from granular.extraction import cell_areas
-from granular.gather import scene_attrs
-from granular.grains import FORMAT, gather_grains
-from granular.runfile import read_run
-from granular.smk import start
+from granular.io.ensemble_dataset import scene_attrs
+from granular.io.grain_dataset import FORMAT, gather_grains
+from granular.io.runfile import read_run
+from granular.io.snakemake_job import start
+from granular.physics.extraction import cell_areas
 
 
 def main(sm):

@@ -1,20 +1,20 @@
 """Rule independence: the scenes' correlation.json, ensemble.nc and analysis.json → the study's
 independence tables (correlation lengths and N_eff, hypothesis iii, the measured frame, the packing
-sample against the ensemble) and independence.json for the figures (granular/independence.py)."""
+sample against the ensemble) and independence.json for the figures (src/granular/studies/independence_tests.py)."""
 
 import json
 
 import pandas as pd
 import xarray as xr
 
-from granular import independence
-from granular.outputs import write_frame, write_json
-from granular.smk import start
+from granular.io.outputs import write_frame, write_json
+from granular.io.snakemake_job import start
+from granular.studies import independence_tests
 
 
 def load(path):
     with open(path) as f:
-        return independence.none_to_nan(json.load(f))
+        return independence_tests.none_to_nan(json.load(f))
 
 
 def main(sm):
@@ -29,14 +29,14 @@ def main(sm):
         with xr.open_dataset(path) as ds:
             ds.load()
         measurements[scene] = json.loads(ds.attrs.get("measurement_config", "{}"))
-        normal_shear += independence.normal_shear_rows(
+        normal_shear += independence_tests.normal_shear_rows(
             scene, ds, results[scene], cfg["level"], cfg["correlation"]["bootstrap"], int(cfg["seed"])
         )
     tables = {
-        "correlation": independence.correlation_rows(corr),
+        "correlation": independence_tests.correlation_rows(corr),
         "normal_shear": normal_shear,
-        "frame": independence.frame_rows(corr),
-        "packing_sample": independence.packing_sample_rows(results, corr, measurements),
+        "frame": independence_tests.frame_rows(corr),
+        "packing_sample": independence_tests.packing_sample_rows(results, corr, measurements),
     }
     EMPTY = {
         "correlation": "no scene writes grains.nc (gather.grains: false)",

@@ -1,11 +1,12 @@
-"""Rule knob_study: error against cost of the numerical knobs (granular/knobs.py): table and figure."""
+"""Rule knob_study: error against cost of the numerical knobs (src/granular/studies/knobs.py): table and figure."""
 
 import xarray as xr
 
-from granular import figures, knobs
-from granular.benchmark import read_benchmark
-from granular.outputs import write_table
-from granular.smk import per_run, start
+from granular import figures
+from granular.io.benchmark import read_benchmark
+from granular.io.outputs import write_table
+from granular.io.snakemake_job import per_run, start
+from granular.studies import knobs
 
 
 def main(sm):

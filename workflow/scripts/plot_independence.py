@@ -2,16 +2,16 @@
 
 import json
 
-from granular import independence_figures
-from granular.smk import start
+from granular.figures import band_correlation
+from granular.io.snakemake_job import start
 
 
 def main(sm):
     start(sm)
     with open(sm.input.json) as f:
         result = json.load(f)
-    independence_figures.correlation_figure(result["scenes"], sm.output.correlation)
-    independence_figures.frame_figure(result["scenes"], sm.output.frame)
+    band_correlation.correlation_figure(result["scenes"], sm.output.correlation)
+    band_correlation.frame_figure(result["scenes"], sm.output.frame)
 
 
 main(snakemake)

@@ -1,10 +1,11 @@
 """Rule plot_packing: one packing, disks coloured by their Voronoi-cell stress, control points marked;
-the title gives its hexatic order |ψ₆| (granular/order.py)."""
+the title gives its hexatic order |ψ₆| (src/granular/physics/crystal_order.py)."""
 
-from granular import cells, figures, order
-from granular.extraction import control_points
-from granular.runfile import read_run
-from granular.smk import start
+from granular import figures
+from granular.io.runfile import read_run
+from granular.io.snakemake_job import start
+from granular.physics import cells, crystal_order
+from granular.physics.extraction import control_points
 
 
 def main(sm):
@@ -17,7 +18,7 @@ def main(sm):
         return
     box = run.meta["box"]
     _, _, area = cells.packing_cells(run.x, run.h, run.r, box, column_width=sm.params.mean_diameter)
-    psi6, _ = order.hexatic_order(run.x, run.h, run.r, box["x_min"], box["x_max"], box["floor_h"])
+    psi6, _ = crystal_order.hexatic_order(run.x, run.h, run.r, box["x_min"], box["x_max"], box["floor_h"])
     figures.packing_figure(
         run,
         area,

@@ -6,7 +6,7 @@ import pandas as pd
 import xarray as xr
 
 from granular import analysis, figures
-from granular.smk import start
+from granular.io.snakemake_job import start
 
 
 def main(sm):

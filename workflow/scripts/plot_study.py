@@ -3,7 +3,7 @@
 import json
 
 from granular import figures
-from granular.smk import start
+from granular.io.snakemake_job import start
 
 
 def main(sm):

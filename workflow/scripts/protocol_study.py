@@ -1,13 +1,13 @@
-"""Rule protocol_study: the Case 2 protocol study's table, speed steps and figure (granular/protocols.py)."""
+"""Rule protocol_study: the Case 2 protocol study's table, speed steps and figure (src/granular/studies/protocols.py)."""
 
 import json
 
 import xarray as xr
 
-from granular import protocols
-from granular.outputs import write_table
-from granular.protocol_figures import protocol_figure
-from granular.smk import start
+from granular.figures.protocols import protocol_figure
+from granular.io.outputs import write_table
+from granular.io.snakemake_job import start
+from granular.studies import protocols
 
 
 def main(sm):

@@ -8,9 +8,11 @@ import json
 import pandas as pd
 import xarray as xr
 
-from granular import analysis, application, continuum
-from granular.outputs import write_frame, write_json
-from granular.smk import start
+from granular import analysis
+from granular.io.outputs import write_frame, write_json
+from granular.io.snakemake_job import start
+from granular.physics import continuum
+from granular.studies import application
 
 
 def main(sm):

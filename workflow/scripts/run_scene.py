@@ -13,15 +13,16 @@ import os
 SNAKEMAKE_PID = os.getppid()  # first thing: the Snakemake that started this job (see run_yade)
 
 import json  # noqa: E402
+import shutil  # noqa: E402
 import signal  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from granular.outputs import atomic_path  # noqa: E402
-from granular.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
-from granular.scene_code import scene_module  # noqa: E402
-from granular.smk import fail, start  # noqa: E402
+from granular.io.outputs import atomic_path  # noqa: E402
+from granular.io.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
+from granular.io.snakemake_job import fail, start  # noqa: E402
+from granular.io.yade_modules import scene_module  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 
@@ -29,6 +30,21 @@ RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 # How often YADE prints is not part of the scene (config_hash covers the scene config only): it is
 # passed outside it, in the environment.
 PROGRESS_ENV = "SCENE_PROGRESS_INTERVAL_S"
+
+
+def missing_launcher(yade):
+    """Why the job cannot start YADE, or None. Checked by the job that runs it, not when the workflow
+    is read: a dry run, a report build or the analysis of finished runs need no YADE."""
+    if shutil.which(yade["executable"]) is None:
+        return (
+            f"YADE is missing: yade.executable {yade['executable']!r} is not found on PATH (nor as an "
+            "executable file); install YADE (tools/install.sh) or give its full path"
+        )
+    if yade["isolate_network"] and shutil.which("unshare") is None:
+        return (
+            "yade.isolate_network: true needs `unshare` (util-linux) on PATH; install it or set isolate_network: false"
+        )
+    return None
 
 
 def yade_command(yade, scene_script, scene_json, seed, out, mode=()):
@@ -132,6 +148,9 @@ def main(sm):
     # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
     # neither the launcher nor the print interval changes a packing
     yade = sm.config["yade"]
+    missing = missing_launcher(yade)
+    if missing:
+        fail(missing)
     env = dict(os.environ, OMP_NUM_THREADS="1", **{PROGRESS_ENV: str(yade["progress_interval_s"])})
     command = yade_command(yade, sm.input.scene, sm.input.config, seed, out, mode)
     logger.info("running %s", command)

@@ -1,12 +1,12 @@
-"""Rule stability_table: the stability matrix's table (granular/stability.py) and, in the log, its result."""
+"""Rule stability_table: the stability matrix's table (src/granular/studies/stability.py) and, in the log, its result."""
 
 import xarray as xr
 
-from granular import stability
-from granular.benchmark import read_benchmark
-from granular.outputs import write_table
-from granular.runfile import read_run
-from granular.smk import per_run, start
+from granular.io.benchmark import read_benchmark
+from granular.io.outputs import write_table
+from granular.io.runfile import read_run
+from granular.io.snakemake_job import per_run, start
+from granular.studies import stability
 
 
 def main(sm):

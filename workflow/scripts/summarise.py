@@ -6,8 +6,8 @@ import json
 import pandas as pd
 
 from granular import analysis
-from granular.outputs import write_frame, write_json
-from granular.smk import start
+from granular.io.outputs import write_frame, write_json
+from granular.io.snakemake_job import start
 
 
 def main(sm):

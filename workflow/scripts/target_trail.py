@@ -6,10 +6,12 @@ import json
 import pandas as pd
 import xarray as xr
 
-from granular import stopping, target_figures, trail
-from granular.benchmark import read_benchmark
-from granular.outputs import write_frame, write_json
-from granular.smk import start
+from granular.figures import target
+from granular.io.benchmark import read_benchmark
+from granular.io.outputs import write_frame, write_json
+from granular.io.snakemake_job import start
+from granular.stats import stopping
+from granular.studies import adaptive_trail
 
 
 def main(sm):
@@ -21,10 +23,10 @@ def main(sm):
     with xr.open_dataset(sm.input.ensemble) as ds:
         runs = stopping.runs_from_dataset(ds.load())
     cpu = [read_benchmark(path)["cpu_s"] for path in sm.input.benchmarks]
-    result = {"scene": sm.wildcards.scene, **trail.scene_trail(decisions, runs, cpu)}
+    result = {"scene": sm.wildcards.scene, **adaptive_trail.scene_trail(decisions, runs, cpu)}
     write_json(result, sm.output.trail)
-    write_frame(pd.DataFrame(trail.trail_rows(result)), sm.output.table)
-    target_figures.target_figure(result, sm.wildcards.scene, sm.output.figure)
+    write_frame(pd.DataFrame(adaptive_trail.trail_rows(result)), sm.output.table)
+    target.target_figure(result, sm.wildcards.scene, sm.output.figure)
     log.info("%s: %s", sm.wildcards.scene, result["stopped"])
 
 

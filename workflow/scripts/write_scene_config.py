@@ -4,8 +4,8 @@ config_hash), or a shared deposition's (results/<study>/deposits/<id>/deposition
 
 import json
 
-from granular.outputs import atomic_path
-from granular.smk import start
+from granular.io.outputs import atomic_path
+from granular.io.snakemake_job import start
 
 
 def main(sm):

@@ -1,0 +1,281 @@
+"""Fits and tests of the stress samples (scipy.stats), see SCIENCE.md "Statistics to produce".
+
+Every function takes plain arrays and returns JSON-ready dicts (floats, lists). Confidence level
+`level` (default 0.95) everywhere.
+
+Goodness of fit. "Predicted" means the parameters the hypothesis gives: an exponential with the
+continuum mean (fully specified: scipy.stats.kstest, exact p-value), and a Laplace with the
+continuum location (0 in principal axes) whose diversity b is not predicted by the continuum and is
+estimated as b = E|Σ − loc|. "Fitted" means maximum-likelihood parameters. Whenever a parameter is
+estimated from the same sample, the plain KS p-value is too large (Lilliefors); those p-values come
+from scipy.stats.goodness_of_fit (parametric bootstrap of the KS statistic with the fit redone on
+each synthetic sample, `n_mc` samples, seeded). `n_mc = 0` falls back to the plain kstest value.
+"""
+
+import numpy as np
+from scipy import special, stats
+
+
+def _clean(x):
+    x = np.asarray(x, float).ravel()
+    return x[np.isfinite(x)]
+
+
+def _z(level):
+    return stats.norm.ppf(0.5 + level / 2)
+
+
+def mean_and_spread(values, se=None):
+    """(mean, sd) of the finite values; with `se` (each value's own standard error, e.g. of a fit),
+    the sd also carries their mean square: sqrt(var + mean(se²)). NaN, NaN for no finite value."""
+    v = _clean(values)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    var = np.var(v, ddof=1) if len(v) > 1 else 0.0
+    if se is not None:
+        se = _clean(se)
+        var += np.mean(se**2) if len(se) else 0.0
+    return float(np.mean(v)), float(np.sqrt(var))
+
+
+def sample_mean(x, level=0.95):
+    """Sample mean with standard error sd/√n and its Student-t interval (n − 1 degrees of freedom:
+    at M = 16 it is ~8 % wider than the normal one, which undercovers at small M)."""
+    x = _clean(x)
+    n = len(x)
+    mean = float(np.mean(x)) if n else float("nan")
+    sd = float(np.std(x, ddof=1)) if n > 1 else float("nan")
+    se = sd / np.sqrt(n) if n > 1 else float("nan")
+    half = stats.t.ppf(0.5 + level / 2, n - 1) * se if n > 1 else float("nan")
+    return {"n": n, "mean": mean, "sd": sd, "se": float(se), "ci": [mean - half, mean + half]}
+
+
+def mean_difference_test(d, level=0.95):
+    """One-sample t test (scipy.stats.ttest_1samp, two-sided) of mean(d) = 0, of size α = 1 − level.
+
+    d: paired differences d_i = Σ_i − E_i (a sample minus the expected value of its own packing).
+    Returns {"n", "mean_difference", "se_difference", "t", "df", "pvalue", "size", "pass"}; "pass"
+    is p ≥ α (None when the test is undefined: fewer than 2 values or zero spread)."""
+    d = _clean(d)
+    n = len(d)
+    out = {
+        "n": int(n),
+        "mean_difference": float(np.mean(d)) if n else float("nan"),
+        "se_difference": float(np.std(d, ddof=1) / np.sqrt(n)) if n > 1 else float("nan"),
+        "t": float("nan"),
+        "df": int(max(n - 1, 0)),
+        "pvalue": float("nan"),
+        "size": round(1.0 - level, 12),
+        "pass": None,
+    }
+    if n > 1 and np.std(d) > 0:
+        res = stats.ttest_1samp(d, 0.0)
+        out.update(t=float(res.statistic), pvalue=float(res.pvalue), **{"pass": bool(res.pvalue >= 1 - level)})
+    return out
+
+
+def _ks(x, dist, args, fitted_names=(), known=None, n_mc=0, seed=0):
+    """KS statistic and p-value; Monte-Carlo corrected when parameters were fitted."""
+    res = stats.kstest(x, dist.cdf, args=args)
+    out = {"ks_statistic": float(res.statistic), "ks_pvalue": float(res.pvalue), "ks_pvalue_method": "kstest"}
+    if fitted_names and n_mc:
+        try:
+            gof = stats.goodness_of_fit(
+                dist,
+                x,
+                known_params=known or {},
+                statistic="ks",
+                n_mc_samples=int(n_mc),
+                rng=np.random.default_rng(seed),
+            )
+        except ValueError as err:  # e.g. negative values under an exponential: no MLE
+            out["ks_pvalue_method"] = f"kstest (no bootstrap: {type(err).__name__})"
+            return out
+        out.update(
+            ks_statistic=float(gof.statistic),
+            ks_pvalue=float(gof.pvalue),
+            ks_pvalue_method=f"goodness_of_fit (parametric bootstrap, {int(n_mc)} samples; "
+            f"fitted: {', '.join(fitted_names)})",
+        )
+    return out
+
+
+def exponential_analysis(x, predicted_mean, level=0.95, n_mc=199, seed=0):
+    """Normal component: exponential (loc 0). Fitted mean (MLE = sample mean) with its exact interval
+    (2n x̄/μ ~ χ²(2n)), whether the predicted mean lies in it, and KS against the predicted and the
+    fitted exponential. Negative values (possible from tangential forces) count as observations
+    with CDF 0."""
+    x = _clean(x)
+    n = len(x)
+    mean = float(np.mean(x))
+    q = [(1 + level) / 2, (1 - level) / 2]
+    ci = [2 * n * mean / stats.chi2.ppf(qq, 2 * n) for qq in q]
+    out = {
+        "family": "exponential",
+        "n": n,
+        "n_negative": int(np.sum(x < 0)),
+        "predicted": {"scale": float(predicted_mean)},
+        "fitted": {"scale": mean, "scale_ci": [float(c) for c in ci]},
+        "predicted_in_ci": bool(ci[0] <= predicted_mean <= ci[1]),
+    }
+    if predicted_mean > 0:
+        out["predicted"].update(_ks(x, stats.expon, (0.0, predicted_mean)))
+    else:
+        out["predicted"].update(ks_statistic=float("nan"), ks_pvalue=float("nan"), ks_pvalue_method="none")
+    out["fitted"].update(_ks(x, stats.expon, (0.0, mean), ("scale",), {"loc": 0.0}, n_mc, seed))
+    return out
+
+
+def laplace_scale_ci(b, n, level=0.95):
+    """Interval for the Laplace diversity with known location: Σ|x − loc| ~ Gamma(n, b)."""
+    return [float(n * b / stats.gamma.ppf((1 + level) / 2, n)), float(n * b / stats.gamma.ppf((1 - level) / 2, n))]
+
+
+def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0):
+    """Shear component: Laplace. Predicted: loc = the continuum shear (0 in principal axes),
+    b = E|Σ − loc| (its MLE given loc) with its exact interval. Fitted: MLE loc (median) and scale
+    (mean absolute deviation from the median). KS for both."""
+    x = _clean(x)
+    n = len(x)
+    b = float(np.mean(np.abs(x - predicted_loc)))
+    loc_f, scale_f = (float(v) for v in stats.laplace.fit(x))
+    se_loc = scale_f / np.sqrt(n)  # asymptotic: Fisher information of loc is 1/b²
+    out = {
+        "family": "laplace",
+        "n": n,
+        "predicted": {"loc": float(predicted_loc), "scale": b, "scale_ci": laplace_scale_ci(b, n, level)},
+        "fitted": {
+            "loc": loc_f,
+            "loc_ci": [loc_f - _z(level) * se_loc, loc_f + _z(level) * se_loc],
+            "scale": scale_f,
+            "scale_ci": laplace_scale_ci(scale_f, n, level),
+        },
+    }
+    out["predicted_loc_in_ci"] = bool(out["fitted"]["loc_ci"][0] <= predicted_loc <= out["fitted"]["loc_ci"][1])
+    out["predicted"].update(_ks(x, stats.laplace, (predicted_loc, b), ("scale",), {"loc": predicted_loc}, n_mc, seed))
+    out["fitted"].update(_ks(x, stats.laplace, (loc_f, scale_f), ("loc", "scale"), None, n_mc, seed))
+    return out
+
+
+def gamma_fit(x, level=0.95):
+    """Gamma (loc 0) MLE with standard errors from the inverse Fisher information (per observation:
+    I_kk = ψ'(k), I_kθ = 1/θ, I_θθ = k/θ²)."""
+    x = _clean(x)
+    x = x[x > 0]
+    k, _, theta = stats.gamma.fit(x, floc=0)
+    info = len(x) * np.array([[special.polygamma(1, k), 1 / theta], [1 / theta, k / theta**2]])
+    cov = np.linalg.inv(info)
+    se_k, se_t = np.sqrt(np.diag(cov))
+    z = _z(level)
+    return {
+        "shape": float(k),
+        "shape_se": float(se_k),
+        "shape_ci": [float(k - z * se_k), float(k + z * se_k)],
+        "scale": float(theta),
+        "scale_se": float(se_t),
+        "n": int(len(x)),
+    }
+
+
+NORMAL_FAMILIES = ("exponential", "gamma", "gaussian")
+SHEAR_FAMILIES = ("laplace", "gaussian")
+
+
+def compare_families(x, kind):
+    """Log-likelihood and AIC = 2k − 2 ln L of the candidate families, fitted by maximum likelihood.
+
+    kind "normal": exponential (loc 0; k = 1), Gamma (loc 0, fitted shape; k = 2), Gaussian (k = 2),
+    all on the strictly positive values (the support of the first two; the count dropped is
+    reported), so that the likelihoods are of the same data. kind "shear": Laplace (k = 2) and
+    Gaussian (k = 2) on all values. Returns {"families": {name: {params, loglik, aic, delta_aic}},
+    "best": name, "n": n, "n_dropped": m}."""
+    x = _clean(x)
+    n_all = len(x)
+    if kind == "normal":
+        x = x[x > 0]
+        fits = {
+            "exponential": (stats.expon, stats.expon.fit(x, floc=0), 1),
+            "gamma": (stats.gamma, stats.gamma.fit(x, floc=0), 2),
+            "gaussian": (stats.norm, stats.norm.fit(x), 2),
+        }
+    elif kind == "shear":
+        fits = {"laplace": (stats.laplace, stats.laplace.fit(x), 2), "gaussian": (stats.norm, stats.norm.fit(x), 2)}
+    else:
+        raise ValueError(f"kind must be 'normal' or 'shear', not {kind!r}")
+    fam = {}
+    for name, (dist, params, k) in fits.items():
+        ll = float(np.sum(dist.logpdf(x, *params)))
+        fam[name] = {"params": [float(p) for p in params], "n_params": k, "loglik": ll, "aic": 2 * k - 2 * ll}
+    best = min(fam, key=lambda f: fam[f]["aic"])
+    for f in fam.values():
+        f["delta_aic"] = f["aic"] - fam[best]["aic"]
+    return {"families": fam, "best": best, "n": int(len(x)), "n_dropped": int(n_all - len(x))}
+
+
+def linear_regression(x, y, level=0.95):
+    """OLS y = intercept + slope·x with t-intervals (n − 2 degrees of freedom), r², and the
+    mobilised friction angle Φ* = arctan(slope) (deg) with the interval mapped through arctan."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    n = len(x)
+    out = {"n": int(n)}
+    if n < 3:
+        return {**out, "intercept": float("nan"), "slope": float("nan"), "note": "fewer than 3 points"}
+    fit = stats.linregress(x, y)
+    t = stats.t.ppf(0.5 + level / 2, n - 2)
+    s_ci = [fit.slope - t * fit.stderr, fit.slope + t * fit.stderr]
+    i_ci = [fit.intercept - t * fit.intercept_stderr, fit.intercept + t * fit.intercept_stderr]
+    return {
+        **out,
+        "slope": float(fit.slope),
+        "slope_se": float(fit.stderr),
+        "slope_ci": [float(v) for v in s_ci],
+        "intercept": float(fit.intercept),
+        "intercept_se": float(fit.intercept_stderr),
+        "intercept_ci": [float(v) for v in i_ci],
+        "intercept_zero_in_ci": bool(i_ci[0] <= 0 <= i_ci[1]),
+        "r2": float(fit.rvalue**2),
+        "pvalue": float(fit.pvalue),
+        "phi_star_deg": float(np.degrees(np.arctan(fit.slope))),
+        "phi_star_ci_deg": [float(np.degrees(np.arctan(v))) for v in s_ci],
+    }
+
+
+def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
+    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with a
+    percentile bootstrap interval (scipy.stats.bootstrap, resampling the runs), against the predicted θ. Angles in degrees; the difference is
+    taken modulo 180° into (−90°, 90°]."""
+    from granular.physics.continuum import rotation_angle
+
+    T = np.asarray(T, float)
+    T = T[np.all(np.isfinite(T), axis=(-2, -1))]
+    n = len(T)
+    theta = float(rotation_angle(T.mean(axis=0)))
+
+    def statistic(idx):
+        # θ of the resampled runs' mean, unwrapped around the estimate (θ is defined modulo π)
+        boot = rotation_angle(T[idx.astype(int)].mean(axis=0))
+        return theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
+
+    if n < 2:  # no resampling of fewer than two runs
+        lo = hi = float("nan")
+    else:
+        lo, hi = stats.bootstrap(
+            (np.arange(n),),
+            statistic,
+            vectorized=False,
+            n_resamples=n_boot,
+            confidence_level=level,
+            method="percentile",
+            rng=np.random.default_rng(seed),
+        ).confidence_interval
+    diff = (theta - predicted_theta + np.pi / 2) % np.pi - np.pi / 2
+    return {
+        "n": int(n),
+        "measured_deg": float(np.degrees(theta)),
+        "measured_ci_deg": [float(np.degrees(lo)), float(np.degrees(hi))],
+        "predicted_deg": float(np.degrees(predicted_theta)),
+        "difference_deg": float(np.degrees(diff)),
+        "predicted_in_ci": bool(lo <= predicted_theta <= hi),
+    }
