@@ -1,4 +1,4 @@
-"""Case 2 protocols against a reference ensemble (issue 12), through the workflow's own datasets.
+"""Case 2 speed levers against a reference ensemble, through the workflow's own datasets.
 
     .venv/bin/python bench/case2_faithfulness.py [--markdown] <reference ensemble.nc> <protocol ensemble.nc>...
 

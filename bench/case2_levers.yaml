@@ -1,4 +1,4 @@
-# Issue 12: the Case 2 speed levers at the reference ensemble's geometry (bench/case2_reference.yaml:
+# The Case 2 speed levers at the reference ensemble's geometry (bench/case2_reference.yaml:
 # the brief's column height, N = 2250 in a box of 10 footing widths, L = 0.45 m), same seeds.
 #   fast:        deposition at E/33 (stiffness_factor 0.03), early friction switch, free footing under a
 #                load ramped to 2a·p in 0.25 s (bench/run_bench.py FAST)

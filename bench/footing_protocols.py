@@ -1,4 +1,4 @@
-"""Case 2 footing protocols side by side on the same packings (issue 11 part 4, issue 12).
+"""Case 2 footing protocols side by side on the same packings (the footing-settlement study, the Case 2 speed levers).
 
     yade -n -x -j1 bench/footing_protocols.py <plan.json> <seed> <out dir>
 

@@ -1,4 +1,4 @@
-"""What sets K₀: Case 1 deposition variants and K₀'s definition (issue 11 part 4).
+"""What sets K₀: Case 1 deposition variants and K₀'s definition.
 
     .venv/bin/python bench/k0_table.py <dir>      # <dir>/<variant>/<seed>.npz, made by yade/scene.py
 

@@ -1,4 +1,4 @@
-"""Issue-5 benchmark suite: product deposition protocol vs the plain protocol, measured side by side.
+"""Benchmark suite: product deposition protocol vs the plain protocol, measured side by side.
 
     .venv/bin/python bench/run_bench.py [--quick] [--workdir DIR] [--seeds K] [--skip-plain-5000]
 
@@ -33,7 +33,7 @@ GRAINS = {
     "progress_interval_s": 60.0,
 }
 CASE1 = {"deposition": {"friction_deg": 30.0}}
-# The plain protocol of issue 5, as scene config values of the same builder
+# The plain protocol (the benchmark's baseline), as scene config values of the same builder
 PLAIN = {
     "deposition": {
         "start": "makecloud",

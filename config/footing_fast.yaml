@@ -1,4 +1,4 @@
-# Case 2 alone at the brief's geometry and N, 16 packings, with the two speed levers of issue 12 that
+# Case 2 alone at the brief's geometry and N, 16 packings, with the two Case 2 speed levers that
 # the footing-protocol study found faithful within about 1 SE at N = 900 (yade/PROTOCOL.md,
 # "Footing settlement"): a load-controlled footing and the early friction switch.
 # config/footing.yaml is the same ensemble with the default protocol. Run 2026-12-15 (16 of 16 ok,

@@ -1,4 +1,4 @@
-# Error against cost of the numerical knobs (issue 6): Case 1, N = 500 disks in a 20-D-wide box,
+# Error against cost of the numerical knobs: Case 1, N = 500 disks in a 20-D-wide box,
 # the same seeds for every setting; one knob at a time is moved away from the defaults
 # (scene knob_default). Scenes named knob_* feed rule knob_study → results/knobs/tables/knobs.csv and
 # results/knobs/figures/knobs.png (report: Numerics): the change of porosity, K0 and mean Σ_zz at O against

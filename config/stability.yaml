@@ -1,9 +1,9 @@
-# Stability matrix (issue 6): the scene at small N on the cases nobody tuned it for. Every case is a
+# Stability matrix: the scene at small N on the cases nobody tuned it for. Every case is a
 # physically valid input and must finish and pass its physics checks (force balance, kinetic energy
 # at rest, overlap below the guard, dt following the stiffness), except the cases built to fail,
 # which say so with `expect:` (guard, not converged) and must stop with that specific cause,
-# recorded as a failed run. The table's `expected` and `as_expected` columns compare (issue 17: a
-# guard on equal disks is a defect, not a verdict). Run it with
+# recorded as a failed run. The table's `expected` and `as_expected` columns compare (a guard on a
+# valid input, such as equal disks, is a defect, not a verdict). Run it with
 #     .venv/bin/snakemake --cores 1 --configfile config/stability.yaml stability
 # → results/stability/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
 # rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case

@@ -1,4 +1,4 @@
-"""Adaptive ensembles (issue 14): a scene with a `target:` grows batch by batch until the relative SE
+"""Adaptive ensembles: a scene with a `target:` grows batch by batch until the relative SE
 of its ensemble means is at the target or it reaches max_count. The decision rule on hand-made runs
 against an SE computed independently (scipy.stats.sem); then real Snakemake + YADE runs of smoke's
 case1 scene: a loose target stops after the first or second batch; a strict one continues from

@@ -49,7 +49,7 @@ def test_monte_carlo_agrees_with_erlang_within_mc_error():
 @pytest.mark.parametrize("n", [1, 5, 50])
 def test_the_monte_carlo_error_bars_are_calibrated(n):
     """Repeated over 400 seeds: the spread of CV₉₅ matches the reported cv95_mc_se (mean within ±15 %;
-    the quantile's interval alone, before issue 27, was 26–55 % too wide), and the interval covers the true CV₉₅ (gamma.ppf) about 95 % of the time, checked
+    the quantile's interval alone, before the delta method, was 26–55 % too wide), and the interval covers the true CV₉₅ (gamma.ppf) about 95 % of the time, checked
     both ways: not too narrow (< 0.95 − 4 SE), not too wide (> 0.95 + 4 SE, which an interval twice
     too wide would reach: it covers 99.99 %)."""
     reps, trials = 400, 2_000

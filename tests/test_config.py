@@ -192,7 +192,7 @@ WRONG_BUT_VALID = [
         "analysis.application.point",
     ),
     ("yade executable not found", lambda c: _set(c, ("yade", "executable"), "yade-2099.01"), "yade.executable"),
-    # issue 27: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
+    # a control volume whose square does not fit: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
     (
         "control volume wider than the box",
         lambda c: _set(c, ("scenes", "case1", "measurement", "control_volume"), 1.0),

@@ -83,7 +83,7 @@ def unsupported(x, h, r, width):
 
 
 def old_style_check(i, x, h, r):
-    """The check this file had before issue 17: any touching disk counts, later ones included."""
+    """The check this file had before the equal-disks fix: any touching disk counts, later ones included."""
     d = np.hypot(x - x[i], h - h[i]) - r - r[i]
     d[i] = np.inf
     contacts = np.flatnonzero(d < 1e-9)
@@ -162,7 +162,7 @@ def test_packing_is_valid_for_any_spread(spread):
 
 
 def test_equal_disks_of_the_issue_no_longer_pile_up():
-    # issue 17: 300 equal radii, L = 0.15, default_rng(1) gave 10 656 overlapping pairs
+    # before the equal-disks fix: 300 equal radii, L = 0.15, default_rng(1) gave 10 656 overlapping pairs
     rng = np.random.default_rng(1)
     r = np.full(300, 0.005)
     x, h = drop_and_roll.deposit(r, 0.15, rng)
@@ -226,6 +226,6 @@ def test_the_brief_size_stays_fast(spread):
     r = radii(5000, spread, rng)
     cpu = time.process_time()
     x, h = drop_and_roll.deposit(r, 1.0, rng)
-    assert time.process_time() - cpu < 10.0  # ≈ 1 s here (issue 17)
+    assert time.process_time() - cpu < 10.0  # ≈ 1 s here
     gap = np.hypot(np.diff(x), np.diff(h)) - r[1:] - r[:-1]
     assert np.isfinite(gap).all()

@@ -1,4 +1,4 @@
-"""Every figure of the report is readable (issue 19): rendered on a small (M = 16) and a large
+"""Every figure of the report is readable: rendered on a small (M = 16) and a large
 (M = 5000) synthetic ensemble, no two text labels overlap, no axis of a quantity that cannot be
 negative shows negative values, every data panel has axis labels and says how many samples it shows.
 

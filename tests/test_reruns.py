@@ -1,4 +1,4 @@
-"""Which jobs a config change reruns (issue 15), by real Snakemake on a copy of the smoke study: a
+"""Which jobs a config change reruns, by real Snakemake on a copy of the smoke study: a
 print or launch setting (yade:) reruns nothing, and a run made after such a change pools with the
 old ones (config_hash covers the scene's physics only); an analysis key reruns only the jobs that
 read it; a scene's physics or measurement key reruns exactly that scene's jobs and the study jobs
@@ -18,9 +18,9 @@ from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, wr
 
 SMOKE = smoke_config()
 SCENES = list(SMOKE["scenes"])
-# the planning table (issue 14) reads every scene's ensemble.nc and simulate benchmarks
+# the planning table reads every scene's ensemble.nc and simulate benchmarks
 STUDY_JOBS = ("summary", "plot_study", "failed_runs", "planning")
-# the independence tables and figures read every scene's analysis.json and correlation.json (issue 16)
+# the independence tables and figures read every scene's analysis.json and correlation.json
 INDEPENDENCE_JOBS = Counter({("independence", None): 1, ("plot_independence", None): 1})
 
 
@@ -169,7 +169,7 @@ def test_a_run_made_after_a_print_setting_change_pools_with_the_old_runs(study, 
 
 
 def test_a_target_is_no_physics_it_plans_the_decision_and_no_packing(study):
-    """A `target:` block (issue 14) is not part of the scene (scene.json, config_hash): added to case1,
+    """A `target:` block is not part of the scene (scene.json, config_hash): added to case1,
     whose first batch (its seeds block) is made, the plan starts at the first batch decision and
     holds no simulate, extract or scene_config job (the jobs after the decision are listed because a
     dry run cannot know the decision; tests/test_adaptive.py runs it)."""

@@ -107,7 +107,7 @@ def test_vertical_stress_gradient_is_bulk_unit_weight(case1):
     slope = np.polyfit(centres, sigma, 1)[0]
     assert len(centres) >= 15
     # one packing's gradient scatters between seeds: slope / (solid ρ g) over seeds 1-5 was
-    # 0.95-1.05 (SD 0.04) with the drop-and-roll start of issue 17, 0.93-1.02 before it
+    # 0.95-1.05 (SD 0.04) with the drop-and-roll start fixed for equal disks, 0.93-1.02 before
     assert -slope == pytest.approx(solid * RHO * G, rel=0.10)
 
 

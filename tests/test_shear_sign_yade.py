@@ -1,4 +1,4 @@
-"""The sign of the strip load's shear stress in a real loaded YADE packing (issue 11, part 1).
+"""The sign of the strip load's shear stress in a real loaded YADE packing.
 
 Oracle: the elastic strip-load solution written in the data's frame (x, h up; continuum.py, checked
 against Flamant's line load and against equilibrium in tests/test_continuum.py) says

@@ -193,8 +193,9 @@ def slurm_dry_run(cluster, workdir, configfile):
 
 
 def test_slurm_dry_run_of_a_study_after_another_plans_nothing_and_keeps_to_its_folder(cluster, studies):
-    """Issue 18 through the cluster profile: after study A and study B (the same scene name, another
-    scene config) ran, neither has anything left to do, and a third study plans only its own files."""
+    """One results folder per study, through the cluster profile: after study A and study B (the same
+    scene name, another scene config) ran, neither has anything left to do, and a third study plans
+    only its own files."""
     workdir, study_a, study_b, a_files, _ = studies
     for configfile in (study_a, study_b):
         planned = slurm_dry_run(cluster, workdir, configfile)

@@ -1,4 +1,5 @@
-"""deposition.stiffness_factor (issue 12): a deposition at f·E, then every contact back to E.
+"""deposition.stiffness_factor (the soft deposition, a Case 2 speed lever): a deposition at f·E,
+then every contact back to E.
 
 Oracles: YADE's own contact stiffnesses read back after the stiffening against the closed forms of
 Ip2_FrictMat_FrictMat_FrictPhys at E; the stable time step's closed form; statics of the recorded

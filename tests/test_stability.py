@@ -1,6 +1,6 @@
 """The stability matrix on its cheapest cases, for real (YADE + Snakemake in a scratch dir): a tiny
 packing at two stiffnesses finishes and passes every check with dt ∝ E^-1/2; the matrix's own
-equal-disk case (300 disks, issue 17) finishes and passes; a time step 50× the stable one and a
+equal-disk case (300 disks, ΔD/D = 0) finishes and passes; a time step 50× the stable one and a
 simulated-time cap far below the settle time stop as failed runs with the specific cause they
 expect; the same guard on a case that expects a pass is flagged as not as expected;
 results/stability/tables/stability.csv says so."""
@@ -76,7 +76,7 @@ def test_finished_cases_pass_every_check(stability_run):
 
 
 def test_equal_disks_finish_and_pass(stability_table):
-    # issue 17: the drop-and-roll start stacked equal disks on each other → NaN guard, once called
+    # the drop-and-roll start once stacked equal disks on each other → NaN guard, once called
     # a "clear failure"; the matrix's own case (300 disks, ΔD/D = 0), unchanged
     row = stability_table["monodisperse"]
     assert float(row["spread"]) == 0.0 and int(row["N"]) == 300

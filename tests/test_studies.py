@@ -1,4 +1,4 @@
-"""One results folder per study (issue 18): a config writes only under results/<study>/. Study A,
+"""One results folder per study: a config writes only under results/<study>/. Study A,
 then study B (the same scene name, another scene config), then A again: every file of A stays as it
 was (bytes and mtimes) and the second A has nothing to do; run.sh puts each report in its study's
 folder. The gather refuses run files of mixed scene configs and names them, deleting nothing. A

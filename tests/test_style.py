@@ -1,4 +1,4 @@
-"""The codebase's habits, enforced (issue 15): ruff's lint and format and snakefmt report nothing
+"""The codebase's habits, enforced: ruff's lint and format and snakefmt report nothing
 (settings in pyproject.toml, versions pinned in requirements.lock), and every rule script is glue of
 one shape: main(snakemake), its log through granular.smk.start, no sys.path edits; the physics
 modules do not import the Snakemake glue."""

@@ -17,7 +17,7 @@ def radii(cfg, rng):
 def cloud(cfg, seed, max_attempts=20000):
     """Start packing per `deposition.start`: "drop" (drop-and-roll, stretched), "rsa" (random
     sequential addition) or "makecloud" (YADE's SpherePack.makeCloud filling
-    [−L/2, L/2] × [0, cloud_height_factor · settled height], the plain protocol of issue 5).
+    [−L/2, L/2] × [0, cloud_height_factor · settled height], the plain protocol of bench/run_bench.py).
     Returns (x, z, r, top of the start)."""
     start = cfg["deposition"]["start"]
     if start == "makecloud":

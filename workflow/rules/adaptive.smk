@@ -1,4 +1,4 @@
-# Ensembles that stop when the answer is precise enough (issue 14). A scene with a `target:` runs its
+# Ensembles that stop when the answer is precise enough. A scene with a `target:` runs its
 # seeds block as the first batch; after each batch the checkpoint decide_batch reads the extracts of
 # every run so far and writes <scene>/target/batch_<k>.json: stop (target met, or max_count reached)
 # or the next batch's seeds. scene_seeds() (common.smk) walks these decisions, so the gather, grains.nc

@@ -318,7 +318,7 @@ def seed_count_bound(scene):
     return target["max_count"] if target else scene_config(scene)["seeds"]["count"]
 
 
-# Adaptive ensembles (issue 14, workflow/rules/adaptive.smk): a scene's `target:` grows the ensemble
+# Adaptive ensembles (workflow/rules/adaptive.smk): a scene's `target:` grows the ensemble
 # batch by batch; the checkpoint decide_batch writes the decision after each batch, and the seeds
 # are found by walking those decisions from the first batch on.
 def scene_target(scene):

@@ -1,4 +1,4 @@
-# Every grain of every packing (issue 16): run files → <scene>/grains.nc; the spatial correlation of
+# Every grain of every packing: run files → <scene>/grains.nc; the spatial correlation of
 # the cell stress along the bands at the control heights and the buried frame as sliding windows
 # (<scene>/correlation.json); the study's independence tables and figures.
 

@@ -1,4 +1,4 @@
-# Numerical checks of the scene (issue 6): the stability matrix (config/stability.yaml) and the
+# Numerical checks of the scene: the stability matrix (config/stability.yaml) and the
 # error-against-cost study of the numerical knobs (config/knobs.yaml). Both read every scene's
 # ensemble.nc (and the run files, for the radii and weight that the checks need, and the simulate
 # benchmarks, the only timing of a failed run). Their seed lists are functions: the rules exist in

@@ -63,7 +63,7 @@ properties:
         maximum: 2
         default: 0.6
       mode:
-        description: '"safety" (dt from safety_factor) or "pwave" (dt = pwave_factor · YADE PWaveTimeStep() with the disk masses; the plain protocol of issue 5)'
+        description: '"safety" (dt from safety_factor) or "pwave" (dt = pwave_factor · YADE PWaveTimeStep() with the disk masses; the plain protocol of the benchmark, bench/run_bench.py)'
         type: string
         enum: [safety, pwave]
         default: safety
@@ -98,7 +98,7 @@ properties:
         exclusiveMaximum: 1
         default: 0.2
       start:
-        description: '"rsa" (random sequential addition at cloud_solid_fraction) or "makecloud" (YADE SpherePack.makeCloud up to cloud_height_factor × the settled height; the plain protocol of issue 5)'
+        description: '"rsa" (random sequential addition at cloud_solid_fraction) or "makecloud" (YADE SpherePack.makeCloud up to cloud_height_factor × the settled height; the plain protocol of the benchmark, bench/run_bench.py)'
         type: string
         enum: [rsa, makecloud, drop]
         default: drop
@@ -136,7 +136,7 @@ properties:
         type: boolean
         default: true
       stiffness_factor:
-        description: speed lever (issue 12) - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition"). Not faithful at the brief's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
+        description: a Case 2 speed lever - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition"). Not faithful at the brief's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
         type: number
         exclusiveMinimum: 0
         maximum: 1

@@ -1,6 +1,6 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  A scene's optional `target:` block (issue 14): the ensemble grows in batches until the relative
+  A scene's optional `target:` block (an adaptive ensemble): the ensemble grows in batches until the relative
   standard error of the ensemble mean of every target quantity is at most `relative_se`, or until
   `max_count` packings were run. `seeds.count` is the first batch; after each batch a Snakemake
   checkpoint (workflow/rules/adaptive.smk) reads the extracts of the runs so far and decides whether

@@ -79,9 +79,9 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
-# Temporaries of the writer before issue 27 (tempfile.mkstemp(prefix=".tmp-", suffix=".npz")): not
-# named after their target, they match runs/*.npz. No writer makes them any more, so any one of them
-# is debris of a killed write.
+# Temporaries of the writer before the kill-safe writers of atomic_path
+# (tempfile.mkstemp(prefix=".tmp-", suffix=".npz")): not named after their target, they match
+# runs/*.npz. No writer makes them any more, so any one of them is debris of a killed write.
 LEGACY_TEMPORARIES = ".tmp-*.npz"
 
 

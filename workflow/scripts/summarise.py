@@ -21,7 +21,7 @@ def main(sm):
         app = json.load(f)
     summary = analysis.study_summary(scenes, app["rows"], sm.params.analysis["level"])
     summary["application_source"] = app["source"]
-    summary["targets"] = {}  # the decision trail of every scene with a target (issue 14)
+    summary["targets"] = {}  # the decision trail of every scene with a target
     for path in sm.input.targets:
         with open(path) as f:
             trail = json.load(f)

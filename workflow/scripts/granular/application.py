@@ -9,8 +9,8 @@ Monte Carlo: `trials` frames per 𝒩, each the mean of 𝒩 draws; p̄ = mean o
 of p₉₅ from the distribution-free order-statistic interval of the quantile (ranks n q ± z √(n q (1 − q))),
 that of p̄, and their covariance (Bahadur: −E[(p − p̄) 1{p ≤ p₉₅}] / (n f(p₉₅)), with 1/f(p₉₅) from the
 same interval). The two covary positively, so the ratio scatters less than p₉₅/p̄ alone: the
-quantile's interval divided by p̄ (this module before issue 27) was 1.3–1.6× too wide, covering the
-true CV₉₅ 98.5–99.5 % of the time at a stated 95 % (tests/test_application.py calibrates it over
+quantile's interval divided by p̄ (this module's error bar before the delta method) was 1.3–1.6×
+too wide, covering the true CV₉₅ 98.5–99.5 % of the time at a stated 95 % (tests/test_application.py calibrates it over
 seeds). The draws come from an exponential (the hypothesis) or by bootstrap from a measured sample
 (the real distribution).
 """

@@ -1,4 +1,4 @@
-"""The study's independence hypotheses, tested (issue 16), and the buried frame as it really is.
+"""The study's independence hypotheses, tested, and the buried frame as it really is.
 
 The study treats the extensive stresses of different cells as independent, and the normal and shear
 components at a point as independent (hypothesis iii). Its buried-frame application (application.py)
@@ -17,7 +17,7 @@ field) reads as correlation:
     ratio_zz = σ_zz / σ^c_zz,   ratio_xx = σ_xx / σ^c_xx,   ratio_xz = σ_xz / P^c,  P^c = ½(σ^c_xx + σ^c_zz),
 
 and the residual u = ratio − σ^c/scale (σ^c_xz/P^c for xz, 1 for the normal components). For
-Σ_zz this is the issue's Σ_zz/(γ(H − h)V^c) (Σ = σ^m V^c). u is then centred on its mean pooled
+Σ_zz this is the study's Σ_zz/(γ(H − h)V^c) (Σ = σ^m V^c). u is then centred on its mean pooled
 over the band of every packing (the field is taken as stationary along the band once normalised).
 
 **Correlation function.** Over the pairs (i, j) of grains of the same packing in the band whose

@@ -1,7 +1,7 @@
 """The study's figures (matplotlib, Agg backend, PNG). Each function takes already computed results
 (analysis dicts, tables, one run) and a path; the plot_*.py scripts only read files and call them.
 
-Legibility rules (issue 19; tests/test_figures.py checks them on small and large ensembles):
+Legibility rules (tests/test_figures.py checks them on small and large ensembles):
 
 * Sized for the report: Snakemake's report shows a PNG at its pixel size, up to the window's width,
   so a figure is at most WIDTH = 10.5 in wide at DPI = 110 (≈ 1150 px) with 8–10 pt text.

@@ -8,7 +8,7 @@ import numpy as np
 from . import analysis, correlation
 
 NAN = float("nan")
-FRAME_N = 100  # the 𝒩 the issue asks about (the brief's Erlang p95 ≈ 1.2 p̄): columns at it
+FRAME_N = 100  # the 𝒩 the study's application asks about (its Erlang p95 ≈ 1.2 p̄): columns at it
 
 
 def _at(values, n_values, n):

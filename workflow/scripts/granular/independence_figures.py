@@ -1,4 +1,4 @@
-"""Figures of the independence tests (issue 16): the correlation of the cell stress against distance
+"""Figures of the independence tests: the correlation of the cell stress against distance
 along the bands, and the buried frame measured as sliding windows. Same legibility rules and
 helpers as figures.py (its module docstring)."""
 

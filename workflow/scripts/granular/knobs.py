@@ -1,4 +1,4 @@
-"""Error against cost of the numerical knobs (issue 6; rule knob_study, config/knobs.yaml).
+"""Error against cost of the numerical knobs (rule knob_study, config/knobs.yaml).
 
 Each scene moves one knob away from the scene `knob_default`. For every knob, the settings are that
 knob's scenes plus the default; the reference is the tightest setting (the smallest value: safety

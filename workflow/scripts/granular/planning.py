@@ -1,4 +1,4 @@
-"""The planning table (issue 14): for every scene and quantity, the packings M and the core-hours
+"""The planning table: for every scene and quantity, the packings M and the core-hours
 that a relative standard error of 10 %, 5 %, 2 % and 1 % of the ensemble mean needs, from the
 measured coefficient of variation and the measured CPU time per packing.
 

@@ -1,4 +1,4 @@
-"""The stability matrix (issue 6; rule stability_table, config/stability.yaml): one row per (scene,
+"""The stability matrix (rule stability_table, config/stability.yaml): one row per (scene,
 seed) with its numbers and checks.
 
 A finished run passes when: force balance < 1 %, KE/(W·D) below the scene's equilibrium threshold,
@@ -9,7 +9,7 @@ run is a "clear failure" when the scene recorded a guard or not-converged exit w
 Each scene states the verdict it must get (`expect:`, default `pass`: every physically valid input
 must finish and pass; only a case built to fail expects a guard or not-converged stop). `expected`
 and `as_expected` compare (a mismatch also starts the verdict with "NOT AS EXPECTED"); a NaN guard on
-a valid input (issue 17: equal disks) is a failure of the matrix, not a stability verdict.
+a valid input (equal disks, before the drop-and-roll fix) is a failure of the matrix, not a stability verdict.
 """
 
 import math

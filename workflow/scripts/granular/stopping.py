@@ -1,4 +1,4 @@
-"""When an adaptive ensemble stops (issue 14): the decision after each batch of packings.
+"""When an adaptive ensemble stops: the decision after each batch of packings.
 
 A scene with a `target:` block (workflow/schemas/target.schema.yaml) runs `seeds.count` packings,
 then after each batch the decision reads the runs made so far (their extracts) and either stops or

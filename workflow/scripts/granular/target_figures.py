@@ -1,4 +1,4 @@
-"""The figure of an adaptive ensemble (issue 14): the relative standard error of each target
+"""The figure of an adaptive ensemble: the relative standard error of each target
 quantity against the packings run and against the CPU-hours spent, with the target, each batch's
 decision and the stop."""
 

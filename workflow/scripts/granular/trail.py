@@ -1,4 +1,4 @@
-"""The decision trail of an adaptive ensemble (issue 14): what each batch's decision saw and said,
+"""The decision trail of an adaptive ensemble: what each batch's decision saw and said,
 the CPU time spent up to it, and the relative SE after every run, for summary.json, the report's
 table and its figure (target_figures)."""
 
