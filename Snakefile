@@ -1,4 +1,4 @@
-# Ensemble DEM study of stress statistics in a 2D granular half-space (SCIENCE.md).
+# Ensemble DEM study of stress statistics in a 2D granular half-space (docs/science.md).
 # Scenes × seeds → YADE run files → per-run extracts → <scene>/ensemble.nc → analysis → report, all
 # under results/<study>/ (the config's `study:`); run files → <scene>/grains.nc (every grain) → the
 # spatial correlation and the measured frame (workflow/rules/grains.smk). A scene with a `target:`

@@ -1,4 +1,4 @@
-# Default workstation ensemble: both cases of SCIENCE.md at the brief's geometry and N, and a
+# Default workstation ensemble: both cases of docs/science.md at the brief's geometry and N, and a
 # Case 1 packing sample 3 m wide (the brief's is 10 m: config/paper.yaml).
 # Every scene has three parts:
 #   seeds:       which packings to make (first, count)

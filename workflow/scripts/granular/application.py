@@ -1,4 +1,4 @@
-"""The buried rigid frame (SCIENCE.md, "Application").
+"""The buried rigid frame (docs/science.md, "Application: the buried rigid frame").
 
 A frame touching 𝒩 grains feels the mean p of their 𝒩 vertical extensive stresses. With iid
 exponential grain stresses of mean μ, p is Erlang (Gamma with shape 𝒩 and scale μ/𝒩): mean μ,

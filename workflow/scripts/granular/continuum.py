@@ -1,4 +1,4 @@
-"""The continuum side of the study, in one place (see SCIENCE.md, "Continuum solution").
+"""The continuum side of the study, in one place (see docs/science.md, "Continuum solution").
 
 Conventions (the same as the run files and ensemble.nc):
 
@@ -58,7 +58,7 @@ def strip_load_stress(x, depth, p, a, x0=0.0):
 
     The textbook shear (p/π)[sin² θ₁ − sin² θ₂] is written in (x, z') axes with the depth pointing
     down; flipping the vertical axis flips the sign of the mixed component, hence the minus here
-    (SCIENCE.md, "Continuum solution"). With it the field satisfies equilibrium in (x, h):
+    (docs/science.md, "Continuum solution"). With it the field satisfies equilibrium in (x, h):
     ∂σ_xx/∂x + ∂σ_xh/∂h = 0, ∂σ_xh/∂x + ∂σ_hh/∂h = 0 (tests/test_continuum.py). Returns
     (σ_xx, σ_zz, σ_xz); points at or above the surface (z' ≤ 0) get the limit just below it (zero
     outside the strip, p under it)."""

@@ -314,7 +314,7 @@ def gather(extract_paths, out_path, points, attrs):
 
 
 CONVENTIONS = "CF-1.8"  # workflow/DATASET.md, "Conventions"
-REFERENCE = "Tejada, I. G.: Boussinesq-like problems in discrete media (the study this workflow reproduces; SCIENCE.md)"
+REFERENCE = "Tejada, I. G.: Boussinesq-like problems in discrete media (the study reproduced here, docs/science.md)"
 
 
 def scene_attrs(fmt, study, scene, case, simulation, measurement):

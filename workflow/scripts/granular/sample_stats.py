@@ -1,4 +1,4 @@
-"""Fits and tests of the stress samples (scipy.stats), see SCIENCE.md "Statistics to produce".
+"""Fits and tests of the stress samples (scipy.stats), see docs/science.md, "Statistics".
 
 Every function takes plain arrays and returns JSON-ready dicts (floats, lists). Confidence level
 `level` (default 0.95) everywhere.
