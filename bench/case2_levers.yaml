@@ -1,5 +1,5 @@
 # The Case 2 speed levers at the reference ensemble's geometry (bench/case2_reference.yaml:
-# the brief's column height, N = 2250 in a box of 10 footing widths, L = 0.45 m), same seeds.
+# the study's column height, N = 2250 in a box of 10 footing widths, L = 0.45 m), same seeds.
 #   fast:        deposition at E/33 (stiffness_factor 0.03), early friction switch, free footing under a
 #                load ramped to 2a·p in 0.25 s (bench/run_bench.py FAST)
 #   fast_ramp05: the same with the ramp twice as slow (0.5 s): the quasi-static test of the approach

@@ -444,7 +444,7 @@ def stage_steps(meta):
 
 
 def item_case2_cost(work, n, width, seed=1):
-    """(9) one Case 2 packing per protocol at the brief's geometry, side by side: today's default
+    """(9) one Case 2 packing per protocol at the study's geometry, side by side: today's default
     against the previous default (target >= 5×) and the plain protocol (target >= 15×)."""
     runs = {}
     protocols = {"plain": PLAIN, "default": default_case2(), "previous_default": PREVIOUS_DEFAULT}

@@ -1,4 +1,4 @@
-# The Case 2 protocol study at the brief's geometry and N: one deposition shared by every scene (so
+# The Case 2 protocol study at the study's geometry and N: one deposition shared by every scene (so
 # seed k is the same deposited packing in all of them), and the footing stopped at the first reach
 # of 2a·p (approach until_force, the study's protocol) at push speeds 1 to 40 cm/s, beside the
 # fix-then-rest variant and the footing held at 2a·p until rest. Rule protocol_study compares them
@@ -15,7 +15,7 @@ yade:
   isolate_network: true
 
 case2_defaults:
-  simulation: &brief
+  simulation: &study_physics
     n_particles: 5000           # N
     box_width: 1.0              # L [m]
     mean_diameter: 0.01         # D [m]
@@ -37,16 +37,16 @@ case2_defaults:
   seeds: &seeds {first: 1, count: 12}
 
 scenes:
-  uf1:     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.01}}, runtime_minutes: 60}
-  uf2_5:   {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.025}}}
-  uf5:     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.05}}}
-  uf10:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.1}}}
-  uf20:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.2}}}
-  uf40:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.4}}}
+  uf1:     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.01}}, runtime_minutes: 60}
+  uf2_5:   {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.025}}}
+  uf5:     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.05}}}
+  uf10:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.1}}}
+  uf20:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.2}}}
+  uf40:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.4}}}
   uf5_rest:  # fixed where it first reached 2a·p, then the packing relaxes to rest; records the force left
-    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: {<<: *load, approach: until_force, push_speed: 0.05, after_first_reach: rest}}}
+    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.05, after_first_reach: rest}}}
   push_held:  # the previous default: pushed, then held at 2a·p by the servo until rest (a bearing failure)
-    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *brief, loading: *load}, runtime_minutes: 120}
+    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: *load}, runtime_minutes: 120}
 
 protocol_study:
   scenes: [uf1, uf2_5, uf5, uf10, uf20, uf40, uf5_rest, push_held]

@@ -1,5 +1,5 @@
-# Default workstation ensemble: both cases of docs/science.md at the brief's geometry and N, and a
-# Case 1 packing sample 3 m wide (the brief's is 10 m: config/paper.yaml).
+# Default workstation ensemble: both cases of docs/science.md at the study's geometry and N, and a
+# Case 1 packing sample 3 m wide (the study's is 10 m: config/paper.yaml).
 # Every scene has three parts:
 #   seeds:       which packings to make (first, count)
 #   simulation:  the physics YADE builds and runs (schema: workflow/schemas/simulation.schema.yaml);
@@ -61,7 +61,7 @@ scenes:
     simulation:
       <<: *grains
       n_particles: 15000      # 3 x the N of case1 in a 3 x wider box: the same depth (H = 0.485 m measured)
-      box_width: 3.0          # L [m]: a band of ~280 grains at h_O (the brief's packing sample is 10 m)
+      box_width: 3.0          # L [m]: a band of ~280 grains at h_O (the study's packing sample is 10 m)
       deposition:
         friction_deg: 30.0
     measurement:

@@ -1,4 +1,4 @@
-# The brief's full study, for a cluster: Case 1 (M = 1812), Case 2 (M = 5324) at N = 5000, L = 1 m,
+# The study's full ensembles, for a cluster: Case 1 (M = 1812), Case 2 (M = 5324) at N = 5000, L = 1 m,
 # and the Case 1 packing sample (one L = 10 m, N = 50 000 packing).
 #   .venv/bin/snakemake --profile profiles/slurm --configfile config/paper.yaml
 

@@ -1,5 +1,5 @@
 # Tiny scenes for the tests: every path of the pipeline (Case 1, Case 2 with footing, packing
-# sample, mirrors) in seconds. Same keys as config/config.yaml; physics values from the brief except
+# sample, mirrors) in seconds. Same keys as config/config.yaml; physics values from the study (docs/science.md) except
 # N, L, the footing load and the bands, which are scaled to a packing ~15 grains deep.
 
 study: smoke              # everything this config makes goes under results/smoke/

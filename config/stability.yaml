@@ -41,7 +41,7 @@ measurement_defaults: &measure
   profile: *bands
 
 # Case 2 as smoke's case2 (300 disks, 20 D wide, φ₀ = 0 then φ₁ = 30°, 2a = 4.5 D); p = 5 kPa is the
-# brief's 44.4 kPa scaled to a packing ~14 grains deep. 2× and 5× p go towards bearing failure.
+# study's 44.4 kPa scaled to a packing ~14 grains deep. 2× and 5× p go towards bearing failure.
 footing_defaults: &footing
   <<: *grains
   box_width: 0.2

@@ -89,7 +89,7 @@ def test_scene_analysis_finds_the_hypothesis(results):
     for name, sign in (("A", -1), ("B", -1), ("A_m", 1), ("B_m", 1)):
         e = pts[name]["components"]["xz"]
         assert np.sign(e["expected"]) == sign and sign * e["sample_mean"] > 4 * e["standard_error"], name
-    assert not results["case2"]["boundary_check"]["ok"]  # the brief's box: floor at ≈ 0.06 p
+    assert not results["case2"]["boundary_check"]["ok"]  # the study's box: floor at ≈ 0.06 p
     assert results["case1"]["settlement"] is None
     assert results["case2"]["settlement"]["settlement"]["mean"] == pytest.approx(synth.SETTLEMENT)
 

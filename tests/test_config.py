@@ -13,7 +13,7 @@ CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 
 
-# The seeds each scene must get, written out for the two configs users run (the brief's M = 1812
+# The seeds each scene must get, written out for the two configs users run (the study's M = 1812
 # and 5324 and the one packing sample; the workstation default); every config is also checked
 # against its own YAML's seed counts.
 SEEDS = {

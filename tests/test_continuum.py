@@ -218,7 +218,7 @@ def test_rotation_angle_convention():
 
 
 def test_boundary_check():
-    # the brief's Case 2 box: L = 1 m, H ≈ 0.45 m, 2a = 0.045 m. The walls are far enough; the floor
+    # the study's Case 2 box: L = 1 m, H ≈ 0.45 m, 2a = 0.045 m. The walls are far enough; the floor
     # is not: under the footing σ_zz ≈ 2P/(πH) with P = 2ap, i.e. ≈ 0.064 p > 0.05 p
     res = continuum.boundary_load_ratio(1.0, 0.45, 44400.0, 0.0225)
     assert res["walls"] < 0.05 and not res["ok"]

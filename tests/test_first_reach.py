@@ -105,7 +105,7 @@ def test_run_file_records_the_state_at_the_first_reach(tmp_path, stopped):
 
 
 def strip_by_hand(x, h, p, a, x0, level):
-    """The brief's strip-load formulas, written out here: (σ_xx, σ_hh, σ_xh) in the data's frame (h
+    """The study's strip-load formulas (docs/science.md), written out here: (σ_xx, σ_hh, σ_xh) in the data's frame (h
     up), so the mixed component is minus the one in the depth frame."""
     zp = level - h
     t1, t2 = math.atan((x - x0 + a) / zp), math.atan((x - x0 - a) / zp)
@@ -120,7 +120,7 @@ def strip_by_hand(x, h, p, a, x0, level):
 
 def test_expected_values_use_the_measured_load_and_position(tmp_path):
     """From a real until_force run file through the pipeline's extract, gather and per-packing
-    parameters: the continuum tensor at a point equals the brief's formulas evaluated by hand with
+    parameters: the continuum tensor at a point equals the study's formulas evaluated by hand with
     the load the footing actually had at the stop (F/2a, not the target p), its actual centre and
     base, and the packing's own gravity fit."""
     assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"

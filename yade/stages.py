@@ -213,7 +213,7 @@ def stiffen(scene, to_rest=True):
     (STIFFEN_RATIO), one check interval each, dt following 1/√k; then, if `to_rest`, at E until at
     rest. Run before the friction switch: a frictionless packing carries no self-stress, which
     a uniform stiffening would scale by 1/f. The overlaps shrink by f; the packing expands by
-    ≈ (1 − f)·(σ/E)·H (tens of µm at the brief's E)."""
+    ≈ (1 − f)·(σ/E)·H (tens of µm at the study's E)."""
     f = scene.cfg["deposition"]["stiffness_factor"]
     levels = max(1, math.ceil(math.log(1 / f) / math.log(STIFFEN_RATIO)))
     ratio = (1 / f) ** (1 / levels)

@@ -136,13 +136,13 @@ properties:
         type: boolean
         default: true
       stiffness_factor:
-        description: a Case 2 speed lever - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition"). Not faithful at the brief's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
+        description: a Case 2 speed lever - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition"). Not faithful at the study's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
         type: number
         exclusiveMinimum: 0
         maximum: 1
         default: 1.0
       max_time:
-        description: cap on the stage's simulated time (s); reaching it without equilibrium exits 4 (not converged). A time, not a step count, so stiffer grains (dt ∝ 1/√E) get the same physical time; 10 s ≈ 280 000 steps at the brief's E, about 3× the slowest deposition seen (Case 2, φ₀ = 0)
+        description: cap on the stage's simulated time (s); reaching it without equilibrium exits 4 (not converged). A time, not a step count, so stiffer grains (dt ∝ 1/√E) get the same physical time; 10 s ≈ 280 000 steps at the study's E, about 3× the slowest deposition seen (Case 2, φ₀ = 0)
         type: number
         exclusiveMinimum: 0
         default: 10.0
@@ -168,7 +168,7 @@ properties:
         exclusiveMinimum: 0
         default: 44400.0
       footing_thickness:
-        description: footing height (m) of the rigid box. It must stand above the surface after the settlement, so that no grain lands on its top (a footing loaded from above carries none); 0.01 was buried in every run at the brief's load (settlement 4-8 D), and a smooth 0.01 footing never came to rest (a grain spinning freely on its top). 0.1 against 0.01 moved the settlement by -0.4 SE (PROTOCOL.md, "Footing settlement")
+        description: footing height (m) of the rigid box. It must stand above the surface after the settlement, so that no grain lands on its top (a footing loaded from above carries none); 0.01 was buried in every run at the study's load (settlement 4-8 D), and a smooth 0.01 footing never came to rest (a grain spinning freely on its top). 0.1 against 0.01 moved the settlement by -0.4 SE (PROTOCOL.md, "Footing settlement")
         type: number
         exclusiveMinimum: 0
         default: 0.1
@@ -177,7 +177,7 @@ properties:
         type: number
         exclusiveMinimum: 0
       approach:
-        description: '"until_force" - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, with no wait for rest, and that state is measured (after_first_reach); "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the brief''s load a bearing failure; "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
+        description: '"until_force" - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, with no wait for rest, and that state is measured (after_first_reach); "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the study''s load a bearing failure; "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
         type: string
         enum: [until_force, push, load]
         default: push
