@@ -1,6 +1,6 @@
 # Case 2 speed levers: config/footing_fast.yaml with the load ramped in 0.25 s instead of 0.5 s, same seeds and so the
 # same pre-load packings (the deposition is deterministic): the paired quasi-static test of the
-# load-controlled approach at the study's size (yade/PROTOCOL.md, "Case 2 speed levers at the study's size").
+# load-controlled approach at the study's size (docs/measurements/speed-levers.md).
 
 study: footing_fast_ramp025   # footing_fast, ramp twice as fast
 

@@ -3,7 +3,7 @@
 #   fast:        deposition at E/33 (stiffness_factor 0.03), early friction switch, free footing under a
 #                load ramped to 2a·p in 0.25 s (bench/run_bench.py FAST)
 #   fast_ramp05: the same with the ramp twice as slow (0.5 s): the quasi-static test of the approach
-# Compared with bench/case2_faithfulness.py (yade/PROTOCOL.md, "Soft deposition").
+# Compared with bench/case2_faithfulness.py (docs/measurements/soft-deposition.md).
 study: case2_levers
 yade:
   executable: yade

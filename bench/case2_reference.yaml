@@ -1,6 +1,6 @@
 # Reference ensemble of the Case 2 speed levers: the plain pour (makeCloud at 2x the settled height, 0.5*PWaveTimeStep,
 # check every 1000 steps) followed by the default quasi-static push (5 cm/s; halving it moved the
-# mean settlement +0.2 SE, yade/PROTOCOL.md). The study's column height (N/L = 5000 per m) in a box
+# mean settlement +0.2 SE, docs/measurements/footing-settlement.md). The study's column height (N/L = 5000 per m) in a box
 # of 10 footing widths: N = 2250, L = 0.45 m. Reused by every faithfulness comparison of those levers.
 study: case2_reference
 

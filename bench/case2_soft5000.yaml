@@ -1,6 +1,6 @@
 # Case 2 speed levers: config/footing_fast.yaml (16 packings, N = 5000, L = 1 m, load-controlled footing, early
 # friction switch) plus the soft deposition (deposition.stiffness_factor 0.03), 12 seeds: the one-lever
-# comparison at the study's size, run 2026-12-15 (yade/PROTOCOL.md, "Case 2 speed levers at the study's size").
+# comparison at the study's size, run 2026-12-15 (docs/measurements/speed-levers.md).
 #   .venv/bin/snakemake --profile profiles/workstation --directory <dir> --configfile bench/case2_soft5000.yaml
 
 study: footing_soft       # the soft-deposition lever at the study's size

@@ -1,6 +1,6 @@
 # Case 2 speed levers: bench/case2_soft5000.yaml with the load ramped in 0.25 s instead of 0.5 s, same seeds: the same
 # pre-load packings (the deposition is deterministic), so the two give the paired quasi-static test of the
-# approach at the study's size (yade/PROTOCOL.md, "Case 2 speed levers at the study's size").
+# approach at the study's size (docs/measurements/speed-levers.md).
 
 study: footing_soft_ramp025   # footing_soft with the load ramp twice as fast (paired quasi-static test)
 

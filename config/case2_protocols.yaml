@@ -3,7 +3,7 @@
 # of 2a·p (approach until_force, the study's protocol) at push speeds 1 to 40 cm/s, beside the
 # fix-then-rest variant and the footing held at 2a·p until rest. Rule protocol_study compares them
 # against the speed → results/case2_protocols/tables/protocols.csv, protocol_steps.csv and
-# figures/protocols.png (report: Case 2 protocols); yade/PROTOCOL.md, "Push speed", records the run.
+# figures/protocols.png (report: Case 2 protocols); docs/measurements/push-speed.md records the run.
 # Cost here: 12 depositions (the frictionless deposition to rest dominates) and 8 × 12 footing
 # stages (the held footing and 1 cm/s are the slow ones), hours on a workstation.
 #   ./run.sh --configfile config/case2_protocols.yaml     → results/case2_protocols/report.html

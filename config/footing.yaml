@@ -1,7 +1,7 @@
 # Case 2 alone at the study's geometry and N: an ensemble of 16 footing packings, beside
 # the default config (which can afford only one). Same scene as config/config.yaml's case2.
 #   ./run.sh --configfile config/footing.yaml     → results/footing/report.html
-# Cost here: ~9-27 min of one core per packing (yade/PROTOCOL.md), so ~1.5-3.5 h on 2 cores.
+# Cost here: ~9-27 min of one core per packing (docs/measurements/), so ~1.5-3.5 h on 2 cores.
 
 study: footing            # everything this config makes goes under results/footing/
 

@@ -1,11 +1,10 @@
 # Case 2 alone at the study's geometry and N, 16 packings, with the two Case 2 speed levers that
-# the footing-protocol study found faithful within about 1 SE at N = 900 (yade/PROTOCOL.md,
-# "Footing settlement"): a load-controlled footing and the early friction switch.
+# the footing-protocol study found faithful within about 1 SE at N = 900
+# (docs/measurements/footing-settlement.md): a load-controlled footing and the early friction switch.
 # config/footing.yaml is the same ensemble with the default protocol. Run 2026-12-15 (16 of 16 ok,
-# 98 000 steps and ~490 CPU-s per packing on a loaded machine): yade/PROTOCOL.md, "Case 2 at the
-# study's geometry, 16 packings".
+# 98 000 steps and ~490 CPU-s per packing on a loaded machine): docs/measurements/footing-fast.md.
 # At this size the load ramp is not quasi-static: 0.25 s settled 21 ± 10 mm less than 0.5 s on the same
-# packings (paired, 5 seeds; yade/PROTOCOL.md, "Case 2 speed levers at the study's size").
+# packings (paired, 5 seeds; docs/measurements/speed-levers.md).
 #   ./run.sh --configfile config/footing_fast.yaml     → results/footing_fast/report.html
 
 study: footing_fast       # everything this config makes goes under results/footing_fast/

@@ -311,7 +311,7 @@ def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_lo
     """Through the pipeline's own cells and profile code: the fitted H lies within 2 D of the free
     surface measured here (mean column top), and the porosity from γ within 0.06 of the disks' own
     area fraction (the fit sees the stress, which walls and the surface layer bias: in a 50-D-wide
-    Case 1 box the two differed by 0.04, yade/PROTOCOL.md "What sets K₀"; 2 D and 0.06 are the
+    Case 1 box the two differed by 0.04, docs/measurements/k0.md; 2 D and 0.06 are the
     stated tolerances)."""
     from granular.extraction import extract_run
     from granular.runfile import read_run

@@ -21,8 +21,8 @@ A disk that only balances on top of one disk (nothing on one side) rolls off it.
 gap below `GAP_TOL` · r; "exactly on top" or "on one side" is decided with |n_x| against `NORMAL_TOL`,
 so ties (equal disks touching exactly, disks at the same x, a disk exactly at a wall) are decided
 the same way every time. The result touches but does not overlap (beyond round-off), and every disk
-is geometrically supported, so YADE only has to build the contact forces (yade/PROTOCOL.md measures
-the gain). Pure numpy, deterministic for a given rng: runs under Debian's Python inside yade."""
+is geometrically supported, so YADE only has to build the contact forces (docs/measurements/start-packing.md
+measures the gain). Pure numpy, deterministic for a given rng: runs under Debian's Python inside yade."""
 
 import math
 

@@ -8,7 +8,7 @@ Three approaches (`loading.approach`):
   under it; the force that remains is what the run records.
 - "push": a fixed (kinematic) box whose velocity is set after every step: `max_speed` below
   `approach_fraction` · target, then a stiffness-scaled servo with hysteresis (`Pusher`), held at
-  2a·p until the packing is at rest (at the study's load a bearing failure, PROTOCOL.md).
+  2a·p until the packing is at rest (at the study's load a bearing failure, docs/measurements/footing-fast.md).
 - "load": a free rigid body (only vertical translation) under a downward force ramped linearly from
   0 to the target in `ramp_time`, then held (`Loader`). At rest the grains carry exactly the applied
   force, so no servo is needed; the packing, not a set speed, decides how fast the footing sinks.

@@ -57,7 +57,7 @@ properties:
     default: {}
     properties:
       safety_factor:
-        description: fraction of sqrt(m_min/k_max); 0.7 converged, 0.8 never reached rest (unbalanced force noise ≈ 0.13), 1.0 blew up (PROTOCOL.md); default 0.6
+        description: fraction of sqrt(m_min/k_max); 0.7 converged, 0.8 never reached rest (unbalanced force noise ≈ 0.13), 1.0 blew up (docs/measurements/time-step.md); default 0.6
         type: number
         exclusiveMinimum: 0
         maximum: 2
@@ -120,7 +120,7 @@ properties:
         maximum: 0.91
         default: 0.78
       settle_damping:
-        description: local damping once the column has landed (kinetic energy below settle_ke_fraction × its peak); equal to damping = no switch (PROTOCOL.md)
+        description: local damping once the column has landed (kinetic energy below settle_ke_fraction × its peak); equal to damping = no switch (docs/measurements/deposition.md; 0.01 is not faithful in Case 2, docs/measurements/fast-deposition.md)
         type: number
         minimum: 0
         exclusiveMaximum: 1
@@ -132,11 +132,11 @@ properties:
         maximum: 1
         default: 0.01
       damp_gravity:
-        description: whether the local damping also damps gravity (YADE dampGravity); false lets grains fall freely (about half the steps) but the unbalanced-force ratio was seen to stall at 0.014-0.024 (PROTOCOL.md)
+        description: whether the local damping also damps gravity (YADE dampGravity); false lets grains fall freely (about half the steps) but the unbalanced-force ratio was seen to stall at 0.014-0.024 (docs/measurements/deposition.md)
         type: boolean
         default: true
       stiffness_factor:
-        description: a Case 2 speed lever - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (yade/PROTOCOL.md, "Soft deposition"). Not faithful at the study's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
+        description: a Case 2 speed lever - the deposition runs with Young's modulus f·E (dt larger by 1/√f), then the stage "stiffen" brings every material and contact back to E in levels of at most ×2 and to rest; 1 = off (docs/measurements/soft-deposition.md, speed-levers.md). Not faithful at the study's size - at N = 5000, L = 1 m, f = 0.03 locked horizontal stress into the packing (pre-load K0 1.06 against 0.83, +5.5 SE; porosity -3.4 SE over 12 and 16 packings), so keep it off for production runs
         type: number
         exclusiveMinimum: 0
         maximum: 1
@@ -168,21 +168,21 @@ properties:
         exclusiveMinimum: 0
         default: 44400.0
       footing_thickness:
-        description: footing height (m) of the rigid box. It must stand above the surface after the settlement, so that no grain lands on its top (a footing loaded from above carries none); 0.01 was buried in every run at the study's load (settlement 4-8 D), and a smooth 0.01 footing never came to rest (a grain spinning freely on its top). 0.1 against 0.01 moved the settlement by -0.4 SE (PROTOCOL.md, "Footing settlement")
+        description: footing height (m) of the rigid box. It must stand above the surface after the settlement, so that no grain lands on its top (a footing loaded from above carries none); 0.01 was buried in every run at the study's load (settlement 4-8 D), and a smooth 0.01 footing never came to rest (a grain spinning freely on its top). 0.1 against 0.01 moved the settlement by -0.4 SE (docs/measurements/footing-settlement.md)
         type: number
         exclusiveMinimum: 0
         default: 0.1
       switch_ke_ratio:
-        description: 'absent (default) - the frictionless deposition runs to rest, as the study does. Set - it ends as soon as the column has landed (kinetic energy below deposition.settle_ke_fraction × its peak) and KE/(W·D) is below this ratio; friction φ₁ is then switched on and a stage "settle" brings the packing to rest before the pre-load record and the footing (a speed lever, PROTOCOL.md)'
+        description: 'absent (default) - the frictionless deposition runs to rest, as the study does. Set - it ends as soon as the column has landed (kinetic energy below deposition.settle_ke_fraction × its peak) and KE/(W·D) is below this ratio; friction φ₁ is then switched on and a stage "settle" brings the packing to rest before the pre-load record and the footing (a speed lever, yade/PROTOCOL.md; it freezes the packing in mid-rearrangement, docs/measurements/fast-deposition.md)'
         type: number
         exclusiveMinimum: 0
       approach:
-        description: '"until_force" - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, with no wait for rest, and that state is measured (after_first_reach); "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the study''s load a bearing failure; "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (PROTOCOL.md, "Footing approach")'
+        description: '"until_force" - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, with no wait for rest, and that state is measured (after_first_reach); "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the study''s load a bearing failure; "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (yade/PROTOCOL.md, "Stages")'
         type: string
         enum: [until_force, push, load]
         default: push
       push_speed:
-        description: approach "until_force" only - the footing's constant downward speed (m/s) until its force first reaches 2a·p (PROTOCOL.md, "Push speed")
+        description: approach "until_force" only - the footing's constant downward speed (m/s) until its force first reaches 2a·p (docs/measurements/push-speed.md)
         type: number
         exclusiveMinimum: 0
         default: 0.05
@@ -213,7 +213,7 @@ properties:
         maximum: 1
         default: 0.7
       servo_gain:
-        description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed. On the same N = 5000 packing 0.5 ended the footing stage in 70 000 steps where 0.1 took 121 800, at the same final depth (Σk_n of the contacts overstates the stiffness of the yielding packing, so 0.1 crept at ~1 mm/s); 1.0 overshot the target by 21 % (PROTOCOL.md, "Footing servo gain")
+        description: footing displacement per step = servo_gain · (target − force) / (sum of footing contact k_n), capped by max_speed. On the same N = 5000 packing 0.5 ended the footing stage in 70 000 steps where 0.1 took 121 800, at the same final depth (Σk_n of the contacts overstates the stiffness of the yielding packing, so 0.1 crept at ~1 mm/s); 1.0 overshot the target by 21 % (docs/measurements/servo-gain.md)
         type: number
         exclusiveMinimum: 0
         maximum: 1

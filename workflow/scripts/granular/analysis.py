@@ -21,7 +21,7 @@ Conventions and choices (the report's captions point here):
   "pass" when p ≥ α. It tests whether the ensemble's mean stress equals the continuum's expected mean
   given each packing's parameters; it assumes the d_i independent, which holds between packings (one
   cell per packing and point) but not inside the packing sample (neighbouring grains of one packing are
-  correlated, yade/PROTOCOL.md) nor fully for a pooled point + mirror pair (two cells of one packing).
+  correlated, correlation.py measures it) nor fully for a pooled point + mirror pair (two cells of one packing).
 * Load level (Case 2; analysis key `load_level`, default "surface"): the strip load sits at each
   packing's free surface H ("surface", what the study does) or at its footing's base ("base").
   Both are evaluated side by side for every point ("levels"); the selected one gives "expected",

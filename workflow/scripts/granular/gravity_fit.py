@@ -23,8 +23,7 @@ def band_profile(h, stress, area, keep, bin_height, top):
 def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity):
     """Regress σ_zz = γ (H − h) over the given bands of a packing under its own weight (Case 2: the
     packing before the load, docs/science.md, Protocol, step 4). Returns H, γ, porosity n = 1 − γ/(ρ_s g), their
-    standard errors, r², and K₀ by three definitions over the same bands (yade/PROTOCOL.md, "What
-    sets K₀"): `K0` = Σ σ_xx / Σ σ_zz (the ratio of band sums, which weights the deep, highly
+    standard errors, r², and K₀ by three definitions over the same bands (docs/measurements/k0.md): `K0` = Σ σ_xx / Σ σ_zz (the ratio of band sums, which weights the deep, highly
     stressed bands most; the one the continuum uses), `K0_band_mean` = the mean of the band ratios
     σ_xx/σ_zz (every band alike), `K0_slope` = the slope of σ_xx regressed on σ_zz (with intercept:
     the ratio of increments, blind to a constant offset such as a wall-arching deficit)."""
