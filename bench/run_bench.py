@@ -1,4 +1,4 @@
-"""Issue-5 benchmark suite: product deposition protocol vs the plain protocol, measured side by side.
+"""Benchmark suite: product deposition protocol vs the plain protocol, measured side by side.
 
     .venv/bin/python bench/run_bench.py [--quick] [--workdir DIR] [--seeds K] [--skip-plain-5000]
 
@@ -34,7 +34,7 @@ GRAINS = {
     "progress_interval_s": 60.0,
 }
 CASE1 = {"deposition": {"friction_deg": 30.0}}
-# The plain protocol of issue 5, as scene config values of the same builder
+# The plain protocol (the benchmark's baseline), as scene config values of the same builder
 PLAIN = {
     "deposition": {
         "start": "makecloud",
@@ -443,7 +443,7 @@ def stage_steps(meta):
 
 
 def item_case2_cost(work, n, width, seed=1):
-    """(9) one Case 2 packing per protocol at the brief's geometry, side by side: today's default
+    """(9) one Case 2 packing per protocol at the study's geometry, side by side: today's default
     against the previous default (target >= 5×) and the plain protocol (target >= 15×)."""
     runs = {}
     protocols = {"plain": PLAIN, "default": default_case2(), "previous_default": PREVIOUS_DEFAULT}

@@ -1,5 +1,5 @@
-# Default workstation ensemble: both cases of SCIENCE.md at the brief's geometry and N, and a
-# Case 1 packing sample 3 m wide (the brief's is 10 m: config/paper.yaml).
+# Default workstation ensemble: both cases of docs/science.md at the study's geometry and N, and a
+# Case 1 packing sample 3 m wide (the study's is 10 m: config/paper.yaml).
 # Every scene has three parts:
 #   seeds:       which packings to make (first, count)
 #   simulation:  the physics YADE builds and runs (schema: workflow/schemas/simulation.schema.yaml);
@@ -49,7 +49,7 @@ scenes:
         footing_width: 0.045  # 2a [m]
         surface_load: 44400.0 # p [Pa]
         approach: until_force # the study's: pushed at a set speed, stopped at the first reach of 2a·p
-        push_speed: 0.1       # m/s: no plateau; the gentlest speed whose median settlement at the stop is < 0.2 D (PROTOCOL.md, "Push speed", M = 6)
+        push_speed: 0.1       # m/s: no plateau; the gentlest speed whose median settlement at the stop is < 0.2 D (docs/measurements/push-speed.md, M = 6)
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
@@ -61,7 +61,7 @@ scenes:
     simulation:
       <<: *grains
       n_particles: 15000      # 3 x the N of case1 in a 3 x wider box: the same depth (H = 0.485 m measured)
-      box_width: 3.0          # L [m]: a band of ~280 grains at h_O (the brief's packing sample is 10 m)
+      box_width: 3.0          # L [m]: a band of ~280 grains at h_O (the study's packing sample is 10 m)
       deposition:
         friction_deg: 30.0
     measurement:

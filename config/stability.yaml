@@ -1,9 +1,9 @@
-# Stability matrix (issue 6): the scene at small N on the cases nobody tuned it for. Every case is a
+# Stability matrix: the scene at small N on the cases nobody tuned it for. Every case is a
 # physically valid input and must finish and pass its physics checks (force balance, kinetic energy
 # at rest, overlap below the guard, dt following the stiffness), except the cases built to fail,
 # which say so with `expect:` (guard, not converged) and must stop with that specific cause,
-# recorded as a failed run. The table's `expected` and `as_expected` columns compare (issue 17: a
-# guard on equal disks is a defect, not a verdict). Run it with
+# recorded as a failed run. The table's `expected` and `as_expected` columns compare (a guard on a
+# valid input, such as equal disks, is a defect, not a verdict). Run it with
 #     .venv/bin/snakemake --cores 1 --configfile config/stability.yaml stability
 # → results/stability/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
 # rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case
@@ -41,7 +41,7 @@ measurement_defaults: &measure
   profile: *bands
 
 # Case 2 as smoke's case2 (300 disks, 20 D wide, φ₀ = 0 then φ₁ = 30°, 2a = 4.5 D); p = 5 kPa is the
-# brief's 44.4 kPa scaled to a packing ~14 grains deep. 2× and 5× p go towards bearing failure.
+# study's 44.4 kPa scaled to a packing ~14 grains deep. 2× and 5× p go towards bearing failure.
 footing_defaults: &footing
   <<: *grains
   box_width: 0.2

@@ -13,7 +13,7 @@ CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
 ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
 
 
-# The seeds each scene must get, written out for the two configs users run (the brief's M = 1812
+# The seeds each scene must get, written out for the two configs users run (the study's M = 1812
 # and 5324 and the one packing sample; the workstation default); every config is also checked
 # against its own YAML's seed counts.
 SEEDS = {
@@ -191,7 +191,7 @@ WRONG_BUT_VALID = [
         lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
         "analysis.application.point",
     ),
-    # issue 27: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
+    # a control volume whose square does not fit: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
     (
         "control volume wider than the box",
         lambda c: _set(c, ("scenes", "case1", "measurement", "control_volume"), 1.0),

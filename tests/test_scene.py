@@ -107,7 +107,7 @@ def test_vertical_stress_gradient_is_bulk_unit_weight(case1):
     slope = np.polyfit(centres, sigma, 1)[0]
     assert len(centres) >= 15
     # one packing's gradient scatters between seeds: slope / (solid ρ g) over seeds 1-5 was
-    # 0.95-1.05 (SD 0.04) with the drop-and-roll start of issue 17, 0.93-1.02 before it
+    # 0.95-1.05 (SD 0.04) with the drop-and-roll start fixed for equal disks, 0.93-1.02 before
     assert -slope == pytest.approx(solid * RHO * G, rel=0.10)
 
 
@@ -311,7 +311,7 @@ def test_fit_agrees_with_the_packing_geometry(which, case1, case2_load, case2_lo
     """Through the pipeline's own cells and profile code: the fitted H lies within 2 D of the free
     surface measured here (mean column top), and the porosity from γ within 0.06 of the disks' own
     area fraction (the fit sees the stress, which walls and the surface layer bias: in a 50-D-wide
-    Case 1 box the two differed by 0.04, yade/PROTOCOL.md "What sets K₀"; 2 D and 0.06 are the
+    Case 1 box the two differed by 0.04, docs/measurements/k0.md; 2 D and 0.06 are the
     stated tolerances)."""
     from granular.io.runfile import read_run
     from granular.physics.extraction import extract_run

@@ -9,7 +9,7 @@ import subprocess
 from pathlib import Path
 
 __version__ = "0.9.0"
-ROOT = Path(__file__).resolve().parents[2]  # src/src/granular/version.py -> the checkout
+ROOT = Path(__file__).resolve().parents[2]  # src/src/src/granular/version.py -> the checkout
 
 
 def source_commit(root=ROOT):

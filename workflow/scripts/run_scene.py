@@ -95,9 +95,9 @@ def run_yade(command, log_file, env, poll_s=0.2):
         signal.signal(signal.SIGTERM, previous)
 
 
-# Temporaries of the writer before issue 27 (tempfile.mkstemp(prefix=".tmp-", suffix=".npz")): not
-# named after their target, they match runs/*.npz. No writer makes them any more, so any one of them
-# is debris of a killed write.
+# Temporaries of the writer before the kill-safe writers of atomic_path
+# (tempfile.mkstemp(prefix=".tmp-", suffix=".npz")): not named after their target, they match
+# runs/*.npz. No writer makes them any more, so any one of them is debris of a killed write.
 LEGACY_TEMPORARIES = ".tmp-*.npz"
 
 
@@ -128,7 +128,7 @@ def record_failed_run(out, meta):
 
 
 def main(sm):
-    logger = start(sm)  # also removes the stale temporaries of this job's outputs (smk.start)
+    logger = start(sm)  # also removes the stale temporaries of this job's outputs (granular.io.snakemake_job.start)
     deposit_job = sm.rule == "deposit"
     out, log = (sm.output.state if deposit_job else sm.output.run), sm.log[0]
     seed = int(sm.wildcards.seed)

@@ -1,4 +1,4 @@
-"""The study's independence hypotheses, tested (issue 16), and the buried frame as it really is.
+"""The study's independence hypotheses, tested, and the buried frame as it really is.
 
 The study treats the extensive stresses of different cells as independent, and the normal and shear
 components at a point as independent (hypothesis iii). Its buried-frame application (application.py)
