@@ -5,6 +5,7 @@ import numpy as np
 
 from granular.analysis.footing import footing_state_columns
 from granular.analysis.scene import ok_runs, tensors
+from granular.io.outputs import with_interval
 from granular.physics import continuum
 from granular.stats import sample_stats
 
@@ -66,9 +67,7 @@ def bp_points(scene_results):
                     "point": name,
                     "P": bp["P"],
                     "P_se": bp["P_se"],
-                    "b": bp["b"],
-                    "b_lo": bp["b_ci"][0],
-                    "b_hi": bp["b_ci"][1],
+                    **with_interval("b", bp["b"], bp["b_ci"]),
                     "b_xz": bp["b_xz"],
                 }
             )
@@ -188,9 +187,7 @@ def rotation_rows(scene_results):
                         "scene": scene,
                         "point": name,
                         "predicted_deg": r["predicted_deg"],
-                        "measured_deg": r["measured_deg"],
-                        "measured_lo_deg": r["measured_ci_deg"][0],
-                        "measured_hi_deg": r["measured_ci_deg"][1],
+                        **with_interval("measured", r["measured_deg"], r["measured_ci_deg"], "_deg"),
                         "predicted_in_ci": r["predicted_in_ci"],
                         "s_expected": p["continuum"]["s"]["expected"],
                     }

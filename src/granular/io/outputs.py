@@ -62,3 +62,10 @@ def write_frame(frame, path):
     """A pandas DataFrame as CSV (no index), atomically."""
     with atomic_path(path) as tmp:
         frame.to_csv(tmp, index=False)
+
+
+def with_interval(column, value, interval, unit=""):
+    """A table's value and its interval as three columns, in order: <column><unit>,
+    <column>_lo<unit>, <column>_hi<unit> (unit: a suffix such as "_D" that every column keeps)."""
+    lo, hi = interval
+    return {f"{column}{unit}": value, f"{column}_lo{unit}": lo, f"{column}_hi{unit}": hi}

@@ -6,6 +6,7 @@ Estimators: correlation.py."""
 import numpy as np
 
 from granular import analysis
+from granular.io.outputs import with_interval
 from granular.stats import normal_shear
 
 NAN = float("nan")
@@ -43,31 +44,25 @@ def correlation_rows(corr_by_scene):
                         "resampling": corr["resampling"],
                         "n_units": corr["n_units"],
                         "rho_first_bin": e["rho_r"][0] if e["rho_r"] else NAN,
-                        "rho_lag1": e["rho_lag"][0],
-                        "rho_lag1_lo": e["rho_lag_ci"][0][0],
-                        "rho_lag1_hi": e["rho_lag_ci"][1][0],
-                        "length_D": e["length_D"],
-                        "length_lo_D": e["length_ci_D"][0],
-                        "length_hi_D": e["length_ci_D"][1],
+                        **with_interval("rho_lag1", e["rho_lag"][0], [ci[0] for ci in e["rho_lag_ci"]]),
+                        **with_interval("length", e["length_D"], e["length_ci_D"], "_D"),
                         "length_se_D": e["length_se_D"],
-                        "amplitude": e["amplitude"],
-                        "amplitude_lo": e["amplitude_ci"][0],
-                        "amplitude_hi": e["amplitude_ci"][1],
-                        "zero_crossing_D": e["zero_crossing_D"],
-                        "zero_crossing_lo_D": e["zero_crossing_ci_D"][0],
-                        "zero_crossing_hi_D": e["zero_crossing_ci_D"][1],
-                        "integral_scale_D": e["integral_scale_D"],
-                        "integral_scale_lo_D": e["integral_scale_ci_D"][0],
-                        "integral_scale_hi_D": e["integral_scale_ci_D"][1],
+                        **with_interval("amplitude", e["amplitude"], e["amplitude_ci"]),
+                        **with_interval("zero_crossing", e["zero_crossing_D"], e["zero_crossing_ci_D"], "_D"),
+                        **with_interval("integral_scale", e["integral_scale_D"], e["integral_scale_ci_D"], "_D"),
                         "white_noise_pvalue": e["white_noise_pvalue"],
                         "correlated": e["correlated"],
                         "design_effect_band_mean": e["design_effect"],
-                        f"inflation_{FRAME_N}": _at(e["inflation"], n_vals, FRAME_N),
-                        f"inflation_{FRAME_N}_lo": _at(e["inflation_ci"][0], n_vals, FRAME_N),
-                        f"inflation_{FRAME_N}_hi": _at(e["inflation_ci"][1], n_vals, FRAME_N),
-                        f"n_eff_{FRAME_N}": _at(e["n_eff"], n_vals, FRAME_N),
-                        f"n_eff_{FRAME_N}_lo": _at(e["n_eff_ci"][0], n_vals, FRAME_N),
-                        f"n_eff_{FRAME_N}_hi": _at(e["n_eff_ci"][1], n_vals, FRAME_N),
+                        **with_interval(
+                            f"inflation_{FRAME_N}",
+                            _at(e["inflation"], n_vals, FRAME_N),
+                            [_at(bound, n_vals, FRAME_N) for bound in e["inflation_ci"]],
+                        ),
+                        **with_interval(
+                            f"n_eff_{FRAME_N}",
+                            _at(e["n_eff"], n_vals, FRAME_N),
+                            [_at(bound, n_vals, FRAME_N) for bound in e["n_eff_ci"]],
+                        ),
                     }
                 )
     return rows
@@ -117,17 +112,11 @@ def normal_shear_rows(scene, ds, scene_result, level, n_resamples, seed):
                     "pooled": point.get("pooled", False),
                     "pair": pair,
                     "n": e["n"],
-                    "pearson": e["pearson"],
-                    "pearson_lo": e["pearson_ci"][0],
-                    "pearson_hi": e["pearson_ci"][1],
+                    **with_interval("pearson", e["pearson"], e["pearson_ci"]),
                     "pearson_pvalue": e["pearson_pvalue"],
-                    "spearman": e["spearman"],
-                    "spearman_lo": e["spearman_ci"][0],
-                    "spearman_hi": e["spearman_ci"][1],
+                    **with_interval("spearman", e["spearman"], e["spearman_ci"]),
                     "spearman_pvalue": e["spearman_pvalue"],
-                    "pearson_abs_shear": e["pearson_abs"],
-                    "pearson_abs_shear_lo": e["pearson_abs_ci"][0],
-                    "pearson_abs_shear_hi": e["pearson_abs_ci"][1],
+                    **with_interval("pearson_abs_shear", e["pearson_abs"], e["pearson_abs_ci"]),
                     "pearson_abs_shear_pvalue": e["pearson_abs_pvalue"],
                     "independent": e["independent"],
                 }
