@@ -11,17 +11,15 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 
-# Tiers. `./test.sh -m quick` (under three minutes: unit, oracle and schema tests) runs the tests that
-# run no Snakemake workflow and use no fixture that runs YADE or Snakemake: a test is "quick" unless
-# its own code names a workflow runner (WORKFLOW_RUNNERS), a fixture it uses names any runner
-# (RUNNERS: module- and session-scoped scenes, clusters and studies), or it is marked `slow` (for one
-# that runs them through a helper this check cannot see). A test that runs a tiny YADE scene itself (an
-# oracle: seconds) stays quick. `./test.sh` runs every tier, on two workers (pytest-xdist): the tests
+# Tiers. `./test.sh -m quick` (a few minutes: unit, oracle and schema tests) runs the tests that run
+# no YADE scene and no Snakemake workflow: a test is "quick" unless its own code or a fixture it uses
+# names a runner (RUNNERS), or it is marked `slow` (for one that runs them through a helper this check
+# cannot see). A hand-made YADE configuration measured in one step (an oracle: seconds) stays quick.
+# `./test.sh` runs every tier, on two workers (pytest-xdist): the tests
 # that share a workflow run (a session fixture) stay on one worker (xdist_group "workflow"), so that
 # run is made once, and the SLURM tests with them (one cluster).
 WORKFLOW_FIXTURES = {"smoke_run", "studies"}
-WORKFLOW_RUNNERS = {"snakemake", "run_sh", "snakemake_exe"}
-RUNNERS = WORKFLOW_RUNNERS | {"run_scene", "run_yade_script", "YADE", "SCENE", "subprocess"}
+RUNNERS = {"snakemake", "run_sh", "snakemake_exe", "run_scene", "run_yade_script", "YADE", "SCENE", "subprocess"}
 
 
 def _names(code):
@@ -34,7 +32,7 @@ def _names(code):
 
 def _runs_something(item):
     function = getattr(item, "function", None)
-    if function is not None and WORKFLOW_RUNNERS & _names(function.__code__):
+    if function is not None and RUNNERS & _names(function.__code__):
         return True
     info = getattr(item, "_fixtureinfo", None)
     for name in getattr(item, "fixturenames", ()):

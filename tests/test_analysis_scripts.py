@@ -188,6 +188,7 @@ def _run(script, sm):
         sys.stderr = stderr
 
 
+@pytest.mark.slow  # every analysis script on four synthetic ensembles: a minute
 def test_scripts_end_to_end(ensembles, tmp_path):
     cfg = analysis_config()
     cfg["application"]["scene"] = "case1"

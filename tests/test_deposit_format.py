@@ -6,8 +6,11 @@ import json
 import subprocess
 
 import numpy as np
+import pytest
 
 from scene_util import REPO, SCENE, YADE, load
+
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
 
 CASE2 = {
     "n_particles": 300,

@@ -4,7 +4,11 @@ tests/yade_stress_vs_bodystress.py). bodyStressTensors is YADE's C++ implementat
 code with measure.py; multiplied back by the sphere volume 4/3 π r³ it divides by, transposed (its
 first index is the force) and with the sign flipped (compression negative), it is the run file's Σ."""
 
+import pytest
+
 from scene_util import REPO, have_yade, run_yade_script
+
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
 
 SCRIPT = REPO / "tests" / "yade_stress_vs_bodystress.py"
 # 300 disks, 20 D wide, frictional (so contacts carry shear forces): ~2 s of YADE

@@ -8,6 +8,8 @@ import pytest
 
 from scene_util import have_yade, load, run_scene
 
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+
 
 def test_yade_and_unshare_are_installed():
     # ./test.sh installs both (tools/install.sh); without them every test below fails anyway

@@ -14,6 +14,8 @@ import pytest
 
 from scene_util import REPO, YADE, load, run_scene
 
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+
 E, NU, RHO, G, SAFETY = 1.0e10, 0.5, 2600.0, 9.81, 0.6  # schema defaults / scene values
 CASE2 = {
     "n_particles": 400,
