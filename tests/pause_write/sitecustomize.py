@@ -1,4 +1,4 @@
-"""A pause inside a run-file write that a test controls (tests/test_faults.py), for any writer that
+"""A pause inside a run-file write that a test controls (tests/test_kills.py), for any writer that
 saves with numpy.savez into an open file, the scene's old writer as well as its new one.
 
 Every Python started with this folder on PYTHONPATH imports it (YADE's as well as Snakemake's and the
