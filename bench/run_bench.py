@@ -9,114 +9,30 @@ as JSON to <workdir>/bench.json. See bench/README.md."""
 import argparse
 import json
 import math
-import os
-import resource
 import subprocess
-import sys
 import tempfile
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
-
-REPO = Path(__file__).resolve().parents[1]
-PY = sys.executable
-# the bench's own YADE scripts (raw_rate.py) import the scene's modules: yade/ on their path
-YADE = ["env", f"PYTHONPATH={REPO / 'yade'}", "unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
-GRAINS = {
-    "mean_diameter": 0.01,
-    "diameter_spread": 0.05,
-    "young_modulus": 1.0e10,
-    "stiffness_ratio": 0.5,
-    "density": 2600.0,
-    "gravity": 9.81,
-    "progress_interval_s": 60.0,
-}
-CASE1 = {"deposition": {"friction_deg": 30.0}}
-# The plain protocol (the benchmark's baseline), as scene config values of the same builder
-PLAIN = {
-    "deposition": {
-        "start": "makecloud",
-        "cloud_height_factor": 2.0,
-        "damping": 0.2,
-        "damp_gravity": True,
-        "settle_damping": 0.2,
-        "max_time": 20.0,
-    },
-    "time_step": {"mode": "pwave", "pwave_factor": 0.5},
-    "equilibrium": {"check_interval": 1000},
-}
-CASE2 = {
-    "deposition": {"friction_deg": 0.0},
-    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 44400.0},
-}
-# Case 2 protocols side by side: the default of main 4ec6b86 (its 0.01 m footing; every other key
-# as the schema's defaults, which are 4ec6b86's: a footing pushed at 5 cm/s and held at 2a·p until
-# rest after a deposition to rest), and today's default, read from config/config.yaml
-PREVIOUS_DEFAULT = {"loading": {"footing_thickness": 0.01}}
-
-
-def default_case2():
-    """The deposition and loading keys of config/config.yaml's Case 2 scene (figure 9's "default")."""
-    import yaml
-
-    sim = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["scenes"]["case2"]["simulation"]
-    return {"deposition": sim["deposition"], "loading": sim["loading"]}
-
-
-BANDS = {"bin_height": 0.01, "wall_clearance": 0.02, "floor_clearance": 0.02, "surface_clearance": 0.03}
-RESULTS = {}
-BENCH_STUDY = "bench"  # the bench configs' study: their Snakemake runs write here
-BENCH_RESULTS = f"results/{BENCH_STUDY}"  # (under each Snakemake work dir, e.g. <workdir>/smk/)
-
-
-def merge(a, b):
-    out = dict(a)
-    for k, v in b.items():
-        out[k] = merge(a.get(k, {}), v) if isinstance(v, dict) else v
-    return out
-
-
-def scene(n, width, *parts):
-    cfg = dict(GRAINS, n_particles=n, box_width=width)
-    for p in parts:
-        cfg = merge(cfg, p)
-    return cfg
-
-
-def say(name, text, **figures):
-    RESULTS[name] = figures
-    print(f"{name}: {text}", flush=True)
-
-
-def child_cpu():
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
-
-
-def run_yade(cfg, seed, out, script=None, extra=()):
-    """Run the scene (or another yade script); return (meta or stdout, wall s, CPU s of the process)."""
-    out = Path(out)
-    cfg_path = out.with_suffix(".json")
-    cfg_path.write_text(json.dumps(dict(cfg, name=out.stem)))
-    args = [str(script or REPO / "yade" / "scene.py"), str(cfg_path)]
-    args += list(extra) if script else [str(seed), str(out)]
-    c0, w0 = child_cpu(), time.perf_counter()
-    proc = subprocess.run(YADE + args, capture_output=True, text=True)
-    wall, cpu = time.perf_counter() - w0, child_cpu() - c0
-    out.with_suffix(".log").write_text(proc.stdout + proc.stderr)
-    if proc.returncode:
-        raise RuntimeError(f"yade exit {proc.returncode} for {out}: {proc.stderr[-500:]}")
-    if script:
-        return proc.stdout, wall, cpu
-    with np.load(out, allow_pickle=False) as data:
-        meta = json.loads(str(data["meta"]))
-    return meta, wall, cpu
-
-
-def steps_of(meta, stage="deposition"):
-    return sum(s["iterations"] for s in meta["stages"] if s["name"] == stage)
+from bench_util import (
+    BANDS,
+    BENCH_RESULTS,
+    CASE1,
+    GRAINS,
+    PLAIN,
+    PY,
+    REPO,
+    RESULTS,
+    bench_config,
+    run_snakemake,
+    run_yade,
+    say,
+    scene,
+    steps_of,
+    yade_startup_s,
+)
+from case2_cost import item_case2, item_case2_cost
 
 
 def packing_cost(work, n, width, seed, plain_too=True):
@@ -172,69 +88,6 @@ def item_floor(work, n, cost):
             floor=floor,
             ratio=c["steps"] / floor,
         )
-
-
-def bench_config(n, width, seeds, protocols=(("bench_product", {}), ("bench_plain", PLAIN))):
-    meas = {"control_volume": 2.5e-5, "points": {"O": [0.0, 0.10]}, "mirror": False, "profile": BANDS}
-    return {
-        "study": BENCH_STUDY,
-        "yade": {"executable": "yade", "isolate_network": True, "retries": 0},
-        "scenes": {
-            name: {
-                "case": 1,
-                "seeds": {"first": 1, "count": seeds},
-                "simulation": scene(n, width, CASE1, extra),
-                "measurement": meas,
-            }
-            for name, extra in protocols
-        },
-    }
-
-
-def run_snakemake(smk, cfg, scenes):
-    """A real Snakemake run (one core) of the bench config in smk; returns (wall s, datasets)."""
-    import xarray as xr
-    import yaml
-
-    smk.mkdir(exist_ok=True)
-    cfg_path = smk / "bench.yaml"
-    cfg_path.write_text(yaml.safe_dump(cfg))
-    targets = [f"{BENCH_RESULTS}/{s}/ensemble.nc" for s in scenes]
-    cmd = [
-        str(Path(PY).parent / "snakemake"),
-        *targets,
-        "-s",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(smk),
-        "--cores",
-        "1",
-        "--workflow-profile",
-        "none",
-        "--configfile",
-        str(cfg_path),
-    ]
-    w0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=smk)
-    smk_wall = time.perf_counter() - w0
-    (smk / "snakemake.log").write_text(proc.stdout + proc.stderr)
-    if proc.returncode:
-        raise RuntimeError(f"snakemake failed: {proc.stderr[-2000:]}")
-    return smk_wall, {s: xr.open_dataset(smk / f"{BENCH_RESULTS}/{s}/ensemble.nc") for s in scenes}
-
-
-def yade_startup_s(repeats=3):
-    """Wall seconds of a YADE process that runs an empty script (median): YADE's own start-up, part of
-    every run's YADE time but not of the scene's wall_time."""
-    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
-        f.write("import sys\nsys.exit(0)\n")
-    walls = []
-    for _ in range(repeats):
-        w0 = time.perf_counter()
-        subprocess.run(YADE + [f.name], capture_output=True, check=True)
-        walls.append(time.perf_counter() - w0)
-    os.unlink(f.name)
-    return float(np.median(walls))
 
 
 def report_overhead(name, smk, smk_wall, ds):
@@ -344,6 +197,7 @@ import json, resource, sys, time
 from pathlib import Path
 from granular.physics.extraction import control_points
 from granular.io.ensemble_dataset import gather
+
 meas = json.loads(sys.argv[2])
 paths = sorted(Path(sys.argv[1]).glob("*.json"), key=lambda p: int(p.stem))
 t0 = time.perf_counter()
@@ -417,72 +271,6 @@ def item_scaling(work, ns, column_width_per_n, known):
         cpu=cpu,
         exponent=slope,
     )
-
-
-def item_case2(work, n, width):
-    meta, wall, cpu = run_yade(scene(n, width, CASE2), 1, work / f"case2_{n}.npz")
-    say(
-        "8.case2_packing",
-        f"N={n}, L={width} m: {cpu:.1f} CPU-s, {wall:.1f} s wall, deposition "
-        f"{steps_of(meta)} + footing {steps_of(meta, 'footing')} steps",
-        cpu_s=cpu,
-        n=n,
-        steps_dep=steps_of(meta),
-        steps_footing=steps_of(meta, "footing"),
-    )
-    return cpu
-
-
-def stage_steps(meta):
-    """Steps per stage of a Case 2 packing: deposition (with stiffen and settle), footing approach
-    (push or load ramp) and footing hold (FORMAT.md footing.approach_steps, hold_steps)."""
-    foot = meta["footing"]
-    dep = sum(s["iterations"] for s in meta["stages"] if s["name"] != "footing")
-    approach = foot.get("approach_steps", steps_of(meta, "footing"))
-    return {"deposition": dep, "approach": approach, "hold": steps_of(meta, "footing") - approach}
-
-
-def item_case2_cost(work, n, width, seed=1):
-    """(9) one Case 2 packing per protocol at the study's geometry, side by side: today's default
-    against the previous default (target >= 5×) and the plain protocol (target >= 15×)."""
-    runs = {}
-    protocols = {"plain": PLAIN, "default": default_case2(), "previous_default": PREVIOUS_DEFAULT}
-
-    def one(tag):  # the scene's own CPU time (meta timing): the runs share the machine's cores
-        meta, wall, _ = run_yade(scene(n, width, CASE2, protocols[tag]), seed, work / f"case2cost_{tag}.npz")
-        return tag, meta, wall
-
-    # side by side, two at a time (plain, the longest, first): the three see the same load
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        done = list(pool.map(one, protocols))
-    for tag, meta, wall in done:
-        runs[tag] = {
-            "cpu_s": meta["timing"]["total"]["cpu_s"],
-            "wall_s": wall,
-            "steps": stage_steps(meta),
-            "settlement_mm": 1e3 * meta["footing"]["settlement"],
-        }
-    new = runs["default"]
-
-    def describe(r):
-        st = r["steps"]
-        return (
-            f"{r['cpu_s']:.1f} CPU-s (deposition {st['deposition']} + approach {st['approach']} + hold "
-            f"{st['hold']} steps, settlement {r['settlement_mm']:.1f} mm)"
-        )
-
-    for tag, target in (("previous_default", 5), ("plain", 15)):
-        ratio = runs[tag]["cpu_s"] / new["cpu_s"]
-        steps_ratio = sum(runs[tag]["steps"].values()) / sum(new["steps"].values())
-        say(
-            f"9.case2.vs_{tag}",
-            f"N={n} L={width} m seed {seed}: default {describe(new)}; {tag} "
-            f"{describe(runs[tag])}; speed-up {ratio:.2f}× in CPU-s, {steps_ratio:.2f}× in steps (target >= {target})",
-            speedup=ratio,
-            steps_speedup=steps_ratio,
-            default=new,
-            other=runs[tag],
-        )
 
 
 def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio, exponent):
