@@ -27,6 +27,8 @@ from scipy import integrate
 
 from granular.io.ensemble_dataset import EnsembleWriter
 from granular.physics.extraction import control_points
+from granular.scene import ATTRIBUTE as SCENE_ATTRIBUTE
+from granular.scene import Scene
 
 TRUTH = {
     "H": 0.46,
@@ -192,6 +194,8 @@ def write_ensemble(path, scene, n_runs=200, seed=0, failed=(3,), packing_sample=
     rng = np.random.default_rng(seed)
     t = TRUTH
     simulation = {"box_width": t["L"], "density": t["rho"], "gravity": t["g"], "mean_diameter": 0.01}
+    if spec["loading"]:
+        simulation["loading"] = {"footing_width": 2 * t["a"], "surface_load": t["p"], "friction_deg": 30.0}
     attrs = {
         "format": "ensemble-2",
         "scene": scene,
@@ -206,6 +210,7 @@ def write_ensemble(path, scene, n_runs=200, seed=0, failed=(3,), packing_sample=
         "simulation_config": json.dumps(simulation),
         "measurement_config": json.dumps(measurement),
     }
+    attrs[SCENE_ATTRIBUTE] = Scene.from_config(scene, spec["case"], simulation, measurement).to_json()
     if spec["loading"]:
         attrs.update(footing_width=2 * t["a"], surface_load=t["p"])
     writer = EnsembleWriter(str(path), control_points(measurement), attrs)

@@ -10,6 +10,7 @@ from granular.analysis import packing_parameters
 from granular.io import grain_dataset
 from granular.io.outputs import write_frame, write_json
 from granular.io.snakemake_job import start
+from granular.scene import Scene
 from granular.stats import correlation, grain_bands
 from granular.studies import measured_frame
 
@@ -25,7 +26,7 @@ def main(sm):
     ok_seeds = [int(s) for s in ds["run"].values[ds["status"].values == "ok"]]
     per_seed = {s: {k: float(v[i]) for k, v in params.items()} for i, s in enumerate(ok_seeds)}
     D = float(ds.attrs["mean_diameter"])
-    loaded = "footing_width" in ds.attrs
+    loaded = Scene.of_dataset(ds).loaded
     load_level = sm.params.analysis.get("load_level", "surface") if loaded else "surface"
     bands = grain_bands.scene_bands(measurement, D, cfg)
     with xr.open_dataset(sm.input.grains) as g:

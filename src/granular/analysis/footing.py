@@ -1,11 +1,10 @@
 """The footing's state over a Case 2 ensemble: settlement at the stop, actual load and position, and the
 bearing regime they indicate (analysis/scene.py's docstring has the conventions)."""
 
-import json
-
 import numpy as np
 
 from granular.physics import continuum
+from granular.scene import Scene
 from granular.stats import sample_stats
 
 
@@ -40,16 +39,14 @@ def footing_state(ds, ok, a, level=0.95):
     """Case 2: the footing protocol (approach, push speed) and the state the runs ended in: the
     actual load F/2a (kPa) and its ratio to the target, the grains' kinetic energy and unbalanced
     force at the end (approach until_force: at the first reach of 2a·p, not at rest)."""
-    load = json.loads(ds.attrs.get("simulation_config", "{}")).get("loading", {})
-    approach = load.get("approach", "push")
+    footing = Scene.of_dataset(ds).footing
     force = np.asarray(ds["footing_force"].values[ok], float)
-    target = 2 * a * float(ds.attrs["surface_load"])
     return {
-        "approach": approach,
-        "push_speed": load.get("push_speed", 0.05) if approach == "until_force" else None,
-        "after_first_reach": load.get("after_first_reach", "stop") if approach == "until_force" else None,
-        "load_kpa": sample_stats.sample_mean(force / (2 * a) / 1e3, level),
-        "load_over_target": sample_stats.sample_mean(force / target, level),
+        "approach": footing.approach,
+        "push_speed": footing.push_speed,
+        "after_first_reach": footing.after_first_reach,
+        "load_kpa": sample_stats.sample_mean(force / footing.width / 1e3, level),
+        "load_over_target": sample_stats.sample_mean(force / footing.target_force, level),
         "kinetic_energy": sample_stats.sample_mean(np.asarray(ds["kinetic_energy"].values[ok], float), level),
         "unbalanced_force": sample_stats.sample_mean(np.asarray(ds["unbalanced_force"].values[ok], float), level),
     }
@@ -60,12 +57,11 @@ def bearing_regime(ds, ok, settlement):
     (continuum.bearing_capacity) with the packing's mean γ and the contact friction φ₁ (an upper
     bound of the packing's own friction angle only for loose packings: dense ones mobilise more),
     at the surface and at the mean settlement's embedment."""
-    sim = json.loads(ds.attrs.get("simulation_config", "{}"))
-    load = sim.get("loading") or {}
-    if not load:
+    footing = Scene.of_dataset(ds).footing
+    if footing is None:
         return None
     gamma = float(np.nanmean(ds["gamma"].values[ok]))
-    B, p, phi = load["footing_width"], load["surface_load"], load["friction_deg"]
+    B, p, phi = footing.width, footing.surface_load, footing.friction_deg
     q0 = float(continuum.bearing_capacity(gamma, B, phi))
     qs = float(continuum.bearing_capacity(gamma, B, phi, settlement)) if np.isfinite(settlement) else float("nan")
     phi_needed = [float(f) for f in np.arange(20.0, 50.01, 0.5) if continuum.bearing_capacity(gamma, B, f) >= p]

@@ -54,6 +54,7 @@ import numpy as np
 
 from granular.analysis.footing import footing_state, settlement_summary
 from granular.physics import continuum, gravity_fit
+from granular.scene import Scene
 from granular.stats import sample_stats
 
 NORMAL = ("xx", "zz", "11", "33")
@@ -85,9 +86,9 @@ def continuum_parameters(ds):
     mean, sd = {}, {}
     for k, se in (("H", "H_se"), ("gamma", "gamma_se"), ("K0", None)):
         mean[k], sd[k] = sample_stats.mean_and_spread(ds[k].values[ok], ds[se].values[ok] if se else None)
-    a = 0.0
-    if "footing_width" in ds.attrs:
-        a = 0.5 * float(ds.attrs["footing_width"])
+    footing = Scene.of_dataset(ds).footing
+    a = footing.half_width if footing else 0.0
+    if footing:
         mean["p"], sd["p"] = sample_stats.mean_and_spread(footing_pressure(ds, ok, a))
         mean["x0"], sd["x0"] = sample_stats.mean_and_spread(ds["footing_x"].values[ok])
         mean["h_base"], sd["h_base"] = sample_stats.mean_and_spread(ds["footing_bottom_h"].values[ok])
@@ -112,9 +113,9 @@ def packing_parameters(ds):
     order) and the footing half-width a (0 in Case 1)."""
     ok = ok_runs(ds)
     params = {k: np.asarray(ds[k].values[ok], float) for k in ("H", "gamma", "K0")}
-    a = 0.0
-    if "footing_width" in ds.attrs:
-        a = 0.5 * float(ds.attrs["footing_width"])
+    footing = Scene.of_dataset(ds).footing
+    a = footing.half_width if footing else 0.0
+    if footing:
         params["p"] = footing_pressure(ds, ok, a)
         params["x0"] = np.asarray(ds["footing_x"].values[ok], float)
         params["h_base"] = np.asarray(ds["footing_bottom_h"].values[ok], float)
@@ -224,7 +225,7 @@ def scene_analysis(ds, cfg):
     vc = float(ds.attrs["control_volume"])
     mean, sd, a = continuum_parameters(ds)
     params, _ = packing_parameters(ds)
-    loaded = "footing_width" in ds.attrs
+    loaded = Scene.of_dataset(ds).loaded
     selected = cfg.get("load_level", "surface")
     levels = list(continuum.LOAD_LEVELS) if loaded else ["surface"]
     if selected not in levels:

@@ -13,6 +13,8 @@ import netCDF4
 import numpy as np
 
 from granular.io.outputs import atomic_path
+from granular.scene import ATTRIBUTE as SCENE_ATTRIBUTE
+from granular.scene import Scene
 from granular.version import __version__, source_commit
 
 COMPONENTS = ("xx", "xz", "zx", "zz")
@@ -345,7 +347,9 @@ def scene_attrs(fmt, study, scene, case, simulation, measurement):
         "simulation_config": json.dumps(simulation, sort_keys=True),
         "measurement_config": json.dumps(measurement, sort_keys=True),
     }
-    if "loading" in simulation:
-        attrs["footing_width"] = simulation["loading"]["footing_width"]
-        attrs["surface_load"] = simulation["loading"]["surface_load"]
+    model = Scene.from_config(scene, case, simulation, measurement)
+    attrs[SCENE_ATTRIBUTE] = model.to_json()
+    if model.loaded:  # also flat, for a reader of the file without the package (DATASET.md)
+        attrs["footing_width"] = model.footing.width
+        attrs["surface_load"] = model.footing.surface_load
     return attrs

@@ -15,6 +15,7 @@ from scipy import stats
 
 from granular import analysis
 from granular.physics import continuum
+from granular.scene import Scene
 from granular.stats import sample_stats
 
 COMPONENTS = ("zz", "xx", "xz")
@@ -57,7 +58,8 @@ def scene_row(scene, ds, result):
     """The table row of one scene from its dataset and analysis.json."""
     approach, speed, after = protocol(ds)
     ok = analysis.ok_runs(ds)
-    a = 0.5 * float(ds.attrs["footing_width"])
+    footing = Scene.of_dataset(ds).footing
+    a = footing.half_width
     row = {"scene": scene, "approach": approach, "push_speed": speed, "after_first_reach": after}
     row["n_ok"], row["n_runs"] = int(ok.sum()), int(ds.sizes["run"])
     per_run = {
@@ -65,7 +67,7 @@ def scene_row(scene, ds, result):
         "footing_cpu_s": ds["footing_cpu_time"].values[ok],
         "settlement_mm": 1e3 * ds["settlement"].values[ok],
         "load_kpa": 1e-3 * analysis.footing_pressure(ds, ok, a),
-        "load_over_target": ds["footing_force"].values[ok] / (2 * a * float(ds.attrs["surface_load"])),
+        "load_over_target": ds["footing_force"].values[ok] / footing.target_force,
         "kinetic_energy": ds["kinetic_energy"].values[ok],
         "unbalanced_force": ds["unbalanced_force"].values[ok],
         # the deposited packing (the same in every scene of one deposition)

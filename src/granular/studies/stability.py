@@ -15,6 +15,7 @@ a valid input (equal disks, before the drop-and-roll fix) is a failure of the ma
 import math
 
 from granular.io.yade_modules import scene_module
+from granular.scene import Footing
 
 FORCE_BALANCE = 0.01
 FOOTING_LOAD = 0.01
@@ -98,6 +99,7 @@ def scene_rows(scene, cfg, ds, runs, benchmarks, p_ref):
     p_ref: the smallest surface load of the matrix (the load factor's unit)."""
     sim, case = cfg["simulation"], cfg["case"]
     loading = sim.get("loading")
+    footing = Footing.from_loading(loading) if loading else None
     p = loading["surface_load"] if loading else math.nan
     for seed in (int(s) for s in ds["run"].values):
         run_ds, run = ds.sel(run=seed), runs[seed]
@@ -124,7 +126,7 @@ def scene_rows(scene, cfg, ds, runs, benchmarks, p_ref):
             row["dt_sqrtE"] = row["dt"] * math.sqrt(sim["young_modulus"])
             row["ke_ratio"] = float(run_ds["kinetic_energy"]) / (run.meta["total_weight"] * sim["mean_diameter"])
             if loading:
-                target = loading["footing_width"] * loading["surface_load"]
+                target = footing.target_force
                 row["footing_load_error"] = abs(float(run_ds["footing_force"]) - target) / target
             failed = failed_checks(row, case)
             row["checks_passed"] = not failed

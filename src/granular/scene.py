@@ -1,0 +1,110 @@
+"""What a scene is: its case, box and grain constants, control points and, in Case 2, the footing and
+its protocol. Built once from the scene's validated config (Scene.from_config), written into every
+dataset of the scene as one attribute (ATTRIBUTE, JSON) and read back by one accessor
+(Scene.of_dataset): every "is this Case 2, what is its load, what force does the footing aim at"
+question of the analysis goes through it. Standard library only (the bottom layer of the package)."""
+
+import json
+from dataclasses import asdict, dataclass
+
+ATTRIBUTE = "scene_model"  # the datasets' global attribute holding Scene.to_json() ("scene" is its name)
+# the footing keys' defaults where the config may leave them out (workflow/schemas/simulation.schema.yaml)
+DEFAULT_APPROACH = "push"
+DEFAULT_PUSH_SPEED = 0.05  # m/s
+DEFAULT_AFTER_FIRST_REACH = "stop"
+
+
+@dataclass(frozen=True)
+class Footing:
+    """The rigid strip footing of Case 2 and how it is brought to its load."""
+
+    width: float  # 2a, m
+    surface_load: float  # p, Pa
+    friction_deg: float  # φ₁, the contacts' friction once the footing loads the packing
+    approach: str = DEFAULT_APPROACH  # "push" (held at 2a·p until rest) or "until_force" (stopped at the first reach)
+    push_speed: float | None = None  # m/s, until_force only
+    after_first_reach: str | None = None  # "stop" or "rest", until_force only
+
+    @property
+    def half_width(self):
+        """a, m."""
+        return 0.5 * self.width
+
+    @property
+    def target_force(self):
+        """2a·p, the vertical force (N/m) the footing is brought to."""
+        return self.width * self.surface_load
+
+    @classmethod
+    def from_loading(cls, loading):
+        approach = loading.get("approach", DEFAULT_APPROACH)
+        stopped = approach == "until_force"
+        return cls(
+            width=float(loading["footing_width"]),
+            surface_load=float(loading["surface_load"]),
+            friction_deg=float(loading["friction_deg"]),
+            approach=approach,
+            push_speed=float(loading.get("push_speed", DEFAULT_PUSH_SPEED)) if stopped else None,
+            after_first_reach=loading.get("after_first_reach", DEFAULT_AFTER_FIRST_REACH) if stopped else None,
+        )
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One scene of a study (its `scenes.<name>` block, validated)."""
+
+    name: str
+    case: int  # 1: own weight; 2: own weight + rigid strip footing
+    box_width: float  # L, m
+    mean_diameter: float  # D, m
+    density: float  # ρ_s, kg/m³
+    gravity: float  # g, m/s²
+    control_volume: float  # V^c, m²
+    points: dict  # control point name -> (x, h), m
+    mirror: bool = False  # each point off the axis also measured at −x
+    footing: Footing | None = None
+
+    @property
+    def loaded(self):
+        """Whether a footing loads the packing (Case 2)."""
+        return self.footing is not None
+
+    @classmethod
+    def from_config(cls, name, case, simulation, measurement):
+        loading = simulation.get("loading")
+        return cls(
+            name=name,
+            case=int(case),
+            box_width=float(simulation["box_width"]),
+            mean_diameter=float(simulation["mean_diameter"]),
+            density=float(simulation["density"]),
+            gravity=float(simulation["gravity"]),
+            control_volume=float(measurement["control_volume"]),
+            points={p: tuple(float(v) for v in xy) for p, xy in measurement["points"].items()},
+            mirror=bool(measurement.get("mirror", False)),
+            footing=Footing.from_loading(loading) if loading else None,
+        )
+
+    def to_json(self):
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text):
+        fields = json.loads(text)
+        footing = fields.pop("footing")
+        fields["points"] = {p: tuple(xy) for p, xy in fields["points"].items()}
+        return cls(**fields, footing=Footing(**footing) if footing else None)
+
+    @classmethod
+    def of_dataset(cls, ds):
+        """The scene of a dataset (ensemble.nc, grains.nc, or anything with their attributes). A dataset
+        written before the attribute existed gets it from the configs it records."""
+        attrs = ds.attrs
+        if ATTRIBUTE in attrs:
+            return cls.from_json(attrs[ATTRIBUTE])
+        return cls.from_config(
+            str(attrs.get("scene", "")),
+            attrs["case"],
+            json.loads(attrs["simulation_config"]),
+            json.loads(attrs["measurement_config"]),
+        )

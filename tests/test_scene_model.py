@@ -1,0 +1,71 @@
+"""The scene model (granular.scene): built from a scene's config, written into the datasets as one
+attribute and read back from it, with hand-computed footing numbers."""
+
+import json
+
+import pytest
+import xarray as xr
+
+from granular.scene import ATTRIBUTE, Footing, Scene
+from workflow_util import smoke_config
+
+
+def scene_of_config(name, config):
+    s = config["scenes"][name]
+    return Scene.from_config(name, s["case"], s["simulation"], s["measurement"])
+
+
+def test_case1_has_no_footing_and_case2_its_load_and_target_force():
+    config = smoke_config()
+    case1, case2 = scene_of_config("case1", config), scene_of_config("case2", config)
+    assert case1.case == 1 and not case1.loaded and case1.footing is None
+    assert case2.case == 2 and case2.loaded
+    # the smoke config's footing: 2a = 0.045 m, p = 5 kPa: a = 0.0225 m, 2a·p = 225 N/m
+    assert case2.footing.half_width == pytest.approx(0.0225)
+    assert case2.footing.target_force == pytest.approx(0.045 * 5000.0)
+    assert case2.points == {"O": (0.0, 0.06), "A": (0.04, 0.06)} and case2.mirror
+    # the held footing (the schema's default approach) has no push speed of its own
+    assert case2.footing.approach == "push" and case2.footing.push_speed is None
+
+
+def test_the_stopped_footing_gets_the_schemas_defaults():
+    loading = {"footing_width": 0.045, "surface_load": 44400.0, "friction_deg": 30.0, "approach": "until_force"}
+    footing = Footing.from_loading(loading)
+    assert (footing.push_speed, footing.after_first_reach) == (0.05, "stop")
+    assert footing.target_force == pytest.approx(1998.0)  # 0.045 m × 44 400 Pa
+    faster = Footing.from_loading(dict(loading, push_speed=0.1, after_first_reach="rest"))
+    assert (faster.push_speed, faster.after_first_reach) == (0.1, "rest")
+
+
+def test_round_trip_through_the_attribute():
+    scene = scene_of_config("case2", smoke_config())
+    assert Scene.from_json(scene.to_json()) == scene
+    json.loads(scene.to_json())  # plain JSON: a netCDF attribute any reader can parse
+
+
+def test_a_dataset_is_read_through_its_attribute_and_an_older_one_through_its_configs():
+    config = smoke_config()
+    s = config["scenes"]["case2"]
+    old_attrs = {
+        "scene": "case2",
+        "case": 2,
+        "simulation_config": json.dumps(s["simulation"]),
+        "measurement_config": json.dumps(s["measurement"]),
+    }
+    assert Scene.of_dataset(xr.Dataset(attrs=old_attrs)) == scene_of_config("case2", config)
+    # with the attribute, the attribute is what counts (here a footing of another width)
+    other = Footing(width=0.03, surface_load=5000.0, friction_deg=30.0)
+    model = Scene.from_json(scene_of_config("case2", config).to_json())
+    model = Scene(**{**model.__dict__, "footing": other})
+    ds = xr.Dataset(attrs=dict(old_attrs, **{ATTRIBUTE: model.to_json()}))
+    assert Scene.of_dataset(ds).footing.width == 0.03
+
+
+def test_every_dataset_of_a_run_carries_its_scene(smoke_run):
+    workdir, _ = smoke_run
+    config = smoke_config()
+    for name in config["scenes"]:
+        for file in ("ensemble.nc", "grains.nc"):
+            with xr.open_dataset(workdir / "results" / "smoke" / name / file) as ds:
+                assert Scene.of_dataset(ds) == scene_of_config(name, config), (name, file)
+                assert ATTRIBUTE in ds.attrs
