@@ -1,7 +1,7 @@
 # Helpers shared by the rules: config validation, scene and seed lists, file names, and the config
 # keys each rule is given as params. A job reruns when its params change, so each gets only the keys
 # it reads.
-import glob
+import importlib.util
 import json
 import math
 import os
@@ -216,49 +216,20 @@ def study_path(path):
     return f"{results_dir()}/{path}"
 
 
-# Outputs of the layout before studies (everything straight under results/): a scene's folder
-# results/<scene>/ and the study's files. None of these paths exists in the layout of studies,
-# where results/ holds only study folders.
-OLD_LAYOUT_FILES = (
-    "*/runs/*.npz",
-    "*/extract/*.json",
-    "*/ensemble.nc",
-    "*/scene.json",
-    "summary.json",
-    "application.json",
-    "independence.json",
-    "report.html",
-    "tables/*.csv",
-    "figures/*.png",
-    "logs/*.log",
-)
+def repo_tool(name):
+    """tools/<name>.py of this repository, loaded from its file (the import path stays as it is)."""
+    spec = importlib.util.spec_from_file_location(name, os.path.join(workflow.basedir, "tools", f"{name}.py"))
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    return tool
 
 
-def old_layout_entries():
-    """The entries of results/ that belong to the layout before studies (sorted), e.g. results/case1."""
-    found = set()
-    for pattern in OLD_LAYOUT_FILES:
-        for path in glob.glob(os.path.join("results", pattern)):
-            found.add("/".join(path.split(os.sep)[:2]))
-    return sorted(found)
-
-
-def old_layout_message(entries):
-    target = results_dir()
-    return (
-        f"results/ is laid out the old way, without a study folder: {', '.join(entries)}.\n"
-        f"Every config now writes under results/<study>/ (this config's study: {STUDY!r} -> {target}/), "
-        "so these would be ignored and recomputed. Nothing was run, moved or deleted. Move them into "
-        "the folder of the study that made them (config/config.yaml: default, smoke.yaml: smoke, "
-        "stability.yaml: stability, knobs.yaml: knobs, paper.yaml: paper); if that is this config:\n"
-        f"    mkdir -p {target} && mv {' '.join(entries)} {target}/\n"
-        "then run the same command again (mv keeps the files' times: finished runs are not redone)."
-    )
-
-
-_old_entries = old_layout_entries()
+# Results of the layout before studies (straight under results/) would be ignored and recomputed:
+# stop before any job with the command that moves them (tools/migrate_layout.py, which also does it).
+_layout = repo_tool("migrate_layout")
+_old_entries = _layout.old_layout_entries()
 if _old_entries:
-    raise WorkflowError(old_layout_message(_old_entries))
+    raise WorkflowError(_layout.old_layout_message(_old_entries, STUDY))
 
 
 wildcard_constraints:
