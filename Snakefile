@@ -16,7 +16,11 @@ if not config:  # --configfile replaces the default instead of being merged into
 report: "workflow/report/workflow.rst"
 
 
-include: "workflow/rules/common.smk"
+include: "workflow/rules/checks.smk"
+include: "workflow/rules/paths.smk"
+include: "workflow/rules/scenes.smk"
+include: "workflow/rules/seeds.smk"
+include: "workflow/rules/targets.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/extract.smk"
 include: "workflow/rules/gather.smk"

@@ -7,9 +7,6 @@
 # and core-hours a relative SE of 10 %, 5 %, 2 %, 1 % needs.
 
 
-include: "adaptive_common.smk"
-
-
 # A local job (on SLURM: the login node): it reads small JSON files, and each batch waits for it.
 # Its params are the target and the seeds block: a changed target redoes the decisions (they are
 # cheap), and through them only what reads the decisions, never a packing.

@@ -3,9 +3,6 @@
 # (<scene>/correlation.json); the study's independence tables and figures.
 
 
-include: "grains_common.smk"
-
-
 rule gather_grains:
     input:
         runs=scene_runs,

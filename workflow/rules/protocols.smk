@@ -2,9 +2,6 @@
 # differ in the footing protocol, compared against the push speed (src/granular/studies/protocols.py).
 
 
-include: "protocols_common.smk"
-
-
 rule protocol_study:
     input:
         ensembles=[ensemble_path(scene) for scene in protocol_scenes()],

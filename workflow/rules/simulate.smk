@@ -2,9 +2,6 @@
 # Case 2 in two jobs that meet at the deposited packing, shared by the scenes of one deposition.
 
 
-include: "simulate_common.smk"
-
-
 wildcard_constraints:
     deposition="[0-9a-f]{16}",
 

@@ -5,9 +5,6 @@
 # every config, and a scene with a target knows its seeds only from its checkpoints (adaptive.smk).
 
 
-include: "stability_common.smk"
-
-
 rule stability_table:
     input:
         ensembles=all_ensembles(),

@@ -2,9 +2,6 @@
 # (config `vtk.seeds`) and recorded state, grains, contacts and boundaries, from the run file.
 
 
-include: "vtk_common.smk"
-
-
 wildcard_constraints:
     state="final|preload",
 

@@ -1,12 +1,10 @@
-# Helpers shared by the rules: config validation, scene and seed lists, file names, and the config
-# keys each rule is given as params. A job reruns when its params change, so each gets only the keys
-# it reads.
-import importlib.util
-import json
+# Config checks, run when the workflow is read, before any job. Every block against its schema first
+# (validation also fills the schemas' defaults, which every other file reads), then the values a
+# schema accepts but that cannot describe a runnable study: each error names the key as the config
+# file spells it (tests/test_config.py). The protocol study's check needs the deposition ids, so
+# scenes.smk calls it once they are known.
 import math
-import os
 import re
-import sys
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
@@ -174,7 +172,7 @@ def check_named_references(cfg):
 def check_targets(cfg):
     """A target's points are the scene's control points, its max_count holds the first batch, and
     the stability matrix and the knob study (whose rules list every seed when the workflow is read,
-    workflow/rules/stability.smk) have fixed ensembles."""
+    workflow/rules/analyse.smk) have fixed ensembles."""
     for name, scene in cfg["scenes"].items():
         target = scene.get("target")
         if target is None:
@@ -206,221 +204,25 @@ check_control_volume_fits_packing(config["scenes"])
 check_named_references(config)
 
 
-def results_dir():
-    """results/<study>: everything this config makes goes under it, so studies never share files."""
-    return f"results/{STUDY}"
-
-
-def study_path(path):
-    """`path` under results/<study>/, e.g. study_path("{scene}/runs/{seed}.npz") for a rule."""
-    return f"{results_dir()}/{path}"
-
-
-def repo_tool(name):
-    """tools/<name>.py of this repository, loaded from its file (the import path stays as it is)."""
-    spec = importlib.util.spec_from_file_location(name, os.path.join(workflow.basedir, "tools", f"{name}.py"))
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
-    return tool
-
-
-# Results of the layout before studies (straight under results/) would be ignored and recomputed:
-# stop before any job with the command that moves them (tools/migrate_layout.py, which also does it).
-_layout = repo_tool("migrate_layout")
-_old_entries = _layout.old_layout_entries()
-if _old_entries:
-    raise WorkflowError(_layout.old_layout_message(_old_entries, STUDY))
-
-
-wildcard_constraints:
-    scene="|".join(SCENES),
-    seed=r"\d+",
-
-
-def scene_config(scene):
-    return config["scenes"][scene]
-
-
-def scene_case(scene):
-    return scene_config(scene)["case"]
-
-
-def first_batch(scene):
-    """seeds.first … seeds.first + seeds.count − 1: the ensemble, or the first batch of a target."""
-    seeds = scene_config(scene)["seeds"]
-    return list(range(seeds["first"], seeds["first"] + seeds["count"]))
-
-
-def scene_seeds(scene):
-    """The seeds of the scene's ensemble, in order: its seeds block, or for a scene with a target
-    every batch the decisions requested (only inside an input function: it waits for the
-    checkpoints)."""
-    if scene_target(scene) is None:
-        return first_batch(scene)
-    return [seed for batch in target_batches(scene) for seed in batch]
-
-
-def first_seed(scene):
-    return scene_config(scene)["seeds"]["first"]
-
-
-def seed_count_bound(scene):
-    """The most packings the ensemble can hold: seeds.count, or target.max_count."""
-    target = scene_target(scene)
-    return target["max_count"] if target else scene_config(scene)["seeds"]["count"]
-
-
-# Adaptive ensembles (workflow/rules/adaptive.smk): a scene's `target:` grows the ensemble
-# batch by batch; the checkpoint decide_batch writes the decision after each batch, and the seeds
-# are found by walking those decisions from the first batch on.
-def scene_target(scene):
-    """The scene's target block with its defaults (batch: seeds.count, points: every control
-    point), or None for a fixed ensemble."""
-    target = scene_config(scene).get("target")
-    if target is None:
-        return None
-    return {
-        "relative_se": target["relative_se"],
-        "max_count": target["max_count"],
-        "batch": target.get("batch", scene_config(scene)["seeds"]["count"]),
-        "points": target.get("points", list(scene_measurement(scene)["points"])),
-        "components": target["components"],
-    }
-
-
-ADAPTIVE_SCENES = [scene for scene in SCENES if scene_config(scene).get("target") is not None]
-
-
-def decision_file(scene, batch):
-    return study_path(f"{scene}/target/batch_{batch}.json")
-
-
-def decision(scene, batch):
-    """The decision after batch `batch` of the scene (the checkpoint's output). Until the checkpoint
-    has run (or while it must run again) this raises Snakemake's IncompleteCheckpointException,
-    which makes the calling input function wait for it."""
-    with open(checkpoints.decide_batch.get(scene=scene, batch=batch).output[0]) as f:
-        return json.load(f)
-
-
-def target_batches(scene, upto=None):
-    """[[seeds of batch 0], [batch 1], …]: batch 0 is the seeds block, each next one what the
-    decision before it requested, up to the decision that stopped (or up to batch `upto`)."""
-    batches = [first_batch(scene)]
-    while upto is None or len(batches) <= upto:
-        requested = decision(scene, len(batches) - 1)["next_batch"]
-        if requested is None:
-            if upto is not None:
-                raise WorkflowError(
-                    f"{decision_file(scene, upto)}: no such batch, the decision after batch "
-                    f"{len(batches) - 1} stopped the ensemble"
-                )
-            break
-        batches.append(list(range(requested["first"], requested["first"] + requested["count"])))
-    return batches
-
-
-def scene_decisions(scene):
-    """Every decision file of the scene, batch 0 to the stop (for an input function)."""
-    return [decision_file(scene, k) for k in range(len(target_batches(scene)))]
-
-
-def simulate_resource(scene, name):
-    """A YADE job's runtime_minutes or mem_mb: the scene's own value, else the yade: default."""
-    return scene_config(scene).get(name, config["yade"][name])
-
-
-def scene_simulation(scene):
-    """The scene's physics: what scene.json holds (and config_hash covers), without `name`."""
-    return scene_config(scene)["simulation"]
-
-
-def scene_measurement(scene):
-    return scene_config(scene)["measurement"]
-
-
-def simulation_keys(scene, *keys):
-    """{key: value} of the scene's `simulation:` block, for a job that reads only these keys."""
-    return {key: scene_simulation(scene)[key] for key in keys}
-
-
-def control_point_keys(scene):
-    """The measurement keys that name the control points (points, mirror), for the packing picture."""
-    measurement = scene_measurement(scene)
-    return {key: measurement[key] for key in ("points", "mirror") if key in measurement}
-
-
-def analysis_keys(*keys):
-    """{key: value} of the `analysis:` block, for a job that reads only these keys (a job reruns when
-    its params change, and the PDF bins must not rerun the analysis, nor the application's trials the
-    plots)."""
-    return {key: config["analysis"][key] for key in keys}
-
-
-def run_file(scene, seed):
-    return study_path(f"{scene}/runs/{seed}.npz")
-
-
-def simulate_benchmark_file(scene, seed):
-    """The simulate job's Snakemake benchmark: the only timing a failed run has."""
-    return study_path(f"{scene}/benchmarks/simulate/{seed}.tsv")
-
-
-def per_run_files(path_of, scenes):
-    """path_of(scene, seed) for every seed of every scene, scene by scene, seed by seed: the order
-    granular.io.snakemake_job.per_run reads them back in."""
-    return [path_of(scene, seed) for scene in scenes for seed in scene_seeds(scene)]
-
-
-def extract_file(scene, seed):
-    return study_path(f"{scene}/extract/{seed}.json")
-
-
-def ensemble_path(scene):
-    return study_path(f"{scene}/ensemble.nc")
-
-
-def scene_extracts(wildcards):
-    return [extract_file(wildcards.scene, seed) for seed in scene_seeds(wildcards.scene)]
-
-
-def scene_script():
-    # a plain path, not workflow.source_path(): the scene imports its sibling modules in yade/
-    return os.path.join(workflow.basedir, "yade", "scene.py")
-
-
-def all_ensembles():
-    return [ensemble_path(scene) for scene in SCENES]
-
-
-def application_ensemble():
-    return ensemble_path(config["analysis"]["application"]["scene"])
-
-
-def application_analysis():
-    return study_path(f"{config['analysis']['application']['scene']}/analysis.json")
-
-
-def case_category(wildcards):
-    return f"Case {scene_case(wildcards.scene)}"
-
-
-def analysis_targets():
-    """Every final output of the analysis and the report (for rule all)."""
-    per_scene = [
-        study_path(f"{scene}/figures/{name}.png")
-        for scene in SCENES
-        for name in ("pdfs", "profile", "error_vs_cpu", "packing")
-    ]
-    return per_scene + [
-        study_path("summary.json"),
-        study_path("tables/components.csv"),
-        study_path("tables/scenes.csv"),
-        study_path("tables/rotation.csv"),
-        study_path("tables/bp_points.csv"),
-        study_path("tables/bp_regression.csv"),
-        study_path("tables/application.csv"),
-        study_path("tables/failed_runs.csv"),
-        study_path("figures/b_vs_P.png"),
-        study_path("figures/application.png"),
-    ]
+# Called in scenes.smk, after the deposition ids (scene_deposition).
+def check_protocol_study():
+    """Every scene of protocol_study exists, is Case 2, shares the first one's deposition and seeds."""
+    names = protocol_scenes()
+    if not names:
+        return
+    for name in names:
+        if name not in config["scenes"]:
+            raise WorkflowError(
+                f"protocol_study.scenes: {name!r} is not a scene of this config (scenes: {', '.join(SCENES)})"
+            )
+        if scene_deposition(name) is None:
+            raise WorkflowError(f"protocol_study.scenes: {name!r} has no footing (simulation.loading): not Case 2")
+    first = names[0]
+    for name in names[1:]:
+        if scene_deposition(name) != scene_deposition(first):
+            raise WorkflowError(
+                f"protocol_study.scenes: {name!r} and {first!r} do not share a deposition (their simulation "
+                "blocks differ outside the footing's loading keys), so their packings are not the same"
+            )
+        if scene_config(name)["seeds"] != scene_config(first)["seeds"]:
+            raise WorkflowError(f"protocol_study.scenes: {name!r} has other seeds than {first!r}")

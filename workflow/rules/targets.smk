@@ -1,0 +1,87 @@
+# The target lists: what the workflow's default target asks for, part by part of the study (a part
+# the config does not have gives an empty list), and the file lists the whole-study jobs read.
+
+
+def all_ensembles():
+    return [ensemble_path(scene) for scene in SCENES]
+
+
+def target_trails():
+    """The trail of every adaptive scene (summary.json reads them)."""
+    return [study_path(f"{scene}/target/trail.json") for scene in ADAPTIVE_SCENES]
+
+
+def analysis_targets():
+    """Every final output of the analysis and the report (for rule all)."""
+    per_scene = [
+        study_path(f"{scene}/figures/{name}.png")
+        for scene in SCENES
+        for name in ("pdfs", "profile", "error_vs_cpu", "packing")
+    ]
+    return per_scene + [
+        study_path("summary.json"),
+        study_path("tables/components.csv"),
+        study_path("tables/scenes.csv"),
+        study_path("tables/rotation.csv"),
+        study_path("tables/bp_points.csv"),
+        study_path("tables/bp_regression.csv"),
+        study_path("tables/application.csv"),
+        study_path("tables/failed_runs.csv"),
+        study_path("figures/b_vs_P.png"),
+        study_path("figures/application.png"),
+    ]
+
+
+def adaptive_targets():
+    """The decision trail of every scene with a target and the planning table, for rule all."""
+    per_scene = [
+        study_path(f"{scene}/{name}")
+        for scene in ADAPTIVE_SCENES
+        for name in ("target/trail.json", "tables/target_trail.csv", "figures/target_se.png")
+    ]
+    return per_scene + [study_path("tables/planning.csv")]
+
+
+def grains_targets():
+    """grains.nc and the correlation of every grain scene, and the independence tables and figures,
+    for rule all."""
+    per_scene = [
+        study_path(f"{scene}/{name}")
+        for scene in GRAIN_SCENES
+        for name in ("grains.nc", "correlation.json", "tables/correlogram.csv")
+    ]
+    return (
+        per_scene
+        + [study_path(f"tables/{name}.csv") for name in INDEPENDENCE_TABLES]
+        + [study_path("independence.json"), study_path("figures/correlation.png"), study_path("figures/frame.png")]
+    )
+
+
+INDEPENDENCE_TABLES = ("correlation", "normal_shear", "frame", "packing_sample")
+
+
+def stability_targets():
+    """The stability table, for rule all, when the config says its scenes are the matrix."""
+    return [study_path("tables/stability.csv")] if config.get("stability_matrix") else []
+
+
+def knob_targets():
+    """The knob study, for rule all, when the config has knob scenes (named knob_*)."""
+    return [study_path("tables/knobs.csv"), study_path("figures/knobs.png")] if knob_scenes() else []
+
+
+def protocol_targets():
+    if not protocol_scenes():
+        return []
+    return [study_path(f) for f in ("tables/protocols.csv", "tables/protocol_steps.csv", "figures/protocols.png")]
+
+
+def vtk_targets():
+    """Every VTK file, for the workflow's target list: state final of every chosen seed, and preload in Case 2."""
+    files = []
+    for scene in config["scenes"]:
+        states = ["preload", "final"] if scene_case(scene) == 2 else ["final"]
+        for seed in vtk_seeds(scene):
+            for state in states:
+                files += [study_path(f"{scene}/vtk/{seed}_{state}_{part}.vtu") for part in VTK_PARTS]
+    return files
