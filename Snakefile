@@ -1,8 +1,9 @@
 # Ensemble DEM study of stress statistics in a 2D granular half-space (docs/science.md).
 # Scenes × seeds → YADE run files → per-run extracts → <scene>/ensemble.nc → analysis → report, all
 # under results/<study>/ (the config's `study:`); run files → <scene>/grains.nc (every grain) → the
-# spatial correlation and the measured frame (workflow/rules/grains.smk). A scene with a `target:`
-# grows batch by batch until its means are precise enough (workflow/rules/adaptive.smk).
+# spatial correlation and the measured frame; run files → VTK files for ParaView. A scene with a
+# `target:` grows batch by batch until its means are precise enough (the checkpoint decide_batch).
+# One rule file per stage: simulate, extract, gather, analyse, report, export (workflow/rules/).
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -16,21 +17,20 @@ if not config:  # --configfile replaces the default instead of being merged into
 report: "workflow/report/workflow.rst"
 
 
+# The helpers (functions and variables only), in the order their top-level code needs: the config
+# checked and its defaults filled, file names, the scenes, their seeds, the target lists.
 include: "workflow/rules/checks.smk"
 include: "workflow/rules/paths.smk"
 include: "workflow/rules/scenes.smk"
 include: "workflow/rules/seeds.smk"
 include: "workflow/rules/targets.smk"
+# The rules, stage by stage.
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/extract.smk"
 include: "workflow/rules/gather.smk"
-include: "workflow/rules/adaptive.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
-include: "workflow/rules/grains.smk"
-include: "workflow/rules/stability.smk"
-include: "workflow/rules/protocols.smk"
-include: "workflow/rules/vtk.smk"
+include: "workflow/rules/export.smk"
 
 
 rule all:

@@ -1,4 +1,20 @@
-# Analysis: ensemble.nc → per-scene analysis, the buried-frame application, the study summary.
+# Analyse: the datasets → every table and JSON of the study, in four parts (a figure that a study's
+# script draws beside its table comes with it: target_se.png, knobs.png, protocols.png).
+# - Per scene: the analysis of ensemble.nc; the spatial correlation of grains.nc (the cell stress
+#   along the bands at the control heights, the buried frame as sliding windows).
+# - Adaptive ensembles: a scene with a `target:` runs its seeds block as the first batch; after each
+#   batch the checkpoint decide_batch reads the extracts of every run so far and writes
+#   <scene>/target/batch_<k>.json: stop (target met, or max_count reached) or the next batch's seeds.
+#   scene_seeds() (seeds.smk) walks these decisions, so the gather, grains.nc and everything per seed
+#   see the batches the decisions requested; the trail of decisions goes into summary.json and the
+#   report.
+# - The study: the buried-frame application, the independence tables, the summary, the planning
+#   table (every scene, adaptive or not: the packings and core-hours a relative SE of 10 %, 5 %,
+#   2 %, 1 % needs).
+# - The numerical checks (the stability matrix, config/stability.yaml; the error-against-cost study
+#   of the numerical knobs, config/knobs.yaml) and the Case 2 protocol study (config key
+#   protocol_study: scenes that share one deposition and differ in the footing protocol, compared
+#   against the push speed, src/granular/studies/protocols.py).
 
 
 rule analyse_scene:
@@ -14,6 +30,71 @@ rule analyse_scene:
     threads: 1
     script:
         "../scripts/analyse_scene.py"
+
+
+rule correlate_scene:
+    input:
+        grains=study_path("{scene}/grains.nc"),
+        ensemble=study_path("{scene}/ensemble.nc"),
+    output:
+        json=study_path("{scene}/correlation.json"),
+        correlogram=study_path("{scene}/tables/correlogram.csv"),
+    log:
+        study_path("{scene}/logs/correlate_scene.log"),
+    benchmark:
+        study_path("{scene}/benchmarks/correlate_scene.tsv")
+    params:
+        analysis=analysis_keys("correlation", "level", "seed", "load_level"),
+        application={k: config["analysis"]["application"][k] for k in ("n_values", "quantile", "trials")},
+        measurement=lambda w: scene_measurement(w.scene),
+    threads: 1
+    script:
+        "../scripts/correlate_scene.py"
+
+
+# A local job (on SLURM: the login node): it reads small JSON files, and each batch waits for it.
+# Its params are the target and the seeds block: a changed target redoes the decisions (they are
+# cheap), and through them only what reads the decisions, never a packing.
+checkpoint decide_batch:
+    input:
+        unpack(batch_inputs),
+    output:
+        study_path("{scene}/target/batch_{batch}.json"),
+    log:
+        study_path("{scene}/logs/decide_batch/{batch}.log"),
+    params:
+        target=lambda w: scene_target(w.scene),
+        first_seed=lambda w: first_seed(w.scene),
+    localrule: True
+    threads: 1
+    script:
+        "../scripts/decide_batch.py"
+
+
+rule target_trail:
+    input:
+        unpack(trail_inputs),
+    output:
+        trail=study_path("{scene}/target/trail.json"),
+        table=report(
+            study_path("{scene}/tables/target_trail.csv"),
+            caption="../report/target_trail.rst",
+            category="Ensemble size",
+            subcategory="Stopping",
+            labels={"scene": "{scene}", "table": "decision trail"},
+        ),
+        figure=report(
+            study_path("{scene}/figures/target_se.png"),
+            caption="../report/target_se.rst",
+            category="Ensemble size",
+            subcategory="Stopping",
+            labels={"scene": "{scene}", "figure": "SE against M and CPU-hours"},
+        ),
+    log:
+        study_path("{scene}/logs/target_trail.log"),
+    threads: 1
+    script:
+        "../scripts/target_trail.py"
 
 
 rule application:
@@ -38,11 +119,52 @@ rule application:
         "../scripts/run_application.py"
 
 
+rule independence:
+    input:
+        correlations=expand(study_path("{scene}/correlation.json"), scene=GRAIN_SCENES),
+        ensembles=all_ensembles(),
+        analyses=expand(study_path("{scene}/analysis.json"), scene=SCENES),
+    output:
+        json=study_path("independence.json"),
+        correlation=report(
+            study_path("tables/correlation.csv"),
+            caption="../report/correlation_table.rst",
+            category="Independence",
+            labels={"table": "correlation lengths"},
+        ),
+        normal_shear=report(
+            study_path("tables/normal_shear.csv"),
+            caption="../report/normal_shear.rst",
+            category="Independence",
+            labels={"table": "normal-shear correlation (iii)"},
+        ),
+        frame=report(
+            study_path("tables/frame.csv"),
+            caption="../report/frame_table.rst",
+            category="Application",
+            labels={"table": "measured frame CV95 against N"},
+        ),
+        packing_sample=report(
+            study_path("tables/packing_sample.csv"),
+            caption="../report/packing_sample.rst",
+            category="Independence",
+            labels={"table": "packing sample against the ensemble"},
+        ),
+    log:
+        study_path("logs/independence.log"),
+    params:
+        analysis=analysis_keys("correlation", "level", "seed"),
+        scenes=SCENES,
+    threads: 1
+    script:
+        "../scripts/independence.py"
+
+
 rule summary:
     input:
         scenes=expand(study_path("{scene}/analysis.json"), scene=SCENES),
         application=study_path("application.json"),
-        # the decision trail of every scene with a target (workflow/rules/adaptive.smk)
+        # the decision trail of every scene with a target (decide_batch, target_trail)
         targets=target_trails(),
     output:
         summary=study_path("summary.json"),
@@ -82,3 +204,126 @@ rule summary:
     threads: 1
     script:
         "../scripts/summarise.py"
+
+
+rule planning:
+    input:
+        unpack(planning_inputs),
+    output:
+        table=report(
+            study_path("tables/planning.csv"),
+            caption="../report/planning.rst",
+            category="Ensemble size",
+            subcategory="Planning",
+            labels={"table": "M and core-hours for a relative SE"},
+        ),
+    log:
+        study_path("logs/planning.log"),
+    params:
+        scenes={scene: scene_case(scene) for scene in SCENES},
+        points={scene: list(scene_measurement(scene)["points"]) for scene in SCENES},
+    threads: 1
+    script:
+        "../scripts/planning.py"
+
+
+# The stability matrix and the knob study read every scene's ensemble.nc (and the run files, for
+# the radii and weight that the checks need, and the simulate benchmarks, the only timing of a failed
+# run). Their seed lists are functions: the rules exist in every config, and a scene with a target
+# knows its seeds only from its checkpoints.
+rule stability_table:
+    input:
+        ensembles=all_ensembles(),
+        runs=lambda w: per_run_files(run_file, SCENES),
+        benchmarks=lambda w: per_run_files(simulate_benchmark_file, SCENES),
+    output:
+        table=report(
+            study_path("tables/stability.csv"),
+            caption="../report/stability.rst",
+            category="Numerics",
+            subcategory="Stability",
+            labels={"table": "stability matrix"},
+        ),
+    log:
+        study_path("logs/stability_table.log"),
+    params:
+        scenes={scene: stability_keys(scene) for scene in SCENES},
+        seeds=lambda w: {scene: scene_seeds(scene) for scene in SCENES},
+    threads: 1
+    script:
+        "../scripts/stability_table.py"
+
+
+rule knob_study:
+    input:
+        ensembles=[ensemble_path(scene) for scene in knob_scenes()],
+        # the CPU time of a failed run, which its run file does not have
+        benchmarks=lambda w: per_run_files(simulate_benchmark_file, knob_scenes()),
+    output:
+        table=report(
+            study_path("tables/knobs.csv"),
+            caption="../report/knobs.rst",
+            category="Numerics",
+            subcategory="Knobs",
+            labels={"table": "knobs: error vs cost"},
+        ),
+        figure=report(
+            study_path("figures/knobs.png"),
+            caption="../report/knobs.rst",
+            category="Numerics",
+            subcategory="Knobs",
+            labels={"figure": "knobs: error vs cost"},
+        ),
+    log:
+        study_path("logs/knob_study.log"),
+    params:
+        scenes={scene: scene_simulation(scene) for scene in knob_scenes()},
+        seeds=lambda w: {scene: scene_seeds(scene) for scene in knob_scenes()},
+        default_scene=f"{KNOB_PREFIX}default",
+    threads: 1
+    script:
+        "../scripts/knob_study.py"
+
+
+# Targets by name: snakemake stability, snakemake knobs.
+rule stability:
+    input:
+        study_path("tables/stability.csv"),
+
+
+rule knobs:
+    input:
+        knob_targets(),
+
+
+rule protocol_study:
+    input:
+        ensembles=[ensemble_path(scene) for scene in protocol_scenes()],
+        analyses=[study_path(f"{scene}/analysis.json") for scene in protocol_scenes()],
+    output:
+        table=report(
+            study_path("tables/protocols.csv"),
+            caption="../report/protocols.rst",
+            category="Case 2 protocols",
+            labels={"table": "protocols"},
+        ),
+        steps=report(
+            study_path("tables/protocol_steps.csv"),
+            caption="../report/protocol_steps.rst",
+            category="Case 2 protocols",
+            labels={"table": "speed steps (plateau)"},
+        ),
+        figure=report(
+            study_path("figures/protocols.png"),
+            caption="../report/protocols.rst",
+            category="Case 2 protocols",
+            labels={"figure": "state at the stop against the push speed"},
+        ),
+    log:
+        study_path("logs/protocol_study.log"),
+    params:
+        scenes=protocol_scenes(),
+        mean_diameter=lambda w: scene_simulation(protocol_scenes()[0])["mean_diameter"],
+    threads: 1
+    script:
+        "../scripts/protocol_study.py"

@@ -1,3 +1,6 @@
+# Extract: one run file → its measurements at the control points (<scene>/extract/<seed>.json).
+
+
 rule extract:
     input:
         run=study_path("{scene}/runs/{seed}.npz"),

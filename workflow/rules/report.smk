@@ -1,4 +1,6 @@
-# Figures for the report (snakemake --report results/<study>/report.html).
+# Report: every figure of the report (snakemake --report results/<study>/report.html) that a plot
+# script draws from the analysis' tables and JSON. The figures a study's own script draws beside its
+# table (target_se.png, knobs.png, protocols.png) come with it from analyse.smk.
 
 
 rule plot_scene:
@@ -82,20 +84,24 @@ rule plot_study:
         "../scripts/plot_study.py"
 
 
-rule failed_runs:
+rule plot_independence:
     input:
-        [study_path(f"{scene}/failed_runs.tsv") for scene in SCENES],
+        json=study_path("independence.json"),
     output:
-        report(
-            study_path("tables/failed_runs.csv"),
-            caption="../report/failed_runs.rst",
-            category="Numerics",
-            labels={"table": "failed runs"},
+        correlation=report(
+            study_path("figures/correlation.png"),
+            caption="../report/correlation.rst",
+            category="Independence",
+            labels={"figure": "correlation against distance"},
+        ),
+        frame=report(
+            study_path("figures/frame.png"),
+            caption="../report/frame.rst",
+            category="Application",
+            labels={"figure": "measured frame CV95 against N"},
         ),
     log:
-        study_path("logs/failed_runs.log"),
-    params:
-        scenes=SCENES,
+        study_path("logs/plot_independence.log"),
     threads: 1
     script:
-        "../scripts/failed_runs.py"
+        "../scripts/plot_independence.py"

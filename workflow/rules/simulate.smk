@@ -1,5 +1,6 @@
-# Simulation: the scene's physics → results/<study>/<scene>/scene.json → one YADE run file per seed;
-# Case 2 in two jobs that meet at the deposited packing, shared by the scenes of one deposition.
+# Simulate: the scene's physics → results/<study>/<scene>/scene.json → one YADE run file per seed;
+# Case 2 in two jobs that meet at the deposited packing, shared by the scenes of one deposition
+# (scenes.smk).
 
 
 wildcard_constraints:
@@ -21,7 +22,7 @@ rule scene_config:
         "../scripts/write_scene_config.py"
 
 
-# The deposition of the Case 2 scenes that share it (simulate_common.smk); its name is its hash.
+# The deposition of the Case 2 scenes that share it (scenes.smk); its name is its hash.
 rule deposition_config:
     output:
         study_path("deposits/{deposition}/deposition.json"),

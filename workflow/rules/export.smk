@@ -1,5 +1,6 @@
-# VTK files for ParaView (src/granular/io/vtk_files.py, README "Looking at a packing"): per chosen seed
-# (config `vtk.seeds`) and recorded state, grains, contacts and boundaries, from the run file.
+# Export: VTK files for ParaView (src/granular/io/vtk_files.py, README "Looking at a packing"), not
+# part of the report: per chosen seed (config `vtk.seeds`) and recorded state, grains, contacts and
+# boundaries, from the run file.
 
 
 wildcard_constraints:
