@@ -209,7 +209,7 @@ WRONG_BUT_VALID = [
 @pytest.mark.parametrize("change,named", [w[1:] for w in WRONG_BUT_VALID], ids=[w[0] for w in WRONG_BUT_VALID])
 def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
     """Each passes the schema (the smoke config with one change) but cannot be run: the dry run stops
-    at start with an error that names the key (workflow/rules/common.smk's checks)."""
+    at start with an error that names the key (workflow/rules/checks.smk)."""
     config = smoke_config()
     change(config)
     result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "wrong.yaml", config), check=False)

@@ -21,7 +21,7 @@ properties:
     default: {}
   scenes:
     type: object
-    description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/); a scene named knob_* belongs to the knob study (workflow/rules/stability.smk)"
+    description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/); a scene named knob_* belongs to the knob study (knob_study, workflow/rules/analyse.smk)"
     minProperties: 1
     # a scene's name is its folder under results/<study>/; deposits, tables, figures and logs are the study's own
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$", not: {enum: [deposits, tables, figures, logs]}}
@@ -45,7 +45,7 @@ properties:
           type: object
           description: "what the gather writes for this scene besides ensemble.nc"
           properties:
-            grains: {type: boolean, default: true, description: "write results/<study>/<scene>/grains.nc, every grain of every run (workflow/DATASET.md), and the scene's spatial correlation and measured frame from it (workflow/rules/grains.smk); false: neither (a large ensemble's grains.nc is GBs: workflow/DATASET.md)"}
+            grains: {type: boolean, default: true, description: "write results/<study>/<scene>/grains.nc, every grain of every run (workflow/DATASET.md), and the scene's spatial correlation and measured frame from it (gather_grains in workflow/rules/gather.smk, correlate_scene and independence in workflow/rules/analyse.smk); false: neither (a large ensemble's grains.nc is GBs: workflow/DATASET.md)"}
           additionalProperties: false
           default: {}
         simulation: {$ref: "simulation.schema.yaml", description: "the scene's physics, written to results/<study>/<scene>/scene.json for YADE: a change reruns the scene's packings"}
@@ -56,7 +56,7 @@ properties:
   analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}
   protocol_study:
     type: object
-    description: "the Case 2 protocol study (config/case2_protocols.yaml): Case 2 scenes that differ only in their footing protocol and share one deposition (so every seed's packing is the same in all of them), compared side by side against the push speed -> results/<study>/tables/protocols.csv, protocol_steps.csv and figures/protocols.png (workflow/rules/protocols.smk)"
+    description: "the Case 2 protocol study (config/case2_protocols.yaml): Case 2 scenes that differ only in their footing protocol and share one deposition (so every seed's packing is the same in all of them), compared side by side against the push speed -> results/<study>/tables/protocols.csv, protocol_steps.csv and figures/protocols.png (protocol_study, workflow/rules/analyse.smk)"
     properties:
       scenes: {type: array, items: {type: string}, minItems: 2, uniqueItems: true, description: "the scenes compared, by name: Case 2, one deposition, the same seeds"}
     required: [scenes]
@@ -73,7 +73,7 @@ properties:
         default: first
     additionalProperties: false
     default: {}
-  stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (workflow/rules/stability.smk)"}
+  stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (stability_table, workflow/rules/analyse.smk)"}
 patternProperties:
   "_defaults$":
     type: object

@@ -3,7 +3,7 @@ description: >
   A scene's optional `target:` block (an adaptive ensemble): the ensemble grows in batches until the relative
   standard error of the ensemble mean of every target quantity is at most `relative_se`, or until
   `max_count` packings were run. `seeds.count` is the first batch; after each batch a Snakemake
-  checkpoint (workflow/rules/adaptive.smk) reads the extracts of the runs so far and decides whether
+  checkpoint (decide_batch, workflow/rules/analyse.smk) reads the extracts of the runs so far and decides whether
   to run the next one (src/granular/stats/stopping.py). Not part of the scene's physics
   (scene.json, config_hash): changing it reruns only the decisions and what reads them, never a
   packing.
