@@ -285,7 +285,8 @@ rule knob_study:
         "../scripts/knob_study.py"
 
 
-# Targets by name: snakemake stability, snakemake knobs.
+# Names to ask for on the command line: `snakemake … --configfile config/stability.yaml stability`,
+# `… --configfile config/knobs.yaml knobs` (the config files say how).
 rule stability:
     input:
         study_path("tables/stability.csv"),
