@@ -1,6 +1,6 @@
 """The Case 2 protocol study: scenes that differ only in their footing protocol (approach, push
 speed, what follows the first reach of 2a·p), compared on the same deposited packings (scenes of one
-deposition share them, workflow/rules/simulate_common.smk).
+deposition share them, workflow/rules/scenes.smk).
 
 One row per scene: what the footing stage cost, the state it stopped in (settlement, actual load,
 kinetic energy), and per control point (mirrors pooled per packing) the mean Σ_zz, Σ_xx, Σ_xz
