@@ -48,8 +48,9 @@ scenes:
   push_held:  # the previous default: pushed, then held at 2a·p by the servo until rest (a bearing failure)
     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: *load}, runtime_minutes: 120}
 
-protocol_study:
-  scenes: [uf1, uf2_5, uf5, uf10, uf20, uf40, uf5_rest, push_held]
+studies:
+  protocols:
+    scenes: [uf1, uf2_5, uf5, uf10, uf20, uf40, uf5_rest, push_held]
 
 analysis:
   application: {scene: uf5}

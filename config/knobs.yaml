@@ -1,6 +1,6 @@
 # Error against cost of the numerical knobs: Case 1, N = 500 disks in a 20-D-wide box,
 # the same seeds for every setting; one knob at a time is moved away from the defaults
-# (scene knob_default). Scenes named knob_* feed rule knob_study → results/knobs/tables/knobs.csv and
+# (scene knob_default). The scenes of studies.knobs feed rule knob_study → results/knobs/tables/knobs.csv and
 # results/knobs/figures/knobs.png (report: Numerics): the change of porosity, K0 and mean Σ_zz at O against
 # each knob's tightest setting, in ensemble standard errors, against the mean CPU time per run.
 #     .venv/bin/snakemake --cores 1 --configfile config/knobs.yaml knobs
@@ -37,6 +37,12 @@ measurement_defaults: &measure
 
 analysis:
   application: {scene: knob_default}
+
+studies:
+  knobs:                   # each scene moves one knob away from the default
+    default: knob_default
+    scenes: [knob_default, knob_safety_0p3, knob_safety_0p7, knob_safety_0p9, knob_unbalanced_0p001,
+             knob_unbalanced_0p05, knob_kinetic_1em7, knob_kinetic_1em5, knob_damping_0p1, knob_damping_0p4]
 
 scenes:
   knob_default:            # safety 0.5, unbalanced 0.01, KE/(W·D) 1e-6, damping 0.2

@@ -5,13 +5,14 @@
 # recorded as a failed run. The table's `expected` and `as_expected` columns compare (a guard on a
 # valid input, such as equal disks, is a defect, not a verdict). Run it with
 #     .venv/bin/snakemake --cores 1 --configfile config/stability.yaml stability
-# → results/stability/tables/stability.csv (report: Numerics). `stability_matrix: true` also adds that table to
-# rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case
+# → results/stability/tables/stability.csv (report: Numerics). `studies: {stability: true}` also
+# adds that table to rule all. Same keys as config/smoke.yaml; values from the smoke scenes except the one each case
 # varies (the scene name says which). YAML 1.1: write floats as 1.0e+11, not 1.0e11.
 
 study: stability          # everything this config makes goes under results/stability/
 
-stability_matrix: true
+studies:
+  stability: true        # every scene below is a cell of the matrix
 
 yade:
   executable: yade

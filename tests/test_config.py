@@ -191,6 +191,17 @@ WRONG_BUT_VALID = [
         lambda c: _set(c, ("analysis",), {"application": {"scene": "case2", "point": "B"}}),
         "analysis.application.point",
     ),
+    (
+        "knob study default not among its scenes",
+        lambda c: _set(c, ("studies",), {"knobs": {"default": "case2", "scenes": ["case1", "packing"]}}),
+        "studies.knobs.default",
+    ),
+    (
+        "knob study scene missing",
+        lambda c: _set(c, ("studies",), {"knobs": {"default": "case1", "scenes": ["case1", "case9"]}}),
+        "studies.knobs.scenes",
+    ),
+    ("a study role under its old key", lambda c: _set(c, ("stability_matrix",), True), "stability_matrix"),
     # a control volume whose square does not fit: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
     (
         "control volume wider than the box",

@@ -46,6 +46,7 @@ def knob_config():
         "knob_kinetic_1em5": variant(equilibrium={"kinetic_energy": 1.0e-5}, testing={"dt_factor": 50.0}),
     }
     config["analysis"] = {"application": {"scene": "knob_default"}}
+    config["studies"] = {"knobs": {"default": "knob_default", "scenes": list(config["scenes"])}}
     return config
 
 

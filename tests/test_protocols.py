@@ -32,7 +32,7 @@ def protocol_config():
         scene["simulation"]["loading"].update(loading)
         scenes[name] = scene
     config["scenes"] = scenes
-    config["protocol_study"] = {"scenes": list(scenes)}
+    config["studies"] = {"protocols": {"scenes": list(scenes)}}
     config["analysis"] = {"application": {"scene": "uf5"}}
     return config
 
@@ -104,7 +104,7 @@ def test_scenes_of_different_depositions_are_refused(tmp_path):
     configfile = write_config(tmp_path / "bad.yaml", config)
     result = snakemake(tmp_path, *TARGETS, "-n", configfile=configfile, check=False)
     assert result.returncode != 0
-    assert "protocol_study.scenes: 'uf5' and 'uf1' do not share a deposition" in result.stderr + result.stdout
+    assert "studies.protocols.scenes: 'uf5' and 'uf1' do not share a deposition" in result.stderr + result.stdout
 
 
 def test_a_failed_deposition_fails_the_run_in_every_scene_that_shares_it(tmp_path):
@@ -113,7 +113,7 @@ def test_a_failed_deposition_fails_the_run_in_every_scene_that_shares_it(tmp_pat
     deposition's cause."""
     config = protocol_config()
     config["yade"]["keep_deposits"] = False  # temporary: the placeholder goes once both scenes ran
-    config["protocol_study"] = {"scenes": ["uf1", "uf5"]}
+    config["studies"] = {"protocols": {"scenes": ["uf1", "uf5"]}}
     del config["scenes"]["uf5_rest"]
     for scene in config["scenes"].values():
         scene["seeds"] = {"first": 1, "count": 1}

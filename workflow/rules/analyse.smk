@@ -13,7 +13,7 @@
 #   2 %, 1 % needs).
 # - The numerical checks (the stability matrix, config/stability.yaml; the error-against-cost study
 #   of the numerical knobs, config/knobs.yaml) and the Case 2 protocol study (config key
-#   protocol_study: scenes that share one deposition and differ in the footing protocol, compared
+#   studies.protocols: scenes that share one deposition and differ in the footing protocol, compared
 #   against the push speed, src/granular/studies/protocols.py).
 
 
@@ -279,7 +279,7 @@ rule knob_study:
     params:
         scenes={scene: scene_simulation(scene) for scene in knob_scenes()},
         seeds=lambda w: {scene: scene_seeds(scene) for scene in knob_scenes()},
-        default_scene=f"{KNOB_PREFIX}default",
+        default_scene=knob_default_scene(),
     threads: 1
     script:
         "../scripts/knob_study.py"

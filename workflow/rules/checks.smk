@@ -28,6 +28,15 @@ def validate_naming_the_key(data, schema):
         ) from None
 
 
+# Keys that moved: name the new place before the schema's generic "additional property" error.
+MOVED_KEYS = {
+    "stability_matrix": "studies.stability (true)",
+    "protocol_study": "studies.protocols (with the same scenes list)",
+}
+for old_key, new_key in MOVED_KEYS.items():
+    if old_key in config:
+        raise WorkflowError(f"{old_key}: moved to {new_key}; the study roles are all under `studies:`")
+
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
 validate_naming_the_key(config, "../schemas/config.schema.yaml")
@@ -190,7 +199,8 @@ def check_targets(cfg):
                 f"{key}.max_count: {target['max_count']} is below the first batch "
                 f"(seeds.count = {scene['seeds']['count']})"
             )
-        if cfg.get("stability_matrix") or name.startswith("knob_"):
+        studies = cfg.get("studies", {})
+        if studies.get("stability") or name in studies.get("knobs", {}).get("scenes", []):
             raise WorkflowError(
                 f"{key}: the stability matrix and the knob study run fixed ensembles; remove the target"
             )
@@ -204,25 +214,42 @@ check_control_volume_fits_packing(config["scenes"])
 check_named_references(config)
 
 
+def check_knob_study(cfg):
+    """The knob study's scenes exist and include its default."""
+    knobs = cfg.get("studies", {}).get("knobs")
+    if not knobs:
+        return
+    for name in knobs["scenes"]:
+        if name not in cfg["scenes"]:
+            raise WorkflowError(
+                f"studies.knobs.scenes: {name!r} is not a scene of this config (scenes: {', '.join(cfg['scenes'])})"
+            )
+    if knobs["default"] not in knobs["scenes"]:
+        raise WorkflowError(f"studies.knobs.default: {knobs['default']!r} is not one of studies.knobs.scenes")
+
+
+check_knob_study(config)
+
+
 # Called in scenes.smk, after the deposition ids (scene_deposition).
 def check_protocol_study():
-    """Every scene of protocol_study exists, is Case 2, shares the first one's deposition and seeds."""
+    """Every scene of studies.protocols exists, is Case 2, shares the first one's deposition and seeds."""
     names = protocol_scenes()
     if not names:
         return
     for name in names:
         if name not in config["scenes"]:
             raise WorkflowError(
-                f"protocol_study.scenes: {name!r} is not a scene of this config (scenes: {', '.join(SCENES)})"
+                f"studies.protocols.scenes: {name!r} is not a scene of this config (scenes: {', '.join(SCENES)})"
             )
         if scene_deposition(name) is None:
-            raise WorkflowError(f"protocol_study.scenes: {name!r} has no footing (simulation.loading): not Case 2")
+            raise WorkflowError(f"studies.protocols.scenes: {name!r} has no footing (simulation.loading): not Case 2")
     first = names[0]
     for name in names[1:]:
         if scene_deposition(name) != scene_deposition(first):
             raise WorkflowError(
-                f"protocol_study.scenes: {name!r} and {first!r} do not share a deposition (their simulation "
+                f"studies.protocols.scenes: {name!r} and {first!r} do not share a deposition (their simulation "
                 "blocks differ outside the footing's loading keys), so their packings are not the same"
             )
         if scene_config(name)["seeds"] != scene_config(first)["seeds"]:
-            raise WorkflowError(f"protocol_study.scenes: {name!r} has other seeds than {first!r}")
+            raise WorkflowError(f"studies.protocols.scenes: {name!r} has other seeds than {first!r}")

@@ -80,9 +80,9 @@ def deposition_resource(deposition, name):
     return max(simulate_resource(s, name) for s in users)
 
 
-# The Case 2 protocol study (config key protocol_study): scenes that share one deposition.
+# The Case 2 protocol study (config key studies.protocols): scenes that share one deposition.
 def protocol_scenes():
-    return config.get("protocol_study", {}).get("scenes", [])
+    return config.get("studies", {}).get("protocols", {}).get("scenes", [])
 
 
 check_protocol_study()  # (checks.smk) now that the scenes' depositions are known
@@ -105,12 +105,13 @@ def grains_runtime(wildcards):
     return 30 + math.ceil(2 * grains / 5000 / 60)
 
 
-# The knob study's scenes are named knob_*; the stability table reads every scene.
-KNOB_PREFIX = "knob_"
-
-
+# The knob study's scenes (config key studies.knobs); the stability table reads every scene.
 def knob_scenes():
-    return [scene for scene in SCENES if scene.startswith(KNOB_PREFIX)]
+    return config.get("studies", {}).get("knobs", {}).get("scenes", [])
+
+
+def knob_default_scene():
+    return config.get("studies", {}).get("knobs", {}).get("default")
 
 
 def stability_keys(scene):

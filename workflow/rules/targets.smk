@@ -62,11 +62,11 @@ INDEPENDENCE_TABLES = ("correlation", "normal_shear", "frame", "packing_sample")
 
 def stability_targets():
     """The stability table, for rule all, when the config says its scenes are the matrix."""
-    return [study_path("tables/stability.csv")] if config.get("stability_matrix") else []
+    return [study_path("tables/stability.csv")] if config.get("studies", {}).get("stability") else []
 
 
 def knob_targets():
-    """The knob study, for rule all, when the config has knob scenes (named knob_*)."""
+    """The knob study, for rule all, when the config asks for it (studies.knobs)."""
     return [study_path("tables/knobs.csv"), study_path("figures/knobs.png")] if knob_scenes() else []
 
 

@@ -21,7 +21,7 @@ properties:
     default: {}
   scenes:
     type: object
-    description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/); a scene named knob_* belongs to the knob study (knob_study, workflow/rules/analyse.smk)"
+    description: "the scenes of the study, by name (the name is the folder results/<study>/<scene>/)"
     minProperties: 1
     # a scene's name is its folder under results/<study>/; deposits, tables, figures and logs are the study's own
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$", not: {enum: [deposits, tables, figures, logs]}}
@@ -54,12 +54,27 @@ properties:
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
   analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}
-  protocol_study:
+  studies:
     type: object
-    description: "the Case 2 protocol study (config/case2_protocols.yaml): Case 2 scenes that differ only in their footing protocol and share one deposition (so every seed's packing is the same in all of them), compared side by side against the push speed -> results/<study>/tables/protocols.csv, protocol_steps.csv and figures/protocols.png (protocol_study, workflow/rules/analyse.smk)"
+    default: {}
+    description: "the studies across scenes this config asks for, beside every scene's own analysis; each names its scenes (README, Configs)"
     properties:
-      scenes: {type: array, items: {type: string}, minItems: 2, uniqueItems: true, description: "the scenes compared, by name: Case 2, one deposition, the same seeds"}
-    required: [scenes]
+      stability: {type: boolean, default: false, description: "every scene is a cell of the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (stability_table, workflow/rules/analyse.smk)"}
+      knobs:
+        type: object
+        description: "error against cost of the numerical knobs (config/knobs.yaml) -> results/<study>/tables/knobs.csv and figures/knobs.png (knob_study, workflow/rules/analyse.smk)"
+        properties:
+          default: {type: string, description: "the scene at the default settings of every knob; each other scene of the study moves one knob away from it"}
+          scenes: {type: array, items: {type: string}, minItems: 2, uniqueItems: true, description: "the study's scenes by name, the default among them"}
+        required: [default, scenes]
+        additionalProperties: false
+      protocols:
+        type: object
+        description: "the Case 2 protocol study (config/case2_protocols.yaml): Case 2 scenes that differ only in their footing protocol and share one deposition (so every seed's packing is the same in all of them), compared side by side against the push speed -> results/<study>/tables/protocols.csv, protocol_steps.csv and figures/protocols.png (protocol_study, workflow/rules/analyse.smk)"
+        properties:
+          scenes: {type: array, items: {type: string}, minItems: 2, uniqueItems: true, description: "the scenes compared, by name: Case 2, one deposition, the same seeds"}
+        required: [scenes]
+        additionalProperties: false
     additionalProperties: false
   vtk:
     type: object
@@ -73,7 +88,6 @@ properties:
         default: first
     additionalProperties: false
     default: {}
-  stability_matrix: {type: boolean, default: false, description: "the scenes are the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (stability_table, workflow/rules/analyse.smk)"}
 patternProperties:
   "_defaults$":
     type: object
