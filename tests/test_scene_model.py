@@ -6,7 +6,7 @@ import json
 import pytest
 import xarray as xr
 
-from granular.scene import ATTRIBUTE, Footing, Scene
+from granular.scene import ATTRIBUTE, Footing, Scene, SceneConfigError, check_scene
 from workflow_util import smoke_config
 
 
@@ -69,3 +69,41 @@ def test_every_dataset_of_a_run_carries_its_scene(smoke_run):
             with xr.open_dataset(workdir / "results" / "smoke" / name / file) as ds:
                 assert Scene.of_dataset(ds) == scene_of_config(name, config), (name, file)
                 assert ATTRIBUTE in ds.attrs
+
+
+def smoke_scene(name="case2"):
+    return json.loads(json.dumps(smoke_config()["scenes"][name]))
+
+
+@pytest.mark.parametrize(
+    "name, change, top, named",
+    [
+        ("case2", lambda s: s["simulation"].pop("loading"), 1.0, "scenes.s.simulation.loading: missing"),
+        (
+            "case1",
+            lambda s: s["simulation"].update(loading={"footing_width": 0.045}),
+            1.0,
+            "a case: 1 scene has no footing",
+        ),
+        ("case2", lambda s: s["simulation"]["loading"].update(footing_width=0.2), 1.0, "loading.footing_width: 0.2 m"),
+        # the smoke case1 box is 0.12 m wide: walls at ±0.06 m
+        ("case1", lambda s: s["measurement"]["points"].update(O=[0.06, 0.05]), 1.0, "points.O: x = 0.06 m is outside"),
+        ("case1", lambda s: s["measurement"]["points"].update(O=[0.0, 0.0]), 1.0, "points.O: h = 0.0 m is not above"),
+        ("case1", lambda s: None, 0.05, "points.O: h = 0.06 m is above any possible surface"),
+        # V^c = 0.0144 m² is a square 0.12 m wide: as wide as the box
+        (
+            "case1",
+            lambda s: s["measurement"].update(control_volume=0.0144),
+            1.0,
+            "control_volume: 0.0144 m² is a square",
+        ),
+        ("case1", lambda s: s["measurement"].update(control_volume=0.0049), 0.065, "taller than any possible packing"),
+    ],
+)
+def test_a_scene_that_cannot_run_is_refused_naming_the_key(name, change, top, named):
+    scene = smoke_scene(name)
+    check_scene(name, scene, 1.0)  # as the smoke config has it: runnable
+    change(scene)
+    with pytest.raises(SceneConfigError, match="scenes.") as err:
+        check_scene("s", scene, top)
+    assert named in str(err.value), str(err.value)

@@ -5,6 +5,7 @@ dataset of the scene as one attribute (ATTRIBUTE, JSON) and read back by one acc
 question of the analysis goes through it. Standard library only (the bottom layer of the package)."""
 
 import json
+import math
 from dataclasses import asdict, dataclass
 
 ATTRIBUTE = "scene_model"  # the datasets' global attribute holding Scene.to_json() ("scene" is its name)
@@ -107,4 +108,90 @@ class Scene:
             attrs["case"],
             json.loads(attrs["simulation_config"]),
             json.loads(attrs["measurement_config"]),
+        )
+
+
+# ---------------------------------------------------------------------------------------------- #
+# A scene config's cross-field checks: values each schema accepts but that cannot describe a
+# runnable scene. Each error names the key as the config file spells it (scenes.<name>.…); the
+# workflow runs them before any job (workflow/rules/checks.smk), tests/test_scene_model.py directly.
+# ---------------------------------------------------------------------------------------------- #
+SOLID_FRACTION_FLOOR = 0.5  # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
+
+
+class SceneConfigError(ValueError):
+    """A scene config that passes its schema but cannot be run; the message names the key."""
+
+
+def check_scene(name, scene, max_height):
+    """Every cross-field check of one scene (its `scenes.<name>` block); max_height: an upper bound
+    of its settled height (m), the grains' area over L × SOLID_FRACTION_FLOOR."""
+    check_case_matches_loading(name, scene)
+    check_footing_fits_box(name, scene)
+    check_points_inside_packing(name, scene, max_height)
+    check_control_volume_fits_packing(name, scene, max_height)
+
+
+def check_case_matches_loading(name, scene):
+    """Case 2 is the footing case: its scene needs simulation.loading, and a Case 1 scene must not
+    have one (else a `case: 2` scene would silently run as Case 1, or the reverse)."""
+    has = "loading" in scene["simulation"]
+    if scene["case"] == 2 and not has:
+        raise SceneConfigError(
+            f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
+            "footing case and needs loading (friction_deg, footing_width, surface_load)"
+        )
+    if scene["case"] == 1 and has:
+        raise SceneConfigError(
+            f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; remove loading or set case: 2"
+        )
+
+
+def check_points_inside_packing(name, scene, top):
+    """Every control point (and its mirror) strictly inside the box and below the highest surface
+    the N grains could make (top)."""
+    sim = scene["simulation"]
+    half = sim["box_width"] / 2
+    for point, (x, h) in scene["measurement"]["points"].items():
+        key = f"scenes.{name}.measurement.points.{point}"
+        if not abs(x) < half:
+            raise SceneConfigError(
+                f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, simulation.box_width)"
+            )
+        if not h > 0:
+            raise SceneConfigError(f"{key}: h = {h} m is not above the floor (h = 0)")
+        if not h < top:
+            raise SceneConfigError(
+                f"{key}: h = {h} m is above any possible surface: {sim['n_particles']} grains of "
+                f"D = {sim['mean_diameter']:g} m in a box {sim['box_width']:g} m wide settle below "
+                f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
+            )
+
+
+def check_control_volume_fits_packing(name, scene, top):
+    """The control volume V^c (m²) is a square of side √V^c around each point: it must fit across the
+    box (side < box_width) and below the highest surface the grains could make (side < top), else
+    Σ^c = σ^m V^c describes a region larger than the packing (a value in the wrong unit, e.g.)."""
+    sim, vc = scene["simulation"], scene["measurement"]["control_volume"]
+    side, width = math.sqrt(vc), sim["box_width"]
+    key = f"scenes.{name}.measurement.control_volume"
+    if not side < width:
+        raise SceneConfigError(
+            f"{key}: {vc:g} m² is a square of side {side:.4g} m, not narrower than the box "
+            f"(simulation.box_width = {width:g} m)"
+        )
+    if not side < top:
+        raise SceneConfigError(
+            f"{key}: {vc:g} m² is a square of side {side:.4g} m, taller than any possible packing: "
+            f"{sim['n_particles']} grains of D = {sim['mean_diameter']:g} m in a box {width:g} m wide "
+            f"settle below {top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
+        )
+
+
+def check_footing_fits_box(name, scene):
+    loading = scene["simulation"].get("loading")
+    if loading and not loading["footing_width"] < scene["simulation"]["box_width"]:
+        raise SceneConfigError(
+            f"scenes.{name}.simulation.loading.footing_width: {loading['footing_width']} m is not "
+            f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)"
         )

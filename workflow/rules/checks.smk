@@ -10,6 +10,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from granular.io.yade_modules import scene_module  # noqa: E402  (yade/*.py that need numpy only)
+from granular.scene import SOLID_FRACTION_FLOOR, SceneConfigError, check_scene  # noqa: E402
 
 
 def validate_naming_the_key(data, schema):
@@ -75,81 +76,20 @@ STUDY = config["study"]
 
 # Values the schema accepts but that cannot describe a runnable study: each check names the key and
 # stops the run before any job (tests/test_config.py).
-SOLID_FRACTION_FLOOR = 0.5  # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
-
-
 def max_settled_height(sim):
-    """Upper bound of the settled height: the scene's expected disk area (yade/disks.py) over L × 0.5."""
+    """Upper bound of the settled height: the scene's expected disk area (yade/disks.py) over L × the
+    solid-fraction floor (granular.scene.SOLID_FRACTION_FLOOR)."""
     return scene_module("disks").expected_disk_area(sim) / (sim["box_width"] * SOLID_FRACTION_FLOOR)
 
 
-def check_case_matches_loading(scenes):
-    """Case 2 is the footing case: its scene needs simulation.loading, and a Case 1 scene must not
-    have one (else a `case: 2` scene would silently run as Case 1, or the reverse)."""
+def check_scenes(scenes):
+    """Each scene's own cross-field checks (granular.scene.check_scene: case and loading, the footing
+    inside the box, the control points and the control volume inside the packing)."""
     for name, scene in scenes.items():
-        has = "loading" in scene["simulation"]
-        if scene["case"] == 2 and not has:
-            raise WorkflowError(
-                f"scenes.{name}.simulation.loading: missing; a case: 2 scene is the "
-                "footing case and needs loading (friction_deg, footing_width, surface_load)"
-            )
-        if scene["case"] == 1 and has:
-            raise WorkflowError(
-                f"scenes.{name}.simulation.loading: a case: 1 scene has no footing; remove loading or set case: 2"
-            )
-
-
-def check_points_inside_packing(scenes):
-    """Every control point (and its mirror) strictly inside the box and below the highest surface
-    the N grains could make."""
-    for name, scene in scenes.items():
-        sim = scene["simulation"]
-        half, top = sim["box_width"] / 2, max_settled_height(sim)
-        for point, (x, h) in scene["measurement"]["points"].items():
-            key = f"scenes.{name}.measurement.points.{point}"
-            if not abs(x) < half:
-                raise WorkflowError(
-                    f"{key}: x = {x} m is outside the box (side walls at ±{half:g} m, simulation.box_width)"
-                )
-            if not h > 0:
-                raise WorkflowError(f"{key}: h = {h} m is not above the floor (h = 0)")
-            if not h < top:
-                raise WorkflowError(
-                    f"{key}: h = {h} m is above any possible surface: {sim['n_particles']} grains of "
-                    f"D = {sim['mean_diameter']:g} m in a box {sim['box_width']:g} m wide settle below "
-                    f"{top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
-                )
-
-
-def check_control_volume_fits_packing(scenes):
-    """The control volume V^c (m²) is a square of side √V^c around each point: it must fit across the
-    box (side < box_width) and below the highest surface the grains could make (side < max_settled_height),
-    else Σ^c = σ^m V^c describes a region larger than the packing (a value in the wrong unit, e.g.)."""
-    for name, scene in scenes.items():
-        sim, vc = scene["simulation"], scene["measurement"]["control_volume"]
-        side, width, top = math.sqrt(vc), sim["box_width"], max_settled_height(sim)
-        key = f"scenes.{name}.measurement.control_volume"
-        if not side < width:
-            raise WorkflowError(
-                f"{key}: {vc:g} m² is a square of side {side:.4g} m, not narrower than the box "
-                f"(simulation.box_width = {width:g} m)"
-            )
-        if not side < top:
-            raise WorkflowError(
-                f"{key}: {vc:g} m² is a square of side {side:.4g} m, taller than any possible packing: "
-                f"{sim['n_particles']} grains of D = {sim['mean_diameter']:g} m in a box {width:g} m wide "
-                f"settle below {top:.4g} m even at solid fraction {SOLID_FRACTION_FLOOR}"
-            )
-
-
-def check_footing_fits_box(scenes):
-    for name, scene in scenes.items():
-        loading = scene["simulation"].get("loading")
-        if loading and not loading["footing_width"] < scene["simulation"]["box_width"]:
-            raise WorkflowError(
-                f"scenes.{name}.simulation.loading.footing_width: {loading['footing_width']} m is not "
-                f"narrower than the box (simulation.box_width = {scene['simulation']['box_width']} m)"
-            )
+        try:
+            check_scene(name, scene, max_settled_height(scene["simulation"]))
+        except SceneConfigError as err:
+            raise WorkflowError(str(err)) from None
 
 
 def check_named_references(cfg):
@@ -206,11 +146,8 @@ def check_targets(cfg):
             )
 
 
-check_case_matches_loading(config["scenes"])
+check_scenes(config["scenes"])
 check_targets(config)
-check_footing_fits_box(config["scenes"])
-check_points_inside_packing(config["scenes"])
-check_control_volume_fits_packing(config["scenes"])
 check_named_references(config)
 
 
