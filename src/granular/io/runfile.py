@@ -6,13 +6,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FORMAT_VERSION = 3
-READABLE_VERSIONS = (2, 3)  # 2: no contact arrays (Run.contacts is None)
+from granular.io.yade_modules import scene_module
+
+# The format is defined once, by its writer (yade/runfile.py, numpy only): its version, the contact
+# arrays and the arrays stored as preload_<name> (Case 2).
+_WRITER = scene_module("runfile")
+FORMAT_VERSION = _WRITER.FORMAT_VERSION
+CONTACT_ARRAYS = _WRITER.CONTACT_ARRAYS
+PRELOAD_ARRAYS = _WRITER.PRELOAD_ARRAYS
+READABLE_VERSIONS = (2, FORMAT_VERSION)  # 2: no contact arrays (Run.contacts is None)
 GRAIN_ARRAYS = ("id", "x", "h", "r", "stress", "n_contacts")
-CONTACT_ARRAYS = ("contact_id", "contact_point", "contact_normal_force", "contact_shear_force")
 V3_ARRAYS = ("velocity",) + CONTACT_ARRAYS  # of every recorded state, from version 3
-# stored as preload_<name> (Case 2)
-PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts") + V3_ARRAYS
 
 
 class RunFileError(ValueError):
