@@ -12,6 +12,7 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 
 from granular import figures
+from granular.figures import style
 from granular.io.runfile import RunFileError, read_run
 from granular.physics.extraction import cell_areas
 
@@ -162,7 +163,7 @@ def test_packing_figure_draws_the_force_chains(smoke_run, tmp_path, monkeypatch)
     workdir, _ = smoke_run
     run = read_run(workdir / "results" / "smoke" / "case2" / "runs" / "1.npz")
     kept = []
-    monkeypatch.setattr(figures, "_save", lambda fig, path: kept.append(fig))
+    monkeypatch.setattr(style, "save", lambda fig, path: kept.append(fig))
     figures.packing_figure(run, cell_areas(run, 0.01), [("O", 0.0, 0.06)], tmp_path / "p.png", "case2")
     fig = kept[0]
     (ax,) = [ax for ax in fig.axes if ax.get_label() != "<colorbar>" and not hasattr(ax, "_colorbar")]
