@@ -35,7 +35,7 @@ def settlement_summary(ds, ok, level=0.95):
     return out
 
 
-def footing_state(ds, ok, a, level=0.95):
+def footing_state(ds, ok, level=0.95):
     """Case 2: the footing protocol (approach, push speed) and the state the runs ended in: the
     actual load F/2a (kPa) and its ratio to the target, the grains' kinetic energy and unbalanced
     force at the end (approach until_force: at the first reach of 2a·p, not at rest)."""

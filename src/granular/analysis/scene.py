@@ -248,7 +248,7 @@ def scene_analysis(ds, cfg):
             if k in ds
         },
         "settlement": settlement_summary(ds, ok, cfg["level"]),
-        "footing_state": footing_state(ds, ok, a, cfg["level"]) if loaded else None,
+        "footing_state": footing_state(ds, ok, cfg["level"]) if loaded else None,
         "points": {},
     }
     out["H"], out["porosity"], out["K0"] = mean["H"], out["per_run"]["porosity"]["mean"], mean["K0"]
