@@ -14,8 +14,10 @@ def test_chromium_and_chromedriver_are_installed():
     assert CHROMIUM and CHROMEDRIVER, "Debian's chromium and chromium-driver are needed (tools/install.sh test)"
 
 
-# s: a bound for a loaded machine, not a timing: every wait ends as soon as its condition holds
-RENDER_TIMEOUT = 120
+# s: a bound for a loaded machine, not a timing: every wait ends as soon as its condition holds.
+# 120 s was not enough once the suite ran on two workers (the other worker keeps both cores busy
+# while Chromium lays out the report): a clean-clone run timed out on one click, which passed alone
+RENDER_TIMEOUT = 360
 CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics", "Ensemble size")
 
 
