@@ -211,8 +211,6 @@ def write_ensemble(path, scene, n_runs=200, seed=0, failed=(3,), packing_sample=
         "measurement_config": json.dumps(measurement),
     }
     attrs[SCENE_ATTRIBUTE] = Scene.from_config(scene, spec["case"], simulation, measurement).to_json()
-    if spec["loading"]:
-        attrs.update(footing_width=2 * t["a"], surface_load=t["p"])
     writer = EnsembleWriter(str(path), control_points(measurement), attrs)
     try:
         for i in range(n_runs):

@@ -28,6 +28,24 @@ def report(smoke_run):
     return workdir / "results" / "smoke" / "report.html"
 
 
+def test_the_report_builds_without_yade(smoke_run):
+    """Building the report reads finished results only: with a YADE launcher that is not on PATH
+    (a laptop that copied a cluster's results) the report is written and holds every category."""
+    import yaml
+
+    workdir, configfile = smoke_run
+    config = yaml.safe_load(configfile.read_text())
+    config["yade"]["executable"] = "yade-2099.01"
+    no_yade = workdir / "no_yade.yaml"
+    no_yade.write_text(yaml.safe_dump(config))
+    out = workdir / "report_without_yade.html"
+    snakemake(workdir, "--report", str(out), configfile=no_yade)
+    text = out.read_text()
+    assert len(text) > 100_000
+    for category in CATEGORIES:
+        assert category in text, category
+
+
 @pytest.fixture(scope="module")
 def browser():
     from selenium import webdriver

@@ -349,7 +349,4 @@ def scene_attrs(fmt, study, scene, case, simulation, measurement):
     }
     model = Scene.from_config(scene, case, simulation, measurement)
     attrs[SCENE_ATTRIBUTE] = model.to_json()
-    if model.loaded:  # also flat, for a reader of the file without the package (DATASET.md)
-        attrs["footing_width"] = model.footing.width
-        attrs["surface_load"] = model.footing.surface_load
     return attrs
