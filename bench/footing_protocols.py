@@ -1,6 +1,6 @@
 """Case 2 footing protocols side by side on the same packings (the footing-settlement study, the Case 2 speed levers).
 
-    bench/yade bench/footing_protocols.py <plan.json> <seed> <out dir>
+    bench/yade bench/footing_protocols.py <plan.json> <seed> <out dir> [<scene.json> <deposits dir>]
 
 (bench/yade: YADE with yade/ and bench/ on the script's path.)
 
@@ -14,6 +14,13 @@ deposited packing (O.saveTmp/O.loadTmp), so variants are compared on identical p
 differences). Writes <out dir>/<variant>/<seed>.npz in the run-file format (yade/FORMAT.md, meta
 gains "protocol": variant name and "deposition_cpu_s"). Timing of each file: the footing stage is
 the variant's own, the deposition's is the shared one.
+
+With <scene.json> <deposits dir> (a workflow scene's config, e.g. results/default/case2/scene.json,
+and the deposits it made, results/default/deposits/<id>/), a seed whose deposit <seed>.yade.gz is
+there continues from it instead of depositing anew (yade/deposit.py checks that the deposit was
+made for that scene and seed). The plan's deposition must then be the scene's: every key of the
+two loaded configs (defaults filled) but the name, the loading, the measurement and the progress
+interval is compared, and a difference is refused, naming the key.
 """
 
 import copy
@@ -22,6 +29,7 @@ import os
 import sys
 import time
 
+import deposit
 import footing
 import record
 import scene_config
@@ -49,7 +57,39 @@ def set_stiffness_ratio(ratio):
             inter.phys.ks = inter.phys.kn * ratio
 
 
-def main(plan_path, seed, out_dir):
+NOT_DEPOSITION = ("name", "loading", "measurement", "progress_interval_s")
+
+
+def same_deposition(plan_cfg, scene_cfg):
+    """Refuse a workflow deposit whose scene deposits differently from the plan's deposition."""
+    keys = (set(plan_cfg) | set(scene_cfg)) - set(NOT_DEPOSITION)
+    differ = sorted(k for k in keys if plan_cfg.get(k) != scene_cfg.get(k))
+    if differ:
+        raise SystemExit(
+            "[protocols] the workflow's deposits are not the plan's deposition: "
+            + "; ".join(f"{k}: plan {plan_cfg.get(k)!r}, scene {scene_cfg.get(k)!r}" for k in differ)
+        )
+
+
+def deposited(cfg, seed, source):
+    """(scene, deposition CPU-s): a workflow deposit if `source` = (scene cfg, raw, file) names one
+    that exists, else a deposition run here."""
+    if source is not None and os.path.exists(source[2]):
+        scene_cfg, scene_raw, path = source
+        same_deposition(cfg, scene_cfg)
+        scene, preload = deposit.load(path, scene_cfg, scene_raw, seed)
+        scene.cfg = cfg
+        print(f"[protocols] seed {seed}: deposition loaded from {path}", flush=True)
+        return scene, preload, time.process_time() - scene.cpu0
+    scene = stages.Scene(cfg, seed)
+    stages.build(scene)
+    if stages.deposition(scene):  # loading.switch_ke_ratio: friction on, settle
+        stages.friction_switch(scene)
+        stages.settle(scene)
+    return scene, record.preload(scene), time.process_time() - scene.cpu0
+
+
+def main(plan_path, seed, out_dir, scene_path=None, deposits=None):
     with open(plan_path) as handle:
         plan = json.load(handle)
     for dep_name, dep_over in plan["depositions"].items():
@@ -63,13 +103,11 @@ def main(plan_path, seed, out_dir):
             continue
         O.reset()
         cfg, raw = checked(merged(plan["base"], dep_over), dep_name)
-        scene = stages.Scene(cfg, seed)
-        stages.build(scene)
-        if stages.deposition(scene):  # loading.switch_ke_ratio: friction on, settle
-            stages.friction_switch(scene)
-            stages.settle(scene)
-        dep_cpu = time.process_time() - scene.cpu0
-        preload = record.preload(scene)
+        source = None
+        if scene_path is not None:
+            scene_cfg, scene_raw = scene_config.load(scene_path)
+            source = (scene_cfg, scene_raw, os.path.join(deposits, f"{seed}.yade.gz"))
+        scene, preload, dep_cpu = deposited(cfg, seed, source)
         saved = {k: copy.deepcopy(getattr(scene, k)) for k in ("records", "timing", "energy_input")}
         O.saveTmp("deposited")
         for variant, spec in todo.items():
@@ -101,5 +139,5 @@ def main(plan_path, seed, out_dir):
             )
 
 
-main(sys.argv[1], int(sys.argv[2]), sys.argv[3])
+main(sys.argv[1], int(sys.argv[2]), sys.argv[3], *sys.argv[4:6])
 sys.exit(0)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from granular.io.runfile import read_run
+from scene_util import REPO
 from workflow_util import dry_run_jobs, smoke_config, snakemake, write_config
 
 STUDY = "protocols_test"
@@ -96,6 +97,58 @@ def test_protocol_table_rows(study):
         steps = list(csv.DictReader(f))
     assert [(s["from"], s["to"]) for s in steps] == [("uf1", "uf5")]
     assert int(steps[0]["n_paired"]) == len(SEEDS)
+
+
+BENCH_YADE = ["env", f"PYTHONPATH={REPO / 'yade'}:{REPO / 'bench'}", "unshare", "--net", "--map-root-user"]
+BENCH_YADE += ["yade", "-n", "-x", "-j1", str(REPO / "bench" / "footing_protocols.py")]
+
+
+def bench_plan(path, base, variant_loading):
+    base = {k: v for k, v in base.items() if k != "name"}
+    plan = {
+        "base": base,
+        "depositions": {"rest": {}},
+        "variants": {"v": {"deposition": "rest", "loading": variant_loading}},
+    }
+    path.write_text(json.dumps(plan))
+    return path
+
+
+def test_the_bench_continues_a_workflow_deposit_bit_for_bit(study, tmp_path):
+    """bench/footing_protocols.py on the workflow's deposits (its scene.json and deposits folder):
+    a variant with a scene's own loading writes that scene's run file bit for bit (the deposit is
+    loaded, not redone); a plan whose deposition differs from the scene's is refused, naming the key."""
+    import subprocess
+
+    work = study[0]
+    scene_json = work / "results" / STUDY / "uf5" / "scene.json"
+    deposits = next((work / "results" / STUDY / "deposits").iterdir())
+    base = json.loads(scene_json.read_text())
+    plan = bench_plan(tmp_path / "plan.json", base, {})
+    out = tmp_path / "out"
+    run = subprocess.run(
+        BENCH_YADE + [str(plan), "1", str(out), str(scene_json), str(deposits)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    assert "deposition loaded from" in run.stdout
+    mine, theirs = read_run(out / "v" / "1.npz"), read_run(work / "results" / STUDY / "uf5" / "runs" / "1.npz")
+    for key in ("x", "h", "stress", "n_contacts", "velocity"):
+        assert np.array_equal(getattr(mine, key), getattr(theirs, key)), key
+        assert np.array_equal(getattr(mine.preload, key), getattr(theirs.preload, key)), key
+    other = bench_plan(tmp_path / "other.json", dict(base, diameter_spread=0.07), {})
+    refused = subprocess.run(
+        BENCH_YADE + [str(other), "1", str(tmp_path / "o"), str(scene_json), str(deposits)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    message = refused.stdout + refused.stderr
+    assert refused.returncode != 0, message[-3000:]
+    assert "not the plan's deposition: diameter_spread: plan 0.07, scene 0.05" in message, message[-3000:]
+    assert not (tmp_path / "o" / "v").exists()
 
 
 def test_scenes_of_different_depositions_are_refused(tmp_path):
