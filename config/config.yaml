@@ -49,7 +49,7 @@ scenes:
         footing_width: 0.045  # 2a [m]
         surface_load: 44400.0 # p [Pa]
         approach: until_force # the study's: pushed at a set speed, stopped at the first reach of 2a·p
-        push_speed: 0.1       # m/s: no plateau; the gentlest speed whose median settlement at the stop is < 0.2 D (docs/measurements/push-speed.md, M = 6)
+        push_speed: 0.05      # m/s: 5 and 10 cm/s measure the same state (a plateau, M = 12 paired packings); the gentler, median settlement at the stop 0.16 D (docs/measurements/push-speed.md)
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
