@@ -18,9 +18,10 @@ the variant's own, the deposition's is the shared one.
 With <scene.json> <deposits dir> (a workflow scene's config, e.g. results/default/case2/scene.json,
 and the deposits it made, results/default/deposits/<id>/), a seed whose deposit <seed>.yade.gz is
 there continues from it instead of depositing anew (yade/deposit.py checks that the deposit was
-made for that scene and seed). The plan's deposition must then be the scene's: every key of the
-two loaded configs (defaults filled) but the name, the loading, the measurement and the progress
-interval is compared, and a difference is refused, naming the key.
+made for that scene and seed). The plan's deposition must then be the scene's: the two loaded configs'
+deposition identities (scene_config.deposition_identity: every key but the name and the footing's
+own loading keys; the progress interval left out too) are compared, and a difference is refused,
+naming the key.
 """
 
 import copy
@@ -57,17 +58,19 @@ def set_stiffness_ratio(ratio):
             inter.phys.ks = inter.phys.kn * ratio
 
 
-NOT_DEPOSITION = ("name", "loading", "measurement", "progress_interval_s")
-
-
 def same_deposition(plan_cfg, scene_cfg):
-    """Refuse a workflow deposit whose scene deposits differently from the plan's deposition."""
-    keys = (set(plan_cfg) | set(scene_cfg)) - set(NOT_DEPOSITION)
-    differ = sorted(k for k in keys if plan_cfg.get(k) != scene_cfg.get(k))
+    """Refuse a workflow deposit whose scene deposits differently from the plan's deposition: the
+    two loaded configs' deposition identities (scene_config.deposition_identity, defaults filled)
+    must agree but for the progress interval, which only sets how often a run prints."""
+    mine, theirs = (
+        {k: v for k, v in scene_config.deposition_identity(c).items() if k != "progress_interval_s"}
+        for c in (plan_cfg, scene_cfg)
+    )
+    differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
     if differ:
         raise SystemExit(
             "[protocols] the workflow's deposits are not the plan's deposition: "
-            + "; ".join(f"{k}: plan {plan_cfg.get(k)!r}, scene {scene_cfg.get(k)!r}" for k in differ)
+            + "; ".join(f"{k}: plan {mine.get(k)!r}, scene {theirs.get(k)!r}" for k in differ)
         )
 
 

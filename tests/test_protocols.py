@@ -117,7 +117,8 @@ def bench_plan(path, base, variant_loading):
 def test_the_bench_continues_a_workflow_deposit_bit_for_bit(study, tmp_path):
     """bench/footing_protocols.py on the workflow's deposits (its scene.json and deposits folder):
     a variant with a scene's own loading writes that scene's run file bit for bit (the deposit is
-    loaded, not redone); a plan whose deposition differs from the scene's is refused, naming the key."""
+    loaded, not redone); a plan whose deposition differs from the scene's (a grain key, or a loading
+    key that the early switch gives the deposition) is refused, naming the key."""
     import subprocess
 
     work = study[0]
@@ -138,17 +139,22 @@ def test_the_bench_continues_a_workflow_deposit_bit_for_bit(study, tmp_path):
     for key in ("x", "h", "stress", "n_contacts", "velocity"):
         assert np.array_equal(getattr(mine, key), getattr(theirs, key)), key
         assert np.array_equal(getattr(mine.preload, key), getattr(theirs.preload, key)), key
-    other = bench_plan(tmp_path / "other.json", dict(base, diameter_spread=0.07), {})
-    refused = subprocess.run(
-        BENCH_YADE + [str(other), "1", str(tmp_path / "o"), str(scene_json), str(deposits)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    message = refused.stdout + refused.stderr
-    assert refused.returncode != 0, message[-3000:]
-    assert "not the plan's deposition: diameter_spread: plan 0.07, scene 0.05" in message, message[-3000:]
-    assert not (tmp_path / "o" / "v").exists()
+    early_loading = dict(base["loading"], switch_ke_ratio=1e-4)  # a loading key the deposition uses
+    for name, changed, expected in (
+        ("spread", dict(base, diameter_spread=0.07), "diameter_spread: plan 0.07, scene 0.05"),
+        ("early", dict(base, loading=early_loading), "loading: plan {'switch_ke_ratio': 0.0001"),
+    ):
+        other = bench_plan(tmp_path / f"{name}.json", changed, {})
+        refused = subprocess.run(
+            BENCH_YADE + [str(other), "1", str(tmp_path / name), str(scene_json), str(deposits)],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        message = refused.stdout + refused.stderr
+        assert refused.returncode != 0, message[-3000:]
+        assert f"not the plan's deposition: {expected}" in message, message[-3000:]
+        assert not (tmp_path / name / "v").exists()
 
 
 def test_scenes_of_different_depositions_are_refused(tmp_path):
