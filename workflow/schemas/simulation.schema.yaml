@@ -120,7 +120,7 @@ properties:
         maximum: 0.91
         default: 0.78
       settle_damping:
-        description: local damping once the column has landed (kinetic energy below settle_ke_fraction × its peak); equal to damping = no switch (docs/measurements/deposition.md; 0.01 is not faithful in Case 2, docs/measurements/fast-deposition.md)
+        description: local damping once the column has landed (kinetic energy below settle_ke_fraction × its peak); equal to damping = no switch (docs/measurements/deposition.md; in Case 2 0.01 packs denser and 0.05 leaves a softer surface under the footing, neither faithful, docs/measurements/fast-deposition.md)
         type: number
         minimum: 0
         exclusiveMaximum: 1
