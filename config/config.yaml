@@ -38,7 +38,7 @@ scenes:
       mirror: false
   case2:
     case: 2
-    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 111 000-269 000 steps of deposition to rest each (12 seeds), 6-42 CPU-min here (README)
+    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 111 000-269 000 steps of deposition to rest each (12 seeds), 5-70 CPU-min here with the host's load (README)
     runtime_minutes: 90           # its time limit (the longest of 12 depositions, 268 600 steps, took 29 min here), and its priority: the long depositions start first
     simulation:
       <<: *grains
