@@ -11,6 +11,7 @@ bit-identical (yade/PROTOCOL.md, Stages); the file is written atomically through
 format), which the next writer of the same deposit removes if a kill left it."""
 
 import json
+import os
 import time
 
 import measure
@@ -54,6 +55,9 @@ def save(scene, raw, path, preload):
     }
     O.tags[STATE_TAG] = json.dumps(state)
     suffix = ".yade.gz"
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):  # YADE's O.save into a missing folder hangs (2023.02a), not raises
+        raise FileNotFoundError(f"deposit file {path}: its folder {folder} does not exist")
     if not str(path).endswith(suffix):
         raise ValueError(f"deposit file {path}: must end with {suffix} (YADE picks the format by the name)")
     with runfile.atomic_path(path, suffix) as tmp:  # + the ending by which YADE picks the format

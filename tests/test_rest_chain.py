@@ -1,0 +1,66 @@
+"""bench/rest_chain.py writes every rest-threshold arm of a deposition from one trajectory. Its
+claim is that an arm written that way is the deposit a direct deposition at that threshold makes;
+the oracle is yade/scene.py --deposit on the arm's own scene.json, read back by YADE itself."""
+
+import json
+import subprocess
+
+import pytest
+
+from scene_util import REPO, YADE, have_yade
+
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(not have_yade(), reason="needs YADE")]
+
+BENCH = ["env", f"PYTHONPATH={REPO / 'yade'}:{REPO / 'bench'}", "unshare", "--net", "--map-root-user"]
+BENCH += ["yade", "-n", "-x", "-j1", str(REPO / "bench" / "rest_chain.py")]
+TINY = {
+    "n_particles": 300,
+    "box_width": 0.2,
+    "mean_diameter": 0.01,
+    "diameter_spread": 0.05,
+    "young_modulus": 1.0e10,
+    "stiffness_ratio": 0.5,
+    "density": 2600.0,
+    "gravity": 9.81,
+    "deposition": {"friction_deg": 0.0},
+    "equilibrium": {"unbalanced_force": 0.1},  # a 300-grain frictionless column creeps above 0.01 for long
+    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 5000.0, "approach": "until_force"},
+}
+
+
+def state(deposit, out):
+    run = subprocess.run(
+        YADE + [str(REPO / "tests" / "yade_deposit_state.py"), str(deposit), str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    return json.loads(out.read_text())
+
+
+def test_each_arm_of_the_chain_is_the_direct_deposition(tmp_path):
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps({"base": TINY, "thresholds": [1e-4, 1e-5]}))
+    out = tmp_path / "chain"
+    run = subprocess.run(BENCH + [str(plan), "1", str(out)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    loose = state(out / "ke1e-04" / "deposits" / "1.yade.gz", tmp_path / "loose.json")
+    chained = state(out / "ke1e-05" / "deposits" / "1.yade.gz", tmp_path / "chained.json")
+    direct_file = tmp_path / "direct.yade.gz"
+    direct_run = subprocess.run(
+        YADE + [str(REPO / "yade" / "scene.py"), "--deposit", str(out / "ke1e-05" / "scene.json"), "1", str(direct_file)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert direct_run.returncode == 0, (direct_run.stdout + direct_run.stderr)[-3000:]
+    direct = state(direct_file, tmp_path / "direct.json")
+    # the strict arm continued the loose one's trajectory: it stopped later, and exactly where a
+    # direct deposition at its threshold stops, with the same bodies, records and pre-load record
+    assert chained["iter"] > loose["iter"] > 0
+    assert chained["iter"] == direct["iter"] and chained["time"] == direct["time"]
+    assert chained["bodies"] == direct["bodies"]
+    assert chained["records"] == direct["records"]
+    assert chained["preload_arrays"] == direct["preload_arrays"]
+    assert chained["deposition_hash"] == direct["deposition_hash"] != loose["deposition_hash"]
