@@ -24,7 +24,8 @@ CASE2 = {
     "n_particles": 400,
     "box_width": 0.4,
     "deposition": {"friction_deg": 0.0},
-    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 10000.0},
+    # the held footing (approach push): these tests check the loaded packing's static equilibrium
+    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 10000.0, "approach": "push"},
 }
 RHO, G = 2600.0, 9.81  # schema defaults used by the scenes above
 
@@ -295,6 +296,20 @@ def test_early_friction_switch_settles_before_the_preload_record(tmp_path):
     assert meta["preload"]["friction_deg_range"] == pytest.approx([30.0, 30.0], abs=1e-9)
     assert meta["preload"]["unbalanced_force"] < 0.01
     assert meta["footing"]["force"][1] == pytest.approx(meta["footing"]["target_force"], rel=0.02)
+
+
+def test_a_deposition_at_rest_before_the_early_switch_still_gets_its_friction(tmp_path):
+    """loading.switch_ke_ratio below the rest threshold: the deposition reaches rest first, so the
+    early switch never comes; the footing must still load a packing with φ₁ on every contact
+    (YADE's own contact friction, read into the run file), not the deposition's φ₀ = 0."""
+    cfg = dict(CASE2, loading=dict(CASE2["loading"], switch_ke_ratio=1e-12))
+    proc, out = run_scene(cfg, 1, tmp_path, "late")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    arrays, meta = load(out)
+    names = [s["name"] for s in meta["stages"]]
+    assert names == ["deposition", "friction_switch", "footing"], names
+    assert meta["preload"]["friction_deg_range"] == pytest.approx([0.0, 0.0], abs=1e-9)
+    assert meta["friction_deg_range"] == pytest.approx([30.0, 30.0], abs=1e-9)
 
 
 def _column_top(x, h, r, half, width=0.01):

@@ -68,8 +68,11 @@ def deposited(cfg, seed):
 
 
 def loaded(scene):
-    """The footing stages on a deposited packing (friction φ₁ first, unless the early switch did)."""
-    if "switch_ke_ratio" not in scene.cfg["loading"]:
+    """The footing stages on a deposited packing: friction φ₁ first, unless the early switch did it.
+    Whether it did is read from the stages that ran (a record "friction_switch"), not from the
+    config: with loading.switch_ke_ratio set, a deposition that reaches rest at the check where the
+    early switch would have come ends without it, and its packing still has φ₀."""
+    if not any(record["name"] == "friction_switch" for record in scene.records):
         stages.friction_switch(scene)
     footing.footing_stage(scene)
 
