@@ -34,6 +34,7 @@ scenes:
         friction_deg: 30.0
         footing_width: 0.045
         surface_load: 44400.0
+        approach: push            # the held footing these measurements were made with (the default before 0.12)
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}

@@ -55,7 +55,7 @@ scenes:
       <<: *grains
       n_particles: 300
       deposition: {friction_deg: 0.0}
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0, approach: push}
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.06], A: [0.04, 0.06]}

@@ -46,7 +46,7 @@ scenes:
   uf5_rest:  # fixed where it first reached 2a·p, then the packing relaxes to rest; records the force left
     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.05, after_first_reach: rest}}}
   push_held:  # the previous default: pushed, then held at 2a·p by the servo until rest (a bearing failure)
-    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: *load}, runtime_minutes: 120}
+    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: push}}, runtime_minutes: 120}
 
 studies:
   protocols:

@@ -29,6 +29,7 @@ scenes:
         friction_deg: 30.0        # φ₁ = π/6
         footing_width: 0.045      # 2a [m]
         surface_load: 44400.0     # p [Pa]
+        approach: until_force     # the study's: pushed at push_speed (the schema's 5 cm/s), stopped at the first reach of 2a·p
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}

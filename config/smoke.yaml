@@ -26,6 +26,14 @@ band_defaults: &bands
   floor_clearance: 0.02
   surface_clearance: 0.03
 
+# the response to the footing (and Case 1's slab forces), scaled to a packing ~0.13 m deep (the
+# defaults are the study's heights, above it)
+response_defaults: &response
+  slab_heights: [0.04, 0.08]
+  band_heights: [0.035, 0.085]
+  region_half_width: 0.06
+  region_min_h: 0.04
+
 scenes:
   case1:
     case: 1
@@ -37,6 +45,7 @@ scenes:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.06]}
       profile: *bands
+      response: *response
   case2:
     case: 2
     seeds: {first: 1, count: 2}
@@ -45,12 +54,13 @@ scenes:
       n_particles: 300
       box_width: 0.2
       deposition: {friction_deg: 0.0}
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0, approach: push}
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.06], A: [0.04, 0.06]}
       mirror: true
       profile: *bands
+      response: *response
   packing:
     case: 1
     seeds: {first: 1, count: 1}
@@ -63,4 +73,5 @@ scenes:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.05]}
       profile: *bands
+      response: *response
       packing_sample: {point: O, band_half_height: 0.005, wall_clearance: 0.03}

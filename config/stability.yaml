@@ -124,21 +124,21 @@ scenes:
     seeds: {first: 1, count: 1}
     simulation:
       <<: *footing
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0, approach: push}
     measurement: *footing_measure
   footing_2p:
     case: 2
     seeds: {first: 1, count: 1}
     simulation:
       <<: *footing
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 10000.0}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 10000.0, approach: push}
     measurement: *footing_measure
   footing_5p:
     case: 2
     seeds: {first: 1, count: 1}
     simulation:
       <<: *footing
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 25000.0}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 25000.0, approach: push}
     measurement: *footing_measure
   # 30 disks in a 6-D-wide box: about 6 layers; the point and bands scaled to that height
   tiny_n30:

@@ -87,6 +87,58 @@ def test_fixed_then_rest_keeps_the_footing_where_it_first_reached(tmp_path):
     assert res["stages"][-1]["unbalanced_force"] < 0.01  # the documented rest criterion
 
 
+def test_hold_frees_the_footing_under_2ap_for_the_measured_round_trips(tmp_path):
+    """after_first_reach: hold. The oracle is the probe's own per-step record of the floor's force
+    and the footing's force and height (YADE's O.forces after every step) and YADE's permanent force
+    on the footing: the wave's crossing time is the first step after the footing's first contact at
+    which the floor's force has moved by 1 % of 2a·p; the hold ends at the first step
+    hold_round_trips × 2 × that time after the first reach; the applied force is 2a·p less the
+    footing's weight; after the reach the footing no longer moves at the push speed."""
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+    trips = 2.0
+    cfg = dict(SCENE, loading=dict(SCENE["loading"], after_first_reach="hold", hold_round_trips=trips))
+    res = run_probe(tmp_path, cfg)
+    summary, history, floor = res["summary"], res["history"], res["floor_history"]
+    target, dt = summary["target_force"], res["dt"]
+    assert [s["name"] for s in res["stages"]][-2:] == ["footing", "hold"]
+    # the wave clock, recomputed from the probe's record (a PyRunner sees O.time before the step's
+    # increment, footing.py after it: + dt)
+    floor = [(it, t + dt, f) for it, t, f in floor]
+    contact = next(t for (it, f, z), (_, t, _) in zip(history, floor, strict=True) if f > 0)
+    floor0 = floor[0][2]
+    arrival = next(t for _, t, f in floor if t > contact and abs(f - floor0) > 0.01 * target)
+    wave = summary["wave"]
+    assert wave["contact_time"] == pytest.approx(contact, abs=1e-12)
+    assert wave["arrival_time"] == pytest.approx(arrival, abs=1e-12)
+    crossing = arrival - contact
+    assert crossing > 0
+    reach_time = summary["first_reach"]["time"]
+    assert res["final_time"] - reach_time >= trips * 2 * crossing > res["final_time"] - dt - reach_time
+    assert summary["hold"]["time"] == pytest.approx(res["final_time"] - reach_time, abs=1e-12)
+    # YADE's own permanent force on the freed footing: 2a·p less its weight (gravity adds that)
+    weight = res["footing_mass"] * 9.81
+    assert res["applied_force"][2] == pytest.approx(-(target - weight), rel=1e-12)
+    # after the reach the footing moves freely: its steps are not all v·dt any more
+    after = [z for it, _, z in history if it + 1 > summary["first_reach"]["iter"]]
+    steps = [a - b for a, b in zip(after[:-1], after[1:], strict=True)]
+    assert max(abs(s - 0.01 * dt) for s in steps) > 1e-3 * 0.01 * dt
+
+
+def test_load_stopped_at_the_ramps_end(tmp_path):
+    """approach load with after_ramp: stop ends at the first step at which ramp_time has passed
+    (the applied force has reached 2a·p: YADE's permanent force on the footing, less its weight)."""
+    assert have_yade(), "needs Debian's yade and unshare (tools/install.sh)"
+    ramp = 0.01
+    loading = dict(SCENE["loading"], approach="load", ramp_time=ramp, after_ramp="stop")
+    res = run_probe(tmp_path, dict(SCENE, loading=loading))
+    summary, dt = res["summary"], res["dt"]
+    start = res["floor_history"][0][1]  # O.time before the stage's first step (a PyRunner's view)
+    assert ramp <= res["final_time"] - start < ramp + dt + 1e-12
+    weight = res["footing_mass"] * 9.81
+    assert res["applied_force"][2] == pytest.approx(-(summary["target_force"] - weight), rel=1e-12)
+    assert [s["name"] for s in res["stages"]][-1] == "footing"
+
+
 def test_run_file_records_the_state_at_the_first_reach(tmp_path, stopped):
     """yade/scene.py on the same scene: the run file's footing block, kinetic energy and unbalanced
     force are those of the first-reach step (the same seed gives the same state as the probe)."""

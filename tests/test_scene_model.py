@@ -54,7 +54,7 @@ def test_a_dataset_is_read_through_its_attribute_and_an_older_one_through_its_co
     }
     assert Scene.of_dataset(xr.Dataset(attrs=old_attrs)) == scene_of_config("case2", config)
     # with the attribute, the attribute is what counts (here a footing of another width)
-    other = Footing(width=0.03, surface_load=5000.0, friction_deg=30.0)
+    other = Footing(width=0.03, surface_load=5000.0, friction_deg=30.0, approach="push")
     model = Scene.from_json(scene_of_config("case2", config).to_json())
     model = Scene(**{**model.__dict__, "footing": other})
     ds = xr.Dataset(attrs=dict(old_attrs, **{ATTRIBUTE: model.to_json()}))

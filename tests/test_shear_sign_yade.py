@@ -29,7 +29,7 @@ SCENE = {
     "n_particles": 600,
     "box_width": 0.28,
     "deposition": {"friction_deg": 0.0},
-    "loading": {"friction_deg": 30.0, "footing_width": 2 * A, "surface_load": P},
+    "loading": {"friction_deg": 30.0, "footing_width": 2 * A, "surface_load": P, "approach": "push"},
 }
 SEEDS = (1, 2)
 D = 0.01

@@ -22,6 +22,8 @@ from yade.wrapper import FrictMat
 
 from yade import O, utils
 
+WAVE_FRACTION = 0.01  # the floor has felt the footing's load once its force changed by this × 2a·p
+
 
 class Footing:
     dynamic = False  # a kinematic box: YADE's unbalanced force and kinetic energy ignore it
@@ -142,20 +144,48 @@ class FirstReach(Footing):
         super().__init__(scene)
         self.scene = scene
         self.reached = None
+        self.wave = WaveClock(scene, self.target)
+        self.perm_z = 0.0  # the applied force once freed (after_first_reach "hold"), z, N/m
         O.bodies[self.id].state.vel = (0, 0, -self.load["push_speed"])
 
+    def force(self):
+        """Force by the grains on the footing (YADE's total less the applied force once freed)."""
+        f = O.forces.f(self.id)
+        return f[0], f[2] - self.perm_z
+
     def state(self):
+        if self.dynamic:
+            return "hold"
         return "fixed" if self.reached else "push"
 
     def record_force(self):
-        """After every step of the relaxation: the force history only (the footing stays fixed)."""
+        """After every step of the relaxation or the hold: the force history and the wave clock."""
         self.history.append(self.force()[1])
+        self.wave.step(self.history[-1])
+
+    def free(self):
+        """after_first_reach "hold": the footing becomes a free rigid body (vertical translation
+        only, mass ρ_s·2a·thickness) moving on at push_speed, under a constant applied force 2a·p
+        (a permanent force, less its own weight, which gravity adds)."""
+        body = O.bodies[self.id]
+        body.dynamic = True
+        mass = self.scene.cfg["density"] * 2 * self.half_width * 2 * self.half_thick
+        body.state.mass = mass
+        inertia = mass * (self.half_width**2 + self.half_thick**2) / 3
+        body.state.inertia = (inertia, inertia, inertia)
+        body.state.blockedDOFs = "xyXYZ"
+        body.state.vel = (0, 0, -self.load["push_speed"])
+        self.perm_z = -(self.target - mass * self.scene.cfg["gravity"])
+        O.forces.setPermF(self.id, (0, 0, self.perm_z))
+        self.dynamic = True  # measure.sample: the grains' own unbalanced force
+        self.hold_t0 = O.time
 
     def step(self):
         """After every step: True at the first step whose force reaches the target (the footing is
         then fixed: velocity 0)."""
         fx, fz = self.force()
         self.history.append(fz)
+        self.wave.step(fz)
         if self.reached is not None or fz < self.target:
             return False
         O.bodies[self.id].state.vel = (0, 0, 0)
@@ -179,7 +209,45 @@ class FirstReach(Footing):
         out["push_speed"] = self.load["push_speed"]
         out["after_first_reach"] = self.load["after_first_reach"]
         out["first_reach"] = self.reached
+        out["wave"] = self.wave.summary()
+        if self.dynamic:  # after_first_reach "hold"
+            out["hold"] = {
+                "round_trips": self.load["hold_round_trips"],
+                "time": O.time - self.hold_t0,
+                "applied_force": self.target,
+            }
         return out
+
+
+class WaveClock:
+    """The time the footing's load needs to cross the packing, measured in the run: from the first
+    step with a footing force > 0 to the first step at which the floor's vertical force has changed
+    by WAVE_FRACTION of 2a·p from its value at the footing stage's start (the packing at rest)."""
+
+    def __init__(self, scene, target):
+        self.floor = scene.boundary_ids["floor"]
+        self.floor0 = None  # the floor's force at the stage's first step (a loaded deposit has no forces before it)
+        self.threshold = WAVE_FRACTION * target
+        self.contact_time = self.arrival_time = None
+
+    def step(self, footing_force):
+        if self.floor0 is None:
+            self.floor0 = O.forces.f(self.floor)[2]
+        if self.contact_time is None:
+            if footing_force > 0:
+                self.contact_time = O.time
+            return
+        if self.arrival_time is None and abs(O.forces.f(self.floor)[2] - self.floor0) > self.threshold:
+            self.arrival_time = O.time
+
+    def crossing(self):
+        """t_cross (s), or None before the floor has felt the load."""
+        if self.arrival_time is None:
+            return None
+        return self.arrival_time - self.contact_time
+
+    def summary(self):
+        return {"contact_time": self.contact_time, "arrival_time": self.arrival_time, "crossing_time": self.crossing()}
 
 
 class Loader(Footing):
@@ -249,9 +317,12 @@ def footing_stage(scene):
         loaded = abs(foot.force()[1] - foot.target) < tol * foot.target
         return loaded and (kind is Pusher or foot.ramped()) and stages.at_rest(scene, state)
 
+    stop_at_ramp = kind is Loader and scene.cfg["loading"]["after_ramp"] == "stop"
+
     def each_step():
         foot.step()
         foot.note_hold()
+        return stop_at_ramp and foot.ramped()  # after_ramp "stop": this step's state is the measured one
 
     stages.run_stage(scene, "footing", scene.cfg["loading"]["max_time"], done, each_step=each_step)
 
@@ -265,9 +336,28 @@ def first_reach_stage(scene):
     scene.newton.damping = scene.cfg["loading"]["damping"]
     max_time = scene.cfg["loading"]["max_time"]
     stages.run_stage(scene, "footing", max_time, lambda state: False, each_step=foot.step)
-    if scene.cfg["loading"]["after_first_reach"] == "rest":
+    after = scene.cfg["loading"]["after_first_reach"]
+    if after == "hold":
+        hold_stage(scene, foot)
+    if after == "rest":
 
         def at_rest(state):
             return stages.at_rest(scene, state)
 
         stages.run_stage(scene, "relax", max_time, at_rest, each_step=foot.record_force)
+
+
+def hold_stage(scene, foot):
+    """after_first_reach "hold": stage "hold" frees the footing under 2a·p (FirstReach.free) and
+    ends at the first step hold_round_trips × 2·t_cross after the first reach, t_cross this run's
+    wave crossing time (WaveClock); if the floor has not felt the load yet the hold runs on until
+    it has. The cap is loading.max_time."""
+    foot.free()
+    trips = scene.cfg["loading"]["hold_round_trips"]
+
+    def each_step():
+        foot.record_force()
+        crossing = foot.wave.crossing()
+        return crossing is not None and O.time - foot.hold_t0 >= trips * 2 * crossing
+
+    stages.run_stage(scene, "hold", scene.cfg["loading"]["max_time"], lambda state: False, each_step=each_step)

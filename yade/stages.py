@@ -38,9 +38,8 @@ class Scene:
             self.stage_names = ["deposition"] + soft
         else:  # order as in scene.run
             load = cfg["loading"]
-            relax = (
-                ["relax"] if load.get("approach") == "until_force" and load.get("after_first_reach") == "rest" else []
-            )
+            after = load.get("after_first_reach") if load.get("approach") == "until_force" else None
+            relax = {"rest": ["relax"], "hold": ["hold"]}.get(after, [])
             self.stage_names = ["deposition"] + soft + ["friction_switch"] + (["settle"] if early else [])
             self.stage_names += ["footing"] + relax
         self.records, self.timing, self.footing = [], {}, None

@@ -4,15 +4,25 @@ dataset of the scene as one attribute (ATTRIBUTE, JSON) and read back by one acc
 (Scene.of_dataset): every "is this Case 2, what is its load, what force does the footing aim at"
 question of the analysis goes through it. Standard library only (the bottom layer of the package)."""
 
+import functools
 import json
 import math
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 ATTRIBUTE = "scene_model"  # the datasets' global attribute holding Scene.to_json() ("scene" is its name)
-# the footing keys' defaults where the config may leave them out (workflow/schemas/simulation.schema.yaml)
-DEFAULT_APPROACH = "push"
-DEFAULT_PUSH_SPEED = 0.05  # m/s
-DEFAULT_AFTER_FIRST_REACH = "stop"
+# the one place the footing's defaults are written: the simulation schema (read, never repeated here)
+SIMULATION_SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "simulation.schema.yaml"
+
+
+@functools.cache
+def loading_defaults():
+    """The `loading` block's defaults, from workflow/schemas/simulation.schema.yaml."""
+    import yaml  # the schema's own format; the one import beyond the standard library here
+
+    schema = yaml.safe_load(SIMULATION_SCHEMA.read_text())
+    props = schema["properties"]["loading"]["properties"]
+    return {key: spec["default"] for key, spec in props.items() if "default" in spec}
 
 
 @dataclass(frozen=True)
@@ -22,9 +32,9 @@ class Footing:
     width: float  # 2a, m
     surface_load: float  # p, Pa
     friction_deg: float  # φ₁, the contacts' friction once the footing loads the packing
-    approach: str = DEFAULT_APPROACH  # "push" (held at 2a·p until rest) or "until_force" (stopped at the first reach)
+    approach: str  # "until_force" (stopped at the first reach), "push" (held at 2a·p until rest) or "load"
     push_speed: float | None = None  # m/s, until_force only
-    after_first_reach: str | None = None  # "stop" or "rest", until_force only
+    after_first_reach: str | None = None  # "stop", "rest" or "hold", until_force only
 
     @property
     def half_width(self):
@@ -38,15 +48,16 @@ class Footing:
 
     @classmethod
     def from_loading(cls, loading):
-        approach = loading.get("approach", DEFAULT_APPROACH)
-        stopped = approach == "until_force"
+        """From a `loading` block; a key it leaves out takes the schema's default."""
+        loading = {**loading_defaults(), **loading}
+        stopped = loading["approach"] == "until_force"
         return cls(
             width=float(loading["footing_width"]),
             surface_load=float(loading["surface_load"]),
             friction_deg=float(loading["friction_deg"]),
-            approach=approach,
-            push_speed=float(loading.get("push_speed", DEFAULT_PUSH_SPEED)) if stopped else None,
-            after_first_reach=loading.get("after_first_reach", DEFAULT_AFTER_FIRST_REACH) if stopped else None,
+            approach=loading["approach"],
+            push_speed=float(loading["push_speed"]) if stopped else None,
+            after_first_reach=loading["after_first_reach"] if stopped else None,
         )
 
 

@@ -177,25 +177,35 @@ properties:
         type: number
         exclusiveMinimum: 0
       approach:
-        description: '"until_force" - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, with no wait for rest, and that state is measured (after_first_reach); "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the study''s load a bearing failure; "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then held (yade/PROTOCOL.md, "Stages")'
+        description: '"until_force" (default) - the study''s protocol, a kinematic footing moved down at push_speed from the free surface; the footing stage ends at the first step whose vertical force on it reaches 2a·p, and what follows is after_first_reach; "push" - a kinematic footing moved at max_speed, then by the stiffness servo (servo_gain, hold_fraction) and held at 2a·p until the packing is at rest, at the study''s load a bearing failure (a different experiment: chosen by name only); "load" - a free rigid footing (vertical translation only) under a downward force ramped from 0 to 2a·p in ramp_time, then after_ramp (yade/PROTOCOL.md, "Stages")'
         type: string
         enum: [until_force, push, load]
-        default: push
+        default: until_force
       push_speed:
         description: approach "until_force" only - the footing's constant downward speed (m/s) until its force first reaches 2a·p (docs/measurements/push-speed.md)
         type: number
         exclusiveMinimum: 0
         default: 0.05
       after_first_reach:
-        description: approach "until_force" only - "stop" ends the simulation at the first reach of 2a·p and measures that state (the study); "rest" then fixes the footing where it is and lets the packing come to rest (stage "relax"), and records the force that remains
+        description: approach "until_force" only - "stop" (default) ends the simulation at the first reach of 2a·p and measures that state (the study); "rest" then fixes the footing where it is and lets the packing come to rest (stage "relax"), and records the force that remains; "hold" then frees the footing (vertical translation only) under a constant applied force 2a·p for hold_round_trips times the round trip of the load's wave through the packing, measured in the run (stage "hold", yade/PROTOCOL.md), and measures that state
         type: string
-        enum: [stop, rest]
+        enum: [stop, rest, hold]
         default: stop
+      hold_round_trips:
+        description: after_first_reach "hold" only - how long the force is held, in round trips 2·t_cross of the load's wave, t_cross the time from the footing's first contact to the first change of the floor's vertical force by 1 % of 2a·p (measured in each run; the hold waits for it if it has not come by the first reach)
+        type: number
+        exclusiveMinimum: 0
+        default: 4.0
       ramp_time:
         description: approach "load" only - time (s) over which the applied force rises linearly to 2a·p
         type: number
         minimum: 0
         default: 0.5
+      after_ramp:
+        description: approach "load" only - "rest" (default) holds the applied force at 2a·p until the packing is at rest; "stop" ends the simulation at the first step at which the ramp has reached 2a·p (after ramp_time) and measures that state
+        type: string
+        enum: [rest, stop]
+        default: rest
       footing_friction_deg:
         description: friction angle of the footing's own material (degrees); a footing-grain contact takes the smaller of it and φ₁ (YADE Ip2_FrictMat_FrictMat_FrictPhys), so 0 is a smooth footing; absent = friction_deg (φ₁ on every contact, walls included, as the study does)
         type: number

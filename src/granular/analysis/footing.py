@@ -80,7 +80,7 @@ def footing_state_columns(state):
     """The scenes table's footing-protocol columns (empty/NaN in Case 1)."""
     state = state or {}
     speed = state.get("push_speed")
-    protocol = state.get("approach", "")
+    protocol = state.get("approach") or ""  # Case 1: no footing
     if speed is not None:
         protocol = f"{protocol} {100 * speed:g} cm/s, {state['after_first_reach']}"
     mean = {k: (state.get(k) or {}).get("mean", float("nan")) for k in ("load_kpa", "kinetic_energy")}

@@ -8,8 +8,6 @@ against the continuum (the per-packing test of analysis.json); then the plateau:
 neighbouring push speeds, the paired difference (same seeds) of every per-packing mean in units of
 its standard error. A plateau is a run of speeds over which no such difference exceeds 1 SE."""
 
-import json
-
 import numpy as np
 from scipy import stats
 
@@ -23,11 +21,11 @@ COMPONENT_INDEX = {"xx": (0, 0), "xz": (0, 1), "zz": (1, 1)}
 
 
 def protocol(ds):
-    """(approach, push speed m/s or NaN, after_first_reach or "") of a scene's dataset."""
-    load = json.loads(ds.attrs["simulation_config"]).get("loading", {})
-    approach = load.get("approach", "push")
-    speed = load.get("push_speed", 0.05) if approach == "until_force" else float("nan")
-    return approach, float(speed), load.get("after_first_reach", "stop") if approach == "until_force" else ""
+    """(approach, push speed m/s or NaN, after_first_reach or "") of a scene's dataset (its scene
+    model: the schema's defaults filled in)."""
+    footing = Scene.of_dataset(ds).footing
+    stopped = footing.approach == "until_force"
+    return footing.approach, footing.push_speed if stopped else float("nan"), footing.after_first_reach or ""
 
 
 def point_values(ds):

@@ -1,0 +1,57 @@
+"""Each footing default is written once, in workflow/schemas/simulation.schema.yaml: no module of
+the scene, the analysis, the workflow's scripts or the bench repeats one as a literal fallback, and
+a shipped config that leaves a key out runs the schema's value. The study's protocol is the
+schema's default, so the paper config and the default config run the same Case 2 physics."""
+
+import json
+import re
+
+import yaml
+
+from granular.io.yade_modules import scene_module
+from granular.scene import Footing, loading_defaults
+from workflow_util import REPO
+
+SCHEMA = yaml.safe_load((REPO / "workflow" / "schemas" / "simulation.schema.yaml").read_text())
+LOADING = SCHEMA["properties"]["loading"]["properties"]
+CODE = [
+    p
+    for folder in ("src", "yade", "workflow/scripts", "bench")
+    for p in sorted((REPO / folder).rglob("*.py"))
+]
+
+
+def test_no_module_repeats_a_footing_default():
+    keys = [k for k, spec in LOADING.items() if "default" in spec]
+    assert {"approach", "push_speed", "after_first_reach"} <= set(keys)
+    found = []
+    for path in CODE:
+        text = path.read_text()
+        for key in keys:
+            # a literal fallback (.get("push_speed", 0.05)) or a module constant DEFAULT_PUSH_SPEED
+            if re.search(rf"""\.get\(\s*["']{key}["']\s*,""", text) or re.search(rf"^DEFAULT_{key.upper()}\b", text, re.M):
+                found.append(f"{path.relative_to(REPO)}: {key}")
+    assert not found, found
+
+
+def test_the_scene_model_takes_the_schemas_defaults():
+    assert loading_defaults() == {k: s["default"] for k, s in LOADING.items() if "default" in s}
+    bare = Footing.from_loading({"footing_width": 0.045, "surface_load": 44400.0, "friction_deg": 30.0})
+    assert bare.approach == LOADING["approach"]["default"] == "until_force"  # the study's protocol
+    assert bare.push_speed == LOADING["push_speed"]["default"]
+    assert bare.after_first_reach == LOADING["after_first_reach"]["default"] == "stop"
+
+
+def validated(name, scene):
+    """The scene's simulation block as YADE reads it (yade/scene_config.py: defaults filled)."""
+    config = yaml.safe_load((REPO / "config" / name).read_text())
+    checker = scene_module("scene_config")
+    with open(checker.SCHEMA) as handle:
+        schema = yaml.safe_load(handle)
+    return checker._check(json.loads(json.dumps(config["scenes"][scene]["simulation"])), schema, "")
+
+
+def test_the_paper_config_runs_the_default_configs_case2():
+    paper, default = validated("paper.yaml", "case2"), validated("config.yaml", "case2")
+    assert paper == default
+    assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "stop"
