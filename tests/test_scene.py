@@ -122,6 +122,18 @@ def test_same_seed_identical_other_seed_differs(case1):
     assert not np.allclose(a["x"], c["x"])
 
 
+def test_a_run_records_the_machine_it_ran_on(case1):
+    """The trajectory is a pure function of (config, seed, YADE version) on one machine only: the
+    run file says which (read here from the kernel's own /proc/cpuinfo and platform)."""
+    import platform
+
+    _, meta = case1["s1"]
+    with open("/proc/cpuinfo") as handle:
+        cpu = next(line.split(":", 1)[1].strip() for line in handle if line.startswith("model name"))
+    assert meta["machine"]["cpu"] == cpu and meta["machine"]["arch"] == platform.machine()
+    assert meta["machine"]["kernel"] == platform.release() and meta["machine"]["libc"].startswith("glibc ")
+
+
 def test_case1_builds_no_footing(case1):
     _, meta = case1["a"]
     assert "footing" not in meta and "footing" not in meta["reactions"]

@@ -40,6 +40,7 @@ def save(scene, raw, path, preload):
         "format": FORMAT,
         "seed": scene.seed,
         "deposition_hash": identity_hash(raw),
+        "machine": runfile.machine(),
         "records": scene.records,
         "timing": scene.timing,
         "cpu_s": time.process_time() - scene.cpu0,
@@ -80,6 +81,7 @@ def load(path, cfg, raw, seed):
         )
     scene = stages.Scene(cfg, seed)
     scene.records, scene.timing = state["records"], state["timing"]
+    scene.deposit_machine = state.get("machine")  # None: saved before 0.12 recorded it
     scene.grain_ids = state["grain_ids"]
     scene.radius = dict(zip(scene.grain_ids, state["radius"], strict=True))
     scene.boundary_ids = state["boundary_ids"]

@@ -42,6 +42,7 @@ def write(scene, raw, out, preload=None, extra=None):
         "yade_version": yade.config.version,
         "python_version": platform.python_version(),
         "numpy_version": np.__version__,
+        "machine": runfile.machine(),
         "n_particles": len(scene.grain_ids),
         "box": {"x_min": -cfg["box_width"] / 2, "x_max": cfg["box_width"] / 2, "floor_h": 0.0},
         "boundary_ids": scene.boundary_ids,

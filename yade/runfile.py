@@ -23,6 +23,29 @@ PRELOAD_ARRAYS = ("x", "h", "stress", "n_contacts", "velocity") + CONTACT_ARRAYS
 TEMPORARY_MARK = ".tmp-"
 
 
+def machine():
+    """What a trajectory depends on beyond (config, seed, YADE version): a many-body trajectory
+    amplifies the last bit of a floating-point difference, and another CPU or C library (libm) can
+    give one (the same seed took 133 200 deposition steps on one machine and 190 200 on another).
+    A rerun on one machine is bit-identical; runs with equal `machine` may be compared bit for bit."""
+    import platform
+
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as handle:
+            model = next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), "")
+    except OSError:
+        pass
+    libc, libc_version = platform.libc_ver()
+    return {
+        "arch": platform.machine(),
+        "cpu": model,
+        "libc": f"{libc} {libc_version}".strip(),
+        "kernel": platform.release(),
+        "hostname": platform.node(),
+    }
+
+
 def temporary_path(path, pid=None):
     """The temporary file a process writes `path` through: <dir>/.<name>.tmp-<pid>."""
     directory, name = os.path.split(os.fspath(path))

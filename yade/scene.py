@@ -82,7 +82,13 @@ def run(mode, source, cfg, raw, seed, out):
         scene, preload = deposit.load(source, cfg, raw, seed)
         announce(scene)
         loaded(scene)
-        extra = {"deposit": {"file": os.path.basename(source), "deposition_hash": deposit.identity_hash(raw)}}
+        extra = {
+            "deposit": {
+                "file": os.path.basename(source),
+                "deposition_hash": deposit.identity_hash(raw),
+                "machine": scene.deposit_machine,  # the deposition's, which may be another than the footing's
+            }
+        }
         record.write(scene, raw, out, preload, extra=extra)
         return
     scene, preload = deposited(cfg, seed)
