@@ -1,10 +1,13 @@
 """Every config dry-runs and lints; a bad value stops the run before any job, naming the key."""
 
+import json
+import math
 import re
 from collections import Counter
 
 import pytest
 
+from granular.io.yade_modules import scene_module
 from workflow_util import REPO, dry_run_jobs, job_counts, smoke_config, snakemake, write_config
 
 CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
@@ -112,6 +115,117 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
     message = result.stdout + result.stderr
     assert "Error validating config file" in message and named in message, message[-3000:]
     assert not (tmp_path / "results").exists()  # nothing ran
+
+
+# Non-finite numbers (issue 37): YAML reads .nan, .inf and -.inf as floats, NaN passes every bound of
+# a schema and .inf every lower one, so the schemas alone planned a study with young_modulus .nan.
+NON_FINITE = {".nan": math.nan, ".inf": math.inf, "-.inf": -math.inf}
+NON_FINITE_KEYS = [
+    ("scenes", "case1", "simulation", "young_modulus"),  # a grain key
+    ("scenes", "case2", "simulation", "loading", "surface_load"),
+    ("scenes", "case1", "measurement", "control_volume"),  # was refused by the control volume's cross-field check
+    ("scenes", "case2", "measurement", "points", "A", 1),  # a point's h
+    ("yade", "progress_interval_s"),
+]
+
+
+def spelt(keys):
+    """The key as the config check names it: scenes.case2.measurement.points.A[1]."""
+    return "".join(f"[{k}]" if isinstance(k, int) else f".{k}" for k in keys).lstrip(".")
+
+
+NON_FINITE_CASES = [(keys, text) for keys in NON_FINITE_KEYS for text in NON_FINITE] + [
+    # the issue's table: refused by a cross-field check about the points (x = 0.0 m is outside the box)
+    (("scenes", "case1", "simulation", "box_width"), ".nan"),
+]
+
+
+@pytest.mark.parametrize("keys,text", NON_FINITE_CASES, ids=[f"{spelt(k)}={t}" for k, t in NON_FINITE_CASES])
+def test_a_non_finite_number_is_named_before_any_job(tmp_path, keys, text):
+    """The smoke config with one number made .nan, .inf or -.inf is refused by the config check
+    (workflow/rules/checks.smk) before the schemas and the cross-field checks, naming the full key and
+    the value, and nothing runs."""
+    config = smoke_config()
+    _set(config, keys, NON_FINITE[text])
+    configfile = write_config(tmp_path / "bad.yaml", config)
+    assert f" {text}" in configfile.read_text()  # the YAML spelling a user writes
+    result = snakemake(tmp_path, configfile=configfile, check=False)
+    message = result.stdout + result.stderr
+    assert result.returncode != 0, message[-3000:]
+    value = repr(NON_FINITE[text])  # nan, inf, -inf
+    assert f"Error validating config file: {spelt(keys)}: {value} is not a finite number" in message, message[-3000:]
+    assert "outside the box" not in message and "is a square of side" not in message  # not a cross-field check
+    assert not (tmp_path / "results").exists()
+
+
+def test_every_non_finite_number_of_a_config_is_named_anchors_too(tmp_path):
+    """A .nan in a YAML anchor's block reaches every scene that merges it: the one refusal lists the
+    anchor's key and each scene's, and the analysis and studies blocks' values too."""
+    configfile = tmp_path / "bad.yaml"
+    text = (REPO / "config" / "smoke.yaml").read_text().replace("young_modulus: 1.0e+10", "young_modulus: .nan")
+    configfile.write_text(text + "analysis: {level: .inf}\nstudies: {stability: -.inf}\n")
+    result = snakemake(tmp_path, configfile=configfile, check=False)
+    message = result.stdout + result.stderr
+    assert result.returncode != 0, message[-3000:]
+    for key in ("grain_defaults", "scenes.case1.simulation", "scenes.case2.simulation", "scenes.packing.simulation"):
+        assert f"{key}.young_modulus: nan is not a finite number" in message, message[-3000:]
+    assert "analysis.level: inf is not a finite number" in message, message[-3000:]
+    assert "studies.stability: -inf is not a finite number" in message, message[-3000:]
+    assert not (tmp_path / "results").exists()
+
+
+# The same numbers through the YADE side's own check (yade/scene_config.py): a scene.json can be
+# written by hand, and Python's json writes and reads NaN, Infinity and -Infinity (and 1e999 is inf).
+YADE_NON_FINITE_KEYS = [
+    ("young_modulus",),  # a grain key
+    ("n_particles",),  # an integer key
+    ("deposition", "friction_deg"),
+    ("loading", "surface_load"),
+    ("progress_interval_s",),  # a yade: key, where a hand-written scene config has it
+]
+
+
+def scene_json(path, simulation):
+    path.write_text(json.dumps(simulation))  # NaN, Infinity, -Infinity
+    return path
+
+
+@pytest.mark.parametrize("keys", YADE_NON_FINITE_KEYS, ids=".".join)
+@pytest.mark.parametrize("text", NON_FINITE)
+def test_yade_refuses_a_non_finite_number_in_a_scene_config_naming_the_key(tmp_path, keys, text):
+    scene_config = scene_module("scene_config")
+    simulation = dict(smoke_config()["scenes"]["case2"]["simulation"], name="case2")
+    scene_config.load(scene_json(tmp_path / "good.json", simulation))  # as the workflow writes it: runnable
+    _set(simulation, keys, NON_FINITE[text])
+    path = scene_json(tmp_path / "scene.json", simulation)
+    assert {".nan": "NaN", ".inf": "Infinity", "-.inf": "-Infinity"}[text] in path.read_text()
+    with pytest.raises(scene_config.ConfigError) as err:
+        scene_config.load(path)
+    assert str(err.value) == f"{'.'.join(keys)}: {NON_FINITE[text]!r} is not a finite number"
+
+
+@pytest.mark.parametrize("text", NON_FINITE)
+def test_yade_refuses_a_non_finite_progress_interval_and_a_list_item_naming_the_key(tmp_path, monkeypatch, text):
+    """The yade: key that reaches YADE outside the scene config (SCENE_PROGRESS_INTERVAL_S, from
+    yade.progress_interval_s), a list's item (a point's coordinates pasted into a scene config by hand:
+    named before its unknown key) and a number too large for a float (1e999) are refused too."""
+    scene_config = scene_module("scene_config")
+    simulation = dict(smoke_config()["scenes"]["case1"]["simulation"], name="case1")
+    good = scene_json(tmp_path / "good.json", simulation)
+    monkeypatch.setenv("SCENE_PROGRESS_INTERVAL_S", text.replace(".", ""))  # nan, inf, -inf
+    with pytest.raises(
+        scene_config.ConfigError, match=r"^yade\.progress_interval_s .*: (nan|inf|-inf) is not a finite"
+    ):
+        scene_config.load(good)
+    monkeypatch.setenv("SCENE_PROGRESS_INTERVAL_S", "2.0")
+    assert scene_config.load(good)[0]["progress_interval_s"] == 2.0
+    pasted = scene_json(tmp_path / "points.json", dict(simulation, points={"O": [0.0, NON_FINITE[text]]}))
+    with pytest.raises(scene_config.ConfigError, match=r"^points\.O\[1\]: (nan|inf|-inf) is not a finite number$"):
+        scene_config.load(pasted)
+    huge = tmp_path / "huge.json"
+    huge.write_text(good.read_text().replace('"box_width": 0.12', '"box_width": 1e999'))
+    with pytest.raises(scene_config.ConfigError, match=r"^box_width: inf is not a finite number$"):
+        scene_config.load(huge)
 
 
 def test_a_config_without_a_study_is_refused_naming_the_key(tmp_path):

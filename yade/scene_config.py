@@ -34,7 +34,37 @@ class ConfigError(ValueError):
     """Bad scene config; str() names the offending key."""
 
 
+def non_finite_numbers(node, key=""):
+    """(key, value) of every non-finite number (NaN, ±infinity) anywhere under node, each key spelt as
+    the config spells it (a.b.c, a list's item a.b[1]). YAML reads .nan and .inf as floats, Python's
+    json reads NaN, Infinity and 1e999 as floats, and every bound of a schema compares false with
+    NaN (and .inf passes every lower one): a range check alone lets them through. The workflow's
+    config check (workflow/rules/checks.smk) refuses them with the same walk."""
+    if isinstance(node, float) and not math.isfinite(node):
+        yield key, node
+    elif isinstance(node, dict):
+        for name, value in node.items():
+            yield from non_finite_numbers(value, f"{key}.{name}" if key else str(name))
+    elif isinstance(node, (list, tuple)):
+        for index, value in enumerate(node):
+            yield from non_finite_numbers(value, f"{key}[{index}]")
+
+
+def not_finite(key, value):
+    """The message refusing one non-finite number: `young_modulus: nan is not a finite number`."""
+    return f"{key}: {value!r} is not a finite number"
+
+
+def refuse_non_finite(node):
+    """ConfigError naming every non-finite number under node (one per line), before any other check."""
+    bad = [not_finite(k, v) for k, v in non_finite_numbers(node)]
+    if bad:
+        raise ConfigError("\n".join(bad))
+
+
 def _check(value, schema, key):
+    if isinstance(value, float) and not math.isfinite(value):  # whatever the key's type: integer, enum, …
+        raise ConfigError(not_finite(key, value))
     kind = schema.get("type")
     if kind == "object":
         if not isinstance(value, dict):
@@ -60,7 +90,7 @@ def _check(value, schema, key):
     if kind == "integer" and not (isinstance(value, int) and not isinstance(value, bool)):
         raise ConfigError(f"{key}: must be an integer, got {value!r}")
     if kind == "number":
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{key}: must be a finite number, got {value!r}")
         value = float(value)
     bounds = (
@@ -75,6 +105,15 @@ def _check(value, schema, key):
     return value
 
 
+def _number(text):
+    """An environment variable's number as float (float("nan") and float("inf") parse: _check refuses
+    them), else the text itself, which _check refuses as not a number."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def load(path):
     """Return (config with defaults, raw config dict). Raises ConfigError naming the key."""
     try:
@@ -84,6 +123,7 @@ def load(path):
         raise ConfigError(f"scene config {path}: cannot read ({err})") from err
     if not isinstance(raw, dict):
         raise ConfigError(f"scene config {path}: must be a JSON object")
+    refuse_non_finite(raw)  # every key, `name` and nested lists too, whatever the schema says of it
     with open(SCHEMA) as handle:
         schema = yaml.safe_load(handle)
     body = {k: v for k, v in raw.items() if k != "name"}
@@ -91,5 +131,9 @@ def load(path):
     cfg["name"] = str(raw.get("name", os.path.splitext(os.path.basename(path))[0]))
     interval = os.environ.get("SCENE_PROGRESS_INTERVAL_S")
     if interval is not None:  # a print setting (yade.progress_interval_s): kept out of config_hash
-        cfg["progress_interval_s"] = float(interval)
+        cfg["progress_interval_s"] = _check(
+            _number(interval),
+            schema["properties"]["progress_interval_s"],
+            "yade.progress_interval_s (SCENE_PROGRESS_INTERVAL_S)",
+        )
     return cfg, raw

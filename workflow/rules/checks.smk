@@ -38,6 +38,21 @@ for old_key, new_key in MOVED_KEYS.items():
     if old_key in config:
         raise WorkflowError(f"{old_key}: moved to {new_key}; the study roles are all under `studies:`")
 
+
+def check_finite_numbers(cfg):
+    """No .nan, .inf or -.inf anywhere in the config (every block, the anchors' blocks, list items
+    such as a point's coordinates): YAML reads them as floats, NaN passes every bound of a schema
+    (each comparison is false) and .inf every lower one, so neither the schemas nor the cross-field
+    checks below would name them. The YADE side refuses them in a scene.json the same way
+    (yade/scene_config.py, whose walk this is)."""
+    scene_config = scene_module("scene_config")
+    bad = [scene_config.not_finite(key, value) for key, value in scene_config.non_finite_numbers(cfg)]
+    if bad:
+        raise WorkflowError("Error validating config file: " + "\n".join(bad))
+
+
+check_finite_numbers(config)
+
 # The whole config first (errors name the full key path), then each block against its own schema:
 # snakemake's validate fills `default:` values only through direct properties, not through $ref.
 validate_naming_the_key(config, "../schemas/config.schema.yaml")
