@@ -53,7 +53,7 @@ next block's). Fewer than `min_units` units: no interval (NaN), the estimate is 
 import warnings
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import stats
 
 from granular.stats.grain_bands import COMPONENTS
 
@@ -180,27 +180,42 @@ MIN_PAIRS = 20  # a distance bin with fewer pairs is reported but not fitted
 def exponential_fit(r, rho, npairs, max_distance):
     """(c, ℓ) of ρ(r) = c exp(−r/ℓ) fitted by weighted least squares (weights ∝ pair counts) over the
     bins with at least MIN_PAIRS pairs; c in [0, 1] (the decay of a positive short-range
-    correlation: a negative lobe drives c to 0, where ℓ means nothing), ℓ in (0.02, max_distance);
-    NaN when fewer than 3 bins can be fitted."""
-    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)
-    if good.sum() < 3:
-        return NAN, NAN
-    r, rho, sig = r[good], rho[good], 1.0 / np.sqrt(npairs[good])
-    start = (float(np.clip(rho[0], 0.01, 0.99)), 1.0)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            (c, ell), _ = optimize.curve_fit(
-                lambda t, c, ell: c * np.exp(-t / ell),
-                r,
-                rho,
-                p0=start,
-                sigma=sig,
-                bounds=([0.0, 0.02], [1.0, max_distance]),
-            )
-    except (RuntimeError, ValueError):
-        return NAN, NAN
-    return float(c), float(ell)
+    correlation: a negative lobe drives c to 0, where ℓ means nothing), ℓ in [0.02, max_distance];
+    NaN when fewer than 3 bins can be fitted. One component; exponential_fits does several."""
+    return tuple(float(v) for v in exponential_fits(r, np.asarray(rho, float)[None, :], npairs, max_distance)[0])
+
+
+def exponential_fits(r, rho, npairs, max_distance, grid_points=65, refinements=4):
+    """exponential_fit of every row of rho (C, B) at once: (C, 2) array of (c, ℓ).
+
+    The least squares are profiled: for a given ℓ the best c is linear (clipped to [0, 1]), so the
+    fit is a one-dimensional search over ℓ, on a logarithmic grid refined around its minimum
+    (`refinements` times, ℓ to a relative 1e-5). This is the global minimum within the bounds (scipy's
+    curve_fit, used before, finds a local one and was 95 % of the bootstrap's time)."""
+    r, rho, npairs = np.asarray(r, float), np.atleast_2d(np.asarray(rho, float)), np.asarray(npairs, float)
+    out = np.full((len(rho), 2), np.nan)
+    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)[None, :]
+    fit = good.sum(1) >= 3
+    if not fit.any():
+        return out
+    w = np.where(good, npairs[None, :], 0.0)[fit]  # a bin left out weighs 0
+    y = np.where(good, rho, 0.0)[fit]
+    lmin, lmax = np.log(0.02), np.log(max(max_distance, 0.02))
+    lo, hi = np.full(len(y), lmin), np.full(len(y), lmax)
+    rows = np.arange(len(y))
+    for _ in range(refinements):
+        grid = np.exp(lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, grid_points)[None, :])  # (C, G)
+        e = np.exp(-r[None, None, :] / grid[:, :, None])  # (C, G, B)
+        we = w[:, None, :] * e
+        ee = (we * e).sum(2)
+        c = np.clip((we * y[:, None, :]).sum(2) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
+        ssr = (w[:, None, :] * (y[:, None, :] - c[:, :, None] * e) ** 2).sum(2)
+        i = np.argmin(ssr, axis=1)
+        best_c, best_l = c[rows, i], grid[rows, i]
+        step = (hi - lo) / (grid_points - 1)
+        lo, hi = np.maximum(np.log(best_l) - step, lmin), np.minimum(np.log(best_l) + step, lmax)
+    out[fit, 0], out[fit, 1] = best_c, best_l
+    return out
 
 
 def zero_crossing(r, rho, npairs):
@@ -260,7 +275,7 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
 
     def summarise(w):
         rho_r, rho_k, m, v, np_r, _ = correlations(s, w)
-        fits = np.array([exponential_fit(centres, rho_r[c], np_r, rmax) for c in range(len(COMPONENTS))])
+        fits = exponential_fits(centres, rho_r, np_r, rmax)
         r0 = np.array([zero_crossing(centres, rho_r[c], np_r) for c in range(len(COMPONENTS))])
         integral = np.nansum(rho_r, axis=1) * bw
         f = np.stack([variance_inflation(rho_k[c], n_values) for c in range(len(COMPONENTS))])
