@@ -14,11 +14,7 @@ from workflow_util import REPO
 
 SCHEMA = yaml.safe_load((REPO / "workflow" / "schemas" / "simulation.schema.yaml").read_text())
 LOADING = SCHEMA["properties"]["loading"]["properties"]
-CODE = [
-    p
-    for folder in ("src", "yade", "workflow/scripts", "bench")
-    for p in sorted((REPO / folder).rglob("*.py"))
-]
+CODE = [p for folder in ("src", "yade", "workflow/scripts", "bench") for p in sorted((REPO / folder).rglob("*.py"))]
 
 
 def test_no_module_repeats_a_footing_default():
@@ -29,7 +25,9 @@ def test_no_module_repeats_a_footing_default():
         text = path.read_text()
         for key in keys:
             # a literal fallback (.get("push_speed", 0.05)) or a module constant DEFAULT_PUSH_SPEED
-            if re.search(rf"""\.get\(\s*["']{key}["']\s*,""", text) or re.search(rf"^DEFAULT_{key.upper()}\b", text, re.M):
+            if re.search(rf"""\.get\(\s*["']{key}["']\s*,""", text) or re.search(
+                rf"^DEFAULT_{key.upper()}\b", text, re.M
+            ):
                 found.append(f"{path.relative_to(REPO)}: {key}")
     assert not found, found
 

@@ -49,7 +49,8 @@ def test_each_arm_of_the_chain_is_the_direct_deposition(tmp_path):
     chained = state(out / "ke1e-05" / "deposits" / "1.yade.gz", tmp_path / "chained.json")
     direct_file = tmp_path / "direct.yade.gz"
     direct_run = subprocess.run(
-        YADE + [str(REPO / "yade" / "scene.py"), "--deposit", str(out / "ke1e-05" / "scene.json"), "1", str(direct_file)],
+        YADE
+        + [str(REPO / "yade" / "scene.py"), "--deposit", str(out / "ke1e-05" / "scene.json"), "1", str(direct_file)],
         capture_output=True,
         text=True,
         timeout=600,
