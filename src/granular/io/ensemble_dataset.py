@@ -99,6 +99,31 @@ FIT_VARIABLES = {
         "mean |psi_6| of the unloaded packing's interior grains (src/granular/physics/crystal_order.py)",
     ),
 }
+# the footing's response (granular.physics.response, structure): per run and slab, band and bin, state
+SLAB_VARIABLES = {
+    "slab_total_force": (
+        "N/m",
+        "mean over the slab of the vertical force the contacts carry across its lines, at the end",
+    ),
+    "slab_force": ("N/m", "the footing's share of it: stop minus pre-load (Case 2)"),
+    "slab_load_fraction": ("1", "slab_force / the footing's vertical force at the end (Case 2)"),
+}
+BAND_VARIABLES = {
+    "band_stress": ("Pa", "bin-mean stress of the band's |x| bin at the end, mirrored side folded (sigma_xz flipped)"),
+    "band_delta_stress": ("Pa", "the same, stop minus pre-load (Case 2): the footing's response"),
+}
+STATES = ("stop", "preload")
+REGION_VARIABLES = {  # name in the extract's structure entry → (units, long name)
+    "n_grains": ("1", "grains with centre in the region under the footing"),
+    "psi6": ("1", "mean |psi_6| of the region's interior grains"),
+    "psi6_shared": ("1", "|<psi_6>| of the region's interior grains (1: one crystal of one orientation)"),
+    "lattice_angle": ("degree", "lattice angle arg<psi_6>/6 (0: rows parallel to the floor)"),
+    "n_order_grains": ("1", "interior grains of the region averaged for psi_6"),
+    "coordination": ("1", "mean contacts of the region's non-rattlers (grains with at least 2 contacts)"),
+    "rattler_fraction": ("1", "share of the region's grains with fewer than 2 contacts"),
+    "mean_normal_force": ("N/m", "mean normal force <f> of the region's grain-grain contacts"),
+    "n_force_contacts": ("1", "grain-grain contacts with contact point in the region"),
+}
 PROFILES = {
     "profile": "unloaded packing (the gravity fit's input)",
     "loaded_profile": "loaded packing (Case 2, diagnostic; NaN in Case 1)",
@@ -121,7 +146,9 @@ def set_units(var, units, long_name):
 
 
 class EnsembleWriter:
-    def __init__(self, path, points, attrs):
+    def __init__(self, path, points, attrs, response_layout=None):
+        """response_layout: the scene's granular.physics.response.layout, the response's dimensions;
+        without it (a caller of before the response) the file has no response variables."""
         self.nc = netCDF4.Dataset(path, "w", format="NETCDF4")
         nc = self.nc
         for dim, size in (("run", None), ("point", len(points)), ("component", 4), ("bin", None), ("sample", None)):
@@ -171,10 +198,70 @@ class EnsembleWriter:
         self._var("sample_x", "f8", ("sample",), "m", "packing-sample grain centre, horizontal")
         self._var("sample_h", "f8", ("sample",), "m", "packing-sample grain centre, height")
         self._var("sample_seed", "i8", ("sample",), "1", "seed of the packing the sample grain is in")
+        self.response = response_layout is not None
+        if self.response:
+            self._response_variables(response_layout)
         nc.setncatts(attrs)
         self.n_runs = self.n_samples = self.n_bins = 0
         self.failed = []
         self.provenance = {}
+
+    def _response_variables(self, lay):
+        sizes = {"slab": len(lay["slab_h"]), "band": len(lay["band_h"]), "xbin": len(lay["edges"]) - 1}
+        sizes.update(state=len(STATES), fbin=len(lay["force_edges"]) - 1)
+        for dim, size in sizes.items():
+            self.nc.createDimension(dim, size)
+        edges = np.asarray(lay["edges"], float)
+        self._var("slab_h", "f8", ("slab",), "m", "slab centre height")[:] = lay["slab_h"]
+        self._var("slab_thickness", "f8", (), "m", "slab thickness t")[:] = lay["thickness"]
+        for name, (units, long_name) in SLAB_VARIABLES.items():
+            self._var(name, "f8", ("run", "slab"), units, long_name).coordinates = "slab_h"
+        self._var("band_h", "f8", ("band",), "m", "profile band centre height")[:] = lay["band_h"]
+        self._var("band_half_height", "f8", (), "m", "a profile band is band_h +- this")[:] = lay["half_height"]
+        self._var("xbin_x", "f8", ("xbin",), "m", "centre of the |x| bin")[:] = 0.5 * (edges[:-1] + edges[1:])
+        self._var("xbin_width", "f8", (), "m", "width of the |x| bins")[:] = (
+            edges[1] - edges[0] if len(edges) > 1 else NAN
+        )
+        for name, (units, long_name) in BAND_VARIABLES.items():
+            dims = ("run", "band", "xbin", "component")
+            self._var(name, "f8", dims, units, long_name).coordinates = "band_h xbin_x"
+        self._var("band_count", "f8", ("run", "band", "xbin"), "1", "grains of the bin at the end (both sides)")
+        self._var("state", str, ("state",), "", "recorded state of the packing")[:] = np.array(STATES, dtype=object)
+        for key, value in lay["region"].items():
+            self._var(f"region_{key}", "f8", (), "m", f"structure region under the footing: {key}")[:] = value
+        for name, (units, long_name) in REGION_VARIABLES.items():
+            self._var(f"region_{name}", "f8", ("run", "state"), units, long_name)
+        f_edges = np.asarray(lay["force_edges"], float)
+        centres = 0.5 * (f_edges[:-1] + f_edges[1:])
+        self._var("fbin_f", "f8", ("fbin",), "1", "centre of the f/<f> bin")[:] = centres
+        self._var(
+            "region_force_pdf",
+            "f8",
+            ("run", "state", "fbin"),
+            "1",
+            "density of f/<f> of the region's grain-grain contacts",
+        ).coordinates = "fbin_f"
+
+    def _add_response(self, i, resp):
+        """One run's response entry (physics/response.run_response; null → NaN)."""
+        nc = self.nc
+        for name, key in (
+            ("slab_total_force", "total_force"),
+            ("slab_force", "force"),
+            ("slab_load_fraction", "load_fraction"),
+        ):
+            nc[name][i] = np.array(resp["slab"][key], dtype=float)
+        band = resp["band"]
+        for name, key in (("band_stress", "stress"), ("band_delta_stress", "delta_stress")):
+            nc[name][i] = np.array(band[key], dtype=float)
+        nc["band_count"][i] = np.array(band["count"], dtype=float)
+        for j, state in enumerate(STATES):
+            entry = resp["structure"].get(state)
+            if entry is None:
+                continue
+            for name in REGION_VARIABLES:
+                nc[f"region_{name}"][i, j] = _value(lambda e, key=name: e[key], entry)
+            nc["region_force_pdf"][i, j] = np.array(entry["force_pdf"], dtype=float)
 
     def _var(self, name, dtype, dims, units, long_name):
         fill = {"f8": NAN}.get(dtype) if isinstance(dtype, str) else None
@@ -230,6 +317,8 @@ class EnsembleWriter:
                 self.n_bins = k
             for name in ("sigma_xx", "sigma_zz"):  # null (a band without grains) -> NaN
                 nc[f"{prefix}_{name}"][i, :k] = np.array(prof[name], dtype=float)
+        if self.response and "response" in extract:
+            self._add_response(i, extract["response"])
         sample = extract.get("sample")
         if sample and sample["x"]:
             m, s = len(sample["x"]), self.n_samples
@@ -288,7 +377,7 @@ def refuse_mixed_config_hashes(config_hashes, shown=10):
     )
 
 
-FORMAT = "ensemble-2"
+FORMAT = "ensemble-3"
 PACKAGES = ("snakemake", "numpy", "scipy", "xarray", "netCDF4", "shapely")
 
 
@@ -300,12 +389,12 @@ def write_failed_runs(failed, path):
         writer.writerows(failed)
 
 
-def gather(extract_paths, out_path, points, attrs):
+def gather(extract_paths, out_path, points, attrs, response_layout=None):
     """Write `out_path` from the extracts, one at a time; returns the failed runs. Refuses extracts
     of runs made with different scene configs (refuse_mixed_config_hashes). Written atomically: a
     refused or interrupted gather leaves no `out_path`."""
     with atomic_path(out_path) as tmp:
-        writer = EnsembleWriter(tmp, points, attrs)
+        writer = EnsembleWriter(tmp, points, attrs, response_layout)
         config_hashes = {}
         try:
             for path in extract_paths:

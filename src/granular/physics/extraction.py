@@ -1,4 +1,5 @@
-"""Measurements of one packing: cells, control-region stress, bands, packing-sample rows.
+"""Measurements of one packing: cells, control-region stress, bands, packing-sample rows, and the
+footing's response (physics/response.py).
 
 Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see workflow/DATASET.md).
 """
@@ -6,7 +7,7 @@ Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see work
 import numpy as np
 
 from granular.io.outputs import nan_to_none
-from granular.physics import cells, crystal_order, gravity_fit
+from granular.physics import cells, crystal_order, gravity_fit, response
 
 
 def control_points(measurement):
@@ -137,6 +138,8 @@ def extract_run(run, measurement, simulation):
     )
     if unloaded is not run:
         out["loaded_profile"] = _profile_entry(*loaded[1:])
+    h_o = response.control_height(measurement["points"])
+    out["response"] = nan_to_none(response.run_response(run, d, h_o, measurement.get("response")))
     band = measurement.get("packing_sample")
     if band:
         ph = measurement["points"][band["point"]][1]
