@@ -53,3 +53,17 @@ def test_the_paper_config_runs_the_default_configs_case2():
     paper, default = validated("paper.yaml", "case2"), validated("config.yaml", "case2")
     assert paper == default
     assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "stop"
+
+
+def test_the_paper_configs_plan_writes_until_force_case2_scenes(tmp_path):
+    """The workflow itself, on config/paper.yaml: the Case 2 scene JSON its plan hands to YADE
+    (rule scene_config, the one job run here) is the study's protocol, and the same physics as the
+    default config's, every default filled in."""
+    from workflow_util import snakemake
+
+    for name, study in (("paper.yaml", "paper"), ("config.yaml", "default")):
+        snakemake(tmp_path, f"results/{study}/case2/scene.json", configfile=REPO / "config" / name, timeout=300)
+    paper = json.loads((tmp_path / "results" / "paper" / "case2" / "scene.json").read_text())
+    default = json.loads((tmp_path / "results" / "default" / "case2" / "scene.json").read_text())
+    assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "stop"
+    assert paper == default
