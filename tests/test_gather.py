@@ -116,3 +116,19 @@ def test_datasets_record_the_workflow_version_and_commit(tmp_path):
     with xr.open_dataset(tmp_path / "e.nc") as ds:
         assert ds.attrs["workflow_version"] == attrs["workflow_version"]
         assert ds.attrs["workflow_commit"] == attrs["workflow_commit"]
+
+
+def test_the_dataset_lists_the_machine_of_every_run(tmp_path):
+    """Runs compare bit for bit only on one machine: the dataset says which seeds ran where (from
+    each run file's meta.machine, carried by its extract)."""
+    paths = make_extracts(tmp_path, [1, 2, 3])
+    here, there = {"cpu": "one", "libc": "glibc 2.36"}, {"cpu": "another", "libc": "glibc 2.36"}
+    for path, machine in zip(paths, (here, there, here), strict=True):
+        extract = json.loads(path.read_text())
+        extract["meta"]["machine"] = machine
+        path.write_text(json.dumps(extract))
+    out = tmp_path / "ensemble.nc"
+    gather(paths, out, control_points(MEASUREMENT), {"scene": "handmade", "case": 1})
+    with xr.open_dataset(out) as ds:
+        machines = json.loads(ds.attrs["machines"])
+    assert machines == [{"machine": here, "seeds": [1, 3]}, {"machine": there, "seeds": [2]}]

@@ -205,6 +205,7 @@ class EnsembleWriter:
         self.n_runs = self.n_samples = self.n_bins = 0
         self.failed = []
         self.provenance = {}
+        self.machines = {}  # the machine each run ran on (JSON) → its seeds: runs compare bit for bit only within one
 
     def _response_variables(self, lay):
         sizes = {"slab": len(lay["slab_h"]), "band": len(lay["band_h"]), "xbin": len(lay["edges"]) - 1}
@@ -288,6 +289,9 @@ class EnsembleWriter:
             nc[name][i] = _value(read, extract)
         for key in ("yade_version", "config_hash"):
             self.provenance.setdefault(key, extract["meta"].get(key))
+        machine = extract["meta"].get("machine")
+        if machine is not None:
+            self.machines.setdefault(json.dumps(machine, sort_keys=True), []).append(int(extract["seed"]))
         if ok:
             self._add_measurements(i, extract)
         else:
@@ -334,6 +338,7 @@ class EnsembleWriter:
                 "n_runs": self.n_runs,
                 "n_failed": len(self.failed),
                 "failed_seeds": json.dumps([f["seed"] for f in self.failed]),
+                "machines": json.dumps([{"machine": json.loads(m), "seeds": s} for m, s in self.machines.items()]),
                 **{k: v or "unknown" for k, v in self.provenance.items()},
             }
         )

@@ -83,6 +83,7 @@ def extract_run(run, measurement, simulation):
                 "n_particles",
                 "yade_version",
                 "config_hash",
+                "machine",
             )
         },
     }
