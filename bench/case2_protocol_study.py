@@ -117,7 +117,8 @@ def cell(rows, ref, key):
     if len(paired) >= 3:
         d = np.array([rows[s][0][key] - ref[s][0][key] for s in paired])
         dse = d.std(ddof=1) / np.sqrt(len(d))
-        return text + (f" ({d.mean() / dse:+.1f} p)" if dse > 0 else " (= p)")
+        same = dse <= 1e-9 * max(np.abs(d).max(), np.abs(v).max())  # equal up to rounding: one deposition
+        return text + (" (= p)" if same else f" ({d.mean() / dse:+.1f} p)")
     r = np.array([ref[s][0][key] for s in ref], float)
     cse = np.hypot(se, r.std(ddof=1) / np.sqrt(len(r)))
     return text + (f" ({(v.mean() - r.mean()) / cse:+.1f} u)" if cse > 0 else "")

@@ -50,6 +50,7 @@ scenes:
         surface_load: 44400.0 # p [Pa]
         approach: until_force # the study's: pushed at a set speed, stopped at the first reach of 2a·p
         push_speed: 0.05      # m/s: 5 and 10 cm/s measure the same state (a plateau, M = 12 paired packings); the gentler, median settlement at the stop 0.16 D (docs/measurements/push-speed.md)
+        after_first_reach: hold  # then freed under 2a·p for 4 round trips of the load's wave (~29 ms): the full load reaches h_O and below, at 0.8 mm more settlement and less kinetic energy (docs/measurements/case2-protocol-study.md)
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}

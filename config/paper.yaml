@@ -40,7 +40,7 @@ scenes:
     simulation:
       <<: *grains
       deposition: {friction_deg: 0.0}
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 44400.0, approach: until_force, push_speed: 0.05}
+      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 44400.0, approach: until_force, push_speed: 0.05, after_first_reach: hold}
     measurement:
       control_volume: 2.5e-5
       points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}

@@ -38,7 +38,8 @@ def settlement_summary(ds, ok, level=0.95):
 def footing_state(ds, ok, level=0.95):
     """Case 2: the footing protocol (approach, push speed) and the state the runs ended in: the
     actual load F/2a (kPa) and its ratio to the target, the grains' kinetic energy and unbalanced
-    force at the end (approach until_force: at the first reach of 2a·p, not at rest)."""
+    force at the end (approach until_force: at the first reach of 2a·p, or after the hold under it
+    with after_first_reach hold; not at rest)."""
     footing = Scene.of_dataset(ds).footing
     force = np.asarray(ds["footing_force"].values[ok], float)
     return {
