@@ -1,4 +1,4 @@
-"""Buried frame: Monte Carlo CV₉₅ against the Erlang law computed here with scipy.stats.gamma, and the
+"""Buried frame: Monte Carlo CV₉₅ against the Erlang law computed here as a χ² quantile, and the
 Monte Carlo's own error bars calibrated by repeating it over seeds."""
 
 import numpy as np
@@ -9,16 +9,17 @@ from granular.studies import application as app
 
 
 def erlang_cv95(n, q=0.95):
-    """The oracle, not the module's: the mean of n iid Exp(1) is Gamma(n, scale 1/n), mean 1."""
-    return stats.gamma.ppf(q, n, scale=1.0 / n) - 1.0
+    """The oracle, independent of the module's gamma.ppf: 2 Σ of n iid Exp(1) is χ² with 2n degrees
+    of freedom, so the mean of n of them has the q quantile χ²_q(2n)/(2n) (mean 1)."""
+    return stats.chi2.ppf(q, 2 * n) / (2 * n) - 1.0
 
 
 def quantile_se_bound(n, trials, q=0.95):
     """An upper bound of the SD of the Monte Carlo CV_q = p̂_q/p̄ − 1 over `trials` Erlang frames, from
     the asymptotic variance of a sample quantile, q(1 − q)/(trials f(ξ_q)²), and of the sample mean,
     ξ_q²/(n trials) (their covariance is positive for this right-skewed law, so the sum bounds)."""
-    xi = stats.gamma.ppf(q, n, scale=1.0 / n)
-    f = stats.gamma.pdf(xi, n, scale=1.0 / n)
+    xi = 1.0 + erlang_cv95(n, q)
+    f = 2 * n * stats.chi2.pdf(2 * n * xi, 2 * n)  # the density of χ²(2n)/(2n) at ξ_q
     return np.sqrt(q * (1 - q) / (trials * f**2) + xi**2 / (n * trials))
 
 
@@ -44,7 +45,7 @@ def test_monte_carlo_agrees_with_erlang_within_mc_error():
 @pytest.mark.parametrize("n", [1, 5, 50])
 def test_the_monte_carlo_error_bars_are_calibrated(n):
     """Repeated over 400 seeds: the spread of CV₉₅ matches the reported cv95_mc_se (mean within ±15 %;
-    the quantile's interval alone, before the delta method, was 26–55 % too wide), and the interval covers the true CV₉₅ (gamma.ppf) about 95 % of the time, checked
+    the quantile's interval alone, before the delta method, was 26–55 % too wide), and the interval covers the true CV₉₅ (the χ² oracle) about 95 % of the time, checked
     both ways: not too narrow (< 0.95 − 4 SE), not too wide (> 0.95 + 4 SE, which an interval twice
     too wide would reach: it covers 99.99 %)."""
     reps, trials = 400, 2_000

@@ -69,6 +69,25 @@ def test_laplace_recovers_diversity(rng):
     assert st.laplace_analysis(g, 0.0, n_mc=199, seed=4)["fitted"]["ks_pvalue"] < 0.01
 
 
+@pytest.mark.parametrize("n", [8, 16, 60])
+def test_laplace_location_interval_is_calibrated(n):
+    """The fitted Laplace location's interval (median_ci, order statistics) covers the true median
+    with the probability its ranks give, 1 − 2 P(Binomial(n, ½) < k) ≥ 95 %, on Laplace samples of an
+    ensemble's size (4000 of them, within 4 binomial SEs); the asymptotic median ± 1.96·b/√n it
+    replaced covers 85 % at n = 8."""
+    rng = np.random.default_rng([38, n])
+    x = rng.laplace(2.0, 1.3, (4000, n))
+    hits = [lo <= 2.0 <= hi for lo, hi in (st.median_ci(v) for v in x)]
+    assert st.laplace_analysis(x[0], 2.0, n_mc=0)["fitted"]["loc_ci"] == st.median_ci(x[0])
+    k = int(stats.binom.ppf(0.025, n, 0.5))
+    exact = 1 - 2 * stats.binom.cdf(k - 1, n, 0.5)
+    assert exact >= 0.95 and coverage_within(hits, exact), (np.mean(hits), exact)
+    assert (
+        np.isnan(st.median_ci(x[0, :5])).all()
+        and st.laplace_analysis(x[0, :5], 2.0, n_mc=0)["predicted_loc_in_ci"] is None
+    )
+
+
 def coverage_within(hits, level=0.95, reps=None):
     """Whether a coverage (or rejection) rate from `reps` repetitions is `level` within 4 binomial
     SEs, both ways: too narrow an interval (or too liberal a test) fails, and so does too wide a one
@@ -159,12 +178,39 @@ def test_mean_tensor_rotation(rng):
     T = mean + rng.normal(0, 0.3, (2000, 2, 2))
     res = st.mean_tensor_rotation(T, th, n_boot=300, seed=5)
     lo, hi = res["measured_ci_deg"]
-    assert lo < res["measured_deg"] < hi and abs(res["difference_deg"]) < 2 * (hi - lo)
+    assert abs(res["difference_deg"]) < 2 * (hi - lo)
     assert not st.mean_tensor_rotation(T, 0.0, n_boot=300, seed=5)["predicted_in_ci"]
 
 
+def principal_ensemble(rng, m, theta):
+    """m tensors drawn as the hypothesis has them in the principal frame of angle θ (Σ₁₁ ~ Exp(3),
+    Σ₃₃ ~ Exp(1), Σ₁₃ ~ Laplace(0, 0.6)) and rotated to x–h: the mean tensor's frame is θ exactly."""
+    e1, e3 = np.array([-np.sin(theta), np.cos(theta)]), np.array([np.cos(theta), np.sin(theta)])
+    R = np.stack([e3, e1], 1)
+    P = np.zeros((m, 2, 2))
+    P[:, 0, 0], P[:, 1, 1] = rng.exponential(1.0, m), rng.exponential(3.0, m)
+    P[:, 0, 1] = P[:, 1, 0] = rng.laplace(0.0, 0.6, m)
+    return np.einsum("ij,mjk,lk->mil", R, P, R)
+
+
+@pytest.mark.parametrize("m", [8, 16])
+def test_mean_tensor_rotation_interval_is_calibrated(m):
+    """The rotation's bootstrap interval over M = 8 and 16 packings of heavy-tailed (exponential,
+    Laplace) stresses covers the true θ 95 % of the time (within 4 binomial SEs of 600 ensembles,
+    both ways, at the config's 1000 resamples; measured 0.94 at M = 8 and 0.945 at M = 16). The plain percentile interval covered 89 % at both M (the assertion it replaced
+    checked that the interval contained its own estimate, which a percentile interval always does);
+    the expanded percentile interval (sample_stats.expanded_level) is what the module now uses."""
+    rng = np.random.default_rng([38, m])
+    th = np.radians(12.0)
+    hits = [
+        st.mean_tensor_rotation(principal_ensemble(rng, m, th), th, n_boot=1000, seed=k)["predicted_in_ci"]
+        for k in range(600)
+    ]
+    assert coverage_within(hits), np.mean(hits)
+
+
 def test_mean_tensor_rotation_interval_matches_a_hand_bootstrap(rng):
-    """scipy's percentile bootstrap of θ against a loop written here (resample the runs, θ of the
+    """scipy's (expanded) percentile bootstrap of θ against a loop written here (resample the runs, θ of the
     mean by the closed form ½·atan2, unwrapped around the estimate): the same interval within the
     Monte-Carlo error of 4000 resamples; fewer than two runs give no interval."""
     th = np.radians(30.0)
@@ -181,7 +227,8 @@ def test_mean_tensor_rotation_interval_matches_a_hand_bootstrap(rng):
     assert res["measured_deg"] == pytest.approx(np.degrees(theta), abs=1e-9)
     boot = np.array([angle(T[rng.integers(0, 16, 16)].mean(axis=0)) for _ in range(4000)])
     boot = theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
-    lo, hi = np.degrees(np.quantile(boot, [0.025, 0.975]))
+    a = stats.norm.cdf(np.sqrt(16 / 15) * stats.t.ppf(0.025, 15))  # the expanded percentile's quantile
+    lo, hi = np.degrees(np.quantile(boot, [a, 1 - a]))
     width = hi - lo
     assert res["measured_ci_deg"] == pytest.approx([lo, hi], abs=0.08 * width)
     assert np.isnan(st.mean_tensor_rotation(T[:1], th)["measured_ci_deg"]).all()
@@ -206,22 +253,67 @@ def test_ensemble_profile(rng):
     assert res["porosity"] == pytest.approx(1 - gamma / (2600 * 9.81), abs=0.01)
 
 
-def test_gravity_fit_standard_errors_are_calibrated(rng):
-    """The ensemble profile of test_ensemble_profile, repeated 1000 times: H_se and gamma_se match the
-    spread of H and γ (within ±10 %), and H ± t·H_se, γ ± t·gamma_se (t of n_bands − 2 degrees of
-    freedom) cover the true H and γ 95 % of the time, both ways."""
+def se_ratio(values, ses):
+    """√mean(SE²) over the spread of the estimates: 1 when the SE is calibrated (the root mean square,
+    since the variance is what an SE estimates without bias; the mean SE is c₄ ≈ 0.95 of it at M = 6
+    even for an exact t theory)."""
+    return float(np.sqrt(np.mean(np.asarray(ses) ** 2)) / np.std(values, ddof=1))
+
+
+def test_gravity_fit_per_packing_standard_errors_are_calibrated(rng):
+    """One packing's band profile with heavy-tailed (Laplace) band noise, 1500 times: H_se, gamma_se
+    and porosity_se match the spread of the fits (√mean SE² within ±10 %), and H ± t·H_se, γ ± t·gamma_se
+    (t of n_bands − 2 degrees of freedom) cover the truth 95 % of the time, both ways."""
     h = np.linspace(0.0125, 0.4375, 18)
     gamma, H, K0 = 2.1e4, 0.46, 0.55
     fits = []
-    for _ in range(1000):
-        szz = gamma * (H - h) + rng.normal(0, 50, (6, h.size))
-        sxx = K0 * gamma * (H - h) + rng.normal(0, 50, (6, h.size))
-        fits.append(gravity_fit.ensemble_profile(h, szz, sxx, 2600.0, 9.81))
+    for _ in range(1500):
+        szz = gamma * (H - h) + rng.laplace(0, 60, h.size)
+        fits.append(gravity_fit.fit_gravity_profile(h, szz, K0 * szz, 2600.0, 9.81))
     t = stats.t.ppf(0.975, h.size - 2)
-    for key, truth in (("H", H), ("gamma", gamma)):
+    for key, truth in (("H", H), ("gamma", gamma), ("porosity", 1 - gamma / (2600 * 9.81))):
         values, ses = np.array([f[key] for f in fits]), np.array([f[f"{key}_se"] for f in fits])
-        assert np.mean(ses) == pytest.approx(np.std(values, ddof=1), rel=0.1), key
+        assert se_ratio(values, ses) == pytest.approx(1.0, abs=0.1), key
         assert coverage_within(np.abs(values - truth) <= t * ses), key
+
+
+def offset_ensemble(rng, m, h, gamma=2.1e4, H=0.46, K0=0.55, sd_H=0.003, noise=40.0):
+    """Band profiles of m packings whose H differ (sd 3 mm; γ = γH/H_k·(1 + 0.3 %): the weight fixes
+    γH), K₀ differs by 0.01, and Laplace band noise: the packing-to-packing offsets real ensembles have."""
+    Hk = H + rng.normal(0, sd_H, m)
+    gk = gamma * H / Hk * (1 + rng.normal(0, 0.003, m))
+    Kk = K0 + rng.normal(0, 0.01, m)
+    szz = gk[:, None] * (Hk[:, None] - h) + rng.laplace(0, noise, (m, h.size))
+    sxx = (Kk * gk)[:, None] * (Hk[:, None] - h) + rng.laplace(0, noise, (m, h.size))
+    return szz, sxx
+
+
+@pytest.mark.parametrize("m", [6, 16])
+def test_ensemble_profile_standard_errors_are_calibrated(m):
+    """The ensemble-mean profile's fit over M = 6 and 16 packings with packing-to-packing offsets in
+    H, γ and K₀ (offset_ensemble), 800 ensembles: its jackknife-over-packings SEs match the spread of
+    the fits (√mean SE² within ±10 %) and the t(M − 1) intervals cover the population's values 95 %
+    of the time, both ways. The OLS residual SE of the mean profile's regression, which the fit gave
+    before, is less than 0.6 of the spread here (measured 0.4): it cannot see the offsets."""
+    rng = np.random.default_rng([38, m])
+    h = np.linspace(0.0125, 0.4375, 18)
+    big = np.random.default_rng(0)  # the population's mean profile: E[γ_k](H* − h) with E[γ_k H_k] = γH
+    Hk = 0.46 + big.normal(0, 0.003, 2_000_000)
+    gk = 2.1e4 * 0.46 / Hk * (1 + big.normal(0, 0.003, Hk.size))
+    truth = {"gamma": gk.mean(), "H": (gk * Hk).mean() / gk.mean(), "K0": 0.55}
+    truth["porosity"] = 1 - truth["gamma"] / (2600 * 9.81)
+    fits, ols = [], []
+    for _ in range(800):
+        szz, sxx = offset_ensemble(rng, m, h)
+        fits.append(gravity_fit.ensemble_profile(h, szz, sxx, 2600.0, 9.81))
+        ols.append(gravity_fit.fit_gravity_profile(h, szz.mean(0), sxx.mean(0), 2600.0, 9.81)["H_se"])
+    t = stats.t.ppf(0.975, m - 1)
+    for key in ("H", "gamma", "porosity", "K0"):
+        values, ses = np.array([f[key] for f in fits]), np.array([f[f"{key}_se"] for f in fits])
+        assert se_ratio(values, ses) == pytest.approx(1.0, abs=0.1), key
+        assert coverage_within(np.abs(values - truth[key]) <= t * ses), key
+    assert se_ratio([f["H"] for f in fits], ols) < 0.6
+    assert fits[0]["se_method"] == f"jackknife over the {m} packings" and fits[0]["n_packings"] == m
 
 
 def test_mean_difference_test_has_its_stated_size_and_power(rng):

@@ -1,6 +1,8 @@
 """Horizontal-band stress profile of a packing and its gravity regression σ_zz = γ (H − h), for one
 packing (extraction) and for the ensemble-mean profile (analysis)."""
 
+import warnings
+
 import numpy as np
 from scipy import stats
 
@@ -59,16 +61,47 @@ def fit_gravity_profile(h, sigma_zz, sigma_xx, density, gravity):
 
 def ensemble_profile(h, sigma_zz_runs, sigma_xx_runs, density, gravity, use=None):
     """σ_zz(h) regression of the ensemble-mean profile (mean over runs, NaN runs ignored) with
-    fit_gravity_profile; `use` selects bands (default: finite, non-zero means)."""
-    szz = np.nanmean(np.asarray(sigma_zz_runs, float), axis=0)
-    sxx = np.nanmean(np.asarray(sigma_xx_runs, float), axis=0)
+    fit_gravity_profile; `use` selects bands (default: finite, non-zero means).
+
+    Its standard errors (H_se, gamma_se, porosity_se, K0_se) are a delete-one jackknife over the
+    packings (the fit redone on the mean profile of the other M − 1), so they carry the
+    packing-to-packing offsets of H and γ. The OLS residual SE of the mean profile's regression,
+    which this replaced, sees the bands' scatter about one line (the floor, the surface, the walls)
+    and not the packings' offsets: with six packings whose H differ by 3 mm it was 0.4 times the true
+    spread (tests/test_sample_stats.py calibrates both). NaN SEs with fewer than 3 packings."""
+    szz_runs, sxx_runs = np.asarray(sigma_zz_runs, float), np.asarray(sigma_xx_runs, float)
+    szz, sxx = _mean_profile(szz_runs), _mean_profile(sxx_runs)
     if use is None:
         use = np.isfinite(szz) & np.isfinite(sxx) & (szz != 0)
-    fit = fit_gravity_profile(np.asarray(h)[use], szz[use], sxx[use], density, gravity)
+    h_use = np.asarray(h)[use]
+    fit = fit_gravity_profile(h_use, szz[use], sxx[use], density, gravity)
+    keys = ("H", "gamma", "porosity", "K0")
+    runs = [i for i in range(len(szz_runs)) if np.isfinite(szz_runs[i][use]).any()]
+    m = len(runs)
+    se = dict.fromkeys(keys, float("nan"))
+    if m >= 3:
+        loo = []
+        for i in runs:
+            rest = [j for j in runs if j != i]
+            f = fit_gravity_profile(
+                h_use, _mean_profile(szz_runs[rest])[use], _mean_profile(sxx_runs[rest])[use], density, gravity
+            )
+            loo.append([f[k] for k in keys])
+        loo = np.asarray(loo)
+        se = dict(zip(keys, np.sqrt((m - 1) / m * np.sum((loo - loo.mean(0)) ** 2, axis=0)).tolist(), strict=True))
     return {
         **fit,
+        **{f"{k}_se": float(se[k]) for k in keys},
+        "se_method": f"jackknife over the {m} packings",
+        "n_packings": m,
         "profile_h": np.asarray(h, float).tolist(),
         "sigma_zz": szz.tolist(),
         "sigma_xx": sxx.tolist(),
         "used": np.asarray(use, bool).tolist(),
     }
+
+
+def _mean_profile(runs):
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a band empty in every run: NaN
+        return np.nanmean(runs, axis=0)

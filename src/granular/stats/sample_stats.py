@@ -131,27 +131,42 @@ def laplace_scale_ci(b, n, level=0.95):
     return [float(n * b / stats.gamma.ppf((1 + level) / 2, n)), float(n * b / stats.gamma.ppf((1 - level) / 2, n))]
 
 
+def median_ci(x, level=0.95):
+    """Distribution-free interval for the median (the Laplace location's MLE): the order statistics
+    x_(k), x_(n+1−k) with k the largest rank such that P(Binomial(n, ½) < k) ≤ (1 − level)/2, so it
+    covers the median with probability ≥ level at any n. The asymptotic median ± z·b/√n it replaces
+    covered 85 % at n = 8 and 88 % at n = 16 (the M of an ensemble) at a stated 95 %. NaN for n < 2
+    or when no rank reaches the level (n ≤ 5 at 95 %)."""
+    x = np.sort(_clean(x))
+    n = len(x)
+    k = int(stats.binom.ppf((1 - level) / 2, n, 0.5)) if n else 0  # P(B ≤ k − 1) ≤ α/2 < P(B ≤ k)
+    if n < 2 or k < 1 or stats.binom.cdf(k - 1, n, 0.5) > (1 - level) / 2:
+        return [float("nan"), float("nan")]
+    return [float(x[k - 1]), float(x[n - k])]
+
+
 def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0):
     """Shear component: Laplace. Predicted: loc = the continuum shear (0 in principal axes),
-    b = E|Σ − loc| (its MLE given loc) with its exact interval. Fitted: MLE loc (median) and scale
-    (mean absolute deviation from the median). KS for both."""
+    b = E|Σ − loc| (its MLE given loc) with its exact interval. Fitted: MLE loc (median, with the
+    distribution-free interval of median_ci) and scale (mean absolute deviation from the median). KS
+    for both."""
     x = _clean(x)
     n = len(x)
     b = float(np.mean(np.abs(x - predicted_loc)))
     loc_f, scale_f = (float(v) for v in stats.laplace.fit(x))
-    se_loc = scale_f / np.sqrt(n)  # asymptotic: Fisher information of loc is 1/b²
     out = {
         "family": "laplace",
         "n": n,
         "predicted": {"loc": float(predicted_loc), "scale": b, "scale_ci": laplace_scale_ci(b, n, level)},
         "fitted": {
             "loc": loc_f,
-            "loc_ci": [loc_f - _z(level) * se_loc, loc_f + _z(level) * se_loc],
+            "loc_ci": median_ci(x, level),
             "scale": scale_f,
             "scale_ci": laplace_scale_ci(scale_f, n, level),
         },
     }
-    out["predicted_loc_in_ci"] = bool(out["fitted"]["loc_ci"][0] <= predicted_loc <= out["fitted"]["loc_ci"][1])
+    lo, hi = out["fitted"]["loc_ci"]
+    out["predicted_loc_in_ci"] = bool(lo <= predicted_loc <= hi) if np.isfinite([lo, hi]).all() else None
     out["predicted"].update(_ks(x, stats.laplace, (predicted_loc, b), ("scale",), {"loc": predicted_loc}, n_mc, seed))
     out["fitted"].update(_ks(x, stats.laplace, (loc_f, scale_f), ("loc", "scale"), None, n_mc, seed))
     return out
@@ -159,7 +174,8 @@ def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0):
 
 def gamma_fit(x, level=0.95):
     """Gamma (loc 0) MLE with standard errors from the inverse Fisher information (per observation:
-    I_kk = ψ'(k), I_kθ = 1/θ, I_θθ = k/θ²)."""
+    I_kk = ψ'(k), I_kθ = 1/θ, I_θθ = k/θ²). Asymptotic: shape_ci is ± z·SE, too narrow at an
+    ensemble's M (the report prints the shape alone, as a description, not its interval)."""
     x = _clean(x)
     x = x[x > 0]
     k, _, theta = stats.gamma.fit(x, floc=0)
@@ -242,10 +258,24 @@ def linear_regression(x, y, level=0.95):
     }
 
 
+def expanded_level(level, n):
+    """Confidence level of an expanded percentile bootstrap interval over n resampling units
+    (Hesterberg 2015, "What teachers should know about the bootstrap"): the quantiles α' and 1 − α'
+    of the bootstrap distribution with α' = Φ(√(n/(n − 1)) t_{(1 − level)/2, n−1}). The
+    plain percentile interval is too narrow at small n (it has the bootstrap's √((n − 1)/n) and a
+    normal quantile where a t belongs): on M = 8 and 16 packings of exponential and Laplace stresses
+    the rotation's plain interval covered 89 % at a stated 95 %, the expanded one 94 %
+    (tests/test_sample_stats.py calibrates it). `level` itself for n < 2 or large n."""
+    if n < 2:
+        return level
+    a = stats.norm.cdf(np.sqrt(n / (n - 1)) * stats.t.ppf((1 - level) / 2, n - 1))
+    return float(1 - 2 * a)
+
+
 def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
-    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with a
-    percentile bootstrap interval (scipy.stats.bootstrap, resampling the runs), against the predicted θ. Angles in degrees; the difference is
-    taken modulo 180° into (−90°, 90°]."""
+    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with an expanded
+    percentile bootstrap interval (scipy.stats.bootstrap resampling the runs, at expanded_level), against
+    the predicted θ. Angles in degrees; the difference is taken modulo 180° into (−90°, 90°]."""
     from granular.physics.continuum import rotation_angle
 
     T = np.asarray(T, float)
@@ -266,7 +296,7 @@ def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
             statistic,
             vectorized=False,
             n_resamples=n_boot,
-            confidence_level=level,
+            confidence_level=expanded_level(level, n),
             method="percentile",
             rng=np.random.default_rng(seed),
         ).confidence_interval
