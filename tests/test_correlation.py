@@ -150,7 +150,9 @@ def test_normalisation_by_the_local_continuum_removes_the_gravity_gradient():
     norm = co.band_correlation(normalised, D, CFG, [10], seed=6)["components"]["zz"]
     plain = co.band_correlation(raw, D, CFG, [10], seed=6)["components"]["zz"]
     assert norm["white_noise_pvalue"] > 0.01 and not norm["correlated"]
-    assert plain["white_noise_pvalue"] < 1e-6 and plain["integral_scale_ci_D"][0] > 0
+    # the raw ratio's net correlation lies above the normalised one's interval (its own expanded
+    # bootstrap interval over 16 packings reaches 0: the packings' shared H is one draw each)
+    assert plain["white_noise_pvalue"] < 1e-6 and plain["integral_scale_D"] > norm["integral_scale_ci_D"][1]
     assert np.allclose(normalised[0]["ratio"]["zz"] - normalised[0]["residual"]["zz"], 1.0)
     assert len(normalised[0]["x"]) == n and np.all(np.diff(normalised[0]["x"]) >= 0)
 

@@ -41,7 +41,7 @@ of the band's mean, deff = n SE²(ū)/s² from the bootstrap, is the same factor
 **The frame measured** (studies/measured_frame.py) and **hypothesis (iii)** (stats/normal_shear.py)
 have their own modules.
 
-**Errors.** Bootstrap (scipy.stats.bootstrap, percentile intervals at `level`) over resampling
+**Errors.** Bootstrap (scipy.stats.bootstrap, expanded percentile intervals at `level`, unit_bootstrap) over resampling
 units: the packings when the band has at least `min_units` of them (an ensemble), else
 consecutive blocks of `block` grains of the band (one wide packing: the packing sample), a block
 being far longer than the correlation length. Sums over grains and pairs are additive over units,
@@ -56,6 +56,7 @@ import numpy as np
 from scipy import stats
 
 from granular.stats.grain_bands import COMPONENTS
+from granular.stats.sample_stats import expanded_level
 
 NAN = float("nan")
 
@@ -86,8 +87,12 @@ def unit_ids(lengths, block, min_units):
 
 
 def unit_bootstrap(statistic, n_units, n_resamples, level, seed):
-    """scipy.stats.bootstrap over unit indices (percentile intervals): (low, high, standard error)
-    of the vector statistic(counts per unit); NaN with fewer than 2 units."""
+    """scipy.stats.bootstrap over unit indices: (low, high, standard error) of the vector
+    statistic(counts per unit); None with fewer than 2 units. The intervals are expanded percentile
+    intervals (sample_stats.expanded_level) and the SE is the bootstrap's times √(U/(U − 1)): over
+    U = 12 packings the plain percentile intervals of ρ(r), ρ_k, the integral scale, f(𝒩) and the
+    frame's CV₉₅ covered 83–93 % (typically 88 %) at a stated 95 %, and the plain bootstrap SE was
+    0.84–1.0 of the spread (100 synthetic ensembles, tests/test_calibration.py's field)."""
     if n_units < 2 or n_resamples < 1:
         return None
     with warnings.catch_warnings(), np.errstate(all="ignore"):
@@ -97,11 +102,12 @@ def unit_bootstrap(statistic, n_units, n_resamples, level, seed):
             lambda idx: statistic(np.bincount(idx.astype(int), minlength=n_units)),
             vectorized=False,
             n_resamples=n_resamples,
-            confidence_level=level,
+            confidence_level=expanded_level(level, n_units),
             method="percentile",
             rng=np.random.default_rng(seed),
         )
-    return res.confidence_interval.low, res.confidence_interval.high, res.standard_error
+    se = res.standard_error * np.sqrt(n_units / (n_units - 1))
+    return res.confidence_interval.low, res.confidence_interval.high, se
 
 
 # ---------------------------------------------------------------------------------------------- #
@@ -158,20 +164,34 @@ def pair_sums(bands, units, n_units, mean_diameter, bin_width, max_distance, max
 
 def correlations(s, w=None):
     """(ρ(r) (C, B), ρ_k (C, K), mean (C,), variance (C,), pairs per bin (B,), pairs per lag (K,))
-    from per-unit sums s (pair_sums), each unit counted w times (default once)."""
+    from per-unit sums s (pair_sums), each unit counted w times (default once).
+
+    Centring on the pooled mean ū biases every covariance and the variance by −V, V = Var(ū) (for
+    grains of equal weight, Cov(u_i, ū) = V), so ρ̂ = (C − V)/(σ² − V). Both are corrected with V
+    estimated between the units (the variance of the mean of independent clusters, U/(U − 1)
+    Σ_u (S_u − n_u ū)²/n²): ρ = (ρ̂ s² + V)/(s² + V). The bias is small per bin (−V/σ², 0.004 at 12
+    packings of 90 grains) but the integral scale sums 40 bins and f(𝒩) 𝒩 lags: uncorrected, the
+    integral scale's interval covered the truth 65 % of the time at 95 % (tests/test_calibration.py)."""
     w = np.ones(len(s["n"])) if w is None else np.asarray(w, float)
     n = w @ s["n"]
     with np.errstate(all="ignore"):
         m = (s["su"] @ w) / n
         v = (s["suu"] @ w) / n - m**2
+        # the centring bias: the residuals are centred on the pooled mean, whose variance V (between
+        # units, packings or blocks, each an independent draw) every pair product and s² lose
+        units = w.sum()
+        dev = s["su"] - m[:, None] * s["n"][None, :]  # (C, U): a unit's sum about the pooled mean
+        V = np.where(units > 1, (dev**2 @ w) / n**2 * units / max(units - 1, 1), 0.0)
+        V = np.nan_to_num(V)
         out = []
         for tag in ("r", "k"):
             npairs = w @ s[f"np_{tag}"]
             sp = np.einsum("u,cub->cb", w, s[f"sp_{tag}"])
             ss = np.einsum("u,cub->cb", w, s[f"ss_{tag}"])
             num = sp - m[:, None] * ss + npairs[None, :] * m[:, None] ** 2
-            out.append(np.where(npairs > 0, num / (npairs[None, :] * v[:, None]), np.nan))
-    return out[0], out[1], m, v, w @ s["np_r"], w @ s["np_k"]
+            rho = (num / npairs[None, :] + V[:, None]) / (v + V)[:, None]
+            out.append(np.where(npairs > 0, rho, np.nan))
+    return out[0], out[1], m, v + V, w @ s["np_r"], w @ s["np_k"]
 
 
 MIN_PAIRS = 20  # a distance bin with fewer pairs is reported but not fitted
