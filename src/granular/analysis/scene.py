@@ -205,12 +205,14 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
     if len(T) >= 5:
         res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level)
         b = out["13"]["fit"]["predicted"]
-        P = 0.5 * (comps["11"] + comps["33"])
+        P = sample_stats.sample_mean(0.5 * (comps["11"] + comps["33"]), level)
         res["b_P"] = {
             "b": b["scale"],
             "b_ci": b["scale_ci"],
-            "P": float(np.mean(P)),
-            "P_se": float(np.std(P, ddof=1) / np.sqrt(len(P))),
+            "P": P["mean"],
+            "P_se": P["se"],
+            "P_ci": P["ci"],  # Student t with n − 1 degrees of freedom: n is M, 8 or 16 packings
+            "n": P["n"],
             "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"]))),
         }
     return res

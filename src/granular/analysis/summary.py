@@ -52,7 +52,8 @@ def convergence_rows(ds, scene_result):
 # the study
 # ---------------------------------------------------------------------------------------------- #
 def bp_points(scene_results):
-    """(scene, point, P, P_se, b, b_ci) for every analysed point that is neither pooled nor a
+    """(scene, point, P with its SE and Student-t interval over the n packings, b with its exact
+    interval) for every analysed point that is neither pooled nor a
     duplicate (mirrors count: they are separate cells of the packings)."""
     rows = []
     for scene, res in scene_results.items():
@@ -67,6 +68,9 @@ def bp_points(scene_results):
                     "point": name,
                     "P": bp["P"],
                     "P_se": bp["P_se"],
+                    "P_lo": bp["P_ci"][0],
+                    "P_hi": bp["P_ci"][1],
+                    "n": bp["n"],
                     **with_interval("b", bp["b"], bp["b_ci"]),
                     "b_xz": bp["b_xz"],
                 }
@@ -136,6 +140,9 @@ def component_rows(scene_results):
 
 
 def scene_rows(scene_results):
+    """One row per scene. H, γ, n, K₀ are the means of the per-packing fits with their SE over the
+    packings (sd/√M) and their SD over the packings (the study's "±"); ensemble_* is the fit of the
+    ensemble-mean profile (the profile figure), its SE a jackknife over the packings."""
     rows = []
     for scene, res in scene_results.items():
         prof = res.get("profile", {})
@@ -147,17 +154,15 @@ def scene_rows(scene_results):
                 "case": res["case"],
                 "n_runs": res["n_runs"],
                 "n_ok": res["n_ok"],
-                "H": res["H"],
-                "H_sd": res["parameters"]["sd"]["H"],
-                "porosity": res["porosity"],
-                "K0": res["K0"],
+                **{
+                    f"{k}{tail}": res["per_run"].get(k, {}).get(field, float("nan"))
+                    for k in ("H", "gamma", "porosity", "K0")
+                    for tail, field in (("", "mean"), ("_se", "se"), ("_sd", "sd"))
+                },
                 "r2": res["r2"],
                 "corr_H_gamma": res["parameters"].get("correlation", {}).get("H-gamma", float("nan")),
-                "ensemble_H": prof.get("H"),
-                "ensemble_gamma": prof.get("gamma"),
-                "ensemble_porosity": prof.get("porosity"),
+                **{f"ensemble_{k}": prof.get(k) for k in ("H", "H_se", "gamma", "gamma_se", "porosity", "K0", "K0_se")},
                 "ensemble_r2": prof.get("r2"),
-                "ensemble_K0": prof.get("K0"),
                 "boundary_max_over_p": res["boundary_check"]["max"],
                 "boundary_ok": res["boundary_check"]["ok"],
                 "load_level": res.get("load_level") or "",

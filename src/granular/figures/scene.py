@@ -10,6 +10,14 @@ from granular.figures import style
 # ---------------------------------------------------------------------------------------------- #
 # gravity profile, convergence, packing
 # ---------------------------------------------------------------------------------------------- #
+def _pm(prof, key, digits):
+    """value ± SE (the jackknife over the packings of gravity_fit.ensemble_profile; the value alone
+    where it has none)."""
+    se = style.number(prof.get(f"{key}_se"))
+    value = f"{prof[key]:.{digits}f}"
+    return f"{value} ± {se:.{digits}f}" if np.isfinite(se) else value
+
+
 def profile_figure(scene_result, path):
     prof = scene_result["profile"]
     fig, ax = plt.subplots(figsize=(6, 5.5), layout="constrained")
@@ -36,10 +44,10 @@ def profile_figure(scene_result, path):
             prof["gamma"] * (prof["H"] - hh),
             hh,
             "C0-",
-            label=f"γ(H−h): H = {prof['H']:.4f} m, γ = {prof['gamma']:.4g} N/m³\n"
-            f"n = {prof['porosity']:.3f}, r² = {prof['r2']:.4f}",
+            label=f"γ(H−h) fitted to the mean profile: H = {_pm(prof, 'H', 4)} m, γ = {_pm(prof, 'gamma', 0)} N/m³\n"
+            f"n = {_pm(prof, 'porosity', 4)}, r² = {prof['r2']:.4f} (± SE over the packings, jackknife)",
         )
-        ax.plot(prof["K0"] * prof["gamma"] * (prof["H"] - hh), hh, "C2--", label=f"K₀γ(H−h), K₀ = {prof['K0']:.3f}")
+        ax.plot(prof["K0"] * prof["gamma"] * (prof["H"] - hh), hh, "C2--", label=f"K₀γ(H−h), K₀ = {_pm(prof, 'K0', 3)}")
         ax.set_xlabel("band-averaged stress [Pa] (compression positive)")
         ax.set_ylabel("h [m] (height above the floor)")
         top = np.nanmax(np.concatenate([h[np.isfinite(szz)], [prof["H"]]]))

@@ -11,6 +11,12 @@ from granular.figures import style
 # ---------------------------------------------------------------------------------------------- #
 # the study
 # ---------------------------------------------------------------------------------------------- #
+def _P_interval(p):
+    """The stress level's interval: the analysis' Student-t interval over the n packings (t₀.₉₇₅,₇ =
+    2.36 at M = 8, not 1.96)."""
+    return style.number(p["P_lo"]), style.number(p["P_hi"])
+
+
 def bp_figure(b_P, path, m=None):
     """b against P over the (scene, point) pairs. m: {scene: M} for the title."""
     pts, reg = b_P["points"], b_P["regression"]
@@ -24,7 +30,7 @@ def bp_figure(b_P, path, m=None):
         ax.errorbar(
             P,
             b,
-            xerr=1.96 * np.array([p["P_se"] for p in sel]),
+            xerr=np.array([[p["P"] - _P_interval(p)[0] for p in sel], [_P_interval(p)[1] - p["P"] for p in sel]]),
             yerr=yerr,
             fmt="o",
             color=f"C{i}",
@@ -33,8 +39,7 @@ def bp_figure(b_P, path, m=None):
         items += [(p["P"], p["b"], f"{p['scene']}:{p['point']}", "0.2", None) for p in sel]
     top_P = (
         max(
-            [p["P"] + 1.96 * style.number(p["P_se"]) for p in pts if np.isfinite(style.number(p["P_se"]))]
-            + [p["P"] for p in pts],
+            [_P_interval(p)[1] for p in pts if np.isfinite(_P_interval(p)[1])] + [p["P"] for p in pts],
             default=1.0,
         )
         * 1.08
@@ -63,6 +68,17 @@ def bp_figure(b_P, path, m=None):
     style.save(fig, path)
 
 
+def _bars(rows, tag):
+    """Error bars from the rows' own 95 % intervals (cv95_<tag>_ci: ± z·SE of a Monte Carlo of 10 000
+    frames, where the normal quantile is the right one)."""
+    return np.array(
+        [
+            [r[f"cv95_{tag}"] - r[f"cv95_{tag}_ci"][0] for r in rows],
+            [r[f"cv95_{tag}_ci"][1] - r[f"cv95_{tag}"] for r in rows],
+        ]
+    )
+
+
 def application_figure(rows, path, source=""):
     n = np.array([r["N"] for r in rows])
     fig, ax = plt.subplots(figsize=(6.5, 5), layout="constrained")
@@ -72,7 +88,7 @@ def application_figure(rows, path, source=""):
     ax.errorbar(
         n,
         [r["cv95_mc"] for r in rows],
-        yerr=[1.96 * r["cv95_mc_se"] for r in rows],
+        yerr=_bars(rows, "mc"),
         fmt="o",
         color="C0",
         label="Monte Carlo, exponential",
@@ -81,7 +97,7 @@ def application_figure(rows, path, source=""):
         ax.errorbar(
             n * 1.05,
             [r["cv95_measured"] for r in rows],
-            yerr=[1.96 * r["cv95_measured_se"] for r in rows],
+            yerr=_bars(rows, "measured"),
             fmt="s",
             color="C3",
             label="Monte Carlo, measured",
