@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 # UDUNITS spellings of the units the datasets use (CF 3.1: units must be UDUNITS-parseable)
-UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J"}
+UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree"}  # degree: UDUNITS' (and CF's) plane angle
 
 
 def datasets(smoke_run):
