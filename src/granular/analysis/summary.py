@@ -161,7 +161,10 @@ def scene_rows(scene_results):
                 },
                 "r2": res["r2"],
                 "corr_H_gamma": res["parameters"].get("correlation", {}).get("H-gamma", float("nan")),
-                **{f"ensemble_{k}": prof.get(k) for k in ("H", "H_se", "gamma", "gamma_se", "porosity", "K0", "K0_se")},
+                **{
+                    f"ensemble_{k}": prof.get(k)
+                    for k in ("H", "H_se", "gamma", "gamma_se", "porosity", "porosity_se", "K0", "K0_se")
+                },
                 "ensemble_r2": prof.get("r2"),
                 "boundary_max_over_p": res["boundary_check"]["max"],
                 "boundary_ok": res["boundary_check"]["ok"],
