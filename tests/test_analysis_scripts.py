@@ -321,3 +321,21 @@ def test_a_footing_force_of_the_wrong_sign_is_refused(ensembles):
     ds["footing_force"] = -ds["footing_force"]
     with pytest.raises(ValueError, match="footing_force must be > 0"):
         analysis.scene_analysis(ds, analysis_config())
+
+
+def test_the_response_script_says_so_for_a_dataset_without_the_response(tmp_path):
+    """An ensemble.nc written before the response (format ensemble-2: no slab, band or region
+    variables) gets notice figures and one-line tables, not an error."""
+    analysis_path = tmp_path / "case2.json"
+    analysis_path.write_text(json.dumps({"failed_seeds": [3], "points": {}}))
+    names = ("load", "profile", "structure")
+    out = {f"{n}_table": str(tmp_path / f"{n}.csv") for n in names}
+    out.update({f"{n}_figure": str(tmp_path / f"{n}.png") for n in names})
+    cfg = {"analysis": {"level": 0.95, "load_level": "surface"}}
+    ensemble = synth.write_ensemble(tmp_path / "case2.nc", "case2", 4, seed=2)
+    sm = _sm({"ensemble": str(ensemble), "analysis": str(analysis_path)}, out, tmp_path / "r.log", cfg)
+    sm.wildcards.scene = "case2"
+    _run("response_scene.py", sm)
+    for n in names:
+        assert "no successful Case 2 run with a response" in Path(out[f"{n}_table"]).read_text()
+        assert Path(out[f"{n}_figure"]).stat().st_size > 1000

@@ -389,3 +389,64 @@ def test_one_packing_scene(rendered):
     fig = rendered("pdfs_one_packing", figures.pdf_figure, samples, scene, 40)
     check(fig, "pdf_figure", count=False)
     assert not data_axes(fig) and "too few" in fig.axes[0].texts[0].get_text()
+
+
+# ---------------------------------------------------------------------------------------------- #
+# Case 2's response (analysis/response.py's rows on a synthetic ensemble)
+# ---------------------------------------------------------------------------------------------- #
+def response_study(M, seed=0):
+    """The response figures' inputs for M packings: load fractions near 0.9, band means scattered
+    about the strip load, lattice angles within ±5°, exponential-like force densities."""
+    from granular.analysis import response
+
+    rng = np.random.default_rng([seed, M, 7])
+    slab_h, band_h, xbin = [0.15, 0.25, 0.35, 0.40], [0.25, 0.35, 0.40], (np.arange(50) + 0.5) * 0.01
+    frac = rng.normal(0.9, 0.15, (M, len(slab_h)))
+    xx, zz, xz = continuum.strip_load_stress(xbin[None, :], 0.46 - np.array(band_h)[:, None], 44400.0, 0.0225)
+    model = np.stack([xx, xz, xz, zz], -1)[None] * np.ones((M, 1, 1, 1))
+    delta = model * rng.exponential(1.0, model.shape)
+    fbin = 0.125 + 0.25 * np.arange(24)
+    arr = {
+        "seed": np.arange(1, M + 1),
+        "slab_h": np.array(slab_h),
+        "thickness": 0.05,
+        "load_fraction": frac,
+        "force": 2000 * frac,
+        "total_force": 2000 * frac + 4000,
+        "footing_force": np.full(M, 2000.0),
+        "band_h": np.array(band_h),
+        "half_height": 0.01,
+        "xbin_x": xbin,
+        "bin_width": 0.01,
+        "band_stress": delta + 5000.0,
+        "band_delta_stress": delta,
+        "band_count": np.full((M, 3, 50), 8.0),
+        "region": {k: rng.uniform(0, 1, (M, 2)) for k in response.REGION_KEYS},
+        "force_pdf": np.exp(-fbin)[None, None] * rng.uniform(0.5, 1.5, (M, 2, 24)),
+        "fbin_f": fbin,
+    }
+    arr["region"]["lattice_angle"] = rng.uniform(-5, 5, (M, 2))
+    load = response.load_rows(arr, fraction=np.full((M, len(slab_h)), 0.95))
+    profile = response.profile_rows(arr, model, model + 5000.0)
+    stress = {p: rng.exponential(0.3, M) for p in ("O", "A", "A_m")}
+    return SimpleNamespace(M=M, arr=arr, load=load, profile=profile, stress=stress, pdf=response.force_pdf_mean(arr))
+
+
+@pytest.mark.parametrize("M", [1, 16, 5000])
+def test_response_figures(M, rendered):
+    study = response_study(M)
+    check(rendered(f"load_by_depth_M{M}", figures.load_by_depth_figure, study.load, study.arr, "case2"), "load")
+    check(rendered(f"response_profile_M{M}", figures.response_profile_figure, study.profile, "case2"), "profile")
+    angle = study.arr["region"]["lattice_angle"][:, 0]
+    expected = {"O": 0.35, "A": 0.18, "A_m": 0.18}
+    fig = rendered(
+        f"structure_M{M}",
+        figures.structure_figure,
+        angle,
+        study.stress,
+        expected,
+        study.pdf,
+        study.arr["fbin_f"],
+        "case2",
+    )
+    check(fig, "structure")

@@ -22,6 +22,8 @@ SCENES = list(SMOKE["scenes"])
 STUDY_JOBS = ("summary", "plot_study", "failed_runs", "planning")
 # the independence tables and figures read every scene's analysis.json and correlation.json
 INDEPENDENCE_JOBS = Counter({("independence", None): 1, ("plot_independence", None): 1})
+# a Case 2 scene's response to the footing reads its ensemble.nc and analysis.json
+RESPONSE_JOBS = {s: Counter({("response_scene", s): 1} if SMOKE["scenes"][s]["case"] == 2 else {}) for s in SCENES}
 
 
 @pytest.fixture(scope="module")
@@ -63,6 +65,7 @@ def scene_jobs(scene, *, simulate):
     )
     # grains.nc and its correlation (gather.grains, on by default): its attributes carry the measurement
     jobs += Counter({("gather_grains", scene): 1, ("correlate_scene", scene): 1}) + INDEPENDENCE_JOBS
+    jobs += RESPONSE_JOBS[scene]
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
         jobs.update({("vtk", scene): 1})  # the first seed's final state (vtk.seeds' default)
@@ -127,7 +130,8 @@ ANALYSIS_KEYS = {
                 ("plot_study", None): 1,
             }
         )
-        + INDEPENDENCE_JOBS,
+        + INDEPENDENCE_JOBS
+        + sum(RESPONSE_JOBS.values(), Counter()),
     ),
 }
 

@@ -1,12 +1,16 @@
-"""The footing's response (granular.physics.response, structure) against answers worked out here: a
-vertical chain of touching disks carrying a known force, a uniform and an antisymmetric stress field
-on a lattice, a rotated triangular crystal, contacts of known forces, the weight of a real static
-YADE packing."""
+"""The footing's response (granular.physics.response, structure; granular.analysis.response) against
+answers worked out here: a vertical chain of touching disks carrying a known force, a uniform and an
+antisymmetric stress field on a lattice, a rotated triangular crystal, contacts of known forces, the
+weight of a real static YADE packing, the strip load's closed form and Student's t."""
+
+import json
 
 import numpy as np
 import pytest
 import yaml
+from scipy import integrate, stats
 
+from granular.analysis import response as ensemble_response
 from granular.io.runfile import Contacts, Run, read_run
 from granular.physics import response, structure
 from workflow_util import REPO
@@ -187,6 +191,56 @@ def test_the_schema_defaults_are_the_modules():
 
 
 # ---------------------------------------------------------------------------------------------- #
+# the ensemble side
+# ---------------------------------------------------------------------------------------------- #
+def test_the_load_interval_is_students_t_over_packings():
+    values = np.array([0.71, 0.83, 0.94, 0.62, 0.88])
+    arr = {
+        "slab_h": [0.35],
+        "thickness": 0.05,
+        "load_fraction": values[:, None],
+        "force": 2000 * values[:, None],
+        "total_force": 5000 + 2000 * values[:, None],
+        "footing_force": np.full(5, 2000.0),
+    }
+    row = ensemble_response.load_rows(arr)[0]
+    half = stats.t.ppf(0.975, 4) * np.std(values, ddof=1) / np.sqrt(5)
+    assert row["load_fraction"] == pytest.approx(values.mean())
+    assert row["load_fraction_lo"] == pytest.approx(values.mean() - half)
+    assert row["load_fraction_hi"] == pytest.approx(values.mean() + half)
+
+
+def boussinesq_strip_zz(x, z, p, a):
+    """σ_zz of the strip load in its (α, δ) form: (p/π)[α + sin α cos(α + 2δ)], α the angle the strip
+    subtends at (x, z), δ the angle from the vertical to its near edge (Poulos & Davis 1974)."""
+    t1, t2 = np.arctan2(x + a, z), np.arctan2(x - a, z)
+    alpha, delta = t1 - t2, t2
+    return p / np.pi * (alpha + np.sin(alpha) * np.cos(alpha + 2 * delta))
+
+
+def test_the_continuum_fraction_is_the_strip_loads_force_across_the_box():
+    a, L, H = 0.0225, 1.0, 0.46
+    params = {"H": np.array([H]), "x0": np.array([0.0])}
+    got = ensemble_response.continuum_fraction(params, a, [0.35, 0.15], L)[0]
+    for g, hs in zip(got, (0.35, 0.15), strict=True):
+        want = integrate.quad(lambda x, hs=hs: boussinesq_strip_zz(x, H - hs, 1.0, a), -L / 2, L / 2)[0] / (2 * a)
+        assert g == pytest.approx(want, rel=1e-4)
+    wide = ensemble_response.continuum_fraction(params, a, [0.15], 2000.0, n=200001)[0, 0]
+    assert wide == pytest.approx(1.0, abs=1e-3)  # the half-space carries the whole load at every depth
+
+
+def test_the_continuum_bin_mean_is_the_fields_mean_over_the_folded_bin():
+    a, H, p = 0.0225, 0.46, 44400.0
+    params = {"H": np.array([H]), "gamma": np.array([2.0e4]), "K0": np.array([0.8]), "p": np.array([p])}
+    params["x0"], params["h_base"] = np.array([0.0]), np.array([H])
+    delta, total = ensemble_response.continuum_bins(params, a, [0.35], D, [0.035], D)
+    want = integrate.dblquad(lambda z, x: boussinesq_strip_zz(x, z, p, a), 0.03, 0.04, H - 0.36, H - 0.34)[0]
+    assert delta[0, 0, 0, 3] == pytest.approx(want / (D * 2 * D), rel=2e-3)
+    assert total[0, 0, 0, 3] - delta[0, 0, 0, 3] == pytest.approx(2.0e4 * (H - 0.35), rel=1e-9)
+    assert abs(delta[0, 0, 0, 1]) > 0  # the shear of the right side, folded: not cancelled by the left
+
+
+# ---------------------------------------------------------------------------------------------- #
 # a real static packing: the smoke run's Case 1 (gravity only)
 # ---------------------------------------------------------------------------------------------- #
 def wall_supported_line_force(run, hp, density, gravity):
@@ -228,3 +282,53 @@ def test_a_static_packing_carries_the_weight_above_each_slab_less_the_walls_shar
         assert all(np.isnan(out["slab"]["force"]))  # no footing: no load share
     assert len(errors) >= 6
     assert max(abs(e) for e in errors) < 0.01, errors
+
+
+def test_the_smoke_datasets_hold_the_response_with_units(smoke_run):
+    import xarray as xr
+
+    workdir, _ = smoke_run
+    results = workdir / "results" / "smoke"
+    with xr.open_dataset(results / "case2" / "ensemble.nc") as ds:
+        assert ds.attrs["format"] == "ensemble-3"
+        assert ds["slab_load_fraction"].dims == ("run", "slab") and ds["slab_force"].attrs["units"] == "N/m"
+        assert ds["band_delta_stress"].dims == ("run", "band", "xbin", "component")
+        assert ds["band_delta_stress"].attrs["units"] == "Pa"
+        assert ds["region_lattice_angle"].attrs["units"] == "degree"
+        assert ds["region_force_pdf"].dims == ("run", "state", "fbin")
+        frac = ds["slab_load_fraction"].values
+        assert np.isfinite(frac).any() and np.all(frac[np.isfinite(frac)] > 0)
+        assert np.isfinite(ds["region_psi6"].sel(state="preload").values).all()
+    with xr.open_dataset(results / "case1" / "ensemble.nc") as ds:
+        assert np.isnan(ds["slab_load_fraction"].values).all()
+        assert np.isfinite(ds["slab_total_force"].values).any()
+    for name in ("load_by_depth", "response_profile", "structure"):
+        assert (results / "case2" / "tables" / f"{name}.csv").stat().st_size > 0
+        assert (results / "case2" / "figures" / f"{name}.png").stat().st_size > 0
+    table = (results / "case2" / "tables" / "load_by_depth.csv").read_text().splitlines()
+    assert table[0].startswith("slab_h,thickness,M,load_fraction")
+    assert json.loads((results / "case2" / "extract" / "1.json").read_text())["response"]["slab"]["h"]
+
+
+def test_run_files_give_the_tables_the_dataset_gives(smoke_run):
+    """runs_tables (the bench's entry: run files through the workflow's extraction) and scene_tables
+    (the workflow's: ensemble.nc) are one computation."""
+    import xarray as xr
+
+    workdir, configfile = smoke_run
+    scene = yaml.safe_load(configfile.read_text())["scenes"]["case2"]
+    results = workdir / "results" / "smoke" / "case2"
+    paths = sorted((results / "runs").glob("*.npz"), key=lambda p: int(p.stem))
+    from_runs = ensemble_response.runs_tables(paths, scene["measurement"], scene["simulation"])
+    with xr.open_dataset(results / "ensemble.nc") as ds:
+        from_ds = ensemble_response.scene_tables(ds.load())
+    for key in ("load", "profile", "structure"):
+        a, b = from_runs[key], from_ds[key]
+        assert len(a) == len(b) and a[0].keys() == b[0].keys()
+        for ra, rb in zip(a, b, strict=True):
+            for k, v in ra.items():
+                assert (
+                    v == rb[k]
+                    or (isinstance(v, float) and np.isnan(v) and np.isnan(rb[k]))
+                    or v == pytest.approx(rb[k], rel=1e-9)
+                ), (key, k)

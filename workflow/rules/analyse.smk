@@ -32,6 +32,64 @@ rule analyse_scene:
         "../scripts/analyse_scene.py"
 
 
+# Case 2: the footing's response (the load by depth, the band profiles, the structure under the
+# footing; src/granular/analysis/response.py).
+rule response_scene:
+    input:
+        ensemble=study_path("{scene}/ensemble.nc"),
+        analysis=study_path("{scene}/analysis.json"),
+    output:
+        load_table=report(
+            study_path("{scene}/tables/load_by_depth.csv"),
+            caption="../report/load_by_depth_table.rst",
+            category=case_category,
+            subcategory="Response to the footing",
+            labels={"scene": "{scene}", "table": "load fraction by depth"},
+        ),
+        load_figure=report(
+            study_path("{scene}/figures/load_by_depth.png"),
+            caption="../report/load_by_depth.rst",
+            category=case_category,
+            subcategory="Response to the footing",
+            labels={"scene": "{scene}", "figure": "load fraction by depth"},
+        ),
+        profile_table=report(
+            study_path("{scene}/tables/response_profile.csv"),
+            caption="../report/response_profile_table.rst",
+            category=case_category,
+            subcategory="Response to the footing",
+            labels={"scene": "{scene}", "table": "band profiles"},
+        ),
+        profile_figure=report(
+            study_path("{scene}/figures/response_profile.png"),
+            caption="../report/response_profile.rst",
+            category=case_category,
+            subcategory="Response to the footing",
+            labels={"scene": "{scene}", "figure": "band profiles"},
+        ),
+        structure_table=report(
+            study_path("{scene}/tables/structure.csv"),
+            caption="../report/structure_table.rst",
+            category=case_category,
+            subcategory="Structure under the footing",
+            labels={"scene": "{scene}", "table": "structure per packing"},
+        ),
+        structure_figure=report(
+            study_path("{scene}/figures/structure.png"),
+            caption="../report/structure.rst",
+            category=case_category,
+            subcategory="Structure under the footing",
+            labels={"scene": "{scene}", "figure": "Sigma_zz against the lattice angle"},
+        ),
+    log:
+        study_path("{scene}/logs/response_scene.log"),
+    params:
+        analysis=analysis_keys("level", "load_level"),
+    threads: 1
+    script:
+        "../scripts/response_scene.py"
+
+
 rule correlate_scene:
     input:
         grains=study_path("{scene}/grains.nc"),

@@ -18,6 +18,13 @@ def analysis_targets():
         for scene in SCENES
         for name in ("pdfs", "profile", "error_vs_cpu", "packing")
     ]
+    per_scene += [  # Case 2: the response to the footing (rule response_scene)
+        study_path(f"{scene}/{kind}/{name}.{ext}")
+        for scene in SCENES
+        if scene_case(scene) == 2
+        for name in ("load_by_depth", "response_profile", "structure")
+        for kind, ext in (("tables", "csv"), ("figures", "png"))
+    ]
     return per_scene + [
         study_path("summary.json"),
         study_path("tables/components.csv"),

@@ -1,6 +1,8 @@
 """The analysis of a scene's ensemble and of the whole study: scene.py (one scene's points: samples,
-expected values, tests, fits), footing.py (the footing's state over a Case 2 ensemble) and
-summary.py (the study's tables). Callers use the names below through `granular.analysis`."""
+expected values, tests, fits), footing.py (the footing's state over a Case 2 ensemble), summary.py
+(the study's tables) and response.py (Case 2's response to the footing: load by depth, band
+profiles, structure; used as the module `granular.analysis.response`). Callers use the names below
+through `granular.analysis`."""
 
 from granular.analysis.footing import bearing_regime, footing_state, footing_state_columns, settlement_summary
 from granular.analysis.scene import (
