@@ -131,10 +131,11 @@ def test_report_loads_offline_with_the_study_categories(report, browser):
     from selenium.webdriver.common.by import By
 
     browser.get(report.as_uri())
+    # the page renders in parts (the sidebar's categories before the front page's text): wait for both
     body = wait_for(
         lambda: (
             browser.find_element(By.TAG_NAME, "body").text
-            if "Case 1" in browser.find_element(By.TAG_NAME, "body").text
+            if all(t in browser.find_element(By.TAG_NAME, "body").text for t in ("Case 1", "Stress statistics"))
             else ""
         )
     )
