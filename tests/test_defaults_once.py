@@ -52,7 +52,7 @@ def validated(name, scene):
 def test_the_paper_config_runs_the_default_configs_case2():
     paper, default = validated("paper.yaml", "case2"), validated("config.yaml", "case2")
     assert paper == default
-    assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "stop"
+    assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "hold"
 
 
 def test_the_paper_configs_plan_writes_until_force_case2_scenes(tmp_path):
@@ -65,5 +65,5 @@ def test_the_paper_configs_plan_writes_until_force_case2_scenes(tmp_path):
         snakemake(tmp_path, f"results/{study}/case2/scene.json", configfile=REPO / "config" / name, timeout=300)
     paper = json.loads((tmp_path / "results" / "paper" / "case2" / "scene.json").read_text())
     default = json.loads((tmp_path / "results" / "default" / "case2" / "scene.json").read_text())
-    assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "stop"
+    assert paper["loading"]["approach"] == "until_force" and paper["loading"]["after_first_reach"] == "hold"
     assert paper == default
