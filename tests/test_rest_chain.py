@@ -13,15 +13,9 @@ pytestmark = [pytest.mark.slow, pytest.mark.skipif(not have_yade(), reason="need
 
 BENCH = ["env", f"PYTHONPATH={REPO / 'yade'}:{REPO / 'bench'}", "unshare", "--net", "--map-root-user"]
 BENCH += ["yade", "-n", "-x", "-j1", str(REPO / "bench" / "rest_chain.py")]
-TINY = {
+TINY = {  # the grains take the schema's defaults (the study's D, E, ρ_s, g)
     "n_particles": 300,
     "box_width": 0.2,
-    "mean_diameter": 0.01,
-    "diameter_spread": 0.05,
-    "young_modulus": 1.0e10,
-    "stiffness_ratio": 0.5,
-    "density": 2600.0,
-    "gravity": 9.81,
     "deposition": {"friction_deg": 0.0},
     "equilibrium": {"unbalanced_force": 0.1},  # a 300-grain frictionless column creeps above 0.01 for long
     "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 5000.0, "approach": "until_force"},
