@@ -4,7 +4,16 @@
 
 plan.json: {"base": <scene config (simulation block)>,
             "thresholds": [1e-5, 1e-6, 1e-7],          # equilibrium.kinetic_energy, loosest first
-            "cap_steps": {"1e-07": 150000}}             # optional: extra steps allowed past the previous arm
+            "cap_steps": {"1e-07": 150000},             # optional: extra steps allowed past the previous arm
+            "from": {"threshold": 1e-6, "deposits": "<dir>"}}  # optional: continue saved deposits
+
+With "from", the chain does not deposit from the start: it loads <dir>/<seed>.yade.gz, the deposit
+an earlier chain (or the workflow) wrote at that threshold for the same base, and continues it to
+the plan's thresholds (all stricter). A saved deposit is YADE's whole state, but a continuation of a
+saved file is not bit-identical to the run uninterrupted (yade/PROTOCOL.md, Stages): it is the same
+packing a little further on (tests/test_rest_chain.py: within 5 % of D of the chained arm), a
+sample of the strict arm's deposition, not its bit-for-bit copy. Its records and CPU-s are
+cumulative from the original start, as for any arm.
 
 A deposition to rest ends at the first check at which the unbalanced force and KE/(W·D) are both
 below their thresholds. Nothing but that test differs between thresholds, and the checks only read
@@ -62,6 +71,13 @@ def main(plan_path, seed, out_dir):
         plan = json.load(handle)
     scene = None
     done_record = done_timing = None
+    start = plan.get("from")
+    if start is not None:
+        if any(t >= start["threshold"] for t in plan["thresholds"]):
+            raise ValueError(f"{plan_path}: every threshold must be stricter than the deposits' {start['threshold']}")
+        cfg, raw = arm_config(plan["base"], start["threshold"], out_dir)
+        scene, _ = deposit.load(os.path.join(start["deposits"], f"{seed}.yade.gz"), cfg, raw, seed)
+        done_record, done_timing = scene.records.pop(), scene.timing["deposition"]
     for threshold in plan["thresholds"]:
         cfg, raw = arm_config(plan["base"], threshold, out_dir)
         path = os.path.join(out_dir, arm_name(threshold), "deposits", f"{seed}.yade.gz")

@@ -3,6 +3,7 @@ claim is that an arm written that way is the deposit a direct deposition at that
 the oracle is yade/scene.py --deposit on the arm's own scene.json, read back by YADE itself."""
 
 import json
+import math
 import subprocess
 
 import pytest
@@ -59,3 +60,24 @@ def test_each_arm_of_the_chain_is_the_direct_deposition(tmp_path):
     assert chained["records"] == direct["records"]
     assert chained["preload_arrays"] == direct["preload_arrays"]
     assert chained["deposition_hash"] == direct["deposition_hash"] != loose["deposition_hash"]
+    # a chain continued from the loose arm's saved deposit to the strict threshold (the study's 1e-7
+    # arm continues saved 1e-6 deposits): a continuation of a saved file is not bit-identical to the
+    # uninterrupted run (yade/PROTOCOL.md, Stages), so it is the same packing a little further on,
+    # stopped at the strict test, with cumulative records
+    resumed_plan = tmp_path / "resumed.json"
+    start = {"threshold": 1e-4, "deposits": str(out / "ke1e-04" / "deposits")}
+    resumed_plan.write_text(json.dumps({"base": TINY, "thresholds": [1e-5], "from": start}))
+    run = subprocess.run(BENCH + [str(resumed_plan), "1", str(tmp_path / "resumed")], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    resumed = state(tmp_path / "resumed" / "ke1e-05" / "deposits" / "1.yade.gz", tmp_path / "resumed.json")
+    assert resumed["iter"] > loose["iter"]
+    assert resumed["deposition_hash"] == chained["deposition_hash"]
+    (rec,) = [r for r in resumed["records"] if r["name"] == "deposition"]
+    (loose_rec,) = [r for r in loose["records"] if r["name"] == "deposition"]
+    # the loose arm stopped where the strict test still failed (the chained arm went on), so its
+    # KE/(W·D) was >= 1e-5 there; the resumed one stopped below it (one scale W·D for both)
+    assert rec["iterations"] == resumed["iter"] and rec["kinetic_energy"] < loose_rec["kinetic_energy"]
+    d = 0.01  # the schema's mean diameter
+    moved = sorted(math.dist(p[:3], q[:3]) for p, q in zip(resumed["bodies"], chained["bodies"], strict=True))
+    # the chained arm's packing, not another one (a few surface grains creep further)
+    assert moved[len(moved) // 2] < 0.05 * d, moved[:: len(moved) // 10]
