@@ -336,3 +336,20 @@ def test_mean_difference_test_has_its_stated_size_and_power(rng):
     # undefined: too few values or no spread
     assert st.mean_difference_test([1.0])["pass"] is None
     assert st.mean_difference_test(np.zeros(5))["pass"] is None
+
+
+def test_york_regression_reduces_to_least_squares_without_errors_in_x(rng):
+    """With no error in x and equal errors in y, York's line is the least-squares one, with York's SE
+    (scaled by the Birge ratio when the points scatter more than their errors) equal to OLS's when
+    the stated errors are the residual scatter; an error in x steepens the line by undoing attenuation."""
+    x = np.linspace(0.0, 5.0, 12)
+    y = 0.3 * x + rng.normal(0.0, 0.2, x.size)
+    ols = st.linear_regression(x, y)
+    york = st.york_regression(x, y, np.zeros_like(x), np.full_like(x, 0.2))
+    assert york["slope"] == pytest.approx(ols["slope"], rel=1e-9)
+    assert york["intercept"] == pytest.approx(ols["intercept"], rel=1e-9)
+    resid = np.sqrt(np.sum((y - ols["intercept"] - ols["slope"] * x) ** 2) / (x.size - 2))
+    york_s = st.york_regression(x, y, np.zeros_like(x), np.full_like(x, resid * 0.999))
+    assert york_s["slope_se"] == pytest.approx(ols["slope_se"], rel=1e-6)  # χ²/(n − 2) just above 1
+    xn = x + rng.normal(0.0, 0.8, x.size)  # x measured with an error of its own
+    assert st.york_regression(xn, y, np.full_like(x, 0.8), np.full_like(x, 0.2))["slope"] > st.linear_regression(xn, y)["slope"]

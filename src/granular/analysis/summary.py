@@ -52,7 +52,7 @@ def convergence_rows(ds, scene_result):
 # the study
 # ---------------------------------------------------------------------------------------------- #
 def bp_points(scene_results):
-    """(scene, point, P with its SE and Student-t interval over the n packings, b with its exact
+    """(scene, point, P with its SE and Student-t interval over the n packings, b with its SE and exact
     interval) for every analysed point that is neither pooled nor a
     duplicate (mirrors count: they are separate cells of the packings)."""
     rows = []
@@ -72,6 +72,10 @@ def bp_points(scene_results):
                     "P_hi": bp["P_ci"][1],
                     "n": bp["n"],
                     **with_interval("b", bp["b"], bp["b_ci"]),
+                    # b's SE: b/√n, the SD of Σ|Σ₁₃|/n ~ Gamma(n, b)/n (its exact interval's law); the errors
+                    # of b and P taken as uncorrelated (the point's b_P may give b_se, b_P_cov instead)
+                    "b_se": bp.get("b_se", bp["b"] / np.sqrt(bp["n"])),
+                    "b_P_cov": bp.get("b_P_cov", 0.0),
                     "b_xz": bp["b_xz"],
                 }
             )
@@ -79,10 +83,18 @@ def bp_points(scene_results):
 
 
 def study_summary(scene_results, application_rows, level=0.95):
-    """results/<study>/summary.json: scene → per-scene values and point → component; the b–P regression;
-    the application's table."""
+    """results/<study>/summary.json: scene → per-scene values and point → component; the b–P line (York's
+    errors-in-variables fit with each point's SEs of P and b and their covariance: least squares ignore
+    the error of P and are biased low, sample_stats.york_regression); the application's table."""
     bp = bp_points(scene_results)
-    regression = sample_stats.linear_regression([r["P"] for r in bp], [r["b"] for r in bp], level)
+    regression = sample_stats.york_regression(
+        [r["P"] for r in bp],
+        [r["b"] for r in bp],
+        [r["P_se"] for r in bp],
+        [r["b_se"] for r in bp],
+        [r["b_P_cov"] for r in bp],
+        level,
+    )
     return {"scenes": scene_results, "b_P": {"points": bp, "regression": regression}, "application": application_rows}
 
 
