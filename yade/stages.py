@@ -46,6 +46,7 @@ class Scene:
         self.last_print = time.perf_counter()
         self.start = self.wall0 = self.last_print
         self.cpu0 = time.process_time()
+        self.cpu_start = self.cpu0  # this process's start (cpu0, wall0 include a loaded deposit's time)
         # set by build(): bodies, scales and the engines the stages adjust
         self.boundary_ids, self.grain_ids, self.radius = {}, [], {}
         self.weight = self.ke_scale = self.energy_input = self.cloud_height = self.ceiling = None
@@ -53,6 +54,7 @@ class Scene:
         self.collider = self.loop = self.newton = None
         self.engine_names, self.functor_names = [], []
         self.settle_switch_iter = None  # set by deposition(): the step of its damping switch
+        self.stage_iter0 = 0  # O.iter at the start of the running stage (run_stage)
 
 
 def build(scene):
@@ -118,6 +120,7 @@ def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
     the next check: the footing approach "until_force" stops at the first step that reaches 2a·p."""
     interval = scene.cfg["equilibrium"]["check_interval"]
     wall0, cpu0, it0, t0 = time.perf_counter(), time.process_time(), O.iter, O.time
+    scene.stage_iter0 = it0
     cap_steps = max(1, math.ceil(max_time / O.dt))
     while True:
         stop = False
@@ -137,6 +140,7 @@ def run_stage(scene, name, max_time, done, each_step=None, on_check=None):
             break
         if O.iter - it0 >= cap_steps:
             raise guards.not_converged(name, O.iter - it0, O.time - t0, state)
+    progress(scene, name, state, force=True)  # the stage's last line: its step count, for the watcher
     finish_stage(scene, name, state, O.iter - it0, O.time - t0, wall0, cpu0)
     return state
 
@@ -156,13 +160,17 @@ def finish_stage(scene, name, state, iterations, sim_time, wall0, cpu0):
 
 
 def progress(scene, stage, state, force=False):
+    """One [progress] line (every progress_interval_s, and at the end of each stage): the stage, its
+    own step count stage_iter (O.iter carries over from a loaded deposit), the state, and the wall and
+    CPU time of this process (granular.io.progress estimates the time left from them)."""
     now = time.perf_counter()
     if force or now - scene.last_print >= scene.cfg["progress_interval_s"]:
         scene.last_print = now
         print(
-            f"[progress] stage={stage} iter={O.iter} t_sim={O.time:.4f}s "
+            f"[progress] stage={stage} iter={O.iter} stage_iter={O.iter - scene.stage_iter0} t_sim={O.time:.4f}s "
             f"unbalanced={state['unbalanced_force']:.3e} ke={state['kinetic_energy']:.3e}J/m "
-            f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s"
+            f"ke_ratio={state['ke_ratio']:.3e} wall={now - scene.start:.1f}s "
+            f"cpu={time.process_time() - scene.cpu_start:.1f}s"
             + (scene.footing.describe() if scene.footing is not None else ""),
             flush=True,
         )
