@@ -31,6 +31,8 @@ include: "workflow/rules/gather.smk"
 include: "workflow/rules/analyse.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/export.smk"
+# The plan of packing jobs the console progress reads (run.sh's watcher), written when a run starts.
+include: "workflow/rules/progress.smk"
 
 
 rule all:

@@ -21,8 +21,10 @@ done
 [ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
 # the study's results: results/<study>/ of the config these arguments give (the report goes there)
 results=$(.venv/bin/python tools/results_dir.py "$@")
-# every 30 s, one line per running packing (scene, seed, stage, progress, wall time): src/granular/io/progress.py
-.venv/bin/python -m granular.io.progress watch "$workdir/$results" --interval 30 --since "$(date +%s)" --parent $$ &
+# every 30 s (PROGRESS_INTERVAL_S), one line per running packing (scene, seed, stage, progress, wall
+# time, time left) and one for the study (its CPU done and the time left): src/granular/io/progress.py
+.venv/bin/python -m granular.io.progress watch "$workdir/$results" ${PROGRESS_INTERVAL_S:+--interval "$PROGRESS_INTERVAL_S"} \
+    --since "$(date +%s)" --parent $$ &
 watcher=$!
 trap 'kill "$watcher" 2>/dev/null || true' EXIT
 .venv/bin/snakemake --profile profiles/workstation "$@"

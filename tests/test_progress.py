@@ -103,3 +103,57 @@ def test_summary_counts_packings_and_cpu_time_from_the_runs_own_files(smoke_run)
         assert f"{cpu / 60:.1f} CPU-min" in line, line
     assert any(x.startswith("[summary] deposition ") and " deposited, 0 failed" in x for x in lines), lines
     assert lines[-1].startswith("[summary] report: ")
+
+
+# The study's line, e.g. "[progress 10:41:12] 37 % of the study's CPU (…), ~41 min left on 2 cores"
+STUDY_LINE = re.compile(
+    r"^\[progress (\d\d):(\d\d):(\d\d)\] (\d+) % of the study's CPU .*, ~(\d+(?:\.\d+)?) (s|min|h) left on"
+)
+DONE_LINE = re.compile(r"^\[progress (\d\d):(\d\d):(\d\d)\] 100 % of the study's CPU .*simulations done$")
+UNIT_S = {"s": 1.0, "min": 60.0, "h": 3600.0}
+WATCH_INTERVAL_S = 5.0
+
+
+def clock_s(match):
+    return 3600 * int(match.group(1)) + 60 * int(match.group(2)) + int(match.group(3))
+
+
+def test_run_sh_prints_the_studys_time_left_falling_to_zero_near_the_truth(tmp_path):
+    """./run.sh on four real packings (two cores): the study's line gives a time left from the first
+    progress lines on; the times left it prints never rise by more than one watcher interval from
+    one line to the next, the last one before the end is at most one interval, and at half-way
+    (the line nearest the middle between the first estimate and the last packing's end) the estimate
+    is within a factor of 2 of the time that was really left."""
+    from workflow_util import study_config, write_config
+
+    config = study_config("timeleft", n_particles=300, seeds=4)
+    config["yade"]["progress_interval_s"] = 0.5
+    configfile = write_config(tmp_path / "timeleft.yaml", config)
+    env = dict(os.environ, PROGRESS_INTERVAL_S=str(WATCH_INTERVAL_S))
+    command = [str(REPO / "run.sh"), "--configfile", str(configfile), "--directory", str(tmp_path), "--cores", "2"]
+    result = subprocess.run(
+        command + ["results/timeleft/case1/ensemble.nc"], env=env, capture_output=True, text=True, timeout=900
+    )
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-6000:]
+    (tmp_path / "run_sh.err").write_text(result.stderr)
+    lines = result.stderr.splitlines()
+    estimates = [(clock_s(m), float(m.group(5)) * UNIT_S[m.group(6)]) for m in map(STUDY_LINE.match, lines) if m]
+    done = [clock_s(m) for m in map(DONE_LINE.match, lines) if m]
+    shown = "\n".join(x for x in lines if x.startswith("[progress"))
+    assert len(estimates) >= 5 and len(done) == 1, shown
+    # the last packing's end: its log's last write (the clock of the lines: local time of day)
+    logs = list((tmp_path / "results" / "timeleft" / "case1" / "logs" / "simulate").glob("*.log"))
+    end = max(time.localtime(p.stat().st_mtime) for p in logs)
+    end_s = 3600 * end.tm_hour + 60 * end.tm_min + end.tm_sec
+    times = [t + (86400 if t < estimates[0][0] else 0) for t, _ in estimates]  # a run across midnight
+    end_s += 86400 if end_s < estimates[0][0] else 0
+    left = [value for _, value in estimates]
+    rises = [(a, b) for a, b in zip(left, left[1:], strict=False) if b > a + WATCH_INTERVAL_S]
+    assert not rises, f"the time left rose by more than one interval: {rises}\n{shown}"
+    assert left[-1] <= WATCH_INTERVAL_S + 1, shown  # falls to zero (printed in whole seconds)
+    assert abs(done[0] - end_s) <= 2 * WATCH_INTERVAL_S + 1, (done, end_s, shown)
+    middle = (times[0] + end_s) / 2
+    k = min(range(len(times)), key=lambda i: abs(times[i] - middle))
+    truth = end_s - times[k]
+    assert truth > 0 and 0.5 <= left[k] / truth <= 2.0, (left[k], truth, shown)
+    print(f"time left at half-way: {left[k]:.0f} s printed, {truth:.0f} s true")
