@@ -2,11 +2,14 @@
 attribute and read back from it, with hand-computed footing numbers."""
 
 import json
+import re
 
 import pytest
 import xarray as xr
 
+from granular import scene as scene_model
 from granular.scene import ATTRIBUTE, Footing, Scene, SceneConfigError, check_scene
+from scene_util import REPO
 from workflow_util import smoke_config
 
 
@@ -107,3 +110,37 @@ def test_a_scene_that_cannot_run_is_refused_naming_the_key(name, change, top, na
     with pytest.raises(SceneConfigError, match="scenes.") as err:
         check_scene("s", scene, top)
     assert named in str(err.value), str(err.value)
+
+
+def test_sample_names_are_made_and_read_by_the_scene_model():
+    assert scene_model.mirror_name("A") == "A_m" and scene_model.pooled_name("A") == "A+A_m"
+    assert scene_model.packing_sample_name("B") == "B_packing"
+    for name, base, mirror, pooled, packing in [
+        ("A", "A", False, False, False),
+        ("A_m", "A", True, False, False),
+        ("A+A_m", "A", False, True, False),
+        ("B_packing", "B", False, False, True),
+        ("O_mid", "O_mid", False, False, False),  # a point whose own name ends in neither suffix
+    ]:
+        assert scene_model.base_point(name) == base
+        assert scene_model.is_mirror(name) is mirror
+        assert scene_model.is_pooled(name) is pooled
+        assert scene_model.is_packing_sample(name) is packing
+
+
+SPELLED = re.compile(r'\}_m\b|"_m"|\}_packing|"\+"|\.endswith\("_m|removesuffix\("_m|\[:-2\]')
+
+
+def test_no_module_spells_the_sample_names_itself():
+    """The mirror, pooled and packing-sample names are the scene model's (granular.scene); a module
+    that builds or parses them itself would drift from it (issue: they were spelled in five)."""
+    roots = [REPO / "src", REPO / "workflow", REPO / "yade"]
+    files = [p for r in roots for p in r.rglob("*") if p.suffix in (".py", ".smk") or p.name == "Snakefile"]
+    found = [
+        f"{p.relative_to(REPO)}:{i}: {line.strip()}"
+        for p in files
+        if p != REPO / "src" / "granular" / "scene.py"
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if SPELLED.search(line.split("#")[0])
+    ]
+    assert not found, "\n".join(found)

@@ -25,6 +25,54 @@ def loading_defaults():
     return {key: spec["default"] for key, spec in props.items() if "default" in spec}
 
 
+# ---------------------------------------------------------------------------------------------- #
+# How the measured samples are named: a configured control point P, its mirror at −x ("P_m", the
+# extract's and dataset's `point` coordinate), the pooled sample of P and its reflected mirror
+# ("P+P_m", analysis.json) and the packing sample at P ("P_packing"). The one place these are
+# spelled; every module asks here.
+# ---------------------------------------------------------------------------------------------- #
+MIRROR_SUFFIX, POOL_JOIN, PACKING_SAMPLE_SUFFIX = "_m", "+", "_packing"
+
+
+def mirror_name(point):
+    """The name of point's mirror (x → −x)."""
+    return f"{point}{MIRROR_SUFFIX}"
+
+
+def is_mirror(name):
+    return name.endswith(MIRROR_SUFFIX) and not is_pooled(name)
+
+
+def unmirrored(name):
+    """The configured point a point or mirror name belongs to."""
+    return name.removesuffix(MIRROR_SUFFIX) if is_mirror(name) else name
+
+
+def pooled_name(point):
+    """The name of the sample pooling point with its reflected mirror."""
+    return f"{point}{POOL_JOIN}{mirror_name(point)}"
+
+
+def is_pooled(name):
+    return POOL_JOIN in name
+
+
+def packing_sample_name(point):
+    """The name of the packing sample taken at point."""
+    return f"{point}{PACKING_SAMPLE_SUFFIX}"
+
+
+def is_packing_sample(name):
+    return name.endswith(PACKING_SAMPLE_SUFFIX)
+
+
+def base_point(name):
+    """The configured point any sample name is taken at (P for P, P_m, P+P_m and P_packing)."""
+    if is_pooled(name):
+        return name.split(POOL_JOIN)[0]
+    return unmirrored(name.removesuffix(PACKING_SAMPLE_SUFFIX) if is_packing_sample(name) else name)
+
+
 @dataclass(frozen=True)
 class Footing:
     """The rigid strip footing of Case 2 and how it is brought to its load."""

@@ -7,6 +7,7 @@ import xarray as xr
 
 from granular import analysis, figures
 from granular.io.snakemake_job import start
+from granular.scene import is_pooled
 
 
 def main(sm):
@@ -21,7 +22,7 @@ def main(sm):
         return
     with xr.open_dataset(sm.input.ensemble) as ds:
         ds.load()
-    samples = {name: T for name, (_, _, T) in analysis.collect_samples(ds).items() if "+" not in name}
+    samples = {name: T for name, (_, _, T) in analysis.collect_samples(ds).items() if not is_pooled(name)}
     figures.pdf_figure(samples, result, sm.params.analysis["pdf_bins"], sm.output.pdfs)
     figures.profile_figure(result, sm.output.profile)
     figures.convergence_figure(pd.read_csv(sm.input.convergence), sm.wildcards.scene, sm.output.convergence)

@@ -28,6 +28,7 @@ from granular.io.outputs import with_interval
 from granular.io.runfile import read_run
 from granular.physics import continuum, structure
 from granular.physics.extraction import extract_run
+from granular.scene import mirror_name
 from granular.stats import sample_stats
 
 STATES = ("stop", "preload")
@@ -41,7 +42,7 @@ REGION_KEYS = (
     "mean_normal_force",
     "n_force_contacts",
 )
-POINTS = ("O", "A", "A_m")  # the points whose Σ_zz the structure table sets beside the lattice angle
+POINTS = ("O", "A", mirror_name("A"))  # the points whose Σ_zz the structure table sets beside the lattice angle
 PROFILE_COMPONENTS = {"zz": 3, "xx": 0, "xz": 1}  # index in the flattened (xx, xz, zx, zz) tensor
 GRID = 4  # points per bin side and direction for the bin's continuum mean
 

@@ -54,7 +54,7 @@ import numpy as np
 
 from granular.analysis.footing import footing_state, settlement_summary
 from granular.physics import continuum, gravity_fit
-from granular.scene import Scene
+from granular.scene import Scene, is_mirror, is_packing_sample, is_pooled, packing_sample_name, pooled_name, unmirrored
 from granular.stats import sample_stats
 
 NORMAL = ("xx", "zz", "11", "33")
@@ -262,7 +262,7 @@ def scene_analysis(ds, cfg):
     )
     for i, (name, smp) in enumerate(sample_sets(ds, measurement).items()):
         E_by_level = {lvl: expected_tensors(smp, params, a, lvl) * vc for lvl in levels}
-        entry = {"x": smp["x"], "h": smp["h"], "pooled": "+" in name, "packing_sample": name.endswith("_packing")}
+        entry = {"x": smp["x"], "h": smp["h"], "pooled": is_pooled(name), "packing_sample": is_packing_sample(name)}
         entry.update(point_analysis(smp["T"], E_by_level, selected, cfg, seed + 1000 * i))
         out["points"][name] = entry
     return out
@@ -300,9 +300,9 @@ def sample_sets(ds, measurement=None):
         x, h = float(ds["point_x"].values[k]), float(ds["point_h"].values[k])
         sets[name] = {"x": x, "h": h, "T": T_all[ok, k], "parts": [(x, h, runs_ok, False)]}
     for name in points:
-        if name.endswith("_m") and name[:-2] in sets:
-            orig, mir = sets[name[:-2]], sets[name]
-            sets[f"{name[:-2]}+{name}"] = {
+        if is_mirror(name) and unmirrored(name) in sets:
+            orig, mir = sets[unmirrored(name)], sets[name]
+            sets[pooled_name(unmirrored(name))] = {
                 "x": orig["x"],
                 "h": orig["h"],
                 "T": np.concatenate([orig["T"], continuum.mirror(mir["T"])]),
@@ -314,7 +314,7 @@ def sample_sets(ds, measurement=None):
         ok_seeds = {int(s): i for i, s in enumerate(np.asarray(ds["run"].values)[ok])}
         seeds = np.asarray(ds["sample_seed"].values if "sample_seed" in ds else np.full(ds.sizes["sample"], -1), int)
         runs = np.array([ok_seeds.get(int(s), -1) for s in seeds], int)
-        sets[f"{sample_point}_packing"] = {
+        sets[packing_sample_name(sample_point)] = {
             "x": x,
             "h": h,
             "T": tensors(ds["sample_stress"].values, comp_names),

@@ -7,6 +7,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from granular.figures import style
+from granular.scene import is_mirror, unmirrored
 
 COMPONENT_LABELS = {"zz": r"$\Delta\sigma_{zz}$", "xx": r"$\Delta\sigma_{xx}$", "xz": r"$\Delta\sigma_{xz}$"}
 
@@ -101,10 +102,10 @@ def structure_figure(lattice_angle, point_stress, expected, pdf, fbin_f, scene, 
         style.notice_figure(f"{scene}: no structure under a footing (Case 2 only)", path)
         return
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(style.WIDTH, 4.6), layout="constrained")
-    bases = list(dict.fromkeys(name.removesuffix("_m") for name in point_stress))
+    bases = list(dict.fromkeys(unmirrored(name) for name in point_stress))
     for name, values in point_stress.items():
-        mirror = name.endswith("_m")
-        color = f"C{bases.index(name.removesuffix('_m'))}"
+        mirror = is_mirror(name)
+        color = f"C{bases.index(unmirrored(name))}"
         ax.plot(angle, values, "o", mfc="none" if mirror else color, mec=color, ms=5, label=f"{name}")
         mean = style.number(expected.get(name))
         if np.isfinite(mean):

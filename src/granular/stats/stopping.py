@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from granular.physics import continuum
+from granular.scene import mirror_name
 from granular.stats import sample_stats
 
 STOP_TARGET = "target met"
@@ -47,7 +48,7 @@ def packing_values(runs, point, component):
     out = []
     for run in runs:
         cells = [run["stress"][point]] if point in run["stress"] else []
-        mirror = f"{point}_m"
+        mirror = mirror_name(point)
         if mirror in run["stress"]:
             cells.append(continuum.mirror(run["stress"][mirror]))
         values = [float(continuum.components(T, 0.0)[component]) for T in cells]
@@ -94,7 +95,7 @@ def runs_from_dataset(ds):
 
 
 def has_mirror(runs, point):
-    return any(f"{point}_m" in run["stress"] for run in runs)
+    return any(mirror_name(point) in run["stress"] for run in runs)
 
 
 def quantities(runs, points, components, target):

@@ -7,6 +7,7 @@ import numpy as np
 
 from granular import analysis
 from granular.io.outputs import with_interval
+from granular.scene import packing_sample_name
 from granular.stats import normal_shear
 
 NAN = float("nan")
@@ -139,10 +140,10 @@ def packing_sample_rows(scene_results, corr_by_scene, measurements):
     rows = []
     for scene, meas in measurements.items():
         sample, res = meas.get("packing_sample"), scene_results.get(scene)
-        if not sample or res is None or f"{sample['point']}_packing" not in res["points"]:
+        if not sample or res is None or packing_sample_name(sample["point"]) not in res["points"]:
             continue
         where = [float(v) for v in meas["points"][sample["point"]]]
-        point = res["points"][f"{sample['point']}_packing"]
+        point = res["points"][packing_sample_name(sample["point"])]
         band = next((b for b in corr_by_scene.get(scene, {}).get("bands", []) if b["packing_sample"]), None)
         ensemble = next(
             (

@@ -13,7 +13,7 @@ from scipy import stats
 
 from granular import analysis
 from granular.physics import continuum
-from granular.scene import Scene
+from granular.scene import Scene, base_point, is_mirror, mirror_name, pooled_name
 from granular.stats import sample_stats
 
 COMPONENTS = ("zz", "xx", "xz")
@@ -38,11 +38,11 @@ def point_values(ds):
     names = [str(p) for p in ds["point"].values]
     out = {}
     for k, name in enumerate(names):
-        if name.endswith("_m"):
+        if is_mirror(name):
             continue
         values = T[:, k]
-        if f"{name}_m" in names:
-            values = 0.5 * (values + continuum.mirror(T[:, names.index(f"{name}_m")]))
+        if mirror_name(name) in names:
+            values = 0.5 * (values + continuum.mirror(T[:, names.index(mirror_name(name))]))
         out[name] = dict(zip(seeds, values, strict=True))
     return out
 
@@ -78,10 +78,10 @@ def scene_row(scene, ds, result):
         row[key], row[f"{key}_se"] = _mean_se(values)
     row["settlement_median_mm"] = float(np.median(per_run["settlement_mm"])) if ok.any() else float("nan")
     for name, entry in result["points"].items():
-        base = name.split("+")[0]
-        if entry["packing_sample"] or (not entry["pooled"] and f"{base}+{base}_m" in result["points"]):
+        base = base_point(name)
+        if entry["packing_sample"] or (not entry["pooled"] and pooled_name(base) in result["points"]):
             continue
-        if base.endswith("_m"):
+        if is_mirror(name):
             continue
         for c in COMPONENTS:
             e = entry["components"][c]
