@@ -13,9 +13,9 @@ PREVIOUS_DEFAULT = {"loading": {"footing_thickness": 0.01}}
 
 def default_case2():
     """The deposition and loading keys of config/config.yaml's Case 2 scene (figure 9's "default")."""
-    import yaml
+    from granular.config_files import load
 
-    sim = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["scenes"]["case2"]["simulation"]
+    sim = load(REPO / "config" / "config.yaml")["scenes"]["case2"]["simulation"]
     return {"deposition": sim["deposition"], "loading": sim["loading"]}
 
 

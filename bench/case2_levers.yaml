@@ -10,81 +10,32 @@ yade:
   isolate_network: true
 scenes:
   fast:
-    case: 2
-    seeds:
-      first: 1
-      count: 12
+    from: case2             # the study's scene (config/study_scenes.yaml) at the reference's N and L, with the levers
+    seeds: {first: 1, count: 12}
     runtime_minutes: 60
-    simulation:
+    simulation: &fast
       n_particles: 2250
       box_width: 0.45
-      mean_diameter: 0.01
-      diameter_spread: 0.05
-      young_modulus: 10000000000.0
-      stiffness_ratio: 0.5
-      density: 2600.0
-      gravity: 9.81
       deposition:
-        friction_deg: 0.0
         stiffness_factor: 0.03
       loading:
-        friction_deg: 30.0
-        footing_width: 0.045
-        surface_load: 44400.0
         approach: load
         ramp_time: 0.25
         switch_ke_ratio: 0.0001
-    measurement:
-      control_volume: 2.5e-05
-      points:
-        O:
-        - 0.0
-        - 0.35
-        A:
-        - 0.08
-        - 0.35
-        B:
-        - 0.15
-        - 0.35
-      mirror: true
+        push_speed: null      # the stopped footing's keys do not apply to a load ramp
+        after_first_reach: null
   fast_ramp05:
-    case: 2
-    seeds:
-      first: 1
-      count: 12
+    from: case2
+    seeds: {first: 1, count: 12}
     runtime_minutes: 60
     simulation:
-      n_particles: 2250
-      box_width: 0.45
-      mean_diameter: 0.01
-      diameter_spread: 0.05
-      young_modulus: 10000000000.0
-      stiffness_ratio: 0.5
-      density: 2600.0
-      gravity: 9.81
-      deposition:
-        friction_deg: 0.0
-        stiffness_factor: 0.03
+      <<: *fast
       loading:
-        friction_deg: 30.0
-        footing_width: 0.045
-        surface_load: 44400.0
         approach: load
         ramp_time: 0.5
         switch_ke_ratio: 0.0001
-    measurement:
-      control_volume: 2.5e-05
-      points:
-        O:
-        - 0.0
-        - 0.35
-        A:
-        - 0.08
-        - 0.35
-        B:
-        - 0.15
-        - 0.35
-      mirror: true
+        push_speed: null
+        after_first_reach: null
 analysis:
   application:
     scene: fast

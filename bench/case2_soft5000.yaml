@@ -11,32 +11,18 @@ yade:
 
 scenes:
   case2:
-    case: 2
+    from: case2                   # the study's scene (config/study_scenes.yaml), with the speed levers below
     seeds: {first: 1, count: 12}
     runtime_minutes: 120          # its time limit on SLURM (one packing took up to 51 min here)
     simulation:
-      n_particles: 5000           # N
-      box_width: 1.0              # L [m]
-      mean_diameter: 0.01         # D [m]
-      diameter_spread: 0.05       # ΔD/D
-      young_modulus: 1.0e+10      # E [Pa]
-      stiffness_ratio: 0.5        # k_s/k_n
-      density: 2600.0             # ρ_s [kg/m³]
-      gravity: 9.81               # g [m/s²]
       deposition:
-        friction_deg: 0.0         # φ₀ = 0
         stiffness_factor: 0.03    # deposition at E/33, stiffened back to E before the friction switch (speed lever)
       loading:
-        friction_deg: 30.0        # φ₁ = π/6
-        footing_width: 0.045      # 2a [m]
-        surface_load: 44400.0     # p [Pa]
         approach: load            # free footing under a force ramped to 2a·p in ramp_time (speed lever)
         ramp_time: 0.5
         switch_ke_ratio: 1.0e-4   # early friction switch once the column has landed (speed lever)
-    measurement:
-      control_volume: 2.5e-5
-      points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
-      mirror: true
+        push_speed: null          # the stopped footing's keys (study_scenes.yaml) do not apply to a load ramp
+        after_first_reach: null
 
 analysis:
   application: {scene: case2}     # the buried frame from the only scene (point O, Σ_zz)

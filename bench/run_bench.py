@@ -274,9 +274,9 @@ def item_scaling(work, ns, column_width_per_n, known):
 
 
 def item_core_hours(c1_5000, c2_cpu, c2_n, overhead_ratio, exponent):
-    import yaml
+    from granular.config_files import load
 
-    paper = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())["scenes"]
+    paper = load(REPO / "config" / "paper.yaml")["scenes"]
     c2_5000 = c2_cpu * (5000 / c2_n) ** exponent  # ∝ N underestimated it 3× (RESULTS.md)
     m1, m2 = paper["case1"]["seeds"]["count"], paper["case2"]["seeds"]["count"]
     n_pack = paper["packing"]["simulation"]["n_particles"]

@@ -14,39 +14,15 @@ yade:
   executable: yade
   isolate_network: true
 
-case2_defaults:
-  simulation: &study_physics
-    n_particles: 5000           # N
-    box_width: 1.0              # L [m]
-    mean_diameter: 0.01         # D [m]
-    diameter_spread: 0.05       # ΔD/D
-    young_modulus: 1.0e+10      # E [Pa]
-    stiffness_ratio: 0.5        # k_s/k_n
-    density: 2600.0             # ρ_s [kg/m³]
-    gravity: 9.81               # g [m/s²]
-    deposition:
-      friction_deg: 0.0         # φ₀ = 0, to rest
-  loading: &load
-    friction_deg: 30.0          # φ₁ = π/6
-    footing_width: 0.045        # 2a [m]
-    surface_load: 44400.0       # p [Pa]
-  measurement: &measure
-    control_volume: 2.5e-5
-    points: {O: [0.0, 0.35], A: [0.08, 0.35], B: [0.15, 0.35]}
-    mirror: true
-  seeds: &seeds {first: 1, count: 12}
-
-scenes:
-  uf1:     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.01}}, runtime_minutes: 60}
-  uf2_5:   {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.025}}}
-  uf5:     {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.05}}}
-  uf10:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.1}}}
-  uf20:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.2}}}
-  uf40:    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.4}}}
-  uf5_rest:  # fixed where it first reached 2a·p, then the packing relaxes to rest; records the force left
-    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: until_force, push_speed: 0.05, after_first_reach: rest}}}
-  push_held:  # the previous default: pushed, then held at 2a·p by the servo until rest (a bearing failure)
-    {case: 2, seeds: *seeds, measurement: *measure, simulation: {<<: *study_physics, loading: {<<: *load, approach: push}}, runtime_minutes: 120}
+scenes:  # the study's Case 2 scene (config/study_scenes.yaml) with the footing's protocol of each arm
+  uf1:       {from: case2, seeds: &seeds {first: 1, count: 12}, simulation: {loading: {push_speed: 0.01, after_first_reach: stop}}, runtime_minutes: 60}
+  uf2_5:     {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.025, after_first_reach: stop}}}
+  uf5:       {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.05, after_first_reach: stop}}}
+  uf10:      {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.1, after_first_reach: stop}}}
+  uf20:      {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.2, after_first_reach: stop}}}
+  uf40:      {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.4, after_first_reach: stop}}}
+  uf5_rest:  {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.05, after_first_reach: rest}}}
+  push_held: {from: case2, seeds: *seeds, simulation: {loading: {approach: push, push_speed: null, after_first_reach: null}}, runtime_minutes: 120}
 
 studies:
   protocols:
