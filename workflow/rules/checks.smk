@@ -9,6 +9,7 @@ import re
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from granular.config_files import SceneBlockError, expand_scenes  # noqa: E402
 from granular.io.yade_modules import scene_module  # noqa: E402  (yade/*.py that need numpy only)
 from granular.scene import SOLID_FRACTION_FLOOR, SceneConfigError, check_scene  # noqa: E402
 
@@ -50,6 +51,15 @@ def check_finite_numbers(cfg):
     if bad:
         raise WorkflowError("Error validating config file: " + "\n".join(bad))
 
+
+# A scene `from:` one of the study's (config/study_scenes.yaml) is its block with the scene's own
+# changes merged in (granular.config_files); everything below sees the expanded scenes only.
+try:
+    _expanded = expand_scenes(config)
+except SceneBlockError as err:
+    raise WorkflowError(f"Error validating config file: {err}") from None
+config.clear()
+config.update(_expanded)
 
 check_finite_numbers(config)
 
