@@ -1,5 +1,6 @@
-"""Monte Carlo calibration of errors the report prints across scenes: the b–P regression with Φ*
-(stats/sample_stats.linear_regression on the analysis' b and P). The per-scene ones are calibrated
+"""Monte Carlo calibration of errors the report prints: the b–P line with Φ* (stats/sample_stats.york_regression
+on the analysis' b and P), the correlation module's (stats/correlation.py) and the measured frame's
+(studies/measured_frame.py). The per-scene ones are calibrated
 beside their modules (tests/test_sample_stats.py: the gravity fits, the rotation, the Laplace
 location; tests/test_application.py: the frame's Monte Carlo).
 
@@ -13,12 +14,10 @@ time within a binomial tolerance. Fixed seeds.
 import numpy as np
 import pytest
 
-from granular.stats import sample_stats
-
-
-def calibrated_se(values, ses, tolerance=0.1):
-    """√mean(SE²) within ±tolerance of the spread of the estimates."""
-    return abs(np.sqrt(np.nanmean(np.asarray(ses) ** 2)) / np.nanstd(values, ddof=1) - 1) < tolerance
+from granular.stats import correlation as co
+from granular.stats import normal_shear, sample_stats
+from granular.stats.grain_bands import COMPONENTS
+from granular.studies import measured_frame
 
 
 def coverage_ok(hits, level=0.95, k=3.0):
@@ -36,31 +35,355 @@ M_POINT = np.array([16, 280, 8, 8, 8, 8, 8])  # case1 O, its packing sample, cas
 PHI = 17.0
 
 
-def bp_replicate(rng):
+def bp_replicate(rng, fit=sample_stats.york_regression):
     """b and P of every pair from a synthetic ensemble: Σ₁₁ ~ Exp(1.4 P), Σ₃₃ ~ Exp(0.6 P),
-    Σ₁₃ ~ Laplace(0, tan Φ·P), as the analysis computes them (b = mean |Σ₁₃|, P = mean ½(Σ₁₁ + Σ₃₃))."""
-    P, b = [], []
+    Σ₁₃ ~ Laplace(0, tan Φ·P), as the analysis computes them (b = mean |Σ₁₃| with SE b/√n, P = mean
+    ½(Σ₁₁ + Σ₃₃) with SE sd/√n), through the study's line (analysis.summary.study_summary's York fit)."""
+    P, P_se, b, b_se = [], [], [], []
     for p, m in zip(P_TRUE, M_POINT, strict=True):
-        P.append(np.mean(0.5 * (rng.exponential(1.4 * p, m) + rng.exponential(0.6 * p, m))))
+        level = 0.5 * (rng.exponential(1.4 * p, m) + rng.exponential(0.6 * p, m))
+        P.append(np.mean(level))
+        P_se.append(np.std(level, ddof=1) / np.sqrt(m))
         b.append(np.mean(np.abs(rng.laplace(0.0, np.tan(np.radians(PHI)) * p, m))))
-    return sample_stats.linear_regression(P, b)
+        b_se.append(b[-1] / np.sqrt(m))
+    if fit is sample_stats.linear_regression:
+        return fit(P, b)
+    return fit(P, b, P_se, b_se)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 38, open: the OLS b–P line ignores the error of P (and of b): with the default "
-    "report's M the slope is 32 % low (attenuation) and its 95 % interval covers Φ* 90 % of the time; "
-    "an errors-in-variables fit (York's, with each point's P_se and b interval) is the fix",
-)
 def test_bp_regression_and_phi_star_are_calibrated():
-    """2000 synthetic studies with the default report's pairs and M: slope_se within ±10 % of the
-    slope's spread, and slope_ci and phi_star_ci_deg covering the true slope and Φ* 95 % of the time."""
+    """2000 synthetic studies with the default report's pairs and M: the York line's slope unbiased,
+    slope_se within ±10 % of the slope's spread, and slope_ci and phi_star_ci_deg covering the true
+    slope and Φ* 95 % of the time; the same checks reject the SE and intervals scaled by 0.7 and 1.4,
+    and the least-squares line it replaced (32 % low, 90 % coverage)."""
     rng = np.random.default_rng(38)
     fits = [bp_replicate(rng) for _ in range(2000)]
     slope = np.array([f["slope"] for f in fits])
-    se = np.array([f["slope_se"] for f in fits])
     truth = np.tan(np.radians(PHI))
-    assert abs(np.mean(slope) - truth) < 0.25 * np.std(slope)  # the line is where the points are
-    assert calibrated_se(slope, se)
-    assert coverage_ok([f["slope_ci"][0] <= truth <= f["slope_ci"][1] for f in fits])
-    assert coverage_ok([f["phi_star_ci_deg"][0] <= PHI <= f["phi_star_ci_deg"][1] for f in fits])
+    assert abs(np.mean(slope) - truth) < 0.1 * np.std(slope)  # the line is where the points are
+    ses = [f["slope_se"] for f in fits]
+    lows, highs = [f["slope_ci"][0] for f in fits], [f["slope_ci"][1] for f in fits]
+    assert_calibrated("b–P slope (York)", slope, ses, lows, highs, truth)
+    phi = np.degrees(np.arctan(slope))
+    phi_lo, phi_hi = [f["phi_star_ci_deg"][0] for f in fits], [f["phi_star_ci_deg"][1] for f in fits]
+    hits = [lo <= PHI <= hi for lo, hi in zip(phi_lo, phi_hi, strict=True)]
+    assert coverage_ok(hits), np.mean(hits)
+    print(f"\nCALIBRATION phi_star (York): mean {phi.mean():.2f}° (true {PHI}°), coverage {np.mean(hits):.3f}")
+    rng = np.random.default_rng(38)
+    ols = [bp_replicate(rng, sample_stats.linear_regression) for _ in range(2000)]
+    o_slope = np.array([f["slope"] for f in ols])
+    o_hits = [f["slope_ci"][0] <= truth <= f["slope_ci"][1] for f in ols]
+    print(
+        f"CALIBRATION b–P slope (OLS, replaced): mean/true {o_slope.mean() / truth:.3f}, coverage {np.mean(o_hits):.3f}"
+    )
+    assert abs(np.mean(o_slope) - truth) > 0.25 * np.std(o_slope) and not coverage_ok(o_hits)
+
+
+# ---------------------------------------------------------------------------------------------- #
+# the correlation module (stats/correlation.py) and the measured frame (studies/measured_frame.py)
+# ---------------------------------------------------------------------------------------------- #
+CORR_CFG = {
+    "bin_width_D": 0.5,
+    "max_distance_D": 20.0,
+    "max_lag": 20,
+    "block_grains": 25,
+    "min_units": 8,
+    "bootstrap": 200,
+}
+D = 0.01
+PACKINGS, GRAINS = 12, 90  # an ensemble of Case 1's size, its band at h_O (0.9 m of a 1 m box)
+REPLICATES = 400
+WINDOWS = (5, 20)  # frames of 𝒩 grains, the measured one and the N_eff prediction
+LENGTH = {"zz": 1.0, "xx": 2.5, "xz": 0.6}  # correlation lengths of the synthetic field, in D
+AMPLITUDE = {"zz": 1.0, "xx": 0.6, "xz": 1.0}
+OFFSET_SD = 0.1  # packing-to-packing offset of the ratio (zz, xx; xz's offset in units of P)
+
+
+def ou_fields(rng, x, ell, shape):
+    """Standard Gaussian fields along the positions x (..., n) (in D) with correlation exp(−r/ℓ):
+    the Ornstein–Uhlenbeck recursion, exact at any spacing; shape (F, ...) independent fields."""
+    z = rng.normal(size=shape)
+    phi = np.exp(-np.diff(x, axis=-1) / ell)
+    for i in range(1, x.shape[-1]):
+        z[..., i] = phi[..., i - 1] * z[..., i - 1] + np.sqrt(1 - phi[..., i - 1] ** 2) * z[..., i]
+    return z
+
+
+def exponential_fields(rng, x, ell, count):
+    """`count` independent Exp(1) fields with correlation exp(−r/ℓ): (z₁² + z₂²)/2 of two Gaussian
+    fields of correlation exp(−r/2ℓ) is χ²₂/2 = Exp(1), and its correlation is the square of theirs."""
+    z = ou_fields(rng, x, 2.0 * ell, (2, count) + x.shape)
+    return 0.5 * (z[0] ** 2 + z[1] ** 2)
+
+
+def synthetic_residuals(rng, x):
+    """Residuals of the three components at positions x (P, n), with the marginals of the hypotheses
+    and packing-to-packing offsets: zz an exponential field (ratio = Exp(1) + δ_p); xx an exponential
+    field of amplitude 0.6 (√0.6 of a correlated, √0.4 of an independent exponential: heavy-tailed,
+    not exponential) + δ_p; xz a Laplace field (the difference of two exponential fields) + δ_p."""
+    P = x.shape[0]
+    e_zz = exponential_fields(rng, x, LENGTH["zz"], 1)[0]
+    e_xx = exponential_fields(rng, x, LENGTH["xx"], 1)[0]
+    white = rng.exponential(1.0, x.shape)
+    lap = exponential_fields(rng, x, LENGTH["xz"], 2)
+    offset = rng.normal(0.0, OFFSET_SD, (3, P, 1))
+    a = AMPLITUDE["xx"]
+    return {
+        "zz": e_zz - 1.0 + offset[0],
+        "xx": np.sqrt(a) * (e_xx - 1.0) + np.sqrt(1 - a) * (white - 1.0) + offset[1],
+        "xz": (lap[0] - lap[1]) / np.sqrt(2.0) + offset[2],
+    }
+
+
+def positions(rng, shape):
+    """Grain centres ≈ one per D, jittered, in D (sorted: the jitter is below half a spacing)."""
+    return np.arange(shape[-1]) + rng.uniform(-0.3, 0.3, shape)
+
+
+def model_correlation(component, r):
+    """The synthetic field's correlation at distance r (D), packing offsets included."""
+    variance = 1.0 + OFFSET_SD**2
+    return (AMPLITUDE[component] * np.exp(-np.asarray(r) / LENGTH[component]) + OFFSET_SD**2) / variance
+
+
+def correlation_truth():
+    """What band_correlation estimates, for the synthetic field: ρ(r) per bin and ρ_k per lag are the
+    model's correlation averaged over the pairs of the band's geometry (from 2000 bands of positions,
+    pair-weighted, as the estimator weights them); ℓ and c the module's fit of that ρ(r); the integral
+    scale its sum; f(𝒩) and the N_eff prediction from that ρ_k, the ratio's mean 1 and variance."""
+    rng = np.random.default_rng(3801)
+    x = positions(rng, (2000, GRAINS))
+    B, K = int(CORR_CFG["max_distance_D"] / CORR_CFG["bin_width_D"]), CORR_CFG["max_lag"]
+    centres = (np.arange(B) + 0.5) * CORR_CFG["bin_width_D"]
+    d_r, b_r, d_k, k_k = [], [], [], []
+    for k in range(1, GRAINS):
+        dx = (x[:, k:] - x[:, :-k]).ravel()
+        if k > K and dx.min() >= CORR_CFG["max_distance_D"]:
+            break
+        near = dx < CORR_CFG["max_distance_D"]
+        d_r.append(dx[near])
+        b_r.append(np.minimum((dx[near] / CORR_CFG["bin_width_D"]).astype(int), B - 1))
+        if k <= K:
+            d_k.append(dx)
+            k_k.append(np.full(len(dx), k - 1))
+    d_r, b_r, d_k, k_k = map(np.concatenate, (d_r, b_r, d_k, k_k))
+    npairs = np.bincount(b_r, minlength=B).astype(float)
+    truth = {}
+    for c in COMPONENTS:
+        rho_r = np.bincount(b_r, model_correlation(c, d_r), B) / npairs
+        rho_k = np.bincount(k_k, model_correlation(c, d_k), K) / np.bincount(k_k, minlength=K)
+        amp, ell = co.exponential_fits(centres, rho_r[None, :], npairs, CORR_CFG["max_distance_D"])[0]
+        f = co.variance_inflation(rho_k, WINDOWS)
+        truth[c] = {
+            "rho_r": rho_r,
+            "rho_lag": rho_k,
+            "length_D": ell,
+            "integral_scale_D": rho_r.sum() * CORR_CFG["bin_width_D"],
+            "inflation": f,
+            "n_eff": np.asarray(WINDOWS) / f,
+        }
+    truth["predicted_cv95"] = co.gamma_cv(1.0, 1.0 + OFFSET_SD**2, np.asarray(WINDOWS), truth["zz"]["inflation"])
+    # the measured frame's CV₉₅: the window means of 4000 packings of the same field
+    x = positions(rng, (4000, GRAINS))
+    ratio = 1.0 + synthetic_residuals(rng, x)["zz"]
+    truth["cv95_windows"] = [
+        measured_frame.cv_quantile(np.concatenate([measured_frame.window_means(r, n) for r in ratio])) for n in WINDOWS
+    ]
+    return truth
+
+
+@pytest.fixture(scope="module")
+def correlation_replicates():
+    """REPLICATES synthetic ensembles of PACKINGS bands of GRAINS grains (fixed seed), each through
+    band_correlation and the measured frame as the report runs them: estimates, SEs and intervals."""
+    rng = np.random.default_rng(3802)
+    out = []
+    for rep in range(REPLICATES):
+        x = positions(rng, (PACKINGS, GRAINS))
+        res = synthetic_residuals(rng, x)
+        bands = [
+            {
+                "x": x[p] * D,
+                "residual": {c: res[c][p] for c in COMPONENTS},
+                "ratio": {c: 1.0 + res[c][p] for c in COMPONENTS},
+            }
+            for p in range(PACKINGS)
+        ]
+        corr = co.band_correlation(bands, D, CORR_CFG, WINDOWS, seed=rep)
+        frames = [
+            measured_frame.measured_frame([b["ratio"]["zz"] for b in bands], n, CORR_CFG, seed=rep) for n in WINDOWS
+        ]
+        out.append((corr, frames))
+    return {"replicates": out, "truth": correlation_truth()}
+
+
+def calibration(estimates, ses, lows, highs, truth, scale=1.0, level=0.95, k=3.0):
+    """(ratio of √mean(SE²) to the spread of the estimates, coverage of the truth, passes): the SEs
+    and the intervals' distances from their estimate scaled by `scale` (1: as reported; 0.7 and 1.4
+    must fail). Passes: the ratio within ±10 % of 1 and the coverage within k binomial SEs of the level."""
+    est, se = np.asarray(estimates, float), scale * np.asarray(ses, float)
+    lo, hi = est + scale * (np.asarray(lows, float) - est), est + scale * (np.asarray(highs, float) - est)
+    ratio = float(np.sqrt(np.mean(se**2)) / np.std(est, ddof=1))
+    cover = float(np.mean((lo <= truth) & (truth <= hi)))
+    tol = k * np.sqrt(level * (1 - level) / len(est))
+    return ratio, cover, bool(abs(ratio - 1) < 0.1 and abs(cover - level) < tol)
+
+
+def assert_calibrated(name, estimates, ses, lows, highs, truth):
+    """The quantity is calibrated as reported, and the same check rejects its SE and interval scaled
+    by 0.7 and by 1.4 (printed for docs/measurements/calibration.md: run with -s)."""
+    ratio, cover, ok = calibration(estimates, ses, lows, highs, truth)
+    scaled = {s: calibration(estimates, ses, lows, highs, truth, s) for s in (0.7, 1.4)}
+    print(
+        f"\nCALIBRATION {name}: SE/spread {ratio:.3f}, coverage {cover:.3f} (n = {len(estimates)}); "
+        + "; ".join(f"×{s}: {r:.3f}, {c:.3f}, {'passes' if o else 'fails'}" for s, (r, c, o) in scaled.items())
+    )
+    assert not any(o for _, _, o in scaled.values()), (name, scaled)
+    assert ok, (name, ratio, cover)
+
+
+def per_component(replicates, c, key, index=None):
+    """(estimates, SEs, lows, highs) of one component's key over the replicates (index: a bin/lag/𝒩)."""
+    pick = (lambda v: v) if index is None else (lambda v: v[index])
+    keys = {
+        "length_D": ("length_D", "length_se_D", "length_ci_D"),
+        "integral_scale_D": ("integral_scale_D", "integral_scale_se_D", "integral_scale_ci_D"),
+        "rho_r": ("rho_r", "rho_r_se", "rho_r_ci"),
+        "rho_lag": ("rho_lag", "rho_lag_se", "rho_lag_ci"),
+        "inflation": ("inflation", "inflation_se", "inflation_ci"),
+    }[key]
+    e = [r[0]["components"][c] for r in replicates]
+    return (
+        [pick(v[keys[0]]) for v in e],
+        [pick(v[keys[1]]) for v in e],
+        [pick(v[keys[2]][0]) for v in e],
+        [pick(v[keys[2]][1]) for v in e],
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 38, open: the fitted length's SE is 1.0–1.4× the spread of log ℓ and its interval covers "
+    "90–95 % (400 ensembles of 12 packings): the fit of c·exp(−r/ℓ) trades c against ℓ when ℓ is about a "
+    "grain spacing, and some resamples run to the bound of 20 D",
+)
+@pytest.mark.parametrize("c", COMPONENTS)
+def test_correlation_length_is_calibrated(correlation_replicates, c):
+    """length_se_D and length_ci_D, on log ℓ where the module computes them (length_se_D/ℓ is the SE of
+    log ℓ; the interval scaled there too), over 400 synthetic ensembles of 12 packings."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
+    est, se, lo, hi = (np.asarray(v, float) for v in per_component(reps, c, "length_D"))
+    assert_calibrated(f"log length_D {c}", np.log(est), se / est, np.log(lo), np.log(hi), np.log(truth["length_D"]))
+
+
+SKEWED = pytest.mark.xfail(
+    strict=True,
+    reason="issue 38, open: the integral scale is right-skewed (its packing-offset part is a variance over 12 "
+    "packings) and its t interval covers 88–91 % for zz and xx; the truth lies above it 9–10 % of the time",
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("c", [pytest.param("zz", marks=SKEWED), pytest.param("xx", marks=SKEWED), "xz"])
+def test_integral_scale_is_calibrated(correlation_replicates, c):
+    """integral_scale_se_D and integral_scale_ci_D over 400 synthetic ensembles of 12 packings
+    (exponential, heavy-tailed and Laplace fields with packing offsets)."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
+    assert_calibrated(f"integral_scale_D {c}", *per_component(reps, c, "integral_scale_D"), truth["integral_scale_D"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("c", COMPONENTS)
+def test_correlation_function_is_calibrated(correlation_replicates, c):
+    """rho_r_se and rho_r_ci at distances 0.75, 1.25, 2.25 D and rho_lag_se and rho_lag_ci at lags 1,
+    2, 5 (the bins and lags where the synthetic fields' correlation is far from 0 and where it is not)."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
+    for b in (1, 2, 4):
+        assert_calibrated(f"rho_r {c} bin {b}", *per_component(reps, c, "rho_r", b), truth["rho_r"][b])
+    for k in (0, 1, 4):
+        assert_calibrated(f"rho_lag {c} lag {k + 1}", *per_component(reps, c, "rho_lag", k), truth["rho_lag"][k])
+
+
+@pytest.mark.slow
+def test_effective_number_and_predicted_frame_are_calibrated(correlation_replicates):
+    """f(𝒩) (inflation_se, inflation_ci) and so N_eff's interval (n_eff_ci: 𝒩/f of f's bounds), and the
+    N_eff-predicted CV₉₅ (predicted_cv95_se, predicted_cv95_ci) at 𝒩 = 5 and 20, Σ_zz."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"]
+    for i, n in enumerate(WINDOWS):
+        assert_calibrated(
+            f"inflation zz N={n}", *per_component(reps, "zz", "inflation", i), truth["zz"]["inflation"][i]
+        )
+        e = [r[0]["components"]["zz"] for r in reps]
+        hits = [v["n_eff_ci"][0][i] <= truth["zz"]["n_eff"][i] <= v["n_eff_ci"][1][i] for v in e]
+        assert coverage_ok(hits), ("n_eff", n, np.mean(hits))
+        print(f"\nCALIBRATION n_eff zz N={n}: coverage {np.mean(hits):.3f} (the interval of f, mapped)")
+        pred = [r[0] for r in reps]
+        assert_calibrated(
+            f"predicted_cv95 N={n}",
+            [p["predicted_cv95"][i] for p in pred],
+            [p["predicted_cv95_se"][i] for p in pred],
+            [p["predicted_cv95_ci"][0][i] for p in pred],
+            [p["predicted_cv95_ci"][1][i] for p in pred],
+            truth["predicted_cv95"][i],
+        )
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 38, open: the measured frame's CV₉₅ interval covers 94–97 % but its bootstrap SE is 1.12 "
+    "(𝒩 = 5) and 1.22 (𝒩 = 20) of the spread (a quantile's bootstrap over 12 packings: a few replicates "
+    "give 2–3× the spread); the interval is conservative, the SE too large",
+)
+def test_measured_frame_cv95_is_calibrated(correlation_replicates):
+    """The measured frame's CV₉₅ of sliding windows (cv95_windows_se, cv95_windows_ci) at 𝒩 = 5 and 20
+    against the CV₉₅ of the same field's windows over 4000 packings."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"]
+    for i, n in enumerate(WINDOWS):
+        f = [r[1][i] for r in reps]
+        assert all(v["enough_windows"] for v in f)
+        assert_calibrated(
+            f"cv95_windows N={n}",
+            [v["cv95_windows"] for v in f],
+            [v["cv95_windows_se"] for v in f],
+            [v["cv95_windows_ci"][0] for v in f],
+            [v["cv95_windows_ci"][1] for v in f],
+            truth["cv95_windows"][i],
+        )
+
+
+# ---------------------------------------------------------------------------------------------- #
+# the packing sample: grains of one packing, resampled by blocks (stats/normal_shear.unit_correlations)
+# ---------------------------------------------------------------------------------------------- #
+@pytest.mark.slow
+def test_packing_sample_correlation_is_calibrated_by_blocks():
+    """Hypothesis (iii) at the packing sample: Pearson's r of a normal and a shear component over the
+    ~280 grains of one packing's band, neighbours correlated along x (ℓ = 1.5 D in both) and the two
+    components correlated r = 0.3 at each grain. Resampled by blocks of 25 grains (11 units, as
+    correlation.unit_ids makes them), r's SE and t interval are calibrated over 400 bands; Fisher's
+    interval, which takes the grains as independent, is too short (checked: it fails the same test)."""
+    rng = np.random.default_rng(3803)
+    n, r_true, reps = 280, 0.3, 400
+    x = positions(rng, (reps, n))
+    z = ou_fields(rng, x, 1.5, (3, reps, n))
+    a, b = z[0], r_true * z[0] + np.sqrt(1 - r_true**2) * z[1]
+    units, n_units = co.unit_ids([n], CORR_CFG["block_grains"], CORR_CFG["min_units"])
+    T = lambda s11, s13: np.stack([np.stack([np.zeros(n), s13], -1), np.stack([s13, s11], -1)], -2)  # noqa: E731
+    est, se, lo, hi, f_lo, f_hi = [], [], [], [], [], []
+    for k in range(reps):
+        e = normal_shear.normal_shear(T(a[k], b[k]), 0.0, {}, n_resamples=200, seed=k, units=(units[0], n_units))
+        e = e["11-13"]
+        est.append(e["pearson"])
+        se.append(e["pearson_se"])
+        lo.append(e["pearson_ci"][0])
+        hi.append(e["pearson_ci"][1])
+        f = normal_shear.normal_shear(T(a[k], b[k]), 0.0, {}, n_resamples=0)["11-13"]
+        f_lo.append(f["pearson_ci"][0])
+        f_hi.append(f["pearson_ci"][1])
+    assert_calibrated("packing sample Pearson r (blocks)", est, se, lo, hi, r_true)
+    ratio, cover, ok = calibration(est, (np.array(f_hi) - np.array(f_lo)) / 3.92, f_lo, f_hi, r_true)
+    print(
+        f"CALIBRATION packing sample Pearson r (Fisher, grains independent): SE/spread {ratio:.3f}, coverage {cover:.3f}"
+    )
+    assert not ok

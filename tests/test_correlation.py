@@ -196,3 +196,35 @@ def test_independent_draws_of_the_application_agree_with_erlang():
     rng = np.random.default_rng(15)
     p = application.frame_pressures(application.empirical_sampler(rng.exponential(1.0, 20000)), 10, 4000, rng)
     assert application.cv95_monte_carlo(p)["cv95"] == pytest.approx(application.erlang_cv95(10), abs=0.04)
+
+
+def test_batched_bootstrap_is_the_resample_by_resample_one():
+    """unit_bootstrap's batched statistic (every resample at once) gives what calling it per resample
+    gives, and the measured frame's weighted quantile is np.quantile of the repeated windows."""
+    rng = np.random.default_rng(16)
+    bands = [exponential_field(rng, 80, 1.5) for _ in range(10)]
+    units, n_units = co.unit_ids([80] * 10, 25, 8)
+    s = co.pair_sums(bands, units, n_units, D, 0.5, 20.0, 20)
+
+    def one(w):
+        rho_r, rho_k, m, v, np_r, _ = co.correlations(s, w)
+        fits = co.exponential_fits((np.arange(40) + 0.5) * 0.5, rho_r, np_r, 20.0)
+        return np.concatenate(
+            [rho_r.ravel(), rho_k.ravel(), fits.ravel(), co.variance_inflation(rho_k, [5, 20]).ravel()]
+        )
+
+    def batch(W):
+        return np.stack([one(w) for w in W])  # the batched call's contract, row by row
+
+    a = co.unit_bootstrap(one, n_units, 60, 0.95, 3)
+    b = co.unit_bootstrap(batch, n_units, 60, 0.95, 3, batched=True)
+    for x, y in zip(a, b, strict=True):
+        assert np.allclose(x, y, equal_nan=True)
+    # the vectorised correlations over a (R, U) matrix equal one weighting at a time
+    W = rng.integers(0, 3, (4, n_units)).astype(float)
+    for got, want in zip(co.correlations(s, W), zip(*[co.correlations(s, w) for w in W], strict=True), strict=True):
+        assert np.allclose(got, np.stack(want), equal_nan=True)
+    p = np.sort(rng.exponential(1.0, 50))
+    counts = rng.integers(0, 3, (5, 50)).astype(float)
+    want = [measured_frame.cv_quantile(np.repeat(p, c.astype(int))) for c in counts]
+    assert np.allclose(measured_frame.weighted_cv_quantile(p, counts), want)

@@ -352,4 +352,7 @@ def test_york_regression_reduces_to_least_squares_without_errors_in_x(rng):
     york_s = st.york_regression(x, y, np.zeros_like(x), np.full_like(x, resid * 0.999))
     assert york_s["slope_se"] == pytest.approx(ols["slope_se"], rel=1e-6)  # χ²/(n − 2) just above 1
     xn = x + rng.normal(0.0, 0.8, x.size)  # x measured with an error of its own
-    assert st.york_regression(xn, y, np.full_like(x, 0.8), np.full_like(x, 0.2))["slope"] > st.linear_regression(xn, y)["slope"]
+    assert (
+        st.york_regression(xn, y, np.full_like(x, 0.8), np.full_like(x, 0.2))["slope"]
+        > st.linear_regression(xn, y)["slope"]
+    )

@@ -41,7 +41,7 @@ of the band's mean, deff = n SE²(ū)/s² from the bootstrap, is the same factor
 **The frame measured** (studies/measured_frame.py) and **hypothesis (iii)** (stats/normal_shear.py)
 have their own modules.
 
-**Errors.** Bootstrap (scipy.stats.bootstrap, expanded percentile intervals at `level`, unit_bootstrap) over resampling
+**Errors.** Bootstrap (unit_bootstrap: SE and the estimate ± t_{U−1} SE; the length's on log ℓ) over resampling
 units: the packings when the band has at least `min_units` of them (an ensemble), else
 consecutive blocks of `block` grains of the band (one wide packing: the packing sample), a block
 being far longer than the correlation length. Sums over grains and pairs are additive over units,
@@ -56,7 +56,6 @@ import numpy as np
 from scipy import stats
 
 from granular.stats.grain_bands import COMPONENTS
-from granular.stats.sample_stats import expanded_level
 
 NAN = float("nan")
 
@@ -86,28 +85,48 @@ def unit_ids(lengths, block, min_units):
     return out, next_id
 
 
-def unit_bootstrap(statistic, n_units, n_resamples, level, seed):
-    """scipy.stats.bootstrap over unit indices: (low, high, standard error) of the vector
-    statistic(counts per unit); None with fewer than 2 units. The intervals are expanded percentile
-    intervals (sample_stats.expanded_level) and the SE is the bootstrap's times √(U/(U − 1)): over
-    U = 12 packings the plain percentile intervals of ρ(r), ρ_k, the integral scale, f(𝒩) and the
-    frame's CV₉₅ covered 83–93 % (typically 88 %) at a stated 95 %, and the plain bootstrap SE was
-    0.84–1.0 of the spread (100 synthetic ensembles, tests/test_calibration.py's field)."""
+BATCH = 250  # resamples per call of a batched statistic
+
+
+def unit_bootstrap(statistic, n_units, n_resamples, level, seed, batched=False):
+    """Bootstrap over resampling units: (low, high, standard error) of the vector statistic(counts
+    per unit); None with fewer than 2 units.
+
+    The SE is the bootstrap's SD times √(U/(U − 1)) (the plain one was 0.84–1.0 of the spread), and the
+    interval is the estimate ± t_{U−1} SE, Student's t over the U units. Over 400 synthetic ensembles
+    of 12 packings (tests/test_calibration.py) the percentile intervals used before covered ρ(r), ρ_k
+    and f(𝒩) 90–95 % at a stated 95 % even expanded (sample_stats.expanded_level) or bias-corrected
+    and accelerated (BCa): the bootstrap distribution sits 0.1–0.2 SE below the estimate (a resample's
+    repeated packings shrink the between-packing variance that the centring correction adds back),
+    while the SE itself is 0.93–1.04 of the spread; the t interval on it covers 92–97 %.
+
+    The resamples are scipy.stats.bootstrap's (one rng.integers(0, U, (n_resamples, U)) draw from
+    default_rng(seed)). batched: statistic takes a (R, U) count matrix at once and returns (R, ...)
+    (band_correlation's and measured_frame's do: ~10× faster than one call per resample,
+    bench/correlation_bootstrap.py); else it is called once per count vector."""
     if n_units < 2 or n_resamples < 1:
         return None
+    R = int(n_resamples)
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, n_units, (R, n_units))
+    counts = np.zeros((R + 1, n_units))
+    np.add.at(counts, (np.arange(R)[:, None], idx), 1.0)
+    counts[-1] = 1.0  # the estimate
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
-        res = stats.bootstrap(
-            (np.arange(n_units),),
-            lambda idx: statistic(np.bincount(idx.astype(int), minlength=n_units)),
-            vectorized=False,
-            n_resamples=n_resamples,
-            confidence_level=expanded_level(level, n_units),
-            method="percentile",
-            rng=np.random.default_rng(seed),
-        )
-    se = res.standard_error * np.sqrt(n_units / (n_units - 1))
-    return res.confidence_interval.low, res.confidence_interval.high, se
+        if batched:  # in chunks of BATCH count vectors: the exponential fit's arrays grow with them
+            theta = np.concatenate(
+                [
+                    np.asarray(statistic(counts[i : i + BATCH]), float).reshape(len(counts[i : i + BATCH]), -1)
+                    for i in range(0, len(counts), BATCH)
+                ]
+            )
+        else:
+            theta = np.stack([np.ravel(np.asarray(statistic(c), float)) for c in counts])
+        boot, est = theta[:R], theta[-1]
+        se = np.std(boot, axis=0, ddof=1) * np.sqrt(n_units / (n_units - 1))  # NaN where a resample is NaN
+        half = stats.t.ppf(0.5 + level / 2, n_units - 1) * se
+    return est - half, est + half, se
 
 
 # ---------------------------------------------------------------------------------------------- #
@@ -115,56 +134,69 @@ def unit_bootstrap(statistic, n_units, n_resamples, level, seed):
 # ---------------------------------------------------------------------------------------------- #
 def pair_sums(bands, units, n_units, mean_diameter, bin_width, max_distance, max_lag):
     """Per-unit sums over grains and pairs of the residuals of COMPONENTS (module docstring).
-    bands: list of packing_band dicts; units: unit_ids' arrays. Distances in D."""
+    bands: list of packing_band dicts; units: unit_ids' arrays. Distances in D. The pairs (i, i + k)
+    of a band, every lag k up to max_lag and as far as max_distance reaches, are built at once and
+    summed by one np.bincount per quantity (a pair belongs to the unit of its left grain)."""
     C, B, K = len(COMPONENTS), int(np.ceil(max_distance / bin_width - 1e-9)), int(max_lag)
-    s = {
-        "n": np.zeros(n_units),
-        "su": np.zeros((C, n_units)),
-        "suu": np.zeros((C, n_units)),
-        "np_r": np.zeros((n_units, B)),
-        "sp_r": np.zeros((C, n_units, B)),
-        "ss_r": np.zeros((C, n_units, B)),
-        "sd_r": np.zeros((n_units, B)),
-        "np_k": np.zeros((n_units, K)),
-        "sp_k": np.zeros((C, n_units, K)),
-        "ss_k": np.zeros((C, n_units, K)),
-        "sd_k": np.zeros((n_units, K)),
-    }
+    uid_all, u_all = [], []
+    near = {"cell": [], "dx": [], "prod": [], "tot": []}  # pairs closer than max_distance: cell unit·B + bin
+    lags = {"cell": [], "dx": [], "prod": [], "tot": []}  # pairs (i, i + k), k ≤ K: cell unit·K + k − 1
     for band, uid in zip(bands, units, strict=True):
         x = band["x"] / mean_diameter
         n = len(x)
         if n == 0:
             continue
         u = np.stack([band["residual"][c] for c in COMPONENTS])
-        np.add.at(s["n"], uid, 1.0)
-        for ci in range(C):
-            np.add.at(s["su"][ci], uid, u[ci])
-            np.add.at(s["suu"][ci], uid, u[ci] ** 2)
-        for k in range(1, n):
-            dx = x[k:] - x[:-k]
-            if k > K and dx.min() >= max_distance:
-                break
-            prod, tot, left = u[:, :-k] * u[:, k:], u[:, :-k] + u[:, k:], uid[:-k]
-            near = dx < max_distance
-            if near.any():
-                b = np.minimum((dx[near] / bin_width).astype(int), B - 1)
-                np.add.at(s["np_r"], (left[near], b), 1.0)
-                np.add.at(s["sd_r"], (left[near], b), dx[near])
-                for ci in range(C):
-                    np.add.at(s["sp_r"][ci], (left[near], b), prod[ci, near])
-                    np.add.at(s["ss_r"][ci], (left[near], b), tot[ci, near])
-            if k <= K:
-                np.add.at(s["np_k"][:, k - 1], left, 1.0)
-                np.add.at(s["sd_k"][:, k - 1], left, dx)
-                for ci in range(C):
-                    np.add.at(s["sp_k"][ci, :, k - 1], left, prod[ci])
-                    np.add.at(s["ss_k"][ci, :, k - 1], left, tot[ci])
+        uid_all.append(uid)
+        u_all.append(u)
+        reach = int(np.max(np.searchsorted(x, x + max_distance, side="left") - np.arange(n) - 1))
+        kmax = min(n - 1, max(K, reach))  # sorted x: a longer lag is never nearer
+        if kmax < 1:
+            continue
+        i = np.repeat(np.arange(n), kmax)
+        k = np.tile(np.arange(1, kmax + 1), n)
+        keep = i + k < n
+        i, k = i[keep], k[keep]
+        j = i + k
+        dx, left = x[j] - x[i], uid[i]
+        prod, tot = u[:, i] * u[:, j], u[:, i] + u[:, j]
+        close = dx < max_distance
+        b = np.minimum((dx[close] / bin_width).astype(int), B - 1)
+        lag = k <= K
+        for pairs, sel, cell in ((near, close, left[close] * B + b), (lags, lag, left[lag] * K + k[lag] - 1)):
+            pairs["cell"].append(cell)
+            pairs["dx"].append(dx[sel])
+            pairs["prod"].append(prod[:, sel])
+            pairs["tot"].append(tot[:, sel])
+
+    def summed(cells, values, size):  # Σ of values (C, pairs) per cell → (C, size)
+        return np.stack([np.bincount(cells, weights=v, minlength=size) for v in values])
+
+    s = {}
+    uid = np.concatenate(uid_all) if uid_all else np.zeros(0, int)
+    u = np.concatenate(u_all, axis=1) if u_all else np.zeros((C, 0))
+    s["n"] = np.bincount(uid, minlength=n_units).astype(float)
+    s["su"], s["suu"] = summed(uid, u, n_units), summed(uid, u**2, n_units)
+
+    def cat(parts, empty):
+        return np.concatenate(parts, axis=-1) if parts else empty
+
+    for tag, pairs, width in (("r", near, B), ("k", lags, K)):
+        size = n_units * width
+        cells = cat(pairs["cell"], np.zeros(0, int))
+        s[f"np_{tag}"] = np.bincount(cells, minlength=size).astype(float).reshape(n_units, width)
+        s[f"sd_{tag}"] = np.bincount(cells, weights=cat(pairs["dx"], np.zeros(0)), minlength=size).reshape(
+            n_units, width
+        )
+        s[f"sp_{tag}"] = summed(cells, cat(pairs["prod"], np.zeros((C, 0))), size).reshape(C, n_units, width)
+        s[f"ss_{tag}"] = summed(cells, cat(pairs["tot"], np.zeros((C, 0))), size).reshape(C, n_units, width)
     return s
 
 
 def correlations(s, w=None):
     """(ρ(r) (C, B), ρ_k (C, K), mean (C,), variance (C,), pairs per bin (B,), pairs per lag (K,))
-    from per-unit sums s (pair_sums), each unit counted w times (default once).
+    from per-unit sums s (pair_sums), each unit counted w times (default once). w may also be a
+    (R, U) matrix of R weightings (a bootstrap's resamples): every output then has a leading R axis.
 
     Centring on the pooled mean ū biases every covariance and the variance by −V, V = Var(ū) (for
     grains of equal weight, Cov(u_i, ū) = V), so ρ̂ = (C − V)/(σ² − V). Both are corrected with V
@@ -172,26 +204,30 @@ def correlations(s, w=None):
     Σ_u (S_u − n_u ū)²/n²): ρ = (ρ̂ s² + V)/(s² + V). The bias is small per bin (−V/σ², 0.004 at 12
     packings of 90 grains) but the integral scale sums 40 bins and f(𝒩) 𝒩 lags: uncorrected, the
     integral scale's interval covered the truth 65 % of the time at 95 % (tests/test_calibration.py)."""
-    w = np.ones(len(s["n"])) if w is None else np.asarray(w, float)
-    n = w @ s["n"]
+    single = w is None or np.ndim(w) == 1
+    W = np.atleast_2d(np.ones(len(s["n"])) if w is None else np.asarray(w, float))  # (R, U)
+    # einsum, not @, for these small products: on a loaded machine OpenBLAS's threads made them 15–25×
+    # slower than einsum's own loops
+    n = np.einsum("ru,u->r", W, s["n"])  # (R,)
     with np.errstate(all="ignore"):
-        m = (s["su"] @ w) / n
-        v = (s["suu"] @ w) / n - m**2
+        m = np.einsum("ru,cu->rc", W, s["su"]) / n[:, None]  # (R, C)
+        v = np.einsum("ru,cu->rc", W, s["suu"]) / n[:, None] - m**2
         # the centring bias: the residuals are centred on the pooled mean, whose variance V (between
         # units, packings or blocks, each an independent draw) every pair product and s² lose
-        units = w.sum()
-        dev = s["su"] - m[:, None] * s["n"][None, :]  # (C, U): a unit's sum about the pooled mean
-        V = np.where(units > 1, (dev**2 @ w) / n**2 * units / max(units - 1, 1), 0.0)
-        V = np.nan_to_num(V)
+        units = W.sum(1)  # (R,)
+        dev = s["su"][None, :, :] - m[:, :, None] * s["n"][None, None, :]  # (R, C, U): a unit's sum about ū
+        V = np.einsum("rcu,ru->rc", dev**2, W) / n[:, None] ** 2 * (units / np.maximum(units - 1, 1))[:, None]
+        V = np.nan_to_num(np.where((units > 1)[:, None], V, 0.0))
         out = []
         for tag in ("r", "k"):
-            npairs = w @ s[f"np_{tag}"]
-            sp = np.einsum("u,cub->cb", w, s[f"sp_{tag}"])
-            ss = np.einsum("u,cub->cb", w, s[f"ss_{tag}"])
-            num = sp - m[:, None] * ss + npairs[None, :] * m[:, None] ** 2
-            rho = (num / npairs[None, :] + V[:, None]) / (v + V)[:, None]
-            out.append(np.where(npairs > 0, rho, np.nan))
-    return out[0], out[1], m, v + V, w @ s["np_r"], w @ s["np_k"]
+            npairs = np.einsum("ru,ub->rb", W, s[f"np_{tag}"])  # (R, B)
+            sp = np.einsum("ru,cub->rcb", W, s[f"sp_{tag}"])
+            ss = np.einsum("ru,cub->rcb", W, s[f"ss_{tag}"])
+            num = sp - m[:, :, None] * ss + npairs[:, None, :] * m[:, :, None] ** 2
+            rho = (num / npairs[:, None, :] + V[:, :, None]) / (v + V)[:, :, None]
+            out.append(np.where(npairs[:, None, :] > 0, rho, np.nan))
+        res = (out[0], out[1], m, v + V, np.einsum("ru,ub->rb", W, s["np_r"]), np.einsum("ru,ub->rb", W, s["np_k"]))
+    return tuple(r[0] for r in res) if single else res
 
 
 MIN_PAIRS = 20  # a distance bin with fewer pairs is reported but not fitted
@@ -205,65 +241,108 @@ def exponential_fit(r, rho, npairs, max_distance):
     return tuple(float(v) for v in exponential_fits(r, np.asarray(rho, float)[None, :], npairs, max_distance)[0])
 
 
-def exponential_fits(r, rho, npairs, max_distance, grid_points=65, refinements=4):
+GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
+
+
+def exponential_fits(r, rho, npairs, max_distance, grid_points=65, tolerance=1e-6):
     """exponential_fit of every row of rho (C, B) at once: (C, 2) array of (c, ℓ).
 
     The least squares are profiled: for a given ℓ the best c is linear (clipped to [0, 1]), so the
-    fit is a one-dimensional search over ℓ, on a logarithmic grid refined around its minimum
-    (`refinements` times, ℓ to a relative 1e-5). This is the global minimum within the bounds (scipy's
-    curve_fit, used before, finds a local one and was 95 % of the bootstrap's time)."""
-    r, rho, npairs = np.asarray(r, float), np.atleast_2d(np.asarray(rho, float)), np.asarray(npairs, float)
+    fit is a one-dimensional search over log ℓ: a grid of `grid_points` over the bounds (one grid for
+    every row), then a golden-section search within ± one grid step of its minimum,
+    down to a bracket of `tolerance` (ℓ to a relative 1e-6; the best point evaluated is kept). This is
+    the global minimum within the bounds where the profile is unimodal at the grid's scale (scipy's
+    curve_fit, used before, finds a local one and was 95 % of the bootstrap's time). npairs: (B,) for
+    every row, or (C, B), one per row (a bootstrap's resamples fitted at once)."""
+    r, rho = np.asarray(r, float), np.atleast_2d(np.asarray(rho, float))
+    npairs = np.broadcast_to(np.asarray(npairs, float), rho.shape)  # (B,) or one row per row of rho
     out = np.full((len(rho), 2), np.nan)
-    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)[None, :]
+    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)
     fit = good.sum(1) >= 3
     if not fit.any():
         return out
-    w = np.where(good, npairs[None, :], 0.0)[fit]  # a bin left out weighs 0
+    w = np.where(good, npairs, 0.0)[fit]  # a bin left out weighs 0
     y = np.where(good, rho, 0.0)[fit]
+    wy, wyy = w * y, (w * y * y).sum(1)
     lmin, lmax = np.log(0.02), np.log(max(max_distance, 0.02))
-    lo, hi = np.full(len(y), lmin), np.full(len(y), lmax)
+
+    def profile(ey, ee):  # the best c and Σ w (y − c e)² from Σ w y e and Σ w e²
+        c = np.clip(ey / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
+        return c, np.reshape(wyy, (-1,) + (1,) * (np.ndim(ey) - 1)) - 2.0 * c * ey + c * c * ee
+
+    def at(t):  # (c, ssr) of every row at its own log ℓ t (rows,)
+        e = np.exp(-r[None, :] / np.exp(t)[:, None])
+        return profile((wy * e).sum(1), (w * e * e).sum(1))
+
+    grid = np.linspace(lmin, lmax, grid_points)
+    e = np.exp(-r[None, :] / np.exp(grid)[:, None])  # (G, B)
+    c, ssr = profile(
+        np.einsum("cb,gb->cg", wy, e), np.einsum("cb,gb->cg", w, e * e)
+    )  # (rows, G); einsum: correlations()
+    i = np.argmin(ssr, axis=1)
     rows = np.arange(len(y))
-    for _ in range(refinements):
-        grid = np.exp(lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, grid_points)[None, :])  # (C, G)
-        e = np.exp(-r[None, None, :] / grid[:, :, None])  # (C, G, B)
-        we = w[:, None, :] * e
-        ee = (we * e).sum(2)
-        c = np.clip((we * y[:, None, :]).sum(2) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
-        ssr = (w[:, None, :] * (y[:, None, :] - c[:, :, None] * e) ** 2).sum(2)
-        i = np.argmin(ssr, axis=1)
-        best_c, best_l = c[rows, i], grid[rows, i]
-        step = (hi - lo) / (grid_points - 1)
-        lo, hi = np.maximum(np.log(best_l) - step, lmin), np.minimum(np.log(best_l) + step, lmax)
-    out[fit, 0], out[fit, 1] = best_c, best_l
+    best_t, best_c, best_s = grid[i], c[rows, i], ssr[rows, i]
+    step = grid[1] - grid[0]
+    a, b = np.maximum(best_t - step, lmin), np.minimum(best_t + step, lmax)
+    x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
+    (c1, f1), (c2, f2) = at(x1), at(x2)
+    for _ in range(int(np.ceil(np.log(tolerance / (2 * step)) / np.log(GOLDEN)))):
+        for x, cx, fx in ((x1, c1, f1), (x2, c2, f2)):
+            take = fx < best_s
+            best_t, best_c, best_s = np.where(take, x, best_t), np.where(take, cx, best_c), np.where(take, fx, best_s)
+        left = f1 <= f2  # the minimum is in [a, x2]: x2 ← x1, a new x1; else in [x1, b]
+        a, b = np.where(left, a, x1), np.where(left, x2, b)
+        x_new = np.where(left, b - GOLDEN * (b - a), a + GOLDEN * (b - a))
+        c_new, f_new = at(x_new)
+        x1, c1, f1, x2, c2, f2 = (
+            np.where(left, x_new, x2),
+            np.where(left, c_new, c2),
+            np.where(left, f_new, f2),
+            np.where(left, x1, x_new),
+            np.where(left, c1, c_new),
+            np.where(left, f1, f_new),
+        )
+    for x, cx, fx in ((x1, c1, f1), (x2, c2, f2)):
+        take = fx < best_s
+        best_t, best_c = np.where(take, x, best_t), np.where(take, cx, best_c)
+        best_s = np.where(take, fx, best_s)
+    out[fit, 0], out[fit, 1] = best_c, np.exp(best_t)
     return out
 
 
 def zero_crossing(r, rho, npairs):
     """First distance where ρ(r) reaches 0 (linear between bin centres with at least MIN_PAIRS
-    pairs); 0 when the first such bin is already ≤ 0, NaN when ρ stays positive."""
-    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)
-    r, rho = r[good], rho[good]
-    if len(r) == 0:
-        return NAN
-    below = np.flatnonzero(rho <= 0)
-    if len(below) == 0:
-        return NAN
-    i = below[0]
-    if i == 0:
-        return 0.0
-    return float(r[i - 1] + (r[i] - r[i - 1]) * rho[i - 1] / (rho[i - 1] - rho[i]))
+    pairs); 0 when the first such bin is already ≤ 0, NaN when ρ stays positive. One row rho (B,);
+    zero_crossings does several."""
+    return float(zero_crossings(r, np.asarray(rho, float)[None, :], npairs)[0])
+
+
+def zero_crossings(r, rho, npairs):
+    """zero_crossing of every row of rho (C, B) at once; npairs (B,) or (C, B)."""
+    r, rho = np.asarray(r, float), np.atleast_2d(np.asarray(rho, float))
+    good = np.isfinite(rho) & (np.broadcast_to(np.asarray(npairs, float), rho.shape) >= MIN_PAIRS)
+    rows, bins = np.arange(len(rho)), np.arange(rho.shape[1])
+    below = good & (rho <= 0)
+    first = np.argmax(below, axis=1)  # the first good bin at or below 0
+    last_good = np.maximum.accumulate(np.where(good, bins[None, :], -1), axis=1)  # latest good bin up to each bin
+    prev = np.where(first > 0, last_good[rows, np.maximum(first - 1, 0)], -1)  # the good bin before it
+    p = np.maximum(prev, 0)
+    with np.errstate(all="ignore"):
+        cross = r[p] + (r[first] - r[p]) * rho[rows, p] / (rho[rows, p] - rho[rows, first])
+    return np.where(~below.any(1), np.nan, np.where(prev < 0, 0.0, cross))
 
 
 def variance_inflation(rho_k, n_values):
     """f(𝒩) = 1 + 2 Σ_{k<𝒩, k≤K} (1 − k/𝒩) ρ_k: the variance of the mean of 𝒩 adjacent values over
     s²/𝒩 (NaN lags count as 0). N_eff = 𝒩/f; f ≤ 0 (an estimate, when strong anticorrelation
-    cancels the variance) means a variance below what the lags resolve."""
+    cancels the variance) means a variance below what the lags resolve. rho_k (K,) gives (len(n_values),);
+    rho_k (..., K), several at once, gives (..., len(n_values))."""
     rho_k = np.asarray(rho_k, float)
-    if not np.isfinite(rho_k).any():
-        return np.full(len(n_values), np.nan)  # no pairs at all: nothing measured
-    rho_k = np.nan_to_num(rho_k)
-    k = np.arange(1, len(rho_k) + 1)
-    return np.array([1.0 + 2.0 * np.sum((1.0 - k[k < n] / n) * rho_k[k < n]) for n in np.asarray(n_values, float)])
+    n = np.asarray(n_values, float)
+    k = np.arange(1, rho_k.shape[-1] + 1)
+    A = np.where(k[None, :] < n[:, None], 1.0 - k[None, :] / n[:, None], 0.0)  # (N, K)
+    f = 1.0 + 2.0 * np.einsum("...k,nk->...n", np.nan_to_num(rho_k), A)
+    return np.where(np.isfinite(rho_k).any(-1)[..., None], f, np.nan)  # no pairs at all: nothing measured
 
 
 def n_effective(rho_k, n_values):
@@ -293,19 +372,30 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
     n_values = np.asarray(n_values, int)
     zz = COMPONENTS.index("zz")
 
-    def summarise(w):
-        rho_r, rho_k, m, v, np_r, _ = correlations(s, w)
-        fits = exponential_fits(centres, rho_r, np_r, rmax)
-        r0 = np.array([zero_crossing(centres, rho_r[c], np_r) for c in range(len(COMPONENTS))])
-        integral = np.nansum(rho_r, axis=1) * bw
-        f = np.stack([variance_inflation(rho_k[c], n_values) for c in range(len(COMPONENTS))])
-        pred = gamma_cv(1.0 + m[zz], v[zz], n_values, f[zz], q)  # ratio_zz = 1 + residual_zz
-        return rho_r, rho_k, fits, r0, integral, f, pred, m, v
+    def summarise(w):  # w: (R, U) weightings → every part with a leading R axis
+        rho_r, rho_k, m, v, np_r, _ = correlations(s, np.atleast_2d(w))
+        R, C = rho_r.shape[:2]
+        fits = exponential_fits(centres, rho_r.reshape(R * C, -1), np.repeat(np_r, C, axis=0), rmax).reshape(R, C, 2)
+        r0 = zero_crossings(centres, rho_r.reshape(R * C, -1), np.repeat(np_r, C, axis=0)).reshape(R, C)
+        integral = np.nansum(rho_r, axis=2) * bw
+        f = variance_inflation(rho_k, n_values)  # (R, C, N)
+        pred = gamma_cv(
+            1.0 + m[:, zz, None], v[:, zz, None], n_values[None, :], f[:, zz], q
+        )  # ratio_zz = 1 + residual_zz
+        return rho_r, rho_k, fits, r0, integral, f, pred, m, v, np.log(fits[..., 1])
 
-    parts = summarise(None)
+    parts = [p[0] for p in summarise(np.ones((1, n_units)))]
     shapes = [np.shape(p) for p in parts]
-    flat = lambda w: np.concatenate([np.ravel(p) for p in summarise(w)])  # noqa: E731
-    boot = unit_bootstrap(flat, n_units, cfg["bootstrap"], level, seed) if n_units >= cfg["min_units"] else None
+
+    def flat(w):
+        parts = summarise(w)
+        return np.concatenate([p.reshape(len(p), -1) for p in parts], axis=1)
+
+    boot = (
+        unit_bootstrap(flat, n_units, cfg["bootstrap"], level, seed, batched=True)
+        if n_units >= cfg["min_units"]
+        else None
+    )
 
     def unflat(v):
         out, i = [], 0
@@ -316,7 +406,7 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
         return out
 
     lo, hi, se = (unflat(b) for b in boot) if boot else ([np.full(sh, np.nan) for sh in shapes],) * 3
-    rho_r, rho_k, fits, r0, integral, f, pred, m, v = parts
+    rho_r, rho_k, fits, r0, integral, f, pred, m, v, _ = parts
     with np.errstate(all="ignore"):
         mean_r = np.where(s["np_r"].sum(0) > 0, s["sd_r"].sum(0) / s["np_r"].sum(0), np.nan)
         mean_k = np.where(s["np_k"].sum(0) > 0, s["sd_k"].sum(0) / s["np_k"].sum(0), np.nan)
@@ -358,8 +448,10 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
             "amplitude": float(fits[c, 0]),
             "amplitude_ci": [float(lo[2][c, 0]), float(hi[2][c, 0])],
             "length_D": float(fits[c, 1]),
-            "length_ci_D": [float(lo[2][c, 1]), float(hi[2][c, 1])],
-            "length_se_D": float(se[2][c, 1]),
+            "length_ci_D": [float(np.exp(lo[9][c])), float(np.exp(hi[9][c]))],  # the t interval of log ℓ
+            # the length's SE from that of log ℓ (ℓ·SE(log ℓ)): the fit's bootstrap distribution has a long
+            # tail towards the bound of 20 D, whose SD made the plain SE 1.3–3× the spread of ℓ
+            "length_se_D": float(fits[c, 1] * se[9][c]),
             "zero_crossing_D": float(r0[c]),
             "zero_crossing_ci_D": [float(lo[3][c]), float(hi[3][c])],
             "integral_scale_D": float(integral[c]),
@@ -367,6 +459,7 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
             "integral_scale_se_D": float(se[4][c]),
             "inflation": f[c].tolist(),
             "inflation_ci": [lo[5][c].tolist(), hi[5][c].tolist()],
+            "inflation_se": se[5][c].tolist(),
             "n_eff": n_effective(rho_k[c], n_values).tolist(),
             "n_eff_ci": n_eff_ci,
         }
@@ -375,6 +468,7 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
         out["components"][name] = entry
     out["predicted_cv95"] = pred.tolist()
     out["predicted_cv95_ci"] = [lo[6].tolist(), hi[6].tolist()]
+    out["predicted_cv95_se"] = se[6].tolist()
     return out
 
 

@@ -38,6 +38,22 @@ def cv_quantile(p, q=0.95):
     return float((np.quantile(p, q) - mean) / mean)
 
 
+def weighted_cv_quantile(sorted_p, counts, q=0.95):
+    """cv_quantile of sorted_p (ascending) with value j repeated counts[r, j] times, for every row r
+    of the integer counts (R, n) at once: the same linear quantile as np.quantile of the repeated
+    array (its element i is the first j whose cumulative count exceeds i), without building it."""
+    p, counts = np.asarray(sorted_p, float), np.asarray(counts, float)
+    cum = np.cumsum(counts, axis=1)
+    total = cum[:, -1]
+    pos = (total - 1.0) * q
+    lo = np.floor(pos)
+    j = np.stack([np.minimum((cum <= b[:, None]).sum(1), len(p) - 1) for b in (lo, np.minimum(lo + 1, total - 1))], 1)
+    value = p[j[:, 0]] + (pos - lo) * (p[j[:, 1]] - p[j[:, 0]])
+    with np.errstate(all="ignore"):
+        mean = np.einsum("rj,j->r", counts, p) / total  # einsum: see correlation.correlations
+        return np.where(total > 0, (value - mean) / mean, np.nan)
+
+
 def min_disjoint_windows(q=0.95):
     """Fewest non-overlapping windows for a measured p_q: 1/(1 − q) (20 for p₉₅). With fewer, the
     overlapping windows hold fewer independent frames than one beyond p_q, and their quantile is
@@ -66,11 +82,13 @@ def measured_frame(ratios, n, cfg, q=0.95, level=0.95, seed=0):
     }
     out["enough_windows"] = bool(out["n_disjoint_windows"] >= min_disjoint_windows(q))
     if n_units >= cfg["min_units"] and out["enough_windows"]:
+        order = np.argsort(allw, kind="stable")
+        sorted_w, sorted_uid = allw[order], alluid[order]
 
-        def stat(w):  # every window of a unit drawn k times counts k times
-            return np.array([cv_quantile(np.repeat(allw, w[alluid]), q)])
+        def stat(W):  # every window of a unit drawn k times counts k times (weighted_cv_quantile)
+            return weighted_cv_quantile(sorted_w, W[:, sorted_uid], q)[:, None]
 
-        boot = unit_bootstrap(stat, n_units, cfg["bootstrap"], level, seed)
+        boot = unit_bootstrap(stat, n_units, cfg["bootstrap"], level, seed, batched=True)
         if boot:
             out["cv95_windows_ci"] = [float(boot[0][0]), float(boot[1][0])]
             out["cv95_windows_se"] = float(boot[2][0])
