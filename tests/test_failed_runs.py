@@ -108,8 +108,10 @@ def test_diverging_run_is_recorded_as_failed_excluded_and_listed_in_the_report(t
     listed = (tmp_path / "results" / "smoke" / "tables" / "failed_runs.csv").read_text().splitlines()
     assert len(listed) == 2 and listed[1].startswith("unstable,1,") and "guard tripped" in listed[1]
     # its VTK files (the first seed's, vtk.seeds' default) exist and are empty: nothing to show
+    vtk = tmp_path / "results" / "smoke" / "unstable" / "vtk"
+    assert "1_final.vtm" in (vtk / "1.pvd").read_text()
     for part in ("grains", "contacts", "boundaries"):
-        text = (tmp_path / "results" / "smoke" / "unstable" / "vtk" / f"1_final_{part}.vtu").read_text()
+        text = (vtk / "1_final" / f"{part}.vtp").read_text(errors="replace")
         assert 'NumberOfPoints="0"' in text, part
     snakemake(tmp_path, "--report", str(tmp_path / "report.html"), configfile=configfile)
     assert "failed_runs.csv" in (tmp_path / "report.html").read_text()

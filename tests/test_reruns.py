@@ -68,7 +68,7 @@ def scene_jobs(scene, *, simulate):
     jobs += RESPONSE_JOBS[scene]
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
-        jobs.update({("vtk", scene): 1})  # the first seed's final state (vtk.seeds' default)
+        jobs.update({("vtk", scene): 1, ("vtk_series", scene): 1})  # the first seed's final state and its .pvd
         if "loading" in SMOKE["scenes"][scene]["simulation"]:  # Case 2: its deposition, one per seed
             jobs.update({("deposition_config", None): 1, ("deposit", None): seeds(scene), ("vtk", scene): 1})
     return jobs

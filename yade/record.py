@@ -64,5 +64,7 @@ def write(scene, raw, out, preload=None, extra=None):
         meta["footing"] = scene.footing.summary()
     if preload is not None:
         pre_arrays, meta["preload"] = preload
+    if getattr(scene, "snapshots", None) is not None:  # the snapshot file first: a run file on disk has its frames
+        scene.snapshots.close()
     runfile.write_run(out, meta, preload=pre_arrays, **arrays)
     print(f"[scene] wrote {out} in {scene.timing['total']['wall_s']:.1f}s wall, {O.iter} iterations", flush=True)

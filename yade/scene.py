@@ -17,6 +17,7 @@ import footing
 import guards
 import record
 import scene_config
+import snapshots
 import stages
 
 USAGE = "arguments: expected [--deposit | --from-deposit <deposit .yade.gz>] <scene config .json> <seed> <output>"
@@ -39,7 +40,7 @@ def parse(argv):
         seed = -1
     if seed < 0:
         raise scene_config.ConfigError(f"seed: must be a non-negative integer, got {argv[1]!r}")
-    return mode, source, cfg, raw, seed, argv[2]
+    return mode, source, cfg, raw, seed, argv[2], snapshots.requested()
 
 
 def announce(scene):
@@ -51,18 +52,32 @@ def announce(scene):
     )
 
 
-def deposited(cfg, seed):
+WATCHED = []  # the scene whose snapshots are taken, for its frames up to a guard's stop (main)
+
+
+def watch(scene, frames):
+    """Take snapshots during the run if SCENE_SNAPSHOTS asked for them (yade/snapshots.py)."""
+    scene.snapshots = None if frames is None else snapshots.Snapshots(scene, *frames)
+    if scene.snapshots is not None:
+        WATCHED.append(scene)
+        stages.run_stage = scene.snapshots.around(stages.run_stage)  # every stage of this run, from here on
+
+
+def deposited(cfg, seed, frames=None):
     """Build and deposit; Case 2: also the early friction switch and its settle, then the pre-load
     record. Returns (scene, preload or None)."""
     scene = stages.Scene(cfg, seed)
     stages.build(scene)
     announce(scene)
+    watch(scene, frames)
     early = stages.deposition(scene) and "loading" in cfg
     if "stiffen" in scene.stage_names:  # deposition.stiffness_factor < 1: back to E, frictionless
         stages.stiffen(scene, to_rest=not early)
     if early:  # loading.switch_ke_ratio: friction on once landed
         stages.friction_switch(scene)
         stages.settle(scene)
+    if scene.snapshots is not None:  # the deposition's last frame: before the footing is built
+        scene.snapshots.finish("deposition")
     # the continuum is fitted on the packing before the load
     return scene, (record.preload(scene) if "loading" in cfg else None)
 
@@ -77,10 +92,11 @@ def loaded(scene):
     footing.footing_stage(scene)
 
 
-def run(mode, source, cfg, raw, seed, out):
+def run(mode, source, cfg, raw, seed, out, frames):
     if mode == "from_deposit":
         scene, preload = deposit.load(source, cfg, raw, seed)
         announce(scene)
+        watch(scene, frames)
         loaded(scene)
         extra = {
             "deposit": {
@@ -91,8 +107,10 @@ def run(mode, source, cfg, raw, seed, out):
         }
         record.write(scene, raw, out, preload, extra=extra)
         return
-    scene, preload = deposited(cfg, seed)
+    scene, preload = deposited(cfg, seed, frames)
     if mode == "deposit":
+        if scene.snapshots is not None:
+            scene.snapshots.close()
         deposit.save(scene, raw, out, preload)
         print(f"[scene] wrote deposit {out}", flush=True)
         return
@@ -103,18 +121,20 @@ def run(mode, source, cfg, raw, seed, out):
 
 def main(argv):
     try:
-        mode, source, cfg, raw, seed, out = parse(argv)
+        mode, source, cfg, raw, seed, out, frames = parse(argv)
     except scene_config.ConfigError as err:
         print(f"[scene] bad config: {err}", file=sys.stderr, flush=True)
         return 2
     try:
-        run(mode, source, cfg, raw, seed, out)
+        run(mode, source, cfg, raw, seed, out, frames)
     except deposit.DepositMismatch as err:
         print(f"[scene] bad deposit: {err}", file=sys.stderr, flush=True)
         return 2
     except guards.Stop as stop:
         print(f"[scene] {stop}", file=sys.stderr, flush=True)
         print(f"[scene] {stop}", flush=True)
+        for scene in WATCHED:  # the frames up to the stop: how it went wrong
+            scene.snapshots.close()
         return stop.code
     return 0
 

@@ -171,9 +171,24 @@ def check_targets(cfg):
             )
 
 
+def check_snapshots(scenes):
+    """Snapshot stages a scene has: a Case 1 scene has no footing, and a Case 2 scene's deposition
+    runs in the deposit job that the scenes of one deposition share (yade/snapshots.py)."""
+    for name, scene in scenes.items():
+        block = scene.get("snapshots", {})
+        if scene["case"] == 1 and "footing" in block:
+            raise WorkflowError(f"scenes.{name}.snapshots.footing: a Case 1 scene has no footing stage")
+        if scene["case"] == 2 and "deposition" in block:
+            raise WorkflowError(
+                f"scenes.{name}.snapshots.deposition: not for a Case 2 scene, whose deposition is a job "
+                "shared by the scenes of one deposition; snapshots.footing takes the footing's frames"
+            )
+
+
 check_scenes(config["scenes"])
 check_targets(config)
 check_named_references(config)
+check_snapshots(config["scenes"])
 
 
 def check_knob_study(cfg):

@@ -127,3 +127,18 @@ def vtk_seeds(scene):
     if chosen == "first":
         return [first_seed(scene)]
     return [seed for seed in first_batch(scene) if seed in chosen]
+
+
+def snapshot_seeds(scene):
+    """The scene's seeds whose runs take snapshots (scenes.<scene>.snapshots.seeds, among the seeds of
+    its seeds block), none unless a stage is asked for too."""
+    block = scene_config(scene)["snapshots"]
+    if not snapshot_stages(scene):
+        return []
+    return [seed for seed in first_batch(scene) if seed in block["seeds"]]
+
+
+def snapshot_stages(scene):
+    """{stage: spec} of the stages whose frames the scene's snapshot runs take (yade/snapshots.py)."""
+    block = scene_config(scene)["snapshots"]
+    return {stage: block[stage] for stage in ("deposition", "footing") if stage in block}

@@ -83,12 +83,16 @@ def protocol_targets():
     return [study_path(f) for f in ("tables/protocols.csv", "tables/protocol_steps.csv", "figures/protocols.png")]
 
 
+def vtk_states(scene):
+    """The recorded states of a scene's run files, in time order: Case 2 also has the pre-load state."""
+    return ["preload", "final"] if scene_case(scene) == 2 else ["final"]
+
+
 def vtk_targets():
-    """Every VTK file, for the workflow's target list: state final of every chosen seed, and preload in Case 2."""
-    files = []
-    for scene in config["scenes"]:
-        states = ["preload", "final"] if scene_case(scene) == 2 else ["final"]
-        for seed in vtk_seeds(scene):
-            for state in states:
-                files += [study_path(f"{scene}/vtk/{seed}_{state}_{part}.vtu") for part in VTK_PARTS]
+    """Every VTK file, for the workflow's target list: per chosen seed the .pvd of its states (which
+    needs every state's .vtm)."""
+    files = [study_path(f"{scene}/vtk/{seed}.pvd") for scene in config["scenes"] for seed in vtk_seeds(scene)]
+    for scene in config["scenes"]:  # the snapshot runs' time series, one per stage
+        for seed in snapshot_seeds(scene):
+            files += [study_path(f"{scene}/vtk/{seed}_{stage}.pvd") for stage in snapshot_stages(scene)]
     return files

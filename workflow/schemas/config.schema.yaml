@@ -48,6 +48,23 @@ properties:
             grains: {type: boolean, default: true, description: "write results/<study>/<scene>/grains.nc, every grain of every run (workflow/DATASET.md), and the scene's spatial correlation and measured frame from it (gather_grains in workflow/rules/gather.smk, correlate_scene and independence in workflow/rules/analyse.smk); false: neither (a large ensemble's grains.nc is GBs: workflow/DATASET.md)"}
           additionalProperties: false
           default: {}
+        snapshots:
+          type: object
+          description: "frames during the runs of chosen seeds, for a movie in ParaView (yade/FORMAT.md, \"Snapshots\"): YADE writes them to results/<study>/<scene>/snapshots/<seed>.npz beside the run file, the workflow turns each stage's into results/<study>/<scene>/vtk/<seed>_<stage>.pvd (one .vtm per frame). Off unless seeds and a stage are given. Not part of the scene's physics (a frame reads the state and changes nothing: a run with snapshots is bit-identical to one without): a change reruns only the chosen seeds' packings, which must run again to take the frames"
+          properties:
+            seeds: {type: array, items: {type: integer, minimum: 0}, uniqueItems: true, default: [], description: "the seeds whose runs take snapshots (those of the scene's seeds block that it has); none by default"}
+            deposition: &snapshot_stage
+              type: object
+              description: "the stage's frames (the deposition: deposition, stiffen, settle; the footing: footing and the relax or hold after it): every_steps k - one at the stage's start and every k steps after it; or frames n - between n and 2n frames evenly spaced in steps, the spacing found during the run (the stage's length is not known in advance); the stage's last step is a frame too. Deposition: Case 1 scenes only (a Case 2 deposition is a job shared by the scenes of one deposition)"
+              properties:
+                every_steps: {type: integer, minimum: 1, description: "a frame every k steps"}
+                frames: {type: integer, minimum: 2, description: "at least n frames (at most 2n + 1)"}
+              minProperties: 1
+              maxProperties: 1
+              additionalProperties: false
+            footing: *snapshot_stage
+          additionalProperties: false
+          default: {}
         simulation: {$ref: "simulation.schema.yaml", description: "the scene's physics, written to results/<study>/<scene>/scene.json for YADE: a change reruns the scene's packings"}
         measurement: {$ref: "measurement.schema.yaml", description: "what the extraction measures in each packing: a change re-extracts the packings without rerunning YADE"}
         target: {$ref: "target.schema.yaml", description: "optional: grow the ensemble in batches until the ensemble means are precise enough (seeds.count is the first batch; README, Adaptive ensembles). Not part of the scene's physics: a change reruns only the batch decisions and what reads them, never a packing"}

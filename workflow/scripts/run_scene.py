@@ -22,6 +22,7 @@ from pathlib import Path  # noqa: E402
 from granular.io.outputs import atomic_path  # noqa: E402
 from granular.io.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
 from granular.io.snakemake_job import fail, start  # noqa: E402
+from granular.io.snapshots import write_empty_snapshots  # noqa: E402
 from granular.io.yade_modules import scene_module  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
@@ -30,6 +31,16 @@ RECORDED_FAILURES = {3: "guard", 4: "not converged"}
 # How often YADE prints is not part of the scene (config_hash covers the scene config only): it is
 # passed outside it, in the environment.
 PROGRESS_ENV = "SCENE_PROGRESS_INTERVAL_S"
+# Snapshots (yade/snapshots.py) are no part of the scene either: they read the state only.
+SNAPSHOTS_ENV = "SCENE_SNAPSHOTS"
+
+
+def snapshot_request(sm, path, from_deposit):
+    """SCENE_SNAPSHOTS for this job: the scene's snapshot stages (config scenes.<scene>.snapshots) that
+    this job runs (from a deposit, the footing only) and the snapshot file."""
+    block = sm.config["scenes"][sm.wildcards.scene]["snapshots"]
+    stages = ("footing",) if from_deposit else ("deposition", "footing")
+    return {"path": path, **{stage: block[stage] for stage in stages if stage in block}}
 
 
 def missing_launcher(yade):
@@ -127,10 +138,20 @@ def record_failed_run(out, meta):
         write_failed_run(f, meta)
 
 
+def no_frames(path, meta):
+    """A failed run's snapshot file when YADE wrote none (it writes the frames up to a guard's stop):
+    no frames, the failure's meta."""
+    if path and not Path(path).exists():
+        write_empty_snapshots(path, meta)
+
+
 def main(sm):
     logger = start(sm)  # also removes the stale temporaries of this job's outputs (granular.io.snakemake_job.start)
     deposit_job = sm.rule == "deposit"
     out, log = (sm.output.state if deposit_job else sm.output.run), sm.log[0]
+    snapshots_out = sm.output.get("snapshots")  # rule simulate_snapshots
+    if snapshots_out:
+        Path(snapshots_out).unlink(missing_ok=True)  # the frames of an earlier run are not this run's
     seed = int(sm.wildcards.seed)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     for stale in Path(out).parent.glob(LEGACY_TEMPORARIES):
@@ -143,6 +164,7 @@ def main(sm):
             cause = f"deposition failed: {status['cause']}"
             record_failed_run(out, failed_meta(sm.input.config, seed, status["exit_code"], cause))
             logger.info("%s: recorded as failed, %s", out, cause)
+            no_frames(snapshots_out, failed_meta(sm.input.config, seed, status["exit_code"], cause))
             return
         mode = ["--from-deposit", sm.input.deposit]
     # the `yade:` block is read here, not passed as params: a params change would rerun the job, and
@@ -152,6 +174,9 @@ def main(sm):
     if missing:
         fail(missing)
     env = dict(os.environ, OMP_NUM_THREADS="1", **{PROGRESS_ENV: str(yade["progress_interval_s"])})
+    env.pop(SNAPSHOTS_ENV, None)
+    if snapshots_out:  # rule simulate_snapshots: the frames of the stages this job runs
+        env[SNAPSHOTS_ENV] = json.dumps(snapshot_request(sm, snapshots_out, from_deposit="deposit" in sm.input.keys()))
     command = yade_command(yade, sm.input.scene, sm.input.config, seed, out, mode)
     logger.info("running %s", command)
     log_file = sys.stderr  # the job's log (start): YADE's output follows this line in it
@@ -169,6 +194,7 @@ def main(sm):
             write_status(sm.output.status, {"status": "failed", "seed": seed, "exit_code": code, "cause": cause})
             return
         record_failed_run(out, failed_meta(sm.input.config, seed, code, cause))
+        no_frames(snapshots_out, failed_meta(sm.input.config, seed, code, cause))
         return
     fail(f"YADE exited with code {code} for seed {seed}: {last_message(log, yade_output)} (log: {log})")
 

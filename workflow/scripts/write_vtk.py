@@ -1,4 +1,4 @@
-"""Rule vtk: the VTK files of one recorded state of one run (src/granular/io/vtk_files.py)."""
+"""Rule vtk: the .vtm (and its .vtp pieces) of one recorded state of one run (src/granular/io/vtk_files.py)."""
 
 from granular.io import vtk_files
 from granular.io.runfile import read_run
@@ -9,20 +9,20 @@ from granular.physics.extraction import cell_areas
 def main(sm):
     log = start(sm)
     run = read_run(sm.input.run)
-    paths = {part: sm.output[part] for part in vtk_files.PARTS}
-    if not run.ok:  # recorded as failed (failed_runs.tsv): empty files, so that the study goes on
+    state_name = sm.wildcards.state
+    if not run.ok:  # recorded as failed (failed_runs.tsv): empty pieces, so that the study goes on
         log.warning("run %s failed (%s): writing empty VTK files", sm.input.run, run.meta.get("cause"))
-        vtk_files.write_empty(paths)
+        vtk_files.write_empty(run.meta, state_name, sm.output.vtm)
         return
-    state = run if sm.wildcards.state == "final" else run.preload
+    state = run if state_name == "final" else run.preload
     if state is None:
-        fail(f"{sm.input.run}: no {sm.wildcards.state} state (only Case 2 records a pre-load state)")
+        fail(f"{sm.input.run}: no {state_name} state (only Case 2 records a pre-load state)")
     area = cell_areas(state, sm.params.mean_diameter)
     try:
-        vtk_files.write_state(run, sm.wildcards.state, area, paths)
+        vtk_files.write_state(run, state_name, area, sm.output.vtm)
     except ValueError as err:
         fail(str(err))
-    log.info("%d grains, %d contacts -> %s", len(state.id), len(state.contacts.id), sm.output.grains)
+    log.info("%d grains, %d contacts -> %s", len(state.id), len(state.contacts.id), sm.output.vtm)
 
 
 main(snakemake)
