@@ -67,7 +67,9 @@ def test_each_arm_of_the_chain_is_the_direct_deposition(tmp_path):
     resumed_plan = tmp_path / "resumed.json"
     start = {"threshold": 1e-4, "deposits": str(out / "ke1e-04" / "deposits")}
     resumed_plan.write_text(json.dumps({"base": TINY, "thresholds": [1e-5], "from": start}))
-    run = subprocess.run(BENCH + [str(resumed_plan), "1", str(tmp_path / "resumed")], capture_output=True, text=True, timeout=600)
+    run = subprocess.run(
+        BENCH + [str(resumed_plan), "1", str(tmp_path / "resumed")], capture_output=True, text=True, timeout=600
+    )
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
     resumed = state(tmp_path / "resumed" / "ke1e-05" / "deposits" / "1.yade.gz", tmp_path / "resumed.json")
     assert resumed["iter"] > loose["iter"]
