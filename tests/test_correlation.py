@@ -228,3 +228,23 @@ def test_batched_bootstrap_is_the_resample_by_resample_one():
     counts = rng.integers(0, 3, (5, 50)).astype(float)
     want = [measured_frame.cv_quantile(np.repeat(p, c.astype(int))) for c in counts]
     assert np.allclose(measured_frame.weighted_cv_quantile(p, counts), want)
+
+
+def test_packing_sample_units_follow_each_packing_along_x():
+    """The packing sample's resampling units (independence_tests.sample_units): blocks of adjacent
+    grains in x order within one packing, whatever order the samples are stored in; whole packings
+    when there are enough of them."""
+    import xarray as xr
+
+    from granular.studies import independence_tests
+
+    rng = np.random.default_rng(17)
+    x = rng.permutation(np.arange(100) * D)
+    ds = xr.Dataset({"sample_x": ("sample", x), "sample_seed": ("sample", np.full(100, 3))})
+    units, n_units = independence_tests.sample_units(ds, {"block_grains": 25, "min_units": 8})
+    assert n_units == 4
+    assert np.array_equal(units, (np.argsort(np.argsort(x)) // 25))  # the rank along x sets the block
+    seeds = np.repeat(np.arange(10), 10)
+    ds = xr.Dataset({"sample_x": ("sample", rng.uniform(0, 1, 100)), "sample_seed": ("sample", seeds)})
+    units, n_units = independence_tests.sample_units(ds, {"block_grains": 25, "min_units": 8})
+    assert n_units == 10 and np.array_equal(units, seeds)

@@ -30,7 +30,13 @@ def main(sm):
             ds.load()
         measurements[scene] = json.loads(ds.attrs.get("measurement_config", "{}"))
         normal_shear += independence_tests.normal_shear_rows(
-            scene, ds, results[scene], cfg["level"], cfg["correlation"]["bootstrap"], int(cfg["seed"])
+            scene,
+            ds,
+            results[scene],
+            cfg["level"],
+            cfg["correlation"]["bootstrap"],
+            int(cfg["seed"]),
+            cfg["correlation"],
         )
     tables = {
         "correlation": independence_tests.correlation_rows(corr),

@@ -89,7 +89,7 @@ def normal_shear(T, theta, expected, level=0.95, n_resamples=1000, seed=0, units
             "pearson_abs_pvalue",
         )
         entry.update({k: ([NAN, NAN] if k.endswith("_ci") else NAN) for k in keys})
-        if units is not None and n >= 4 and np.std(a) > 0 and np.std(b) > 0:
+        if units is not None and units[1] >= 2 and n >= 4 and np.std(a) > 0 and np.std(b) > 0:
             mag = np.abs(b - expected.get(shear, 0.0))
             entry.update(unit_correlations(a, b, mag, np.asarray(units[0])[good], units[1], level, n_resamples, seed))
             entry["resampled"] = "units"

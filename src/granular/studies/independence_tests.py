@@ -9,6 +9,7 @@ from granular import analysis
 from granular.io.outputs import with_interval
 from granular.scene import packing_sample_name
 from granular.stats import normal_shear
+from granular.stats.correlation import unit_ids
 
 NAN = float("nan")
 FRAME_N = 100  # the 𝒩 the study's application asks about (its Erlang p95 ≈ 1.2 p̄): columns at it
@@ -93,16 +94,38 @@ def frame_rows(corr_by_scene):
     return rows
 
 
-def normal_shear_rows(scene, ds, scene_result, level, n_resamples, seed):
+def sample_units(ds, cfg):
+    """Resampling unit of every packing-sample grain of ds (in its sample order) and their number:
+    correlation.unit_ids on each packing's grains in x order (packings when at least cfg["min_units"]
+    packings have grains, else blocks of cfg["block_grains"] adjacent grains). Grains of one packing
+    share force chains: an interval over them resamples units, not grains."""
+    x = np.asarray(ds["sample_x"].values, float)
+    seeds = np.asarray(ds["sample_seed"].values if "sample_seed" in ds else np.zeros(len(x)), int)
+    packings = np.unique(seeds)
+    orders = [np.flatnonzero(seeds == p)[np.argsort(x[seeds == p], kind="stable")] for p in packings]
+    ids, n_units = unit_ids([len(o) for o in orders], cfg["block_grains"], cfg["min_units"])
+    units = np.zeros(len(x), int)
+    for order, uid in zip(orders, ids, strict=True):
+        units[order] = uid
+    return units, n_units
+
+
+def normal_shear_rows(scene, ds, scene_result, level, n_resamples, seed, correlation_cfg=None):
     """Hypothesis (iii) at every analysed point of one scene (analysis.sample_sets: points, pooled
-    mirrors, the packing sample), in the analysis' fixed frame of that point."""
+    mirrors, the packing sample), in the analysis' fixed frame of that point. With correlation_cfg
+    (analysis.correlation), the packing sample's intervals and p-values resample its grains by units
+    (sample_units, normal_shear.unit_correlations): by grains, its Fisher interval covered 87 % at a
+    stated 95 % on a band of 280 correlated grains, by blocks 95 % (tests/test_calibration.py)."""
     rows = []
     for i, (name, smp) in enumerate(analysis.sample_sets(ds).items()):
         point = scene_result["points"].get(name)
         if point is None:
             continue
         expected = {c: e["expected"] for c, e in point["components"].items()}
-        res = normal_shear.normal_shear(smp["T"], point["frame_theta"], expected, level, n_resamples, seed + i)
+        units = None
+        if point.get("packing_sample") and correlation_cfg is not None and "sample_x" in ds:
+            units = sample_units(ds, correlation_cfg)
+        res = normal_shear.normal_shear(smp["T"], point["frame_theta"], expected, level, n_resamples, seed + i, units)
         for pair, e in res.items():
             rows.append(
                 {
@@ -113,6 +136,7 @@ def normal_shear_rows(scene, ds, scene_result, level, n_resamples, seed):
                     "pooled": point.get("pooled", False),
                     "pair": pair,
                     "n": e["n"],
+                    "resampled": (f"{units[1]} units" if units is not None else "samples"),
                     **with_interval("pearson", e["pearson"], e["pearson_ci"]),
                     "pearson_pvalue": e["pearson_pvalue"],
                     **with_interval("spearman", e["spearman"], e["spearman_ci"]),

@@ -85,8 +85,12 @@ def measured_frame(ratios, n, cfg, q=0.95, level=0.95, seed=0):
         order = np.argsort(allw, kind="stable")
         sorted_w, sorted_uid = allw[order], alluid[order]
 
+        rows = max(1, 4_000_000 // max(len(sorted_w), 1))  # resamples at a time: (rows, windows) arrays
+
         def stat(W):  # every window of a unit drawn k times counts k times (weighted_cv_quantile)
-            return weighted_cv_quantile(sorted_w, W[:, sorted_uid], q)[:, None]
+            return np.concatenate(
+                [weighted_cv_quantile(sorted_w, W[i : i + rows][:, sorted_uid], q) for i in range(0, len(W), rows)]
+            )[:, None]
 
         boot = unit_bootstrap(stat, n_units, cfg["bootstrap"], level, seed, batched=True)
         if boot:
