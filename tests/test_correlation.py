@@ -248,3 +248,32 @@ def test_packing_sample_units_follow_each_packing_along_x():
     ds = xr.Dataset({"sample_x": ("sample", rng.uniform(0, 1, 100)), "sample_seed": ("sample", seeds)})
     units, n_units = independence_tests.sample_units(ds, {"block_grains": 25, "min_units": 8})
     assert n_units == 10 and np.array_equal(units, seeds)
+
+
+def test_packing_sample_bp_point_errors_count_its_correlation():
+    """The packing sample's b–P point (analysis.point_analysis with units): grains of one packing
+    correlated along x have a P and b whose SEs, by blocks of 25 grains, exceed the SEs over
+    independent grains by about √(design effect); York's line reads them (summary.bp_points)."""
+    from granular import analysis
+
+    rng = np.random.default_rng(18)
+    n = 600
+    x = np.sort(np.arange(n) + rng.uniform(-0.3, 0.3, n))
+    z = np.zeros((3, n))
+    e = rng.normal(size=(3, n))
+    z[:, 0] = e[:, 0]
+    for i in range(1, n):  # Ornstein–Uhlenbeck fields of length 3 grains
+        phi = np.exp(-(x[i] - x[i - 1]) / 3.0)
+        z[:, i] = phi * z[:, i - 1] + np.sqrt(1 - phi**2) * e[:, i]
+    s11, s33, s13 = 2.0 + 0.5 * z[0], 1.0 + 0.3 * z[1], 0.4 * z[2]
+    T = np.stack([np.stack([s33, s13], -1), np.stack([s13, s11], -1)], -2)  # θ = 0: 1 = z, 3 = x
+    E = np.broadcast_to(np.array([[1.0, 0.0], [0.0, 2.0]]), (n, 2, 2))
+    cfg = {"level": 0.95, "ks_mc": 0, "rotation_bootstrap": 50, "correlation": {"bootstrap": 300}}
+    units = co.sample_units(x * D, np.zeros(n, int), 25, 8)
+    plain = analysis.point_analysis(T, {"surface": E}, "surface", cfg)["b_P"]
+    blocks = analysis.point_analysis(T, {"surface": E}, "surface", cfg, units=units)["b_P"]
+    assert blocks["resampled"] == "24 units" and "b_se" not in plain
+    assert blocks["P"] == pytest.approx(plain["P"])
+    assert blocks["P_se"] > 1.8 * plain["P_se"]  # f = 1 + 2Σρ_k ≈ 6 for ℓ = 3 grains: √f ≈ 2.4
+    assert blocks["b_se"] > 1.3 * np.std(np.abs(s13), ddof=1) / np.sqrt(n)  # |z| correlates as ~ρ²
+    assert blocks["P_ci"][1] - blocks["P_ci"][0] > 1.8 * (plain["P_ci"][1] - plain["P_ci"][0])

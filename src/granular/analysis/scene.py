@@ -140,17 +140,38 @@ def parameter_correlation(params):
 # ---------------------------------------------------------------------------------------------- #
 # one point
 # ---------------------------------------------------------------------------------------------- #
-def point_analysis(T, E_by_level, selected, cfg, seed=0):
+def unit_means(values, units, n_units, level, n_resamples, seed):
+    """(means, SEs, SE of their sum) of the rows of values (k, n) with the SEs from
+    correlation.unit_bootstrap over the samples' units (units: unit of each sample): the means'
+    errors when the samples are grains of one packing (the packing sample), which share force chains."""
+    from granular.stats.correlation import unit_bootstrap
+
+    v = np.vstack([values, values.sum(0)])
+
+    def stat(W):
+        w = W[:, units]
+        return np.einsum("rn,kn->rk", w, v) / w.sum(1, keepdims=True)
+
+    boot = unit_bootstrap(stat, n_units, n_resamples, level, seed, batched=True)
+    se = boot[2] if boot else np.full(len(v), np.nan)
+    return v.mean(1)[:-1], se[:-1], se[-1]
+
+
+def point_analysis(T, E_by_level, selected, cfg, seed=0, units=None):
     """All statistics of the sample tensors T (n, 2, 2) at one point against their per-sample
     continuum tensors E_by_level {level: (n, 2, 2) extensive, aligned with T} (module docstring);
     `selected` names the level the tests use. Returns {"continuum", "continuum_by_level",
-    "components": {c: {...}}, "rotation", "b_P", "n_no_continuum"}."""
+    "components": {c: {...}}, "rotation", "b_P", "n_no_continuum"}. units: (unit of every sample, number
+    of units) for samples that are grains of one packing (the packing sample): the b–P point's SEs,
+    their covariance and P's interval are then a bootstrap over those units (correlation.sample_units)."""
     level, n_mc = cfg["level"], cfg["ks_mc"]
     T = np.asarray(T, float)
     E_sel = np.asarray(E_by_level[selected], float)
     finite_T = np.all(np.isfinite(T), axis=(-2, -1))
     good = finite_T & np.all(np.isfinite(E_sel), axis=(-2, -1))
     T, E = T[good], E_sel[good]
+    if units is not None:
+        units = (np.asarray(units[0])[good], int(units[1]))
     exp_sel, e_comps, frame = continuum.expected_summary(E, level)
     by_level = {selected: (exp_sel, e_comps)}
     for name, E_l in E_by_level.items():
@@ -215,12 +236,44 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0):
             "n": P["n"],
             "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"]))),
         }
+        if units is not None and units[1] >= 2:  # grains of one packing: their errors by units, not grains
+            p_i = 0.5 * (comps["11"] + comps["33"])
+            abs_13 = np.abs(comps["13"] - out["13"]["expected"])
+            n_boot = cfg.get("correlation", {}).get("bootstrap", 1000)
+            (_, _), (p_se, b_se), sum_se = unit_means(np.stack([p_i, abs_13]), *units, level, n_boot, seed)
+            half = stats_t(level, units[1]) * p_se
+            res["b_P"].update(
+                P_se=float(p_se),
+                P_ci=[float(P["mean"] - half), float(P["mean"] + half)],
+                b_se=float(b_se),
+                b_P_cov=float((sum_se**2 - p_se**2 - b_se**2) / 2),
+                resampled=f"{units[1]} units",
+            )
     return res
 
 
 # ---------------------------------------------------------------------------------------------- #
 # one scene
 # ---------------------------------------------------------------------------------------------- #
+def stats_t(level, n_units):
+    """Student's t quantile of a two-sided `level` interval over n_units units."""
+    from scipy import stats
+
+    return float(stats.t.ppf(0.5 + level / 2, n_units - 1))
+
+
+def _sample_units(ds, cfg):
+    """The packing sample's resampling units (correlation.sample_units with analysis.correlation's
+    block_grains and min_units), None without its positions or that config."""
+    from granular.stats.correlation import sample_units
+
+    corr = cfg.get("correlation")
+    if not corr or "sample_x" not in ds:
+        return None
+    seeds = ds["sample_seed"].values if "sample_seed" in ds else np.zeros(ds.sizes["sample"], int)
+    return sample_units(ds["sample_x"].values, seeds, corr.get("block_grains", 25), corr.get("min_units", 8))
+
+
 def scene_analysis(ds, cfg):
     """Everything for one scene (an xarray Dataset laid out as workflow/DATASET.md)."""
     ok = ok_runs(ds)
@@ -263,7 +316,8 @@ def scene_analysis(ds, cfg):
     for i, (name, smp) in enumerate(sample_sets(ds, measurement).items()):
         E_by_level = {lvl: expected_tensors(smp, params, a, lvl) * vc for lvl in levels}
         entry = {"x": smp["x"], "h": smp["h"], "pooled": is_pooled(name), "packing_sample": is_packing_sample(name)}
-        entry.update(point_analysis(smp["T"], E_by_level, selected, cfg, seed + 1000 * i))
+        units = _sample_units(ds, cfg) if is_packing_sample(name) else None
+        entry.update(point_analysis(smp["T"], E_by_level, selected, cfg, seed + 1000 * i, units))
         out["points"][name] = entry
     return out
 

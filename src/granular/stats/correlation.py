@@ -85,6 +85,20 @@ def unit_ids(lengths, block, min_units):
     return out, next_id
 
 
+def sample_units(x, seeds, block, min_units):
+    """Resampling unit of every grain of a sample pooled from one or more packings (its packing in
+    seeds, its position x, in any order) and their number: unit_ids on each packing's grains in x
+    order (whole packings when at least min_units have grains, else blocks of `block` adjacent
+    grains). Grains of one packing share force chains: an interval over them resamples units."""
+    x, seeds = np.asarray(x, float), np.asarray(seeds, int)
+    orders = [np.flatnonzero(seeds == p)[np.argsort(x[seeds == p], kind="stable")] for p in np.unique(seeds)]
+    ids, n_units = unit_ids([len(o) for o in orders], block, min_units)
+    units = np.zeros(len(x), int)
+    for order, uid in zip(orders, ids, strict=True):
+        units[order] = uid
+    return units, n_units
+
+
 BATCH = 250  # resamples per call of a batched statistic
 
 

@@ -9,7 +9,7 @@ from granular import analysis
 from granular.io.outputs import with_interval
 from granular.scene import packing_sample_name
 from granular.stats import normal_shear
-from granular.stats.correlation import unit_ids
+from granular.stats.correlation import sample_units as sample_units_of
 
 NAN = float("nan")
 FRAME_N = 100  # the 𝒩 the study's application asks about (its Erlang p95 ≈ 1.2 p̄): columns at it
@@ -95,19 +95,11 @@ def frame_rows(corr_by_scene):
 
 
 def sample_units(ds, cfg):
-    """Resampling unit of every packing-sample grain of ds (in its sample order) and their number:
-    correlation.unit_ids on each packing's grains in x order (packings when at least cfg["min_units"]
-    packings have grains, else blocks of cfg["block_grains"] adjacent grains). Grains of one packing
-    share force chains: an interval over them resamples units, not grains."""
+    """Resampling unit of every packing-sample grain of ds (in its sample order) and their number
+    (correlation.sample_units on sample_x and sample_seed; cfg: analysis.correlation)."""
     x = np.asarray(ds["sample_x"].values, float)
-    seeds = np.asarray(ds["sample_seed"].values if "sample_seed" in ds else np.zeros(len(x)), int)
-    packings = np.unique(seeds)
-    orders = [np.flatnonzero(seeds == p)[np.argsort(x[seeds == p], kind="stable")] for p in packings]
-    ids, n_units = unit_ids([len(o) for o in orders], cfg["block_grains"], cfg["min_units"])
-    units = np.zeros(len(x), int)
-    for order, uid in zip(orders, ids, strict=True):
-        units[order] = uid
-    return units, n_units
+    seeds = ds["sample_seed"].values if "sample_seed" in ds else np.zeros(len(x), int)
+    return sample_units_of(x, seeds, cfg["block_grains"], cfg["min_units"])
 
 
 def normal_shear_rows(scene, ds, scene_result, level, n_resamples, seed, correlation_cfg=None):
