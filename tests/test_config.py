@@ -100,6 +100,9 @@ BAD_VALUES = [
     (("scenes", "case2", "simulation", "deposition", "friction_deg"), 95.0, "friction_deg"),
     (("scenes", "case1", "simulation", "youngs_modulus"), 1e10, "youngs_modulus"),
     (("vtk", "seeds"), "all", "seeds"),
+    (("scenes", "case2", "snapshots", "footing", "frames"), 1, "frames"),
+    (("scenes", "case2", "snapshots", "footing"), {"frames": 20, "every_steps": 100}, "footing"),
+    (("scenes", "case2", "snapshots", "seeds"), "first", "seeds"),
 ]
 
 
@@ -115,6 +118,19 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
     message = result.stdout + result.stderr
     assert "Error validating config file" in message and named in message, message[-3000:]
     assert not (tmp_path / "results").exists()  # nothing ran
+
+
+@pytest.mark.parametrize(
+    ("scene", "stage"), [("case1", "footing"), ("case2", "deposition")], ids=["case1-footing", "case2-deposition"]
+)
+def test_a_snapshot_stage_the_scene_does_not_run_is_refused(tmp_path, scene, stage):
+    """Case 1 has no footing; a Case 2 deposition is the deposit job its scenes share (yade/snapshots.py)."""
+    config = smoke_config()
+    config["scenes"][scene]["snapshots"] = {"seeds": [1], stage: {"frames": 20}}
+    result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "bad.yaml", config), check=False)
+    assert result.returncode != 0
+    assert f"scenes.{scene}.snapshots.{stage}" in result.stdout + result.stderr
+    assert not (tmp_path / "results").exists()
 
 
 # Non-finite numbers (issue 37): YAML reads .nan, .inf and -.inf as floats, NaN passes every bound of

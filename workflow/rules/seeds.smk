@@ -142,3 +142,15 @@ def snapshot_stages(scene):
     """{stage: spec} of the stages whose frames the scene's snapshot runs take (yade/snapshots.py)."""
     block = scene_config(scene)["snapshots"]
     return {stage: block[stage] for stage in ("deposition", "footing") if stage in block}
+
+
+def snapshot_scene():
+    """The scene wildcard of simulate_snapshots: a regex that matches a scene only where the path goes
+    on to a file of one of its snapshot seeds (a lookahead: every file of the job, run, snapshots,
+    log and benchmark, ends in /<seed>.<ext>), so the constraint is on the (scene, seed) pair."""
+    pairs = []
+    for scene in SCENES:
+        seeds = snapshot_seeds(scene)
+        if seeds:
+            pairs.append(f"{re.escape(scene)}(?=/(?:.*/)?(?:{'|'.join(map(str, seeds))})\\.[a-z]+$)")
+    return "{scene," + "|".join(pairs) + "}" if pairs else None

@@ -89,18 +89,6 @@ rule simulate:
 # which also writes the frames beside the run file, for the (scene, seed) pairs that ask for them
 # only (snapshot_scene); every other run file is simulate's. Turning snapshots on for a seed reruns
 # that packing alone (its snapshot file is missing), since a run cannot take them afterwards.
-def snapshot_scene():
-    """The scene wildcard of simulate_snapshots: a regex that matches a scene only where the path goes
-    on to a file of one of its snapshot seeds (a lookahead: every file of the job, run, snapshots,
-    log and benchmark, ends in /<seed>.<ext>), so the constraint is on the (scene, seed) pair."""
-    pairs = []
-    for scene in SCENES:
-        seeds = snapshot_seeds(scene)
-        if seeds:
-            pairs.append(f"{re.escape(scene)}(?=/(?:.*/)?(?:{'|'.join(map(str, seeds))})\\.[a-z]+$)")
-    return "{scene," + "|".join(pairs) + "}" if pairs else None
-
-
 if snapshot_scene():
 
     use rule simulate as simulate_snapshots with:
