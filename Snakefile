@@ -35,6 +35,39 @@ include: "workflow/rules/export.smk"
 include: "workflow/rules/progress.smk"
 
 
+# On a cluster (profiles/slurm) only the jobs that simulate a packing, extract it, or read every
+# grain of the study go to the scheduler: simulate, extract (one job with it, the group `packing`),
+# deposit, gather_grains and correlate_scene (grains.nc: minutes and GBs at the paper config's
+# size). Every other rule runs in seconds and runs where Snakemake runs (the login node), instead
+# of waiting in the queue. A new rule belongs here unless it is as heavy (tests/test_slurm.py
+# checks that every rule is one or the other).
+localrules:
+    all,
+    scene_config,
+    deposition_config,
+    gather,
+    failed_runs,
+    analyse_scene,
+    response_scene,
+    target_trail,
+    application,
+    independence,
+    summary,
+    planning,
+    stability_table,
+    stability,
+    knob_study,
+    knobs,
+    protocol_study,
+    plot_scene,
+    plot_packing,
+    plot_study,
+    plot_independence,
+    vtk,
+    vtk_series,
+    vtk_frames,
+
+
 rule all:
     input:
         all_ensembles(),

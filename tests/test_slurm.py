@@ -1,7 +1,9 @@
 """The cluster path on a real scheduler: a one-node SLURM cluster on this machine (tests/slurm_cluster.py)
-runs config/smoke.yaml through profiles/slurm (plus the profiles/slurm-test overlay), every job goes
-through sbatch (a packing's simulate and extract as one group job, the depositions as job arrays), and the results equal a local run's bit for bit, except the
-timing-dependent values. Needs root and Debian's slurm-wlm + munge (tools/install.sh test)."""
+runs config/smoke.yaml through profiles/slurm (plus the profiles/slurm-test overlay), only the heavy jobs
+go through sbatch (a packing's simulate and extract as one group job, the depositions as job arrays;
+every seconds-long rule is a local rule, the Snakefile's `localrules:`), and the results equal a local
+run's bit for bit, except the timing-dependent values. Needs root and Debian's slurm-wlm + munge
+(tools/install.sh test)."""
 
 import atexit
 import json
@@ -20,6 +22,12 @@ from slurm_cluster import MIN_JOB_AGE_S, Cluster, unavailable_reason
 from workflow_util import file_states, job_counts, smoke_config, snakemake_command, study_config, write_config
 
 SCENES = ("case1", "case2", "packing")
+# The rules whose jobs go to the cluster (the Snakefile's comment above `localrules:` says why); every
+# other rule is a local rule. vtk joins its packing's job (the profile's group `packing`).
+HEAVY_RULES = {"simulate", "extract", "deposit", "gather_grains", "correlate_scene"}
+# Beyond the ensembles, the SLURM run asks for a few outputs of seconds-long rules, which must run
+# on the login node: the analysis and figure of a scene, the failed runs and the planning table.
+LOCAL_TARGETS = ("case1/figures/pdfs.png", "tables/failed_runs.csv", "tables/planning.csv")
 TIMING_ATTRS = ("created",)
 TIMING_META = ("timing",)  # run-file header keys that do
 SLURM_PROFILES = ("slurm", "slurm-test")  # the cluster's profile, then the test cluster's settings
@@ -59,6 +67,7 @@ def slurm_run(cluster, tmp_path_factory, request):
     workdir = tmp_path_factory.mktemp("slurm")
     configfile = write_config(workdir / "smoke.yaml", smoke_config())
     targets = [f"results/smoke/{scene}/ensemble.nc" for scene in SCENES]
+    targets += [f"results/smoke/{target}" for target in LOCAL_TARGETS]
     command = snakemake_command(workdir, *targets, profiles=SLURM_PROFILES, configfile=configfile)
     start = time.monotonic()
     output = workdir / "snakemake.log"
@@ -124,8 +133,13 @@ def test_every_job_went_through_slurm(cluster, slurm_run):
     # per seed, not two; no simulate or extract goes in on its own
     # (the plugin names a group job after its group and rules: packing_extract_simulate)
     per_rule = Counter("packing" if rule.startswith("packing_") else rule for rule in per_rule.elements())
-    want = {"scene_config": 3, "deposition_config": 1, "deposit": deposits, "packing": seeds}
-    assert per_rule == dict(want, gather=3), per_rule
+    # only the heavy jobs: the scene and deposition configs, the gathers, the analysis, the figure, the
+    # failed runs and the planning table ran on the login node (local rules), not through sbatch
+    # (before the Snakefile's localrules, this run's 15 jobs included 3 scene_config, 1
+    # deposition_config and 3 gather, each a seconds-long cluster job)
+    assert per_rule == {"deposit": deposits, "packing": seeds}, per_rule
+    for target in LOCAL_TARGETS:
+        assert (workdir / "results" / "smoke" / target).exists(), target
     # and in those jobs both ran: every seed has its run file and its extract
     for scene in SCENES:
         for seed in range(1, smoke_config()["scenes"][scene]["seeds"]["count"] + 1):
@@ -245,3 +259,24 @@ def test_each_packing_of_an_adaptive_scene_is_one_job(cluster, tmp_path):
     assert [(d["n_runs"], d["stop"]) for d in decisions] == [(2, False), (4, True)]
     with xr.open_dataset(tmp_path / target) as ds:
         assert list(ds["run"].values) == [1, 2, 3, 4]
+
+
+def test_every_rule_is_a_local_rule_or_a_heavy_one(repo):
+    """The Snakefile's `localrules:` names every rule that is not heavy (HEAVY_RULES) and no heavy
+    one; a rule with `localrule: True` of its own counts as local. A new rule must be put on one side."""
+    snakefile = (repo / "Snakefile").read_text()
+    block = re.search(r"^localrules:\n((?:    \w+,?\n)+)", snakefile, re.M)
+    assert block, "no localrules: block in the Snakefile"
+    local = set(re.findall(r"\w+", block.group(1)))
+    rules = {}
+    for path in [repo / "Snakefile", *sorted((repo / "workflow" / "rules").glob("*.smk"))]:
+        text = path.read_text()
+        for m in re.finditer(r"^(?:rule|checkpoint) (\w+):\n((?:(?:    .*)?\n)*)", text, re.M):
+            rules[m.group(1)] = "    localrule: True" in m.group(2)
+    local |= {name for name, own in rules.items() if own}
+    assert HEAVY_RULES <= set(rules), HEAVY_RULES - set(rules)
+    assert not HEAVY_RULES & local, HEAVY_RULES & local
+    assert set(rules) - HEAVY_RULES == local & set(rules), {
+        "neither local nor heavy": set(rules) - HEAVY_RULES - local,
+        "local but no such rule": local - set(rules),
+    }

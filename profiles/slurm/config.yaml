@@ -32,7 +32,6 @@ default-resources:
   mem_mb: 1000              # per job; simulate's comes from the config (yade.mem_mb)
                             # CPUs per job: each rule's `threads` (all 1), which the plugin passes
                             # as --cpus-per-task
-set-resources:
-  gather:                   # streams the extracts: memory does not grow with the ensemble
-    runtime: 60
-    mem_mb: 2000
+# Only simulate, extract, deposit, gather_grains and correlate_scene are submitted; every other rule
+# runs in seconds where Snakemake runs, on the login node (the Snakefile's `localrules:`), so
+# gather (it streams the extracts: its memory does not grow with the ensemble) needs no limits here.
