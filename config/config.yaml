@@ -26,6 +26,7 @@ scenes:
     from: case2                   # the study's protocol: pushed at 5 cm/s to the first reach of 2a·p, then held under 2a·p for 4 round trips of the load's wave
     seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 111 000-269 000 steps of deposition to rest each (12 seeds), 5-70 CPU-min here with the host's load (README)
     runtime_minutes: 90           # its time limit (the longest of 12 depositions, 268 600 steps, took 29 min here), and its priority: the long depositions start first
+    snapshots: {seeds: [1], footing: {frames: 20}}  # seed 1's push and hold as a ParaView movie, 20-40 frames (vtk/1_footing.pvd; README, "Looking at a packing"); cost: bench/RESULTS.md, "Snapshots"
   packing:
     from: case1
     seeds: {first: 1, count: 1}   # one packing: L = 3 m, N = 15 000 took 350 CPU-s here (README)
