@@ -10,7 +10,7 @@ yade:
   isolate_network: true
 scenes:
   fast:
-    from: case2             # the study's scene (config/study_scenes.yaml) at the reference's N and L, with the levers
+    from: case2             # the study's scene (config/shared/study_scenes.yaml) at the reference's N and L, with the levers
     seeds: {first: 1, count: 12}
     runtime_minutes: 60
     simulation: &fast

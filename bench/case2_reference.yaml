@@ -10,7 +10,7 @@ yade:
 
 scenes:
   case2:
-    from: case2                   # the study's scene (config/study_scenes.yaml) at N = 2250, L = 0.45 m
+    from: case2                   # the study's scene (config/shared/study_scenes.yaml) at N = 2250, L = 0.45 m
     seeds: {first: 1, count: 12}
     runtime_minutes: 240
     simulation:

@@ -11,7 +11,7 @@ yade:
 
 scenes:
   case2:
-    from: case2                   # the study's scene (config/study_scenes.yaml), with the speed levers below
+    from: case2                   # the study's scene (config/shared/study_scenes.yaml), with the speed levers below
     seeds: {first: 1, count: 12}
     runtime_minutes: 120          # its time limit on SLURM (one packing took up to 51 min here)
     simulation:

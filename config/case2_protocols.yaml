@@ -14,7 +14,7 @@ yade:
   executable: yade
   isolate_network: true
 
-scenes:  # the study's Case 2 scene (config/study_scenes.yaml) with the footing's protocol of each arm
+scenes:  # the study's Case 2 scene (config/shared/study_scenes.yaml) with the footing's protocol of each arm
   uf1:       {from: case2, seeds: &seeds {first: 1, count: 12}, simulation: {loading: {push_speed: 0.01, after_first_reach: stop}}, runtime_minutes: 60}
   uf2_5:     {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.025, after_first_reach: stop}}}
   uf5:       {from: case2, seeds: *seeds, simulation: {loading: {push_speed: 0.05, after_first_reach: stop}}}

@@ -14,7 +14,7 @@ yade:
                             # and a telnet port; there they are unreachable from the host
   progress_interval_s: 10.0 # seconds between YADE's progress lines (a print setting: changing it reruns nothing)
 
-# The scenes start from the study's (config/study_scenes.yaml: grains, footing, control points, written
+# The scenes start from the study's (config/shared/study_scenes.yaml: grains, footing, control points, written
 # there once) and say only what they change.
 scenes:
   case1:

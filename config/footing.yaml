@@ -11,7 +11,7 @@ yade:
 
 scenes:
   case2:
-    from: case2                   # the study's scene (config/study_scenes.yaml)
+    from: case2                   # the study's scene (config/shared/study_scenes.yaml)
     seeds: {first: 1, count: 16}
     runtime_minutes: 120
     simulation:

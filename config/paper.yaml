@@ -13,7 +13,7 @@ yade:
   progress_interval_s: 30.0
   keep_deposits: false      # 5324 deposited packings would keep ~13 GB; one Case 2 scene shares none
 
-# The scenes are the study's (config/study_scenes.yaml); here only their seeds, limits and the
+# The scenes are the study's (config/shared/study_scenes.yaml); here only their seeds, limits and the
 # packing sample's size.
 scenes:
   case1:

@@ -1,4 +1,4 @@
-"""The study's scenes are written once (config/study_scenes.yaml) and every config at the study's
+"""The study's scenes are written once (config/shared/study_scenes.yaml) and every config at the study's
 size starts `from:` them (granular.config_files). The table below is what each shipped config's
 Case 2 scenes change in the study's block, after the schemas have filled their defaults: a change
 to a config's Case 2 physics, or to the block under every config, shows here as a failing row."""
@@ -101,7 +101,7 @@ def test_every_config_at_the_studys_size_starts_from_its_scenes():
     for path in sorted([*(REPO / "config").glob("*.yaml"), *(REPO / "bench").glob("*.yaml")]):
         rel = str(path.relative_to(REPO))
         raw = yaml.safe_load(path.read_text())
-        if rel == "config/study_scenes.yaml" or not isinstance(raw.get("scenes"), dict):
+        if not isinstance(raw.get("scenes"), dict):
             continue
         for name, scene in raw["scenes"].items():
             if "from" in scene:

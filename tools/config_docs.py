@@ -34,7 +34,7 @@ checks every config against before any job runs: edit the schemas, then run
 `.venv/bin/python tools/config_docs.py` (`tests/test_config_docs.py` fails while this file is out
 of date). A key without a default is required where its block is given.
 
-A scene may start `from:` one of the study's scenes in `config/study_scenes.yaml` (`case1`, `case2`:
+A scene may start `from:` one of the study's scenes in `config/shared/study_scenes.yaml` (`case1`, `case2`:
 the study's grains, box, footing and control points, written there once) and give only what it
 changes: `scenes: {case2: {from: case2, seeds: {first: 1, count: 8}}}`. Mappings merge key by key,
 other values (numbers, strings, lists) replace the block's, and `null` removes a block's key (a

@@ -1,5 +1,5 @@
 """A config file as the workflow reads it: a scene may start `from:` one of the study's scenes in
-config/study_scenes.yaml and change only what differs. The study's geometry, grains, footing and
+config/shared/study_scenes.yaml and change only what differs. The study's geometry, grains, footing and
 control points are written there once, and every config that runs them at the study's size (the
 default, paper, footing, protocol and bench configs) names the block and its own changes.
 
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-LIBRARY = Path(__file__).resolve().parents[2] / "config" / "study_scenes.yaml"
+LIBRARY = Path(__file__).resolve().parents[2] / "config" / "shared" / "study_scenes.yaml"
 FROM = "from"
 
 
@@ -37,7 +37,7 @@ def deep_merge(base, change, where):
 
 
 def library(path=LIBRARY):
-    """name → scene block of the study's scenes (config/study_scenes.yaml `scenes:`)."""
+    """name → scene block of the study's scenes (config/shared/study_scenes.yaml `scenes:`)."""
     return yaml.safe_load(Path(path).read_text())["scenes"]
 
 

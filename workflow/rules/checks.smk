@@ -52,7 +52,7 @@ def check_finite_numbers(cfg):
         raise WorkflowError("Error validating config file: " + "\n".join(bad))
 
 
-# A scene `from:` one of the study's (config/study_scenes.yaml) is its block with the scene's own
+# A scene `from:` one of the study's (config/shared/study_scenes.yaml) is its block with the scene's own
 # changes merged in (granular.config_files); everything below sees the expanded scenes only.
 try:
     _expanded = expand_scenes(config)
