@@ -32,20 +32,23 @@ The time left of a packing (`packing_left`), in wall seconds:
 With the plan of the run (`progress_plan.json`, written by the workflow when a run starts:
 workflow/rules/progress.smk) it also prints one line for the study (`Watcher.study_line`), e.g.
 `[progress 10:41:12] 37 % of the study's CPU (52 CPU-min of 140 CPU-min; 9 of 33 packings done, 2 running), ~41 min left on 2 cores`:
-- what a packing costs, (CPU s, wall s): a finished one's is its Snakemake benchmark (`cpu_time`,
-  `s`), the planning table's measure (tables/planning.csv: the CPU of a scene's simulate jobs per
-  packing); one not yet finished costs the mean of the finished ones of its kind in this study
-  (every benchmark file of the kind, earlier runs' too; until the first is written, the logs of those
-  that ended), else the cost per packing of the study's planning table from an earlier run, else the
-  projected cost of the running ones of its kind (so far plus their time left), else a first guess:
-  the kinds known so far, per grain, times its grains (the line says so);
+- what a packing costs, (CPU s, wall s): a finished one's CPU is its Snakemake benchmark
+  (`cpu_time`), the planning table's measure (tables/planning.csv: the CPU of a scene's simulate jobs
+  per packing), and its wall time the time from the job's launch of YADE (the job's log records it)
+  to the log's last line; one not yet finished costs the mean of the finished ones of its kind in
+  this study (earlier runs' benchmarks too), else the cost per packing of the study's planning table
+  from an earlier run, else the projected cost of the running ones of its kind (so far plus their
+  time left; the line says so), else a first guess: the kinds known so far, per grain, times its
+  grains (the line says so too);
 - the CPU done: the finished packings' and the running ones' so far (YADE's `cpu=`); left: the
   pending packings' cost and the running ones' time left at their CPU per wall second;
-- the time left: the wall time left of the running packings (from YADE's launch, which the job's
-  log records, plus the mean time a finished job took before it) and the pending ones' wall cost,
-  over the cores, and at least the longest running packing's. The cores are the most packings seen
-  running at once. It is wall time, not CPU time, because that is what the cores spend on a packing
-  when the machine has other work (this VM's YADE got a tenth of a core at times).
+- the time left: the running packings' time left and the pending ones' wall cost (their mean plus
+  one standard deviation of their sum, √n·SD of the finished ones, PRIOR_CV·mean before three have
+  ended: an upper estimate, like the
+  running packings' steps of the longest one, so that it falls as the run goes instead of rising
+  each time a slow packing ends) over the cores, and at least the longest running packing's. The cores are the most packings seen running at
+  once. It is wall time, not CPU time, because that is what the cores spend on a packing when the
+  machine has other work (this VM's YADE got a tenth of a core at times).
 Nothing is printed when no packing runs and no plan is pending, so Snakemake's own lines stay
 readable; once every planned packing is done the study line says so, once.
 
@@ -68,6 +71,10 @@ from granular.io.benchmark import read_benchmark
 
 STALE_S = 120.0  # a log not written for this long belongs to a job that is no longer running
 MIN_FRACTION = 0.05  # below this fraction of a stage done, its own trend says nothing yet
+# The spread of a scene's packings' costs before three have ended: identical scenes of other seeds
+# take 1 to 2.4 times the fewest steps (smoke case1 7 600-14 400, the default Case 2 depositions
+# 111 000-269 000), a coefficient of variation of about 0.4
+PRIOR_CV = 0.4
 RATE_LINES = 6  # a packing's steps per second: over its stage's last this many progress lines
 PLAN = "progress_plan.json"  # results/<study>/, written by the workflow (workflow/rules/progress.smk)
 PROGRESS = re.compile(r"^\[progress\] (.*)$")
@@ -225,9 +232,9 @@ def packing_left(records, eq, loading, hist=None):
     same = [r for r in records if r.get("stage") == stage and r.get("wall", 0.0) >= stage_start]
     steps = last.get("stage_iter")
     elapsed = last.get("wall", 0.0) - stage_start
-    rate = None  # steps per wall second, over the later half of the stage's lines (at least RATE_LINES)
+    rate = None  # steps per wall second, over the later half of the stage's lines, once it has RATE_LINES
     window = same[-max(RATE_LINES, len(same) // 2) :]
-    if steps is not None and len(window) >= 2 and window[-1]["wall"] > window[0]["wall"]:
+    if steps is not None and len(window) >= RATE_LINES and window[-1]["wall"] > window[0]["wall"]:
         rate = (window[-1]["stage_iter"] - window[0]["stage_iter"]) / (window[-1]["wall"] - window[0]["wall"])
     # the later stages, from the earlier packings, at this packing's speed against theirs
     order = hist["order"]
@@ -253,9 +260,11 @@ def packing_left(records, eq, loading, hist=None):
 
 
 def duration(seconds, unit=""):
-    """A time for the console: '45 s', '12 min', '2.4 h' (unit "CPU-": '45 CPU-s', …)."""
+    """A time for the console: '45 s', '2.5 min', '12 min', '2.4 h' (unit "CPU-": '45 CPU-s', …)."""
     if seconds < 90:
         return f"{seconds:.0f} {unit}s"
+    if seconds < 10 * 60:
+        return f"{seconds / 60:.1f} {unit}min"
     if seconds < 90 * 60:
         return f"{seconds / 60:.0f} {unit}min"
     return f"{seconds / 3600:.1f} {unit}h"
@@ -320,6 +329,7 @@ class Watcher:
         self.results, self.since = Path(results), since
         self.finished = {}  # log path -> (mtime, stage_runs or None when it did not end ok, [last record])
         self.first_seen = {}  # log path -> when a pass first saw it running
+        self.spread = {}  # kind -> standard deviation of its finished packings' wall times
         self.slots = 1
         self.said_done = False
 
@@ -334,6 +344,7 @@ class Watcher:
         for kind, _, log, _ in logs:
             by_kind.setdefault(kind, []).append(log)
         kind_of = {log: kind for kind, _, log, _ in logs}
+        histories = {}  # kind -> history of its packings that ended ok (a running one has not)
         out = []
         for label, log, cfg in running_logs(self.results, self.since, now):
             lines = read_lines(log)
@@ -343,8 +354,9 @@ class Watcher:
             mine = attempt(lines)
             records = progress_records(mine)
             eq, loading = thresholds(cfg)
-            finished = [p for p in by_kind[kind] if p != log and self.ended_ok(p)]
-            left, how = packing_left(records, eq, loading, self.history(finished))
+            if kind not in histories:
+                histories[kind] = self.history([p for p in by_kind[kind] if self.ended_ok(p)])
+            left, how = packing_left(records, eq, loading, histories[kind])
             last = records[-1] if records else {}
             self.first_seen.setdefault(log, now)
             wall = now - launched(lines, self.first_seen[log])  # the job's, from YADE's launch
@@ -411,8 +423,7 @@ class Watcher:
             log = str(r["log"].relative_to(self.results))
             jobs.setdefault(r["log"], {"kind": r["kind"], "log": log, "benchmark": None, "n_particles": None})
         by_log = {r["log"]: r for r in running}
-        overhead = self.overhead(jobs)
-        measured = self.measured_costs(jobs.values(), overhead)
+        measured = self.measured_costs(jobs)
         cpu_per_wall = statistics.mean([r["cpu_per_wall"] for r in running if r["cpu_per_wall"]] or [1.0])
         for r in running:
             r["cpu_per_wall"] = r["cpu_per_wall"] or cpu_per_wall
@@ -428,15 +439,14 @@ class Watcher:
                 if r["left"] is not None:
                     left_wall += r["left"]
                     left_cpu += r["left"] * r["cpu_per_wall"]
-                    total_wall = r["wall"] + overhead + r["left"]
+                    total_wall = r["wall"] + r["left"]
                     projected.setdefault(job["kind"], []).append((total_wall * r["cpu_per_wall"], total_wall))
                 else:
-                    unestimated.append((job["kind"], r["cpu"], r["wall"] + overhead))
+                    unestimated.append((job["kind"], r["cpu"], r["wall"]))
                 continue
             cost = self.benchmark(job)
-            if cost is None and self.ended_ok(log):  # YADE is done, its job not yet: YADE's own cost
-                last = self.last_record(log)
-                cost = (last.get("cpu", 0.0), last.get("job_wall", 0.0) + overhead)
+            if cost is None and self.ended_ok(log):  # YADE is done, its job not yet: YADE's own CPU
+                cost = (self.last_record(log).get("cpu", 0.0), None)
             if cost is not None:
                 done_cpu += cost[0]
                 n_done += 1
@@ -459,6 +469,8 @@ class Watcher:
                 if source.get(kind):
                     costs[kind] = source[kind]
                     break
+        # no packing of the kind has ended yet: its cost is the running ones' own trend
+        trend = {r["kind"] for r in running if r["kind"] not in measured and r["kind"] not in planning}
         n_of = {j["kind"]: j.get("n_particles") for j in jobs.values() if j.get("n_particles")}
         known = [(costs[k], n_of[k]) for k in costs if k in n_of]
         for kind in sorted(needed - set(costs)):
@@ -468,14 +480,17 @@ class Watcher:
             guessed.append(kind)
         for kind, count in pending.items():
             left_cpu += count * costs[kind][0]
-            left_wall += count * costs[kind][1]
+            # an upper estimate, one standard deviation of their sum above its mean, so that a
+            # packing that ends slower than the mean does not raise the time left
+            left_wall += count * costs[kind][1] + math.sqrt(count) * self.spread.get(kind, 0.0)
         for kind, cpu, wall in unestimated:
             left_cpu += max(0.0, costs[kind][0] - cpu)
             left_wall += max(0.0, costs[kind][1] - wall)
         total = done_cpu + left_cpu
         longest = max([r["left"] for r in running if r["left"] is not None] or [0.0])
         wall_left = max(left_wall / self.slots, longest)
-        note = f"; first guess for {', '.join(guessed)}, scaled by N" if guessed else ""
+        note = f"; {', '.join(sorted(trend))} from the running packings' trend" if trend else ""
+        note += f"; first guess for {', '.join(guessed)}, scaled by N" if guessed else ""
         return (
             f"[progress {clock(now)}] {math.floor(100 * done_cpu / total)} % of the study's CPU ({cpu_amount(done_cpu)} of "
             f"{cpu_amount(total)}; {counts}{note}), ~{duration(wall_left)} left on {self.slots} "
@@ -493,35 +508,28 @@ class Watcher:
         cost = (timing["cpu_s"], timing["wall_s"])
         return cost if all(map(math.isfinite, cost)) else None
 
-    def overhead(self, jobs):
-        """Wall seconds of a job before it launches YADE: the mean over finished jobs of their
-        benchmark's wall time less the time from the launch to the log's last line (0 before any)."""
-        extra = []
+    def measured_costs(self, jobs):
+        """{kind: (mean CPU s, mean wall s) of its finished jobs}. CPU: their benchmarks (every
+        benchmark file of the kind, earlier runs' too), until the first is written YADE's own. Wall:
+        from the job's launch of YADE to its log's last line, the clock the running packings are
+        timed by (a job's start before the launch is left out, a few seconds), else the benchmarks'."""
+        folders, ended = {}, {}
         for log, job in jobs.items():
-            cost = self.benchmark(job)
-            if cost is not None and "job_wall" in self.last_record(log):
-                extra.append(max(0.0, cost[1] - self.last_record(log)["job_wall"]))
-        return statistics.mean(extra) if extra else 0.0
-
-    def measured_costs(self, jobs, overhead=0.0):
-        """{kind: (mean CPU s, mean wall s) of its finished jobs}: every benchmark file beside the
-        plan's (earlier runs' too); before there is one, the logs of the jobs that ended (YADE's CPU,
-        the wall time from the launch plus `overhead`)."""
-        folders = {}
-        for job in jobs:
             if job.get("benchmark"):
                 folders.setdefault(job["kind"], set()).add((self.results / job["benchmark"]).parent)
+            last = self.last_record(log)
+            if "job_wall" in last:
+                ended.setdefault(job["kind"], []).append((last.get("cpu", 0.0), last["job_wall"]))
         out = {}
-        for kind, dirs in folders.items():
-            costs = [self.benchmark({"benchmark": p}) for d in dirs for p in sorted(d.glob("*.tsv"))]
-            costs = [c for c in costs if c is not None]
-            if costs:
-                out[kind] = tuple(map(statistics.mean, zip(*costs, strict=True)))
-        for kind in {job["kind"] for job in jobs} - set(out):  # ended, their benchmarks not yet written
-            ended = [self.last_record(self.results / job["log"]) for job in jobs if job["kind"] == kind]
-            ended = [(r["cpu"], r["job_wall"] + overhead) for r in ended if "cpu" in r and "job_wall" in r]
-            if ended:
-                out[kind] = tuple(map(statistics.mean, zip(*ended, strict=True)))
+        for kind in set(folders) | set(ended):
+            bench = [self.benchmark({"benchmark": p}) for d in folders.get(kind, ()) for p in sorted(d.glob("*.tsv"))]
+            bench = [c for c in bench if c is not None]
+            cpu = [c for c, _ in bench] or [c for c, _ in ended.get(kind, [])]
+            wall = [w for _, w in ended.get(kind, [])] or [w for _, w in bench]
+            if cpu and wall:
+                mean = statistics.mean(wall)
+                self.spread[kind] = statistics.stdev(wall) if len(wall) >= 3 else PRIOR_CV * mean
+                out[kind] = (statistics.mean(cpu), statistics.mean(wall))
         return out
 
     def planning_costs(self):
