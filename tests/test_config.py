@@ -32,6 +32,9 @@ def seeds_in_yaml(name):
     return {scene: range(s["seeds"]["first"], s["seeds"]["first"] + s["seeds"]["count"]) for scene, s in scenes.items()}
 
 
+SIMULATE = ("simulate", "simulate_snapshots")
+
+
 def check_planned_jobs(output, name):
     """One simulate and one extract job per (scene, seed) of the config, exactly those seeds, one
     gather per scene, one report's worth of study jobs; returns the simulate jobs."""
@@ -40,14 +43,15 @@ def check_planned_jobs(output, name):
     if name in SEEDS:
         assert {scene: len(r) for scene, r in seeds.items()} == SEEDS[name]
     total = sum(len(r) for r in seeds.values())
-    assert counts["simulate"] == counts["extract"] == total, counts
+    # a seed that takes snapshots (scenes.<scene>.snapshots) runs as simulate_snapshots instead
+    assert counts["simulate"] + counts.get("simulate_snapshots", 0) == counts["extract"] == total, counts
     assert counts["gather"] == counts["scene_config"] == len(seeds), counts
     assert counts["summary"] == counts["all"] == 1, counts
-    simulate = [j for j in jobs if j["rule"] == "simulate"]
+    simulate = [j for j in jobs if j["rule"] in SIMULATE]
     assert len(simulate) == total
-    for rule in ("simulate", "extract"):
-        planned = Counter((j["wildcards"]["scene"], int(j["wildcards"]["seed"])) for j in jobs if j["rule"] == rule)
-        assert planned == Counter((scene, seed) for scene, r in seeds.items() for seed in r), rule
+    for rules in (SIMULATE, ("extract",)):
+        planned = Counter((j["wildcards"]["scene"], int(j["wildcards"]["seed"])) for j in jobs if j["rule"] in rules)
+        assert planned == Counter((scene, seed) for scene, r in seeds.items() for seed in r), rules
     return simulate
 
 

@@ -24,7 +24,7 @@ from workflow_util import file_states, job_counts, smoke_config, snakemake_comma
 SCENES = ("case1", "case2", "packing")
 # The rules whose jobs go to the cluster (the Snakefile's comment above `localrules:` says why); every
 # other rule is a local rule. vtk joins its packing's job (the profile's group `packing`).
-HEAVY_RULES = {"simulate", "extract", "deposit", "gather_grains", "correlate_scene"}
+HEAVY_RULES = {"simulate", "simulate_snapshots", "extract", "deposit", "gather_grains", "correlate_scene"}
 # Beyond the ensembles, the SLURM run asks for a few outputs of seconds-long rules, which must run
 # on the login node: the analysis and figure of a scene, the failed runs and the planning table.
 LOCAL_TARGETS = ("case1/figures/pdfs.png", "tables/failed_runs.csv", "tables/planning.csv")
@@ -273,6 +273,8 @@ def test_every_rule_is_a_local_rule_or_a_heavy_one(repo):
         text = path.read_text()
         for m in re.finditer(r"^(?:rule|checkpoint) (\w+):\n((?:(?:    .*)?\n)*)", text, re.M):
             rules[m.group(1)] = "    localrule: True" in m.group(2)
+        for m in re.finditer(r"^\s*use rule \w+ as (\w+) with:", text, re.M):  # a rule made from another
+            rules.setdefault(m.group(1), False)
     local |= {name for name, own in rules.items() if own}
     assert HEAVY_RULES <= set(rules), HEAVY_RULES - set(rules)
     assert not HEAVY_RULES & local, HEAVY_RULES & local

@@ -19,6 +19,7 @@ groups:                     # a packing's simulate and its seconds-long extract 
   - simulate=packing        # (Snakemake's job groups: one job per seed instead of two, half the jobs
   - extract=packing         # the scheduler sees). A group job cannot be an array task (plugin 2.8)
   - vtk=packing             # the VTK files of a chosen seed join its packing's job (seconds)
+  - simulate_snapshots=packing  # a snapshot seed's run (simulate, with its frames) likewise
 group-components:           # connected simulate -> extract pairs per group job: 1 = one packing per
   - packing=1               # job; raise it (e.g. packing=8) to bundle packings into one job of up to that many cores
 slurm-array-jobs: deposit   # the Case 2 depositions (shared by the scenes of one) go in as arrays:
