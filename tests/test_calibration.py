@@ -13,6 +13,7 @@ time within a binomial tolerance. Fixed seeds.
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from granular.stats import correlation as co
 from granular.stats import normal_shear, sample_stats
@@ -178,6 +179,7 @@ def correlation_truth():
             "rho_r": rho_r,
             "rho_lag": rho_k,
             "length_D": ell,
+            "amplitude": amp,
             "integral_scale_D": rho_r.sum() * CORR_CFG["bin_width_D"],
             "inflation": f,
             "n_eff": np.asarray(WINDOWS) / f,
@@ -247,6 +249,7 @@ def per_component(replicates, c, key, index=None):
     pick = (lambda v: v) if index is None else (lambda v: v[index])
     keys = {
         "length_D": ("length_D", "length_se_D", "length_ci_D"),
+        "amplitude": ("amplitude", "amplitude_se", "amplitude_ci"),
         "integral_scale_D": ("integral_scale_D", "integral_scale_se_D", "integral_scale_ci_D"),
         "rho_r": ("rho_r", "rho_r_se", "rho_r_ci"),
         "rho_lag": ("rho_lag", "rho_lag_se", "rho_lag_ci"),
@@ -277,20 +280,70 @@ def test_correlation_length_is_calibrated(correlation_replicates, c):
     assert_calibrated(f"log length_D {c}", np.log(est), se / est, np.log(lo), np.log(hi), np.log(truth["length_D"]))
 
 
-SKEWED = pytest.mark.xfail(
+HEAVY_XX = pytest.mark.xfail(
     strict=True,
-    reason="issue 38, open: the integral scale is right-skewed (its packing-offset part is a variance over 12 "
-    "packings) and its t interval covers 88–91 % for zz and xx; the truth lies above it 9–10 % of the time",
+    reason="issue 38, open: the heavy-tailed xx field's integral scale interval covers 90.7 % on the design effect's "
+    "log scale (the symmetric one 88.5 %, a plain log scale 93 % but 46–53 % for independent cells)",
 )
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("c", [pytest.param("zz", marks=SKEWED), pytest.param("xx", marks=SKEWED), "xz"])
+@pytest.mark.parametrize("c", ["zz", pytest.param("xx", marks=HEAVY_XX), "xz"])
 def test_integral_scale_is_calibrated(correlation_replicates, c):
     """integral_scale_se_D and integral_scale_ci_D over 400 synthetic ensembles of 12 packings
-    (exponential, heavy-tailed and Laplace fields with packing offsets)."""
+    (exponential, heavy-tailed and Laplace fields with packing offsets): the SE as the bootstrap gives
+    it, the interval on the log of the design effect (correlation.design_effect_interval). The
+    symmetric t interval it replaced is short for zz and xx, the truth above it 8.7 and 10.5 % of the
+    time: checked here."""
     reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
-    assert_calibrated(f"integral_scale_D {c}", *per_component(reps, c, "integral_scale_D"), truth["integral_scale_D"])
+    est, se, lo, hi = per_component(reps, c, "integral_scale_D")
+    t = stats.t.ppf(0.975, PACKINGS - 1)
+    sym_lo, sym_hi = np.asarray(est) - t * np.asarray(se), np.asarray(est) + t * np.asarray(se)
+    above = np.mean(truth["integral_scale_D"] > sym_hi)
+    print(f"\nCALIBRATION integral_scale_D {c}, symmetric t (replaced): truth above it {above:.3f}")
+    if c != "xz":  # xz's symmetric interval covered 92.0 %, at the tolerance's edge
+        assert above > 0.05 and not calibration(est, se, sym_lo, sym_hi, truth["integral_scale_D"])[2]
+    assert_calibrated(f"integral_scale_D {c}", est, se, lo, hi, truth["integral_scale_D"])
+
+
+@pytest.mark.slow
+def test_integral_scale_of_independent_cells_is_calibrated():
+    """The same interval where the cells are independent (400 ensembles of 12 packings of 90
+    exponential grains, no offsets: every integral scale is 0): a scale that cannot reach 0, such
+    as a plain log ℓ_I, would fail here (it covered 0 in 46–53 % of them)."""
+    rng = np.random.default_rng(3804)
+    est = {c: [] for c in COMPONENTS}
+    se, lo, hi = ({c: [] for c in COMPONENTS} for _ in range(3))
+    for rep in range(REPLICATES):
+        x = positions(rng, (PACKINGS, GRAINS))
+        bands = [
+            {"x": x[p] * D, "residual": {c: rng.exponential(1.0, GRAINS) - 1.0 for c in COMPONENTS}}
+            for p in range(PACKINGS)
+        ]
+        corr = co.band_correlation(bands, D, CORR_CFG, WINDOWS, seed=rep)["components"]
+        for c in COMPONENTS:
+            est[c].append(corr[c]["integral_scale_D"])
+            se[c].append(corr[c]["integral_scale_se_D"])
+            lo[c].append(corr[c]["integral_scale_ci_D"][0])
+            hi[c].append(corr[c]["integral_scale_ci_D"][1])
+    for c in COMPONENTS:
+        assert_calibrated(f"integral_scale_D {c}, independent cells", est[c], se[c], lo[c], hi[c], 0.0)
+
+
+AT_BOUND = pytest.mark.xfail(
+    strict=True,
+    reason="issue 38, open: the fitted amplitude is bounded to [0, 1] and its t interval covers 85.5 % (xz) and "
+    "88.5 % (zz, whose truth is at the bound) with its SE 0.94–1.0 of the spread; fitted with ℓ, it trades against it",
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("c", [pytest.param("zz", marks=AT_BOUND), "xx", pytest.param("xz", marks=AT_BOUND)])
+def test_amplitude_is_calibrated(correlation_replicates, c):
+    """amplitude_se and amplitude_ci (the c of ρ(r) = c·exp(−r/ℓ), bounded to [0, 1]) over the 400
+    synthetic ensembles, against the module's fit of the model's correlation."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
+    assert_calibrated(f"amplitude {c}", *per_component(reps, c, "amplitude"), truth["amplitude"])
 
 
 @pytest.mark.slow

@@ -41,7 +41,8 @@ of the band's mean, deff = n SE²(ū)/s² from the bootstrap, is the same factor
 **The frame measured** (studies/measured_frame.py) and **hypothesis (iii)** (stats/normal_shear.py)
 have their own modules.
 
-**Errors.** Bootstrap (unit_bootstrap: SE and the estimate ± t_{U−1} SE; the length's on log ℓ) over resampling
+**Errors.** Bootstrap (unit_bootstrap: SE and the estimate ± t_{U−1} SE; the length's on log ℓ, the
+integral scale's on the log of the design effect it sets, design_effect_interval) over resampling
 units: the packings when the band has at least `min_units` of them (an ensemble), else
 consecutive blocks of `block` grains of the band (one wide packing: the packing sample), a block
 being far longer than the correlation length. Sums over grains and pairs are additive over units,
@@ -461,6 +462,7 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
             "rho_lag_se": se[1][c].tolist(),
             "amplitude": float(fits[c, 0]),
             "amplitude_ci": [float(lo[2][c, 0]), float(hi[2][c, 0])],
+            "amplitude_se": float(se[2][c, 0]),
             "length_D": float(fits[c, 1]),
             "length_ci_D": [float(np.exp(lo[9][c])), float(np.exp(hi[9][c]))],  # the t interval of log ℓ
             # the length's SE from that of log ℓ (ℓ·SE(log ℓ)): the fit's bootstrap distribution has a long
@@ -469,7 +471,9 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
             "zero_crossing_D": float(r0[c]),
             "zero_crossing_ci_D": [float(lo[3][c]), float(hi[3][c])],
             "integral_scale_D": float(integral[c]),
-            "integral_scale_ci_D": [float(lo[4][c]), float(hi[4][c])],
+            "integral_scale_ci_D": design_effect_interval(
+                integral[c], se[4][c], 1.0 / out["grains_per_D"], lo[4][c], hi[4][c], n_units, level
+            ),
             "integral_scale_se_D": float(se[4][c]),
             "inflation": f[c].tolist(),
             "inflation_ci": [lo[5][c].tolist(), hi[5][c].tolist()],
@@ -484,6 +488,29 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
     out["predicted_cv95_ci"] = [lo[6].tolist(), hi[6].tolist()]
     out["predicted_cv95_se"] = se[6].tolist()
     return out
+
+
+def design_effect_interval(estimate, se, spacing, low, high, n_units, level):
+    """The integral scale's interval, on the scale of the design effect it sets: a long window's mean
+    has its variance inflated by deff ≈ 1 + 2 ℓ_I/Δ (Δ the mean grain spacing, in D), and deff is
+    a variance ratio, whose error is multiplicative. So the t interval of log(Δ + 2 ℓ_I), with the
+    delta method's SE 2·SE/(Δ + 2 ℓ_I), mapped back: near ℓ_I = 0 (independent cells) it is the
+    symmetric t interval, for ℓ_I ≫ Δ the multiplicative one. When Δ + 2 ℓ_I ≤ 0 or Δ is unknown,
+    the bootstrap's t interval (low, high).
+
+    Over 400 synthetic ensembles of 12 packings (tests/test_calibration.py) the symmetric interval
+    covered correlated fields 88.5–92 %, the truth above it 7–10.5 % of the time: the integral scale
+    holds the between-packing variance of the band (its far bins), a variance over 12 units whose
+    spread grows with its value (the estimate's correlation with its SE 0.64–0.71, its skewness
+    0.6–0.9). This one covers them 91–96 % and independent cells 95–96.5 %; a plain log scale
+    (ℓ_I × exp(∓t·SE/ℓ_I)) covered the correlated fields 93–95.5 % but independent cells 46–53 %,
+    since it cannot reach 0."""
+    ok = np.isfinite(estimate) and np.isfinite(se) and np.isfinite(spacing) and spacing > 0
+    scale = spacing + 2.0 * estimate if ok else NAN
+    if not (np.isfinite(scale) and scale > 0):
+        return [float(low), float(high)]
+    half = stats.t.ppf(0.5 + level / 2, n_units - 1) * 2.0 * se / scale
+    return [float((scale * np.exp(-half) - spacing) / 2.0), float((scale * np.exp(half) - spacing) / 2.0)]
 
 
 def white_noise_test(rho, se):
