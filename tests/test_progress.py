@@ -180,3 +180,41 @@ def test_run_sh_prints_the_studys_time_left_falling_to_zero_near_the_truth(tmp_p
     truth = end_s - times[k]
     assert truth > 0 and 0.5 <= left[k] / truth <= 2.0, (left[k], truth, shown)
     print(f"time left at half-way: {left[k]:.0f} s printed, {truth:.0f} s true")
+
+
+def test_pending_kinds_without_a_measured_cost_take_the_prior_of_what_they_run(tmp_path):
+    """Before any packing has run, a plan's deposits, footings and packings cost the prior CPU per
+    grain of their class (the default run's 103 CPU-min for 8 depositions, 26 for 16 Case 1 packings,
+    33 CPU-s a held footing, at N = 5000), not a running deposition's cost scaled to every kind."""
+    results = tmp_path / "results" / "p"
+    results.mkdir(parents=True)
+    jobs = [
+        {
+            "job": "deposit",
+            "kind": "deposition abc",
+            "seed": s,
+            "log": f"deposits/abc/logs/{s}.log",
+            "benchmark": None,
+            "n_particles": 5000,
+            "cost_class": "deposit",
+        }
+        for s in (1, 2)
+    ] + [
+        {
+            "job": "simulate",
+            "kind": k,
+            "seed": s,
+            "log": f"{k}/logs/simulate/{s}.log",
+            "benchmark": None,
+            "n_particles": n,
+            "cost_class": c,
+        }
+        for k, n, c, seeds in (("case2", 5000, "footing", (1, 2)), ("case1", 5000, "packing", (1, 2, 3)))
+        for s in seeds
+    ]
+    (results / progress.PLAN).write_text(json.dumps({"written": time.time(), "jobs": jobs}))
+    line = progress.Watcher(results, time.time() - 5).study_line([], time.time())
+    expected_cpu_min = 2 * 103 / 8 + 2 * 33 / 60 + 3 * 26 / 16  # 31.7 CPU-min
+    shown = re.search(r"of ([\d.]+) CPU-min", line)
+    assert shown and abs(float(shown[1]) - expected_cpu_min) < 0.5, line
+    assert "prior cost for case1, case2, deposition abc" in line and "first guess" not in line, line

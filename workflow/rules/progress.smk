@@ -25,6 +25,8 @@ def progress_plan():
                     "log": f"{scene}/logs/simulate/{seed}.log",
                     "benchmark": f"{scene}/benchmarks/simulate/{seed}.tsv",
                     "n_particles": scene_simulation(scene)["n_particles"],
+                    # what the job runs, for the watcher's prior cost per grain (progress.PRIOR_CPU_S_PER_GRAIN)
+                    "cost_class": "footing" if scene_deposition(scene) is not None else "packing",
                 }
             )
         if scene_deposition(scene) is not None:
@@ -39,6 +41,7 @@ def progress_plan():
                     "log": f"deposits/{deposition}/logs/{seed}.log",
                     "benchmark": f"deposits/{deposition}/benchmarks/{seed}.tsv",
                     "n_particles": DEPOSITIONS[deposition]["n_particles"],
+                    "cost_class": "deposit",
                 }
             )
     return {"written": time.time(), "jobs": jobs}

@@ -38,8 +38,10 @@ workflow/rules/progress.smk) it also prints one line for the study (`Watcher.stu
   to the log's last line; one not yet finished costs the mean of the finished ones of its kind in
   this study (earlier runs' benchmarks too), else the cost per packing of the study's planning table
   from an earlier run, else the projected cost of the running ones of its kind (so far plus their
-  time left; the line says so), else a first guess: the kinds known so far, per grain, times its
-  grains (the line says so too);
+  time left; the line says so), else a prior: the CPU per grain that a deposition, a packing or a
+  footing on a deposit took in the default run on the 2-core VM (`PRIOR_CPU_S_PER_GRAIN`, by the
+  plan's `cost_class`), times its grains (the line says "prior cost for ..."); a plan without
+  classes gets a first guess instead, the kinds known so far per grain (the line says so too);
 - the CPU done: the finished packings' and the running ones' so far (YADE's `cpu=`); left: the
   pending packings' cost and the running ones' time left at their CPU per wall second;
 - the time left: the running packings' time left and the pending ones' wall cost (their mean plus
@@ -75,6 +77,13 @@ MIN_FRACTION = 0.05  # below this fraction of a stage done, its own trend says n
 # take 1 to 2.4 times the fewest steps (smoke case1 7 600-14 400, the default Case 2 depositions
 # 111 000-269 000), a coefficient of variation of about 0.4
 PRIOR_CV = 0.4
+# What a packing costs before any of its kind has run here, per grain, by what the job runs (the
+# plan's cost_class): the default config's run from a fresh clone on this 2-core VM, 2026-12-21
+# (README, "How long ./run.sh takes here"): 8 Case 2 depositions to rest 103 CPU-min, 16 Case 1
+# packings 26 CPU-min, all at N = 5000; a held footing on a deposit 33 ± 7 CPU-s
+# (docs/measurements/case2-protocol-study.md). Without it the first guess scaled a running
+# deposition's cost to every kind, and a fresh clone's default run read ~6 h left for ~1.3 h.
+PRIOR_CPU_S_PER_GRAIN = {"deposit": 103 * 60 / 8 / 5000, "packing": 26 * 60 / 16 / 5000, "footing": 33 / 5000}
 RATE_LINES = 6  # a packing's steps per second: over its stage's last this many progress lines
 PLAN = "progress_plan.json"  # results/<study>/, written by the workflow (workflow/rules/progress.smk)
 PROGRESS = re.compile(r"^\[progress\] (.*)$")
@@ -472,8 +481,15 @@ class Watcher:
         # no packing of the kind has ended yet: its cost is the running ones' own trend
         trend = {r["kind"] for r in running if r["kind"] not in measured and r["kind"] not in planning}
         n_of = {j["kind"]: j.get("n_particles") for j in jobs.values() if j.get("n_particles")}
-        known = [(costs[k], n_of[k]) for k in costs if k in n_of]
+        class_of = {j["kind"]: j.get("cost_class") for j in jobs.values() if j.get("cost_class")}
+        priors = []
         for kind in sorted(needed - set(costs)):
+            if kind in n_of and class_of.get(kind) in PRIOR_CPU_S_PER_GRAIN:
+                cpu = PRIOR_CPU_S_PER_GRAIN[class_of[kind]] * n_of[kind]
+                costs[kind] = (cpu, cpu / cpu_per_wall)
+                priors.append(kind)
+        known = [(costs[k], n_of[k]) for k in costs if k in n_of and k not in priors]
+        for kind in sorted(needed - set(costs)):  # a plan without cost classes (written by an older workflow)
             if not known or kind not in n_of:
                 return f"[progress {clock(now)}] {counts}; time left not known yet (no cost per packing of {kind})"
             costs[kind] = tuple(statistics.mean(c[i] / n for c, n in known) * n_of[kind] for i in (0, 1))
@@ -490,6 +506,7 @@ class Watcher:
         longest = max([r["left"] for r in running if r["left"] is not None] or [0.0])
         wall_left = max(left_wall / self.slots, longest)
         note = f"; {', '.join(sorted(trend))} from the running packings' trend" if trend else ""
+        note += f"; prior cost for {', '.join(priors)}" if priors else ""
         note += f"; first guess for {', '.join(guessed)}, scaled by N" if guessed else ""
         return (
             f"[progress {clock(now)}] {math.floor(100 * done_cpu / total)} % of the study's CPU ({cpu_amount(done_cpu)} of "
