@@ -406,6 +406,74 @@ def test_measured_frame_cv95_is_calibrated(correlation_replicates):
         )
 
 
+LOBE = {"length": 1.5, "shift": 2.5}  # a field with a negative lobe: ρ crosses 0 near 1.7 D
+
+
+def lobe_correlation(r):
+    """Correlation of (g(x) − g(x + s))/√(2(1 − e^{−s/L})) for g of correlation e^{−r/L}, with the
+    packing offsets: positive up to about 1.7 D, negative beyond (its minimum −0.41 at r = s)."""
+    L, s = LOBE["length"], LOBE["shift"]
+    C = lambda d: np.exp(-np.abs(d) / L)  # noqa: E731
+    rho = (2 * C(r) - C(np.asarray(r) - s) - C(np.asarray(r) + s)) / (2 * (1 - C(s)))
+    return (rho + OFFSET_SD**2) / (1 + OFFSET_SD**2)
+
+
+def lobe_fields(rng, x):
+    """Standard fields at positions x (P, n) with lobe_correlation (offsets included): a Gaussian
+    field g on the merged positions x and x + s (the Ornstein–Uhlenbeck recursion is exact at any
+    spacing), differenced."""
+    L, s = LOBE["length"], LOBE["shift"]
+    y = np.concatenate([x, x + s], axis=-1)
+    order = np.argsort(y, axis=-1, kind="stable")
+    g_sorted = ou_fields(rng, np.take_along_axis(y, order, -1), L, y.shape)
+    g = np.empty_like(g_sorted)
+    np.put_along_axis(g, order, g_sorted, -1)
+    n = x.shape[-1]
+    u = (g[..., :n] - g[..., n:]) / np.sqrt(2 * (1 - np.exp(-s / L)))
+    return (u + rng.normal(0.0, OFFSET_SD, (x.shape[0], 1))) / np.sqrt(1 + OFFSET_SD**2)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 38, open: the zero crossing's bootstrap SE is 1.33–1.46× its spread in root mean square (its "
+    "median 0.93–1.04: a few resamples put the first bin ≤ 0 far out) and its interval covers 91–93.5 %",
+)
+def test_zero_crossing_is_calibrated():
+    """zero_crossing_D's SE and interval over 400 synthetic ensembles of 12 packings whose three
+    components are independent fields with a negative lobe (lobe_correlation), against the crossing
+    of the model's correlation averaged over the band's pairs (as correlation_truth does)."""
+    rng = np.random.default_rng(3805)
+    x = positions(rng, (2000, GRAINS))
+    B = int(CORR_CFG["max_distance_D"] / CORR_CFG["bin_width_D"])
+    centres = (np.arange(B) + 0.5) * CORR_CFG["bin_width_D"]
+    d = np.concatenate([(x[:, k:] - x[:, :-k]).ravel() for k in range(1, 25)])
+    d = d[d < CORR_CFG["max_distance_D"]]
+    b = (d / CORR_CFG["bin_width_D"]).astype(int)
+    npairs = np.bincount(b, minlength=B).astype(float)
+    truth = co.zero_crossings(centres, (np.bincount(b, lobe_correlation(d), B) / npairs)[None, :], npairs)[0]
+    assert 1.4 < truth < 2.0, truth
+    est, se, lo, hi = ({c: [] for c in COMPONENTS} for _ in range(4))
+    for rep in range(REPLICATES):
+        x = positions(rng, (PACKINGS, GRAINS))
+        fields = {c: lobe_fields(rng, x) for c in COMPONENTS}
+        bands = [{"x": x[p] * D, "residual": {c: fields[c][p] for c in COMPONENTS}} for p in range(PACKINGS)]
+        corr = co.band_correlation(bands, D, CORR_CFG, WINDOWS, seed=rep)["components"]
+        for c in COMPONENTS:
+            est[c].append(corr[c]["zero_crossing_D"])
+            se[c].append(corr[c]["zero_crossing_se_D"])
+            lo[c].append(corr[c]["zero_crossing_ci_D"][0])
+            hi[c].append(corr[c]["zero_crossing_ci_D"][1])
+    for c in COMPONENTS:
+        ratio, cover, _ = calibration(est[c], se[c], lo[c], hi[c], truth)
+        median = np.median(se[c]) / np.std(est[c], ddof=1)
+        print(
+            f"\nCALIBRATION zero_crossing_D ({c} field): SE/spread {ratio:.3f} (median {median:.3f}), coverage {cover:.3f}"
+        )
+    for c in COMPONENTS:
+        assert_calibrated(f"zero_crossing_D ({c} field)", est[c], se[c], lo[c], hi[c], truth)
+
+
 # ---------------------------------------------------------------------------------------------- #
 # the packing sample: grains of one packing, resampled by blocks (stats/normal_shear.unit_correlations)
 # ---------------------------------------------------------------------------------------------- #

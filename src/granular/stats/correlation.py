@@ -470,6 +470,7 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
             "length_se_D": float(fits[c, 1] * se[9][c]),
             "zero_crossing_D": float(r0[c]),
             "zero_crossing_ci_D": [float(lo[3][c]), float(hi[3][c])],
+            "zero_crossing_se_D": float(se[3][c]),
             "integral_scale_D": float(integral[c]),
             "integral_scale_ci_D": design_effect_interval(
                 integral[c], se[4][c], 1.0 / out["grains_per_D"], lo[4][c], hi[4][c], n_units, level
