@@ -20,8 +20,13 @@ Conventions and choices (the report's captions point here):
   frame), a one-sample t test of mean(d) = 0 (scipy.stats.ttest_1samp) of size α = 1 − `level`:
   "pass" when p ≥ α. It tests whether the ensemble's mean stress equals the continuum's expected mean
   given each packing's parameters; it assumes the d_i independent, which holds between packings (one
-  cell per packing and point) but not inside the packing sample (neighbouring grains of one packing are
-  correlated, correlation.py measures it) nor fully for a pooled point + mirror pair (two cells of one packing).
+  cell per packing and point).
+* Samples that are not independent draws: the packing sample (neighbouring grains of one packing are
+  correlated, correlation.py measures it; units: blocks of adjacent grains) and a pooled point + mirror
+  pair (two cells of one packing; units: the packings). Their SEs, intervals and tests (the mean and
+  its test, expected_se, the fits' intervals and KS p-values, the Gamma fit, the rotation, b–P) are
+  computed over the units (stats/clustered.py, Student's t with U − 1 degrees of freedom), each entry
+  saying so ("resampled": "U units"); tests/test_calibration_clusters.py calibrates them.
 * Load level (Case 2; analysis key `load_level`, default "surface"): the strip load sits at each
   packing's free surface H ("surface", what the study does) or at its footing's base ("base").
   Both are evaluated side by side for every point ("levels"); the selected one gives "expected",
@@ -55,7 +60,7 @@ import numpy as np
 from granular.analysis.footing import footing_state, settlement_summary
 from granular.physics import continuum, gravity_fit
 from granular.scene import Scene, is_mirror, is_packing_sample, is_pooled, packing_sample_name, pooled_name, unmirrored
-from granular.stats import sample_stats
+from granular.stats import clustered, sample_stats
 
 NORMAL = ("xx", "zz", "11", "33")
 SHEAR = ("xz", "13")
@@ -140,38 +145,22 @@ def parameter_correlation(params):
 # ---------------------------------------------------------------------------------------------- #
 # one point
 # ---------------------------------------------------------------------------------------------- #
-def unit_means(values, units, n_units, level, n_resamples, seed):
-    """(means, SEs, SE of their sum) of the rows of values (k, n) with the SEs from
-    correlation.unit_bootstrap over the samples' units (units: unit of each sample): the means'
-    errors when the samples are grains of one packing (the packing sample), which share force chains."""
-    from granular.stats.correlation import unit_bootstrap
-
-    v = np.vstack([values, values.sum(0)])
-
-    def stat(W):
-        w = W[:, units]
-        return np.einsum("rn,kn->rk", w, v) / w.sum(1, keepdims=True)
-
-    boot = unit_bootstrap(stat, n_units, n_resamples, level, seed, batched=True)
-    se = boot[2] if boot else np.full(len(v), np.nan)
-    return v.mean(1)[:-1], se[:-1], se[-1]
-
-
 def point_analysis(T, E_by_level, selected, cfg, seed=0, units=None):
     """All statistics of the sample tensors T (n, 2, 2) at one point against their per-sample
     continuum tensors E_by_level {level: (n, 2, 2) extensive, aligned with T} (module docstring);
     `selected` names the level the tests use. Returns {"continuum", "continuum_by_level",
     "components": {c: {...}}, "rotation", "b_P", "n_no_continuum"}. units: (unit of every sample, number
-    of units) for samples that are grains of one packing (the packing sample): the b–P point's SEs,
-    their covariance and P's interval are then a bootstrap over those units (correlation.sample_units)."""
-    level, n_mc = cfg["level"], cfg["ks_mc"]
+    of units) for samples that are not independent draws: the grains of one packing (the packing
+    sample; blocks of adjacent grains, correlation.sample_units) or a pooled point + mirror pair (the
+    packings). Every SE, interval and test is then computed over the units (stats/clustered.py) and
+    says so ("resampled": "U units")."""
+    level = cfg["level"]
     T = np.asarray(T, float)
     E_sel = np.asarray(E_by_level[selected], float)
     finite_T = np.all(np.isfinite(T), axis=(-2, -1))
     good = finite_T & np.all(np.isfinite(E_sel), axis=(-2, -1))
     T, E = T[good], E_sel[good]
-    if units is not None:
-        units = (np.asarray(units[0])[good], int(units[1]))
+    u = np.asarray(units[0])[good] if units is not None and units[1] >= 2 else None
     exp_sel, e_comps, frame = continuum.expected_summary(E, level)
     by_level = {selected: (exp_sel, e_comps)}
     for name, E_l in E_by_level.items():
@@ -179,42 +168,7 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0, units=None):
             summary, comps_l, _ = continuum.expected_summary(np.asarray(E_l, float)[good], level, theta=frame)
             by_level[name] = (summary, comps_l)
     comps = continuum.components(T, frame)
-    out = {}
-    for j, c in enumerate(ALL_COMPONENTS):
-        x = comps[c]
-        m = sample_stats.sample_mean(x, level)
-        e = exp_sel[c]
-        entry = {
-            "expected": e["expected"],
-            "expected_se": e["expected_se"],
-            "interval": e["interval"],
-            "sd_expected": e["sd"],
-            "sample_mean": m["mean"],
-            "standard_error": m["se"],
-            "sd": m["sd"],
-            "n": m["n"],
-            "load_level": selected if len(by_level) > 1 else None,
-            "mean_test": sample_stats.mean_difference_test(x - e_comps[c], level),
-        }
-        if len(by_level) > 1:
-            entry["levels"] = {
-                name: {
-                    "expected": summ[c]["expected"],
-                    "expected_se": summ[c]["expected_se"],
-                    "interval": summ[c]["interval"],
-                    "mean_test": sample_stats.mean_difference_test(x - cl[c], level),
-                }
-                for name, (summ, cl) in by_level.items()
-            }
-        if m["n"] >= 5:
-            if c in NORMAL:
-                entry["fit"] = sample_stats.exponential_analysis(x, e["expected"], level, n_mc, seed + j)
-                entry["gamma"] = sample_stats.gamma_fit(x, level)
-                entry["families"] = sample_stats.compare_families(x, "normal")
-            else:
-                entry["fit"] = sample_stats.laplace_analysis(x, e["expected"], level, n_mc, seed + j)
-                entry["families"] = sample_stats.compare_families(x, "shear")
-        out[c] = entry
+    out = {c: component_entry(c, comps[c], by_level, selected, cfg, seed + j, u) for j, c in enumerate(ALL_COMPONENTS)}
     keys = ("theta", "sigma1", "sigma3", "s")
     res = {
         "continuum": {k: exp_sel[k] for k in keys},
@@ -224,44 +178,84 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0, units=None):
         "n_no_continuum": int(np.sum(finite_T & ~good)),
     }
     if len(T) >= 5:
-        res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level)
-        b = out["13"]["fit"]["predicted"]
-        P = sample_stats.sample_mean(0.5 * (comps["11"] + comps["33"]), level)
-        res["b_P"] = {
-            "b": b["scale"],
-            "b_ci": b["scale_ci"],
-            "P": P["mean"],
-            "P_se": P["se"],
-            "P_ci": P["ci"],  # Student t with n − 1 degrees of freedom: n is M, 8 or 16 packings
-            "n": P["n"],
-            "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"]))),
-        }
-        if units is not None and units[1] >= 2:  # grains of one packing: their errors by units, not grains
-            p_i = 0.5 * (comps["11"] + comps["33"])
-            abs_13 = np.abs(comps["13"] - out["13"]["expected"])
-            n_boot = cfg.get("correlation", {}).get("bootstrap", 1000)
-            (_, _), (p_se, b_se), sum_se = unit_means(np.stack([p_i, abs_13]), *units, level, n_boot, seed)
-            half = stats_t(level, units[1]) * p_se
-            res["b_P"].update(
-                P_se=float(p_se),
-                P_ci=[float(P["mean"] - half), float(P["mean"] + half)],
-                b_se=float(b_se),
-                b_P_cov=float((sum_se**2 - p_se**2 - b_se**2) / 2),
-                resampled=f"{units[1]} units",
-            )
+        res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level, u)
+        res["b_P"] = bp_point(comps, out, level, u)
     return res
+
+
+def expected_entry(summary, per_sample, level, units):
+    """expected, expected_se and interval of one component at one load level; with units, the SE of
+    the expected ensemble mean over them (a packing's point and mirror share its parameters)."""
+    se = summary["expected_se"] if units is None else sample_stats.sample_mean(per_sample, level, units)["se"]
+    return {"expected": summary["expected"], "expected_se": se, "interval": summary["interval"]}
+
+
+def component_entry(c, x, by_level, selected, cfg, seed, units=None):
+    """One component's statistics (point_analysis) from its sample values x and the expected values
+    by load level {level: (summary, per-sample components)}; units: clustered.py's errors."""
+    level, n_mc = cfg["level"], cfg["ks_mc"]
+    m = sample_stats.sample_mean(x, level, units)
+    summ, per_sample = by_level[selected]
+    e = summ[c]
+    entry = {
+        **expected_entry(e, per_sample[c], level, units),
+        "sd_expected": e["sd"],
+        "sample_mean": m["mean"],
+        "standard_error": m["se"],
+        "sd": m["sd"],
+        "n": m["n"],
+        "load_level": selected if len(by_level) > 1 else None,
+        "mean_test": sample_stats.mean_difference_test(x - per_sample[c], level, units),
+    }
+    if units is not None:
+        entry["resampled"] = f"{m['units']} units"
+    if len(by_level) > 1:
+        entry["levels"] = {
+            name: {
+                **expected_entry(sm[c], cl[c], level, units),
+                "mean_test": sample_stats.mean_difference_test(x - cl[c], level, units),
+            }
+            for name, (sm, cl) in by_level.items()
+        }
+    if m["n"] >= 5:
+        if c in NORMAL:
+            entry["fit"] = sample_stats.exponential_analysis(x, e["expected"], level, n_mc, seed, units)
+            n_boot = cfg.get("correlation", {}).get("bootstrap", 1000)
+            entry["gamma"] = sample_stats.gamma_fit(x, level, units, n_boot, seed)
+            entry["families"] = sample_stats.compare_families(x, "normal")
+        else:
+            entry["fit"] = sample_stats.laplace_analysis(x, e["expected"], level, n_mc, seed, units)
+            entry["families"] = sample_stats.compare_families(x, "shear")
+    return entry
+
+
+def bp_point(comps, out, level, units=None):
+    """The b–P point: b = E|Σ₁₃ − expected| (the Laplace diversity with its interval), P = ½(mean Σ₁₁ +
+    mean Σ₃₃) with its SE and Student-t interval over the n samples (M packings); with units, P's and
+    b's SEs, their covariance (York's line reads them, summary.bp_points) and P's interval over the
+    units (cluster-robust closed form, clustered.mean_covariance)."""
+    b = out["13"]["fit"]["predicted"]
+    p_i = 0.5 * (comps["11"] + comps["33"])
+    P = sample_stats.sample_mean(p_i, level, units)
+    bp = {
+        "b": b["scale"],
+        "b_ci": b["scale_ci"],
+        "P": P["mean"],
+        "P_se": P["se"],
+        "P_ci": P["ci"],  # Student t with n − 1 degrees of freedom (n is M, 8 or 16 packings), or U − 1
+        "n": P["n"],
+        "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"]))),
+    }
+    if units is not None:  # not independent draws: their errors by units
+        abs_13 = np.abs(comps["13"] - out["13"]["expected"])
+        _, cov = clustered.mean_covariance(np.stack([p_i, abs_13]), units)
+        bp.update(b_se=float(np.sqrt(cov[1, 1])), b_P_cov=float(cov[0, 1]), resampled=f"{P['units']} units")
+    return bp
 
 
 # ---------------------------------------------------------------------------------------------- #
 # one scene
 # ---------------------------------------------------------------------------------------------- #
-def stats_t(level, n_units):
-    """Student's t quantile of a two-sided `level` interval over n_units units."""
-    from scipy import stats
-
-    return float(stats.t.ppf(0.5 + level / 2, n_units - 1))
-
-
 def _sample_units(ds, cfg):
     """The packing sample's resampling units (correlation.sample_units with analysis.correlation's
     block_grains and min_units), None without its positions or that config."""
@@ -272,6 +266,18 @@ def _sample_units(ds, cfg):
         return None
     seeds = ds["sample_seed"].values if "sample_seed" in ds else np.zeros(ds.sizes["sample"], int)
     return sample_units(ds["sample_x"].values, seeds, corr.get("block_grains", 25), corr.get("min_units", 8))
+
+
+def sample_set_units(ds, cfg, name, smp):
+    """The resampling units of a sample set (sample_sets) whose samples are not independent draws:
+    the packing sample's (_sample_units) and a pooled point + mirror pair's, its packings (every
+    part's ok-run index: a packing's point and mirror are one unit); None for a point."""
+    if is_packing_sample(name):
+        return _sample_units(ds, cfg)
+    if is_pooled(name):
+        runs = np.concatenate([np.asarray(part[2], int) for part in smp["parts"]])
+        return runs, int(len(np.unique(runs)))
+    return None
 
 
 def scene_analysis(ds, cfg):
@@ -316,7 +322,7 @@ def scene_analysis(ds, cfg):
     for i, (name, smp) in enumerate(sample_sets(ds, measurement).items()):
         E_by_level = {lvl: expected_tensors(smp, params, a, lvl) * vc for lvl in levels}
         entry = {"x": smp["x"], "h": smp["h"], "pooled": is_pooled(name), "packing_sample": is_packing_sample(name)}
-        units = _sample_units(ds, cfg) if is_packing_sample(name) else None
+        units = sample_set_units(ds, cfg, name, smp)
         entry.update(point_analysis(smp["T"], E_by_level, selected, cfg, seed + 1000 * i, units))
         out["points"][name] = entry
     return out

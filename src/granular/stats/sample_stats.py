@@ -15,10 +15,19 @@ each synthetic sample, `n_mc` samples, seeded). `n_mc = 0` falls back to the pla
 import numpy as np
 from scipy import special, stats
 
+from granular.stats import clustered
+
 
 def _clean(x):
     x = np.asarray(x, float).ravel()
     return x[np.isfinite(x)]
+
+
+def _clean_units(x, units):
+    """(finite values of x, their units) for a sample with units (clustered.py)."""
+    x = np.asarray(x, float).ravel()
+    keep = np.isfinite(x)
+    return x[keep], np.asarray(units, int).ravel()[keep]
 
 
 def _z(level):
@@ -38,9 +47,12 @@ def mean_and_spread(values, se=None):
     return float(np.mean(v)), float(np.sqrt(var))
 
 
-def sample_mean(x, level=0.95):
+def sample_mean(x, level=0.95, units=None):
     """Sample mean with standard error sd/√n and its Student-t interval (n − 1 degrees of freedom:
-    at M = 16 it is ~8 % wider than the normal one, which undercovers at small M)."""
+    at M = 16 it is ~8 % wider than the normal one, which undercovers at small M). units (the unit of
+    every sample): the SE and the t interval over the units instead (clustered.mean)."""
+    if units is not None:
+        return clustered.mean(*_clean_units(x, units), level)
     x = _clean(x)
     n = len(x)
     mean = float(np.mean(x)) if n else float("nan")
@@ -50,12 +62,15 @@ def sample_mean(x, level=0.95):
     return {"n": n, "mean": mean, "sd": sd, "se": float(se), "ci": [mean - half, mean + half]}
 
 
-def mean_difference_test(d, level=0.95):
+def mean_difference_test(d, level=0.95, units=None):
     """One-sample t test (scipy.stats.ttest_1samp, two-sided) of mean(d) = 0, of size α = 1 − level.
 
     d: paired differences d_i = Σ_i − E_i (a sample minus the expected value of its own packing).
     Returns {"n", "mean_difference", "se_difference", "t", "df", "pvalue", "size", "pass"}; "pass"
-    is p ≥ α (None when the test is undefined: fewer than 2 values or zero spread)."""
+    is p ≥ α (None when the test is undefined: fewer than 2 values or zero spread). units (the unit
+    of every sample): the t test over the units (clustered.mean_test)."""
+    if units is not None:
+        return clustered.mean_test(*_clean_units(d, units), level)
     d = _clean(d)
     n = len(d)
     out = {
@@ -100,11 +115,16 @@ def _ks(x, dist, args, fitted_names=(), known=None, n_mc=0, seed=0):
     return out
 
 
-def exponential_analysis(x, predicted_mean, level=0.95, n_mc=199, seed=0):
+def exponential_analysis(x, predicted_mean, level=0.95, n_mc=199, seed=0, units=None):
     """Normal component: exponential (loc 0). Fitted mean (MLE = sample mean) with its exact interval
     (2n x̄/μ ~ χ²(2n)), whether the predicted mean lies in it, and KS against the predicted and the
     fitted exponential. Negative values (possible from tangential forces) count as observations
-    with CDF 0."""
+    with CDF 0. units (the unit of every sample): the interval and the KS p-values over the units
+    instead (clustered.exponential_errors; `n_mc` resamples of the units)."""
+    if units is not None:
+        x, units = _clean_units(x, units)
+        out = exponential_analysis(x, predicted_mean, level, 0, seed)
+        return clustered.exponential_errors(out, x, units, predicted_mean, level, n_mc, seed)
     x = _clean(x)
     n = len(x)
     mean = float(np.mean(x))
@@ -145,11 +165,16 @@ def median_ci(x, level=0.95):
     return [float(x[k - 1]), float(x[n - k])]
 
 
-def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0):
+def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0, units=None):
     """Shear component: Laplace. Predicted: loc = the continuum shear (0 in principal axes),
     b = E|Σ − loc| (its MLE given loc) with its exact interval. Fitted: MLE loc (median, with the
     distribution-free interval of median_ci) and scale (mean absolute deviation from the median). KS
-    for both."""
+    for both. units (the unit of every sample): the intervals and the KS p-values over the units
+    instead (clustered.laplace_errors; `n_mc` resamples of the units)."""
+    if units is not None:
+        x, units = _clean_units(x, units)
+        out = laplace_analysis(x, predicted_loc, level, 0, seed)
+        return clustered.laplace_errors(out, x, units, predicted_loc, level, n_mc, seed)
     x = _clean(x)
     n = len(x)
     b = float(np.mean(np.abs(x - predicted_loc)))
@@ -172,10 +197,13 @@ def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0):
     return out
 
 
-def gamma_fit(x, level=0.95):
+def gamma_fit(x, level=0.95, units=None, n_boot=1000, seed=0):
     """Gamma (loc 0) MLE with standard errors from the inverse Fisher information (per observation:
     I_kk = ψ'(k), I_kθ = 1/θ, I_θθ = k/θ²). Asymptotic: shape_ci is ± z·SE, too narrow at an
-    ensemble's M (the report prints the shape alone, as a description, not its interval)."""
+    ensemble's M (the report prints the shape alone, as a description, not its interval). units (the
+    unit of every sample): SEs bootstrapped over the units, `n_boot` resamples (clustered.gamma_fit)."""
+    if units is not None:
+        return clustered.gamma_fit(*_clean_units(x, units), level, n_boot, seed)
     x = _clean(x)
     x = x[x > 0]
     k, _, theta = stats.gamma.fit(x, floc=0)
@@ -344,16 +372,25 @@ def expanded_level(level, n):
     return float(1 - 2 * a)
 
 
-def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
+def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95, units=None):
     """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with an expanded
     percentile bootstrap interval (scipy.stats.bootstrap resampling the runs, at expanded_level), against
-    the predicted θ. Angles in degrees; the difference is taken modulo 180° into (−90°, 90°]."""
+    the predicted θ. Angles in degrees; the difference is taken modulo 180° into (−90°, 90°]. units
+    (the unit of every tensor): the interval θ ± t_{U−1} SE, the delta method's SE with the variance
+    over the units instead (clustered.rotation_interval), and that SE (measured_se_deg)."""
     from granular.physics.continuum import rotation_angle
 
     T = np.asarray(T, float)
-    T = T[np.all(np.isfinite(T), axis=(-2, -1))]
+    good = np.all(np.isfinite(T), axis=(-2, -1))
+    T = T[good]
     n = len(T)
     theta = float(rotation_angle(T.mean(axis=0)))
+    if units is not None:
+        lo, hi, se = clustered.rotation_interval(T, np.asarray(units)[good], theta, level)
+        return rotation_result(n, theta, lo, hi, predicted_theta) | {
+            "measured_se_deg": float(np.degrees(se)),
+            "resampled": f"{clustered.labels(np.asarray(units)[good])[1]} units",
+        }
 
     def statistic(idx):
         # θ of the resampled runs' mean, unwrapped around the estimate (θ is defined modulo π)
@@ -372,6 +409,11 @@ def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95):
             method="percentile",
             rng=np.random.default_rng(seed),
         ).confidence_interval
+    return rotation_result(n, theta, lo, hi, predicted_theta)
+
+
+def rotation_result(n, theta, lo, hi, predicted_theta):
+    """mean_tensor_rotation's dict from θ, its interval and the predicted θ (radians)."""
     diff = (theta - predicted_theta + np.pi / 2) % np.pi - np.pi / 2
     return {
         "n": int(n),

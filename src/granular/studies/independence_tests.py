@@ -175,14 +175,15 @@ def packing_sample_rows(scene_results, corr_by_scene, measurements):
         for c in ("zz", "xx", "xz"):
             e = point["components"][c]
             deff = band["correlation"]["components"][c]["design_effect"] if band is not None else NAN
-            se_c = e["standard_error"] * np.sqrt(deff)
+            se_i = e["sd"] / np.sqrt(e["n"])  # the grains as independent draws (its standard_error is by blocks)
+            se_c = se_i * np.sqrt(deff)
             row = {
                 "scene": scene,
                 "point": sample["point"],
                 "component": c,
                 "n_grains": e["n"],
                 "sample_mean": e["sample_mean"],
-                "se_independent": e["standard_error"],
+                "se_independent": se_i,
                 "design_effect": deff,
                 "n_eff": e["n"] / deff if deff > 0 else NAN,
                 "se_correlated": se_c,
