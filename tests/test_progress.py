@@ -121,7 +121,8 @@ def clock_s(match):
 
 def test_run_sh_prints_the_studys_time_left_falling_to_zero_near_the_truth(tmp_path):
     """./run.sh on six real packings on two cores: the study's line gives a time left from the first
-    progress lines on (said to rest on the running packings' trend until a packing has ended); once
+    progress lines on (said to rest on the running packings' trend until a packing has ended, before
+    any runs on the prior of its class); once
     three packings have ended (the spread of their costs is measured, no longer PRIOR_CV), the time
     left never rises above where it stood then by more than one watcher interval; the line that says
     the simulations are done comes at the last packing's end; and at half-way (the line nearest the
@@ -148,7 +149,11 @@ def test_run_sh_prints_the_studys_time_left_falling_to_zero_near_the_truth(tmp_p
     shown = "\n".join(x for x in lines if x.startswith("[progress"))
     assert len(estimates) >= 5 and len(done) == 1, shown
     before = [line for _, line in study if re.search(r"\b0 of \d+ packings done", line)]
-    assert all("from the running packings' trend" in line for line in before), shown  # none ended yet
+    # none ended yet: the cost is the running ones' trend, or before any runs the prior of their class
+    assert before and all(
+        "prior cost for case1" in line if ", 0 running" in line else "from the running packings' trend" in line
+        for line in before
+    ), shown
     # the last packing's end: its log's last write (the clock of the lines: local time of day)
     logs = list((tmp_path / "results" / "timeleft" / "case1" / "logs" / "simulate").glob("*.log"))
     end = max(time.localtime(p.stat().st_mtime) for p in logs)
@@ -218,3 +223,47 @@ def test_pending_kinds_without_a_measured_cost_take_the_prior_of_what_they_run(t
     shown = re.search(r"of ([\d.]+) CPU-min", line)
     assert shown and abs(float(shown[1]) - expected_cpu_min) < 0.5, line
     assert "prior cost for case1, case2, deposition abc" in line and "first guess" not in line, line
+
+
+def test_priors_are_scaled_by_this_runs_speed(tmp_path):
+    """When a kind's cost is measured (a finished deposition's benchmark, a third of its prior), the
+    pending kinds that only have a prior take it at the same speed: on a fast host the default run's
+    early lines said 27 min left for 12 (2026-12-24), since Case 1 priors were the slow day's."""
+    results = tmp_path / "results" / "p"
+    (results / "deposits" / "abc" / "benchmarks").mkdir(parents=True)
+    prior_deposit = progress.PRIOR_CPU_S_PER_GRAIN["deposit"] * 5000
+    measured = prior_deposit / 3
+    (results / "deposits" / "abc" / "benchmarks" / "1.tsv").write_text(
+        f"s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+        f"{measured:.2f}\t0:00:00\t1\t1\t1\t1\t0\t0\t99\t{measured:.2f}\n"
+    )
+    jobs = [
+        {
+            "job": "deposit",
+            "kind": "deposition abc",
+            "seed": s,
+            "log": f"deposits/abc/logs/{s}.log",
+            "benchmark": f"deposits/abc/benchmarks/{s}.tsv",
+            "n_particles": 5000,
+            "cost_class": "deposit",
+        }
+        for s in (1, 2)
+    ] + [
+        {
+            "job": "simulate",
+            "kind": "case1",
+            "seed": s,
+            "log": f"case1/logs/simulate/{s}.log",
+            "benchmark": None,
+            "n_particles": 5000,
+            "cost_class": "packing",
+        }
+        for s in (1, 2, 3)
+    ]
+    (results / progress.PLAN).write_text(json.dumps({"written": time.time(), "jobs": jobs}))
+    line = progress.Watcher(results, time.time() - 5).study_line([], time.time())
+    # done: deposit 1; left: deposit 2 at its measured cost, 3 case1 packings at a third of their prior
+    expected_cpu_min = (2 * measured + 3 * progress.PRIOR_CPU_S_PER_GRAIN["packing"] * 5000 / 3) / 60
+    shown = re.search(r"of ([\d.]+) CPU-min", line)
+    assert shown and abs(float(shown[1]) - expected_cpu_min) < 0.5, line  # unscaled: 13.5
+    assert "prior cost for case1 at this run's speed (×0.33)" in line, line

@@ -40,7 +40,8 @@ workflow/rules/progress.smk) it also prints one line for the study (`Watcher.stu
   from an earlier run, else the projected cost of the running ones of its kind (so far plus their
   time left; the line says so), else a prior: the CPU per grain that a deposition, a packing or a
   footing on a deposit took in the default run on the 2-core VM (`PRIOR_CPU_S_PER_GRAIN`, by the
-  plan's `cost_class`), times its grains (the line says "prior cost for ..."); a plan without
+  plan's `cost_class`), times its grains, times this run's speed (the known kinds' cost over their
+  priors; the line says "prior cost for ... at this run's speed (×f)"); a plan without
   classes gets a first guess instead, the kinds known so far per grain (the line says so too);
 - the CPU done: the finished packings' and the running ones' so far (YADE's `cpu=`); left: the
   pending packings' cost and the running ones' time left at their CPU per wall second;
@@ -483,9 +484,10 @@ class Watcher:
         n_of = {j["kind"]: j.get("n_particles") for j in jobs.values() if j.get("n_particles")}
         class_of = {j["kind"]: j.get("cost_class") for j in jobs.values() if j.get("cost_class")}
         priors = []
+        speed = self.speed(costs, n_of, class_of)
         for kind in sorted(needed - set(costs)):
             if kind in n_of and class_of.get(kind) in PRIOR_CPU_S_PER_GRAIN:
-                cpu = PRIOR_CPU_S_PER_GRAIN[class_of[kind]] * n_of[kind]
+                cpu = PRIOR_CPU_S_PER_GRAIN[class_of[kind]] * n_of[kind] * (speed or 1.0)
                 costs[kind] = (cpu, cpu / cpu_per_wall)
                 priors.append(kind)
         known = [(costs[k], n_of[k]) for k in costs if k in n_of and k not in priors]
@@ -507,12 +509,23 @@ class Watcher:
         wall_left = max(left_wall / self.slots, longest)
         note = f"; {', '.join(sorted(trend))} from the running packings' trend" if trend else ""
         note += f"; prior cost for {', '.join(priors)}" if priors else ""
+        note += f" at this run's speed (×{speed:.2g})" if priors and speed else ""
         note += f"; first guess for {', '.join(guessed)}, scaled by N" if guessed else ""
         return (
             f"[progress {clock(now)}] {math.floor(100 * done_cpu / total)} % of the study's CPU ({cpu_amount(done_cpu)} of "
             f"{cpu_amount(total)}; {counts}{note}), ~{duration(wall_left)} left on {self.slots} "
             f"core{'s' if self.slots > 1 else ''}"
         )
+
+    @staticmethod
+    def speed(costs, n_of, class_of):
+        """This run's CPU per packing over the priors' (PRIOR_CPU_S_PER_GRAIN) for the kinds whose cost
+        is known (measured, planned or the running ones' trend) and that have a prior: the factor the
+        pending kinds' priors are scaled by, since a step's cost moves 3-5x with the host's load (the
+        default run took 140 CPU-min on 2026-12-21, 41 on 2026-12-24). None without such a kind."""
+        basis = [k for k in costs if k in n_of and class_of.get(k) in PRIOR_CPU_S_PER_GRAIN]
+        prior = sum(PRIOR_CPU_S_PER_GRAIN[class_of[k]] * n_of[k] for k in basis)
+        return sum(costs[k][0] for k in basis) / prior if basis and prior > 0 else None
 
     def benchmark(self, job):
         """(CPU s, wall s) of a finished job (its benchmark), or None while it has none."""
