@@ -25,6 +25,7 @@ from vtkmodules.vtkIOXML import vtkXMLMultiBlockDataReader, vtkXMLPolyDataReader
 from granular import figures
 from granular.figures import style
 from granular.io.runfile import RunFileError, read_run
+from granular.io.snapshots import read_snapshots
 from granular.io.vtk_files import read_collection
 from granular.physics.extraction import cell_areas
 from granular.version import __version__
@@ -288,6 +289,18 @@ def recipe_files(smoke_run):
     return [vtk_dir(smoke_run, "case2") / "1.pvd"]
 
 
+def recorded_state(pvd, name, run):
+    """The state a .vtm of `pvd` shows, from the files it was written from: the run file's final or
+    pre-load state, or for a stage's time series (<seed>_<stage group>.pvd) its frame_<k> of the
+    snapshot file <scene>/snapshots/<seed>.npz (x, h and contacts like a run state's)."""
+    if name == "final":
+        return run
+    if name == "preload":
+        return run.preload
+    seed, group = Path(pvd).stem.split("_", 1)
+    return read_snapshots(Path(pvd).parents[1] / "snapshots" / f"{seed}.npz").frames(group)[int(name.split("_")[1])]
+
+
 def tubes(contacts, mean_radius, recipe):
     tube = vtkTubeFilter()
     tube.SetInputData(contacts)
@@ -325,7 +338,7 @@ def test_the_recipe_tubes_every_contact_scaled_by_its_normal_force(smoke_run):
             blocks, fields = read_vtm(file)
             contacts, grains = Piece(blocks["contacts"]), Piece(blocks["grains"])
             run = read_run(Path(pvd).parents[1] / "runs" / f"{int(fields['seed'])}.npz")
-            state = run if name == "final" else run.preload
+            state = recorded_state(pvd, name, run)
             mean_radius = 0.5 * (run.r.min() + run.r.max())  # the macro's: the middle of radius's range
             out = tubes(blocks["contacts"], mean_radius, recipe)
             n = len(state.contacts.id)
@@ -359,14 +372,16 @@ def test_the_recipe_draws_every_grain_as_a_disk_of_its_radius(smoke_run):
         for _, name, file in read_collection(pvd):
             blocks, fields = read_vtm(file)
             run = read_run(Path(pvd).parents[1] / "runs" / f"{int(fields['seed'])}.npz")
-            state = run if name == "final" else run.preload
+            state = recorded_state(pvd, name, run)
             out, per_glyph = glyphs(blocks["grains"], recipe)
             n = len(run.id)
             assert out.GetNumberOfPoints() == n * per_glyph
             points = vtk_to_numpy(out.GetPoints().GetData()).reshape(n, per_glyph, 3)
             centres = np.column_stack([state.x, np.zeros(n), state.h])
             distance = np.linalg.norm(points - centres[:, None, :], axis=2)
-            assert np.allclose(distance, run.r[:, None], rtol=1e-5)
+            # the glyphs' points are float32: at 3 m (the packing sample) their spacing is 2.4e-7 m
+            float32_step = 4 * np.finfo(np.float32).eps * np.abs(centres).max()
+            assert np.allclose(distance, run.r[:, None], rtol=1e-5, atol=float32_step)
 
 
 def test_the_macro_builds_the_pipeline_the_tests_check():
