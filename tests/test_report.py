@@ -18,6 +18,7 @@ def test_chromium_and_chromedriver_are_installed():
 # 120 s was not enough once the suite ran on two workers (the other worker keeps both cores busy
 # while Chromium lays out the report): a clean-clone run timed out on one click, which passed alone
 RENDER_TIMEOUT = 360
+STEP_TIMEOUT = 30  # click_path: a subcategory not shown by then, its category is clicked again
 CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics", "Ensemble size")
 
 
@@ -170,14 +171,33 @@ def view_state(driver):
     return ("menu", entries) if entries and not set(entries) & set(CATEGORIES) else None
 
 
+def click_path(driver, path):
+    """Click the entries of path in turn. A click on a category can land on the sidebar just before
+    it re-renders and be lost, leaving the page at the top level, where the subcategory never shows
+    (a clean-clone .ci/run under two workers waited 360 s for 'Gravity profile'): when the next entry
+    does not show within STEP_TIMEOUT, its parent is clicked again, until RENDER_TIMEOUT."""
+    for k, name in enumerate(path):
+        deadline = time.time() + RENDER_TIMEOUT
+        while True:
+            try:
+                click_text(driver, name, STEP_TIMEOUT if k else RENDER_TIMEOUT)
+                break
+            except AssertionError:
+                if time.time() > deadline:
+                    raise
+                try:
+                    click_text(driver, path[k - 1], STEP_TIMEOUT)
+                except AssertionError:  # the parent's view is shown without it: try the entry again
+                    pass
+
+
 def open_view(driver, report, path):
     """Open the category (path [category]) or subcategory ([category, sub]) view and wait until it is
     rendered: returns its view_state. A subcategory view is a list of results."""
     from selenium.webdriver.support.ui import WebDriverWait
 
     driver.get(report.as_uri())
-    for name in path:
-        click_text(driver, name)
+    click_path(driver, path)
     wait = WebDriverWait(driver, RENDER_TIMEOUT, poll_frequency=0.1)
     if len(path) > 1:  # the menu it was opened from may still be shown: wait for the results
         return wait.until(lambda d: (s := view_state(d)) and s[0] == "rows" and s, f"no results in {path}")
