@@ -18,7 +18,7 @@ def test_chromium_and_chromedriver_are_installed():
 # 120 s was not enough once the suite ran on two workers (the other worker keeps both cores busy
 # while Chromium lays out the report): a clean-clone run timed out on one click, which passed alone
 RENDER_TIMEOUT = 360
-STEP_TIMEOUT = 30  # click_path: a subcategory not shown by then, its category is clicked again
+STEP_TIMEOUT = 30  # open_view: a click's view not shown by then, the view is opened again from a fresh load
 CATEGORIES = ("Case 1", "Case 2", "Application", "Independence", "Numerics", "Ensemble size")
 
 
@@ -171,37 +171,56 @@ def view_state(driver):
     return ("menu", entries) if entries and not set(entries) & set(CATEGORIES) else None
 
 
-def click_path(driver, path):
-    """Click the entries of path in turn. A click on a category can land on the sidebar just before
-    it re-renders and be lost, leaving the page at the top level, where the subcategory never shows
-    (a clean-clone .ci/run under two workers waited 360 s for 'Gravity profile'): when the next entry
-    does not show within STEP_TIMEOUT, its parent is clicked again, until RENDER_TIMEOUT."""
-    for k, name in enumerate(path):
-        deadline = time.time() + RENDER_TIMEOUT
-        while True:
-            try:
-                click_text(driver, name, STEP_TIMEOUT if k else RENDER_TIMEOUT)
-                break
-            except AssertionError:
-                if time.time() > deadline:
-                    raise
-                try:
-                    click_text(driver, path[k - 1], STEP_TIMEOUT)
-                except AssertionError:  # the parent's view is shown without it: try the entry again
-                    pass
+def shown_path(driver):
+    """The entries the sidebar shows under its "Results" link: [category] in a category's view,
+    [category, subcategory, …] deeper; None at the top level (whose heading is "RESULTS")."""
+    from selenium.common.exceptions import StaleElementReferenceException
+    from selenium.webdriver.common.by import By
+
+    try:
+        lines = driver.find_element(By.TAG_NAME, "body").text.splitlines()
+    except StaleElementReferenceException:
+        return None
+    return lines[lines.index("Results") + 1 :] if "Results" in lines else None
 
 
 def open_view(driver, report, path):
     """Open the category (path [category]) or subcategory ([category, sub]) view and wait until it is
-    rendered: returns its view_state. A subcategory view is a list of results."""
+    rendered: returns its view_state. A subcategory view is a list of results.
+
+    A click on a category can land on the sidebar while it re-renders, and be lost or hit the entry
+    that takes its place: a clean-clone .ci/run under two workers waited 360 s for a subcategory in
+    the view of another category, where it never shows. So each click is checked by the path the
+    sidebar shows, and a view not reached within STEP_TIMEOUT is opened again from a fresh load."""
+    from selenium.common.exceptions import TimeoutException
     from selenium.webdriver.support.ui import WebDriverWait
 
-    driver.get(report.as_uri())
-    click_path(driver, path)
-    wait = WebDriverWait(driver, RENDER_TIMEOUT, poll_frequency=0.1)
-    if len(path) > 1:  # the menu it was opened from may still be shown: wait for the results
-        return wait.until(lambda d: (s := view_state(d)) and s[0] == "rows" and s, f"no results in {path}")
-    return wait.until(view_state, f"the view {path} did not render")
+    def reached(depth, final):
+        def check(d):
+            shown = shown_path(d)
+            if shown is None or shown[:depth] != path[:depth]:
+                return False
+            state = view_state(d)
+            if not state or (final and len(path) > 1 and state[0] != "rows"):
+                return False  # the menu it was opened from may still be shown: wait for the results
+            return state
+
+        return check
+
+    deadline = time.time() + RENDER_TIMEOUT
+    while True:
+        driver.get(report.as_uri())
+        try:
+            for k, name in enumerate(path):
+                # the first entry waits for the page to render; a later one is shown at once or never
+                click_text(driver, name, max(STEP_TIMEOUT, deadline - time.time()) if k == 0 else STEP_TIMEOUT)
+                state = WebDriverWait(driver, STEP_TIMEOUT, poll_frequency=0.1).until(
+                    reached(k + 1, k == len(path) - 1), f"{path[: k + 1]} not shown"
+                )
+            return state
+        except (AssertionError, TimeoutException) as err:
+            if time.time() > deadline:
+                raise AssertionError(f"the view {path} did not open within {RENDER_TIMEOUT} s: {err}") from err
 
 
 def test_report_shows_every_figure(report, browser, smoke_run):
