@@ -26,7 +26,7 @@ def analysis_config():
     schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "analysis.schema.yaml").read_text())
     cfg = {k: v["default"] for k, v in schema["properties"].items() if "default" in v}
     cfg["application"] = {k: v["default"] for k, v in schema["properties"]["application"]["properties"].items()}
-    cfg.update(ks_mc=49, rotation_bootstrap=200)
+    cfg.update(ks_mc=49)
     cfg["application"].update(n_values=[1, 5, 20], trials=2000)
     return cfg
 
@@ -260,6 +260,8 @@ def test_scripts_end_to_end(ensembles, tmp_path):
         "t",
         "t_pvalue",
         "t_pass",
+        "mean_ratio",
+        "test_method",
         "expected_surface",
         "expected_base",
         "interval_lo_base",
@@ -267,6 +269,10 @@ def test_scripts_end_to_end(ensembles, tmp_path):
     ):
         assert col in table.columns, col
     assert "inside" not in table.columns
+    # normal components are tested on the log ratio of the means, the shear on the differences
+    normal, shear = table[table.component.isin(["11", "zz"])], table[table.component.isin(["13", "xz"])]
+    assert normal.test_method.str.startswith("t test of log").all() and (normal.mean_ratio > 0).all()
+    assert (shear.test_method == "t test of the differences").all() and shear.mean_ratio.isna().all()
     assert len(summary["application"]) == 3
     figs = {"bp": str(tmp_path / "bp.png"), "application": str(tmp_path / "app.png")}
     _run("plot_study.py", _sm({"summary": str(tmp_path / "summary.json")}, figs, tmp_path / "study.log"))

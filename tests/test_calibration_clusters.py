@@ -1,13 +1,16 @@
 """Monte Carlo calibration of the errors analysis.point_analysis gives the samples that are not
 independent draws (stats/clustered.py): the packing sample (~280 grains of ONE packing along a band,
 neighbours correlated; units: blocks of 25 grains) and a pooled point + mirror pair (two cells of each
-of M packings, which share the packing's offset; units: the packings).
+of M packings, which share the packing's offset; units: the packings); and, beside them, single
+cells of M packings (independent draws: a Case 2 point at the default's M = 8, a Case 1 point).
 
 Synthetic samples with a known truth and the variation real data have: for the packing sample, bands
 of 280 jittered grains with fields correlated along x (ℓ = 1.5 D) whose marginals are exponential
 (Σ₁₁), heavy-tailed (Σ₃₃: part correlated, part independent exponential) and Laplace (Σ₁₃); for the
 pair, M = 8 and 16 packings with a packing factor shared by the point and its mirror (the normal
-components' scale, Gamma with CV 0.5; a shear offset), half of it in the packing's continuum.
+components' scale, Gamma with CV 0.5; a shear offset), half of it in the packing's continuum; for
+single cells, the study's hypothesis (exponential normal components of each packing's expected mean,
+a Laplace shear) with expected means that vary between packings (CV 0.1).
 Criterion (tests/test_calibration.calibration): √mean(SE²) within ±10 % of the spread of the estimates
 over the replicates and 95 % intervals covering the truth within 3 binomial SEs; the same check fails
 with the SE and interval scaled by 0.7 and by 1.4. The grain-independent errors the analysis gave
@@ -29,26 +32,28 @@ MU = {"11": 2.0, "33": 1.0}  # true means of the normal components
 B13 = 0.5  # the shear's Laplace diversity
 HEAVY = 0.6  # Σ₃₃'s correlated share of variance (the rest an independent exponential: not exponential)
 PACKING_CV, EXPLAINED, SHEAR_OFFSET = 0.5, 0.5, 0.5  # the pair: packing factor, its share in E, shear offset
+CELL_CV = 0.1  # single cells: the packings' expected values' spread (Case 2 O at the default: 0.05–0.1)
 # the grain- or cell-independent errors that fail the check (assert_old_fail)
 OLD_FAILS = ("mean 11 (exponential interval)", "mean test 13", "b (Laplace diversity)", "P (b–P)")
 OLD_FAILS_PAIR = ("mean 11 (exponential interval)", "expected mean 11", "b (Laplace diversity)", "P (b–P)")
-# Not calibrated, measured with these seeds (strict: each must fail, assert_all_calibrated). A pair's
-# means of skewed cells at 8-16 units: the t interval of P and (at M = 8) of Σ₁₁'s mean test covers
-# 90-91 % with the SE right (0.98-1.03 of the spread); the rotation's delta-method SE is 1.15-1.44 of
-# its spread (its interval covers 95-96 %); the median's order-statistic interval over 16-32 cells
-# is too coarse for its ×1.4 widening to fail (the rotation's too at M = 8).
+# Not calibrated, measured with these seeds (strict: each must fail, assert_all_calibrated). The
+# median's order-statistic interval over 8-32 cells is conservative (98-99 % over 8 cells) or too
+# coarse for its ×1.4 widening to fail, and so is the rotation's interval over 8 pairs, which is every
+# angle in 58 % of them; the Gamma shape's Fisher-information SE over 8-16 single cells is 0.75-0.90
+# of its spread (its interval covers 97 %). Calibrated since sample_stats.mean_ratio_test,
+# positive_mean_interval and Fieller's rotation interval: a pair's P and Σ₁₁ mean test (the symmetric
+# t covered 90-91 %; now 92-94 %, at M = 8 at the edge of the tolerance) and its rotation (the delta
+# method's SE was 1.15-1.44 of the spread; Fieller's interval has no SE and covers 95-95.5 %).
 KNOWN = {
     "band": (),
-    8: (
-        "mean test 11",
-        "rotation",
-        "P (b–P)",
-        "Laplace location interval (passes scaled)",
-        "rotation interval (passes scaled)",
-    ),
-    16: ("rotation", "P (b–P)", "Laplace location interval (passes scaled)"),
+    8: ("Laplace location interval (passes scaled)", "rotation interval (passes scaled)"),
+    16: ("Laplace location interval (passes scaled)",),
 }
-CFG = {"level": 0.95, "ks_mc": 0, "rotation_bootstrap": 200, "correlation": {"bootstrap": 200}}
+KNOWN_CELLS = {
+    8: ("gamma shape 11", "gamma shape 33", "Laplace location interval", "Laplace location interval (passes scaled)"),
+    16: ("gamma shape 33", "Laplace location interval (passes scaled)"),
+}
+CFG = {"level": 0.95, "ks_mc": 00, "correlation": {"bootstrap": 200}}
 
 
 def tensor(s11, s33, s13):
@@ -84,6 +89,18 @@ def pair_samples(rng, reps, M):
     return tensor(s11, s33, s13), E, np.tile(np.arange(M), 2), M
 
 
+def cell_samples(rng, reps, M):
+    """reps samples of one cell of each of M packings (a Case 2 point without its mirror, a Case 1
+    point), under the study's hypothesis: each normal component exponential with its own packing's
+    expected mean E_i, which varies between packings (a factor g of CV CELL_CV), the shear Laplace
+    about 0 with diversity B13·g; independent between packings: (T, E, None, M)."""
+    g = rng.gamma(1 / CELL_CV**2, CELL_CV**2, (reps, M))
+    s11 = MU["11"] * g * rng.exponential(1.0, (reps, M))
+    s33 = MU["33"] * g * rng.exponential(1.0, (reps, M))
+    s13 = B13 * g * rng.laplace(0.0, 1.0, (reps, M))
+    return tensor(s11, s33, s13), tensor(MU["11"] * g, MU["33"] * g, np.zeros_like(g)), None, M
+
+
 def truth(kind):
     """The true values the estimates aim at, from 2·10⁶ draws of the same marginals: the means, the
     shear diversity b = E|Σ₁₃|, the Gamma fit's limit (shape of the positive values' MLE), θ = 0."""
@@ -94,6 +111,10 @@ def truth(kind):
             1.0 + np.sqrt(HEAVY) * (rng.exponential(1, n) - 1) + np.sqrt(1 - HEAVY) * (rng.exponential(1, n) - 1)
         )
         s11, b = MU["11"] * rng.exponential(1.0, n), B13
+    elif kind == "cells":
+        g = rng.gamma(1 / CELL_CV**2, CELL_CV**2, n)
+        s11, s33 = MU["11"] * g * rng.exponential(1.0, n), MU["33"] * g * rng.exponential(1.0, n)
+        b = B13 * np.mean(g)
     else:
         g = rng.gamma(1 / PACKING_CV**2, PACKING_CV**2, n)
         s11, s33 = MU["11"] * g * rng.exponential(1.0, n), MU["33"] * g * rng.exponential(1.0, n)
@@ -106,11 +127,15 @@ def analyse(kind, M=None, seed=3810):
     """point_analysis of REPLICATES synthetic samples of one kind, with their units (new) and as
     independent draws (old): {"new": [...], "old": [...], "truth": ..., "U": U}."""
     rng = np.random.default_rng(seed + (M or 0))
-    T, E, units, U = band_samples(rng, REPLICATES) if kind == "band" else pair_samples(rng, REPLICATES, M)
+    samples = {"band": lambda: band_samples(rng, REPLICATES), "pair": lambda: pair_samples(rng, REPLICATES, M)}
+    T, E, units, U = samples.get(kind, lambda: cell_samples(rng, REPLICATES, M))()
     out = {"new": [], "old": [], "truth": truth(kind), "U": U}
     for k in range(REPLICATES):
-        out["new"].append(analysis.point_analysis(T[k], {"surface": E[k]}, "surface", CFG, k, (units, U)))
-        out["old"].append(analysis.point_analysis(T[k], {"surface": E[k]}, "surface", CFG, k))
+        old = analysis.point_analysis(T[k], {"surface": E[k]}, "surface", CFG, k)
+        out["old"].append(old)  # for cells, independent draws: their errors are the new ones
+        out["new"].append(
+            old if units is None else analysis.point_analysis(T[k], {"surface": E[k]}, "surface", CFG, k, (units, U))
+        )
     return out
 
 
@@ -142,6 +167,11 @@ def quantities(results, truth):
         q["expected mean 11"] = (expected, se, expected - half, expected + half, truth["11"])
     for c in ("11", "13"):
         t = [v["mean_test"] for v in comp(c)]
+        if "log_ratio_se" in t[0]:  # a normal component's: log(mean Σ / mean E), its truth 0
+            r = np.log([v["ratio"] for v in t])
+            ci = np.log([v["ratio_ci"] for v in t])
+            q[f"mean test {c}"] = (r, [v["log_ratio_se"] for v in t], ci[:, 0], ci[:, 1], 0.0)
+            continue
         half = [stats.t.ppf(0.975, v["df"]) * v["se_difference"] for v in t]
         d = np.array([v["mean_difference"] for v in t])
         q[f"mean test {c}"] = (d, [v["se_difference"] for v in t], d - half, d + half, 0.0)
@@ -252,6 +282,21 @@ def band():
 def pair(request):
     """REPLICATES pooled point + mirror samples of M = 8 and 16 packings through point_analysis."""
     return analyse("pair", request.param)
+
+
+@pytest.fixture(scope="module", params=[8, 16])
+def cells(request):
+    """REPLICATES samples of one cell of each of M = 8 and 16 packings through point_analysis."""
+    return analyse("cells", request.param)
+
+
+@pytest.mark.slow
+def test_single_cell_errors_are_calibrated(cells):
+    """One cell of each of M packings (a Case 2 point at the default's M = 8, a Case 1 point at 16):
+    independent draws, skewed (exponential cells of a Gamma packing factor), the same errors as the
+    pair's. The t test of the differences that the normal components' mean test replaced covered
+    89.8 % at M = 8 on exponential cells (sample_stats.mean_ratio_test)."""
+    assert_all_calibrated(cells, f"cells M={cells['U']}", KNOWN_CELLS[cells["U"]])
 
 
 @pytest.mark.slow

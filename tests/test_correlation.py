@@ -268,7 +268,7 @@ def test_packing_sample_bp_point_errors_count_its_correlation():
     s11, s33, s13 = 2.0 + 0.5 * z[0], 1.0 + 0.3 * z[1], 0.4 * z[2]
     T = np.stack([np.stack([s33, s13], -1), np.stack([s13, s11], -1)], -2)  # θ = 0: 1 = z, 3 = x
     E = np.broadcast_to(np.array([[1.0, 0.0], [0.0, 2.0]]), (n, 2, 2))
-    cfg = {"level": 0.95, "ks_mc": 0, "rotation_bootstrap": 50, "correlation": {"bootstrap": 300}}
+    cfg = {"level": 0.95, "ks_mc": 0, "correlation": {"bootstrap": 300}}
     units = co.sample_units(x * D, np.zeros(n, int), 25, 8)
     plain = analysis.point_analysis(T, {"surface": E}, "surface", cfg)["b_P"]
     blocks = analysis.point_analysis(T, {"surface": E}, "surface", cfg, units=units)["b_P"]

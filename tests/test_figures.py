@@ -38,7 +38,7 @@ POINTS = {
     "B": ([0.15, 0.35], [[0.20, -0.05], [-0.05, 0.40]]),
     "B_m": ([-0.15, 0.35], [[0.20, 0.05], [0.05, 0.40]]),
 }
-CFG = {"level": 0.95, "ks_mc": 0, "rotation_bootstrap": 20}
+CFG = {"level": 0.95, "ks_mc": 0}
 SIZES = (16, 5000)
 QUANTITIES = {"porosity": "porosity", "K0": "K0", "sigma_zz_O": "Σ_zz at O"}
 # axis labels of quantities that cannot be negative (probabilities, densities, errors, ratios |Δ|/SE,

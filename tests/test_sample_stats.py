@@ -176,10 +176,14 @@ def test_mean_tensor_rotation(rng):
     e1, e3 = np.array([-np.sin(th), np.cos(th)]), np.array([np.cos(th), np.sin(th)])
     mean = 3.0 * np.outer(e1, e1) + 1.0 * np.outer(e3, e3)
     T = mean + rng.normal(0, 0.3, (2000, 2, 2))
-    res = st.mean_tensor_rotation(T, th, n_boot=300, seed=5)
+    res = st.mean_tensor_rotation(T, th)
     lo, hi = res["measured_ci_deg"]
-    assert abs(res["difference_deg"]) < 2 * (hi - lo)
-    assert not st.mean_tensor_rotation(T, 0.0, n_boot=300, seed=5)["predicted_in_ci"]
+    assert abs(res["difference_deg"]) < 2 * (hi - lo) and res["bounded"]
+    assert not st.mean_tensor_rotation(T, 0.0)["predicted_in_ci"]
+    # the predicted frame is compared modulo 180°: θ + 180° is the same frame
+    turned = st.mean_tensor_rotation(T, th + np.pi)
+    assert turned["predicted_in_ci"] == res["predicted_in_ci"]
+    assert turned["difference_deg"] == pytest.approx(res["difference_deg"])
 
 
 def principal_ensemble(rng, m, theta):
@@ -195,42 +199,44 @@ def principal_ensemble(rng, m, theta):
 
 @pytest.mark.parametrize("m", [8, 16])
 def test_mean_tensor_rotation_interval_is_calibrated(m):
-    """The rotation's bootstrap interval over M = 8 and 16 packings of heavy-tailed (exponential,
-    Laplace) stresses covers the true θ 95 % of the time (within 4 binomial SEs of 600 ensembles,
-    both ways, at the config's 1000 resamples; measured 0.94 at M = 8 and 0.945 at M = 16). The plain percentile interval covered 89 % at both M (the assertion it replaced
-    checked that the interval contained its own estimate, which a percentile interval always does);
-    the expanded percentile interval (sample_stats.expanded_level) is what the module now uses."""
+    """The rotation's interval (Fieller's) over M = 8 and 16 packings of heavy-tailed (exponential,
+    Laplace) stresses covers the true θ 95 % of the time (within 4 binomial SEs of 600 ensembles, both
+    ways). The expanded percentile bootstrap it replaced covered 94 % here, and 87 % over 8 cells whose
+    deviator is weaker (tests/test_calibration_clusters.py)."""
     rng = np.random.default_rng([38, m])
     th = np.radians(12.0)
-    hits = [
-        st.mean_tensor_rotation(principal_ensemble(rng, m, th), th, n_boot=1000, seed=k)["predicted_in_ci"]
-        for k in range(600)
-    ]
+    hits = [st.mean_tensor_rotation(principal_ensemble(rng, m, th), th)["predicted_in_ci"] for k in range(600)]
     assert coverage_within(hits), np.mean(hits)
 
 
-def test_mean_tensor_rotation_interval_matches_a_hand_bootstrap(rng):
-    """scipy's (expanded) percentile bootstrap of θ against a loop written here (resample the runs, θ of the
-    mean by the closed form ½·atan2, unwrapped around the estimate): the same interval within the
-    Monte-Carlo error of 4000 resamples; fewer than two runs give no interval."""
+def shear_t(T, theta):
+    """scipy's one-sample t statistic of the runs' shear stress in the frame of angle θ, the frame
+    rotated here by its own matrix: e₁ = (−sin θ, cos θ) the major axis, e₃ = (cos θ, sin θ)."""
+    e1, e3 = np.array([-np.sin(theta), np.cos(theta)]), np.array([np.cos(theta), np.sin(theta)])
+    S = (T + np.swapaxes(T, 1, 2)) / 2
+    return stats.ttest_1samp(np.einsum("i,nij,j->n", e1, S, e3), 0.0).statistic
+
+
+def test_mean_tensor_rotation_interval_inverts_scipys_t_test(rng):
+    """The interval is the set of frames whose mean shear scipy's t test does not reject: at its ends
+    |t| is the t quantile (within the 0.05° grid), inside it below, just outside above; its centre θ
+    is the frame of the mean tensor by the closed form; a weak deviator gives every angle, and fewer
+    than two runs no interval."""
     th = np.radians(30.0)
     e1, e3 = np.array([-np.sin(th), np.cos(th)]), np.array([np.cos(th), np.sin(th)])
     T = 2.0 * np.outer(e1, e1) + np.outer(e3, e3) + rng.normal(0, 0.4, (16, 2, 2))
-    res = st.mean_tensor_rotation(T, th, n_boot=4000, seed=3)
-
-    def angle(t):  # the module's θ of a tensor, by the closed form
-        s = (t + t.T) / 2
-        return 0.5 * np.arctan2(-2 * s[0, 1], s[1, 1] - s[0, 0])
-
-    assert angle(2.0 * np.outer(e1, e1) + np.outer(e3, e3)) == pytest.approx(th)  # the convention, noise-free
-    theta = angle(T.mean(axis=0))
-    assert res["measured_deg"] == pytest.approx(np.degrees(theta), abs=1e-9)
-    boot = np.array([angle(T[rng.integers(0, 16, 16)].mean(axis=0)) for _ in range(4000)])
-    boot = theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
-    a = stats.norm.cdf(np.sqrt(16 / 15) * stats.t.ppf(0.025, 15))  # the expanded percentile's quantile
-    lo, hi = np.degrees(np.quantile(boot, [a, 1 - a]))
-    width = hi - lo
-    assert res["measured_ci_deg"] == pytest.approx([lo, hi], abs=0.08 * width)
+    res = st.mean_tensor_rotation(T, th)
+    s = T.mean(0) + T.mean(0).T
+    assert res["measured_deg"] == pytest.approx(np.degrees(0.5 * np.arctan2(-s[0, 1], (s[1, 1] - s[0, 0]) / 2)))
+    lo, hi = np.radians(res["measured_ci_deg"])
+    q = stats.t.ppf(0.975, 15)
+    step = np.radians(0.05)
+    for end, outward in ((lo, -1), (hi, 1)):
+        assert abs(shear_t(T, end)) <= q < abs(shear_t(T, end + outward * step))
+    assert all(abs(shear_t(T, a)) < q for a in np.linspace(lo + step, hi - step, 50))
+    weak = rng.normal(0, 1.0, (8, 2, 2)) + np.eye(2)  # an isotropic mean: no frame is preferred
+    w = st.mean_tensor_rotation(weak, 0.0)
+    assert not w["bounded"] and w["measured_ci_deg"][1] - w["measured_ci_deg"][0] == pytest.approx(180.0)
     assert np.isnan(st.mean_tensor_rotation(T[:1], th)["measured_ci_deg"]).all()
 
 
@@ -356,3 +362,25 @@ def test_york_regression_reduces_to_least_squares_without_errors_in_x(rng):
         st.york_regression(xn, y, np.full_like(x, 0.8), np.full_like(x, 0.2))["slope"]
         > st.linear_regression(xn, y)["slope"]
     )
+
+
+def test_mean_ratio_test_against_its_closed_form(rng):
+    """With one expected value c for every sample, the log ratio's delta-method SE is s/(√n·x̄), so
+    t = √n·x̄·log(x̄/c)/s and p = 2·P(T₍ₙ₋₁₎ > |t|) (scipy's t law); the interval of the ratio is
+    (x̄/c)·exp(∓t₀.₉₇₅·SE); the differences, as mean_difference_test has them. A mean 30 % above the
+    expected values is found at n = 400; a component whose mean is not positive falls back to the
+    t test of the differences."""
+    x, c = rng.exponential(2.0, 12), 1.7
+    res = st.mean_ratio_test(x, np.full(12, c))
+    se = np.std(x, ddof=1) / (np.sqrt(12) * x.mean())
+    assert res["log_ratio_se"] == pytest.approx(se)
+    assert res["t"] == pytest.approx(np.log(x.mean() / c) / se)
+    assert res["pvalue"] == pytest.approx(2 * stats.t.sf(abs(res["t"]), 11))
+    q = stats.t.ppf(0.975, 11)
+    assert res["ratio_ci"] == pytest.approx([x.mean() / c * np.exp(-q * se), x.mean() / c * np.exp(q * se)])
+    assert res["mean_difference"] == pytest.approx(x.mean() - c) and res["df"] == 11
+    assert res["pass"] == (res["ratio_ci"][0] <= 1.0 <= res["ratio_ci"][1])
+    E = 0.3 * (1 + rng.normal(0, 0.05, 400))
+    assert st.mean_ratio_test(rng.exponential(1.3 * E), E)["pass"] is False
+    shear = st.mean_ratio_test(rng.laplace(-1.0, 0.5, 12), np.zeros(12))
+    assert shear["method"] == "t test of the differences" and "ratio" not in shear

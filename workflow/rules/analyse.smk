@@ -26,7 +26,7 @@ rule analyse_scene:
     log:
         study_path("{scene}/logs/analyse_scene.log"),
     params:
-        analysis=analysis_keys("level", "seed", "ks_mc", "rotation_bootstrap", "load_level"),
+        analysis=analysis_keys("level", "seed", "ks_mc", "load_level"),
     threads: 1
     script:
         "../scripts/analyse_scene.py"

@@ -31,11 +31,6 @@ properties:
     minimum: 0
     default: 199
     description: parametric-bootstrap samples for KS p-values with fitted parameters (scipy.stats.goodness_of_fit); 0 = plain kstest
-  rotation_bootstrap:
-    type: integer
-    minimum: 10
-    default: 1000
-    description: bootstrap resamples for the interval of the measured principal-axis rotation
   pdf_bins:
     type: integer
     minimum: 5

@@ -15,11 +15,13 @@ Conventions and choices (the report's captions point here):
   - "expected": the expected ENSEMBLE mean, mean_i E_i, with "expected_se" = sd(E_i)/√n.
   A per-packing fit error is not added on top: it is part of the between-packing spread of the fitted
   parameters, so it is already in the spread of E_i.
-* The test of the mean ("mean_test", sample_stats.mean_difference_test): the paired differences
-  d_i = Σ_i − E_i (sample minus its own packing's expected value, the same component in the same
-  frame), a one-sample t test of mean(d) = 0 (scipy.stats.ttest_1samp) of size α = 1 − `level`:
-  "pass" when p ≥ α. It tests whether the ensemble's mean stress equals the continuum's expected mean
-  given each packing's parameters; it assumes the d_i independent, which holds between packings (one
+* The test of the mean ("mean_test", mean_test): whether the ensemble's mean stress equals the
+  continuum's expected mean given each packing's parameters, of size α = 1 − `level`, "pass" when
+  p ≥ α. A normal component (positive): the t test of log(mean Σ / mean E) with the delta method's
+  SE (sample_stats.mean_ratio_test; the t test of the differences covered 90 % on 8 exponential
+  cells); the shear: the paired differences d_i = Σ_i − E_i (sample minus its own packing's expected
+  value, the same component in the same frame), a one-sample t test of mean(d) = 0
+  (scipy.stats.ttest_1samp). Both assume the samples independent, which holds between packings (one
   cell per packing and point).
 * Samples that are not independent draws: the packing sample (neighbouring grains of one packing are
   correlated, correlation.py measures it; units: blocks of adjacent grains) and a pooled point + mirror
@@ -178,9 +180,17 @@ def point_analysis(T, E_by_level, selected, cfg, seed=0, units=None):
         "n_no_continuum": int(np.sum(finite_T & ~good)),
     }
     if len(T) >= 5:
-        res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, cfg["rotation_bootstrap"], seed, level, u)
+        res["rotation"] = sample_stats.mean_tensor_rotation(T, frame, level, u)
         res["b_P"] = bp_point(comps, out, level, u)
     return res
+
+
+def mean_test(c, x, per_sample, level, units):
+    """The test of the mean of component c: a normal component's (positive) on the log scale
+    (sample_stats.mean_ratio_test), a shear component's on the differences (mean_difference_test)."""
+    if c in NORMAL:
+        return sample_stats.mean_ratio_test(x, per_sample, level, units)
+    return sample_stats.mean_difference_test(x - per_sample, level, units) | {"method": "t test of the differences"}
 
 
 def expected_entry(summary, per_sample, level, units):
@@ -205,7 +215,7 @@ def component_entry(c, x, by_level, selected, cfg, seed, units=None):
         "sd": m["sd"],
         "n": m["n"],
         "load_level": selected if len(by_level) > 1 else None,
-        "mean_test": sample_stats.mean_difference_test(x - per_sample[c], level, units),
+        "mean_test": mean_test(c, x, per_sample[c], level, units),
     }
     if units is not None:
         entry["resampled"] = f"{m['units']} units"
@@ -213,7 +223,7 @@ def component_entry(c, x, by_level, selected, cfg, seed, units=None):
         entry["levels"] = {
             name: {
                 **expected_entry(sm[c], cl[c], level, units),
-                "mean_test": sample_stats.mean_difference_test(x - cl[c], level, units),
+                "mean_test": mean_test(c, x, cl[c], level, units),
             }
             for name, (sm, cl) in by_level.items()
         }
@@ -231,7 +241,8 @@ def component_entry(c, x, by_level, selected, cfg, seed, units=None):
 
 def bp_point(comps, out, level, units=None):
     """The b–P point: b = E|Σ₁₃ − expected| (the Laplace diversity with its interval), P = ½(mean Σ₁₁ +
-    mean Σ₃₃) with its SE and Student-t interval over the n samples (M packings); with units, P's and
+    mean Σ₃₃) with its SE and interval over the n samples (M packings; on the log scale, P·exp(±t·SE/P),
+    sample_stats.positive_mean_interval); with units, P's and
     b's SEs, their covariance (York's line reads them, summary.bp_points) and P's interval over the
     units (cluster-robust closed form, clustered.mean_covariance)."""
     b = out["13"]["fit"]["predicted"]
@@ -242,7 +253,7 @@ def bp_point(comps, out, level, units=None):
         "b_ci": b["scale_ci"],
         "P": P["mean"],
         "P_se": P["se"],
-        "P_ci": P["ci"],  # Student t with n − 1 degrees of freedom (n is M, 8 or 16 packings), or U − 1
+        "P_ci": sample_stats.positive_mean_interval(P, level),  # P·exp(±t·SE/P), t at n − 1 (or U − 1)
         "n": P["n"],
         "b_xz": float(np.mean(np.abs(comps["xz"] - out["xz"]["expected"]))),
     }

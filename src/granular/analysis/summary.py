@@ -123,6 +123,10 @@ def component_rows(scene_results):
                     "n": e["n"],
                     "mean_difference": t["mean_difference"],
                     "se_difference": t["se_difference"],
+                    "mean_ratio": t.get("ratio", float("nan")),
+                    "mean_ratio_lo": t.get("ratio_ci", [float("nan")] * 2)[0],
+                    "mean_ratio_hi": t.get("ratio_ci", [float("nan")] * 2)[1],
+                    "test_method": t.get("method", ""),
                     "t": t["t"],
                     "t_pvalue": t["pvalue"],
                     "t_size": t["size"],
@@ -208,6 +212,7 @@ def rotation_rows(scene_results):
                         "point": name,
                         "predicted_deg": r["predicted_deg"],
                         **with_interval("measured", r["measured_deg"], r["measured_ci_deg"], "_deg"),
+                        "measured_bounded": r.get("bounded", True),
                         "predicted_in_ci": r["predicted_in_ci"],
                         "s_expected": p["continuum"]["s"]["expected"],
                     }

@@ -12,7 +12,8 @@ computed over the U units, taken as independent draws, with Student's t at U −
 * the Laplace location (the median) has the interval of the sign test with the cluster-robust
   variance Σ_u (Σ_{i∈u} sign(x_i − m))², inverted against z (median_interval);
 * the Gamma fit is bootstrapped over the units (unit_bootstrap: SE and the estimate ± t_{U−1} SE; for
-  a pair the Fisher information's, which calibrates there), the mean tensor's rotation has the delta method's SE with the cluster-robust variance;
+  a pair the Fisher information's, which calibrates there), the mean tensor's rotation has Fieller's
+  interval with the cluster-robust variance (rotation_interval);
 * the KS p-values come from the unit bootstrap of the KS process F_n − F_θ̂ (ks_pvalue), whose null
   distribution sees the units' correlation, where the plain KS and the parametric bootstrap of
   sample_stats take the draws as independent; for units of a few samples each (a pair: two), whose
@@ -155,23 +156,42 @@ def gamma_fit(x, units, level=0.95, n_boot=1000, seed=0):
     }
 
 
-def rotation_interval(T, units, theta, level=0.95):
-    """(low, high, SE) of the rotation θ (radians) of the mean tensor of T (n, 2, 2): the delta method
-    with the cluster-robust variance over the units. θ = ½ atan2(v, u) of the mean's u = S₁₁ − S₀₀ and
-    v = −2 S₀₁ (continuum.rotation_angle), so each tensor's linear influence on θ is
-    ½ (u v_i − v u_i)/(u² + v²), and θ's SE is that of their mean (mean_covariance); the interval is
-    θ ± t_{U−1} SE. A bootstrap over the units overstated the spread by 11 % at U = 11
-    (tests/test_calibration_clusters.py)."""
+ROTATION_GRID = np.radians(np.linspace(-90.0, 90.0, 3601))  # rotation_interval's candidates: 0.05° apart
+
+
+def rotation_interval(T, units, level=0.95):
+    """(θ, low, high) in radians: the rotation θ of the mean tensor of T (n, 2, 2) and Fieller's interval
+    for it, the angles whose frame's mean shear is not significantly ≠ 0.
+
+    θ = ½ atan2(v̄, ū) of the means of u_i = S₁₁ − S₀₀ and v_i = −2 S₀₁ (continuum.rotation_angle), so
+    in the frame of a candidate φ/2 the mean shear is proportional to w(φ) = ū sin φ − v̄ cos φ, linear
+    in the tensors. The interval keeps the candidates where the t test of w = 0 does not reject,
+    w(φ)² ≤ t²_{U−1} Var(w(φ)) with the cluster-robust variance over the units (mean_covariance; for
+    independent draws every sample its own unit), on a grid 0.05° apart: the connected set around θ.
+    It reaches θ ± 90° (every angle: the interval is [θ − 90°, θ + 90°]) when the mean tensor's deviator
+    (ū, v̄) is not itself significant, the case where θ's delta-method SE (a ratio's, heavy-tailed) was
+    1.15–1.44 of its spread and the bootstrap interval covered 87 % over 8 exponential cells. This one
+    covered 94–95.5 % over 8 and 16 cells or pairs and the band's 11 blocks
+    (tests/test_calibration_clusters.py). Fieller, J. R. Stat. Soc. B 16, 175 (1954)."""
     from granular.physics.continuum import symmetrise
 
     S = symmetrise(np.asarray(T, float))
-    u_i, v_i = S[:, 1, 1] - S[:, 0, 0], -2.0 * S[:, 0, 1]
-    u, v = u_i.mean(), v_i.mean()
-    influence = 0.5 * (u * v_i - v * u_i) / (u**2 + v**2)
-    _, cov = mean_covariance([influence], units)
-    se = float(np.sqrt(cov[0, 0]))
-    half = t_quantile(level, labels(units)[1]) * se
-    return theta - half, theta + half, se
+    (u, v), cov = mean_covariance([S[:, 1, 1] - S[:, 0, 0], -2.0 * S[:, 0, 1]], units)
+    theta = float(0.5 * np.arctan2(v, u))
+    n_units = labels(units)[1]
+    if n_units < 2:
+        return theta, float("nan"), float("nan")
+    phi = 2.0 * (theta + ROTATION_GRID)
+    a, b = np.sin(phi), -np.cos(phi)
+    w = a * u + b * v
+    var = cov[0, 0] * a**2 + 2.0 * cov[0, 1] * a * b + cov[1, 1] * b**2
+    accepted = w**2 <= t_quantile(level, n_units) ** 2 * var
+    mid = len(ROTATION_GRID) // 2
+    rejected_below = np.flatnonzero(~accepted[:mid])
+    rejected_above = np.flatnonzero(~accepted[mid:])
+    lo = ROTATION_GRID[rejected_below[-1] + 1] if len(rejected_below) else -np.pi / 2
+    hi = ROTATION_GRID[mid + rejected_above[0] - 1] if len(rejected_above) else np.pi / 2
+    return theta, float(theta + lo), float(theta + hi)
 
 
 def ks_distances(xs, F_n, F_n_left, F):

@@ -110,7 +110,7 @@ def unit_bootstrap(statistic, n_units, n_resamples, level, seed, batched=False):
     The SE is the bootstrap's SD times √(U/(U − 1)) (the plain one was 0.84–1.0 of the spread), and the
     interval is the estimate ± t_{U−1} SE, Student's t over the U units. Over 400 synthetic ensembles
     of 12 packings (tests/test_calibration.py) the percentile intervals used before covered ρ(r), ρ_k
-    and f(𝒩) 90–95 % at a stated 95 % even expanded (sample_stats.expanded_level) or bias-corrected
+    and f(𝒩) 90–95 % at a stated 95 % even as expanded percentile intervals or bias-corrected
     and accelerated (BCa): the bootstrap distribution sits 0.1–0.2 SE below the estimate (a resample's
     repeated packings shrink the between-packing variance that the centring correction adds back),
     while the SE itself is 0.93–1.04 of the spread; the t interval on it covers 92–97 %.

@@ -62,6 +62,19 @@ def sample_mean(x, level=0.95, units=None):
     return {"n": n, "mean": mean, "sd": sd, "se": float(se), "ci": [mean - half, mean + half]}
 
 
+def positive_mean_interval(m, level=0.95):
+    """The interval of a positive quantity's mean on the log scale, mean·exp(±t·SE/mean), from a
+    sample_mean result m (t at n − 1, or U − 1 with units); m's own t interval when the mean is not
+    positive. A mean of a few skewed positive values (a b–P point's P over 8 or 16 packings) has its
+    SE grow with it: the symmetric t interval covered 90 % and 91 % there, this one 92 % and 94 %
+    (tests/test_calibration_clusters.py), as the exact χ² interval of an exponential mean is
+    multiplicative too."""
+    if not (m["mean"] > 0 and np.isfinite(m["se"])):
+        return [float(c) for c in m["ci"]]
+    factor = float(np.exp(clustered.t_quantile(level, m.get("units", m["n"])) * m["se"] / m["mean"]))
+    return [float(m["mean"] / factor), float(m["mean"] * factor)]
+
+
 def mean_difference_test(d, level=0.95, units=None):
     """One-sample t test (scipy.stats.ttest_1samp, two-sided) of mean(d) = 0, of size α = 1 − level.
 
@@ -86,6 +99,47 @@ def mean_difference_test(d, level=0.95, units=None):
     if n > 1 and np.std(d) > 0:
         res = stats.ttest_1samp(d, 0.0)
         out.update(t=float(res.statistic), pvalue=float(res.pvalue), **{"pass": bool(res.pvalue >= 1 - level)})
+    return out
+
+
+def mean_ratio_test(x, e, level=0.95, units=None):
+    """Test of mean(Σ) = mean(E) for a positive component on the log scale, of size α = 1 − level.
+
+    x: the samples Σ_i, e: each sample's expected value E_i (its own packing's). The statistic is
+    r = log(x̄/ē) over its delta-method SE, √(V_xx/x̄² + V_ee/ē² − 2V_xe/(x̄ē)) with (V) the covariance
+    of the two means (over the samples, or over the units: clustered.mean_covariance), against
+    Student's t at n − 1 (U − 1) degrees of freedom. A mean of a few skewed positive values has its SE
+    grow with it, so the t test of the differences d_i = Σ_i − E_i is liberal there: on exponential
+    cells it covered 89.8 % at M = 8 and 91.3 % at M = 16, the log ratio 93 % and 93 %
+    (tests/test_calibration_clusters.py). Returns mean_difference_test's keys (the difference and
+    its SE as there) with t, p and pass from the ratio, and "ratio" x̄/ē, "ratio_ci" (ratio ×
+    exp(∓t·SE)), "log_ratio_se", "method"; when x̄ or ē is not positive, mean_difference_test's result."""
+    x, e = np.asarray(x, float).ravel(), np.asarray(e, float).ravel()
+    keep = np.isfinite(x) & np.isfinite(e)
+    x, e = x[keep], e[keep]
+    u = np.arange(len(x)) if units is None else np.asarray(units, int).ravel()[keep]
+    out = mean_difference_test(x - e, level, None if units is None else u)
+    out["method"] = "t test of the differences"
+    if len(x) < 2 or not (np.mean(x) > 0 and np.mean(e) > 0):
+        return out
+    (mx, me), cov = clustered.mean_covariance([x, e], u)
+    n_units = clustered.labels(u)[1]
+    var = cov[0, 0] / mx**2 + cov[1, 1] / me**2 - 2 * cov[0, 1] / (mx * me)
+    if n_units < 2 or not var > 0:
+        return out
+    se, r = float(np.sqrt(var)), float(np.log(mx / me))
+    q = clustered.t_quantile(level, n_units)
+    p = float(2 * stats.t.sf(abs(r / se), n_units - 1))
+    out.update(
+        t=r / se,
+        pvalue=p,
+        df=int(n_units - 1),
+        ratio=float(mx / me),
+        ratio_ci=[float(mx / me * np.exp(-q * se)), float(mx / me * np.exp(q * se))],
+        log_ratio_se=se,
+        method="t test of log(mean Σ / mean E), delta-method SE",
+        **{"pass": bool(p >= 1 - level)},
+    )
     return out
 
 
@@ -358,58 +412,26 @@ def york_regression(x, y, sx, sy, sxy=None, level=0.95, max_iterations=200):
     }
 
 
-def expanded_level(level, n):
-    """Confidence level of an expanded percentile bootstrap interval over n resampling units
-    (Hesterberg 2015, "What teachers should know about the bootstrap"): the quantiles α' and 1 − α'
-    of the bootstrap distribution with α' = Φ(√(n/(n − 1)) t_{(1 − level)/2, n−1}). The
-    plain percentile interval is too narrow at small n (it has the bootstrap's √((n − 1)/n) and a
-    normal quantile where a t belongs): on M = 8 and 16 packings of exponential and Laplace stresses
-    the rotation's plain interval covered 89 % at a stated 95 %, the expanded one 94 %
-    (tests/test_sample_stats.py calibrates it). `level` itself for n < 2 or large n."""
-    if n < 2:
-        return level
-    a = stats.norm.cdf(np.sqrt(n / (n - 1)) * stats.t.ppf((1 - level) / 2, n - 1))
-    return float(1 - 2 * a)
-
-
-def mean_tensor_rotation(T, predicted_theta, n_boot=1000, seed=0, level=0.95, units=None):
-    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with an expanded
-    percentile bootstrap interval (scipy.stats.bootstrap resampling the runs, at expanded_level), against
-    the predicted θ. Angles in degrees; the difference is taken modulo 180° into (−90°, 90°]. units
-    (the unit of every tensor): the interval θ ± t_{U−1} SE, the delta method's SE with the variance
-    over the units instead (clustered.rotation_interval), and that SE (measured_se_deg)."""
-    from granular.physics.continuum import rotation_angle
-
+def mean_tensor_rotation(T, predicted_theta, level=0.95, units=None):
+    """Rotation θ of the principal axes of the measured mean (symmetrised) tensor, with Fieller's
+    interval (clustered.rotation_interval: the angles whose frame's mean shear a t test does not
+    reject), against the predicted θ. Angles in degrees; the difference is taken modulo 180° into
+    (−90°, 90°]. units (the unit of every tensor): the variance over the units (for independent
+    runs, each its own unit). "bounded" is False when the interval is every angle (θ ± 90°)."""
     T = np.asarray(T, float)
     good = np.all(np.isfinite(T), axis=(-2, -1))
     T = T[good]
     n = len(T)
-    theta = float(rotation_angle(T.mean(axis=0)))
+    u = np.arange(n) if units is None else np.asarray(units)[good]
+    if n == 0:
+        return rotation_result(0, float("nan"), float("nan"), float("nan"), predicted_theta)
+    theta, lo, hi = clustered.rotation_interval(T, u, level)
+    out = rotation_result(n, theta, lo, hi, predicted_theta)
+    out["bounded"] = bool(np.isfinite(lo) and hi - lo < np.pi - 1e-9)
+    out["interval_method"] = "Fieller: t test of the mean shear in each candidate frame"
     if units is not None:
-        lo, hi, se = clustered.rotation_interval(T, np.asarray(units)[good], theta, level)
-        return rotation_result(n, theta, lo, hi, predicted_theta) | {
-            "measured_se_deg": float(np.degrees(se)),
-            "resampled": f"{clustered.labels(np.asarray(units)[good])[1]} units",
-        }
-
-    def statistic(idx):
-        # θ of the resampled runs' mean, unwrapped around the estimate (θ is defined modulo π)
-        boot = rotation_angle(T[idx.astype(int)].mean(axis=0))
-        return theta + (boot - theta + np.pi / 2) % np.pi - np.pi / 2
-
-    if n < 2:  # no resampling of fewer than two runs
-        lo = hi = float("nan")
-    else:
-        lo, hi = stats.bootstrap(
-            (np.arange(n),),
-            statistic,
-            vectorized=False,
-            n_resamples=n_boot,
-            confidence_level=expanded_level(level, n),
-            method="percentile",
-            rng=np.random.default_rng(seed),
-        ).confidence_interval
-    return rotation_result(n, theta, lo, hi, predicted_theta)
+        out["resampled"] = f"{clustered.labels(u)[1]} units"
+    return out
 
 
 def rotation_result(n, theta, lo, hi, predicted_theta):
@@ -421,5 +443,5 @@ def rotation_result(n, theta, lo, hi, predicted_theta):
         "measured_ci_deg": [float(np.degrees(lo)), float(np.degrees(hi))],
         "predicted_deg": float(np.degrees(predicted_theta)),
         "difference_deg": float(np.degrees(diff)),
-        "predicted_in_ci": bool(lo <= predicted_theta <= hi),
+        "predicted_in_ci": bool(lo <= theta - diff <= hi),  # the predicted frame's angle nearest θ
     }
