@@ -40,7 +40,8 @@ OLD_FAILS_PAIR = ("mean 11 (exponential interval)", "expected mean 11", "b (Lapl
 # median's order-statistic interval over 8-32 cells is conservative (98-99 % over 8 cells) or too
 # coarse for its ×1.4 widening to fail, and so is the rotation's interval over 8 pairs, which is every
 # angle in 58 % of them; the Gamma shape's Fisher-information SE over 8-16 single cells is 0.75-0.90
-# of its spread (its interval covers 97 %). Calibrated since sample_stats.mean_ratio_test,
+# of its spread (its interval covers 97 %): both in analysis.json, neither printed by the report.
+# Calibrated since sample_stats.mean_ratio_test,
 # positive_mean_interval and Fieller's rotation interval: a pair's P and Σ₁₁ mean test (the symmetric
 # t covered 90-91 %; now 92-94 %, at M = 8 at the edge of the tolerance) and its rotation (the delta
 # method's SE was 1.15-1.44 of the spread; Fieller's interval has no SE and covers 95-95.5 %).
