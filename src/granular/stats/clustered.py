@@ -51,6 +51,13 @@ def mean_covariance(values, units):
     return means, cov
 
 
+def log_scale_interval(m, se, n_units, level=0.95):
+    """[m·exp(−t·SE/m), m·exp(t·SE/m)], t at n_units − 1: the interval of a positive mean on the log
+    scale (NaN when m is not positive)."""
+    factor = np.exp(t_quantile(level, n_units) * se / m) if m > 0 else np.nan
+    return [float(m / factor), float(m * factor)]
+
+
 def mean(x, units, level=0.95):
     """sample_stats.sample_mean's keys with the SE and the t interval over the units."""
     (m,), cov = mean_covariance([x], units)
@@ -258,8 +265,7 @@ def exponential_errors(out, x, units, predicted_mean, level, n_boot, seed):
     one of independent draws is: the t interval covered 88 % at M = 8 on a pair's skewed sample),
     predicted_in_ci, and both KS p-values (ks_entry, or split_ks for units of a few samples each)."""
     m = mean(x, units, level)
-    factor = np.exp(t_quantile(level, m["units"]) * m["se"] / m["mean"]) if m["mean"] > 0 else np.nan
-    ci = [float(m["mean"] / factor), float(m["mean"] * factor)]
+    ci = log_scale_interval(m["mean"], m["se"], m["units"], level)
     out["fitted"].update(scale_se=m["se"], scale_ci=ci)
     out["predicted_in_ci"] = bool(ci[0] <= predicted_mean <= ci[1])
     out["resampled"] = f"{m['units']} units"

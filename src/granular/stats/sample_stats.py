@@ -71,8 +71,7 @@ def positive_mean_interval(m, level=0.95):
     multiplicative too."""
     if not (m["mean"] > 0 and np.isfinite(m["se"])):
         return [float(c) for c in m["ci"]]
-    factor = float(np.exp(clustered.t_quantile(level, m.get("units", m["n"])) * m["se"] / m["mean"]))
-    return [float(m["mean"] / factor), float(m["mean"] * factor)]
+    return clustered.log_scale_interval(m["mean"], m["se"], m.get("units", m["n"]), level)
 
 
 def mean_difference_test(d, level=0.95, units=None):
@@ -111,7 +110,8 @@ def mean_ratio_test(x, e, level=0.95, units=None):
     Student's t at n − 1 (U − 1) degrees of freedom. A mean of a few skewed positive values has its SE
     grow with it, so the t test of the differences d_i = Σ_i − E_i is liberal there: on exponential
     cells it covered 89.8 % at M = 8 and 91.3 % at M = 16, the log ratio 93 % and 93 %
-    (tests/test_calibration_clusters.py). Returns mean_difference_test's keys (the difference and
+    (docs/measurements/calibration.md); under the study's hypothesis the log ratio covered 94.8 % and
+    94.5 % (tests/test_calibration_clusters.py, test_single_cell_errors_are_calibrated). Returns mean_difference_test's keys (the difference and
     its SE as there) with t, p and pass from the ratio, and "ratio" x̄/ē, "ratio_ci" (ratio ×
     exp(∓t·SE)), "log_ratio_se", "method"; when x̄ or ē is not positive, mean_difference_test's result."""
     x, e = np.asarray(x, float).ravel(), np.asarray(e, float).ravel()
@@ -128,14 +128,13 @@ def mean_ratio_test(x, e, level=0.95, units=None):
     if n_units < 2 or not var > 0:
         return out
     se, r = float(np.sqrt(var)), float(np.log(mx / me))
-    q = clustered.t_quantile(level, n_units)
     p = float(2 * stats.t.sf(abs(r / se), n_units - 1))
     out.update(
         t=r / se,
         pvalue=p,
         df=int(n_units - 1),
         ratio=float(mx / me),
-        ratio_ci=[float(mx / me * np.exp(-q * se)), float(mx / me * np.exp(q * se))],
+        ratio_ci=clustered.log_scale_interval(mx / me, mx / me * se, n_units, level),  # ratio·exp(∓t·SE)
         log_ratio_se=se,
         method="t test of log(mean Σ / mean E), delta-method SE",
         **{"pass": bool(p >= 1 - level)},
