@@ -215,8 +215,28 @@ def correlation_replicates():
         frames = [
             measured_frame.measured_frame([b["ratio"]["zz"] for b in bands], n, CORR_CFG, seed=rep) for n in WINDOWS
         ]
-        out.append((corr, frames))
+        out.append((corr, frames, fit_bootstrap(bands, rep)))
     return {"replicates": out, "truth": correlation_truth()}
+
+
+def fit_bootstrap(bands, seed):
+    """(estimate, low, high, se) of the exponential fit's (c, log ℓ) (the estimate (C·2,), the rest
+    (C, 2)): the unit bootstrap's t interval and SE, which band_correlation does not use (checked
+    here to be uncalibrated)."""
+    s = co.pair_sums(bands, *co.unit_ids([len(b["x"]) for b in bands], 25, 8), D, 0.5, 20.0, 20)
+    B = s["np_r"].shape[1]
+    centres = (np.arange(B) + 0.5) * CORR_CFG["bin_width_D"]
+
+    def fits(w):
+        rho_r, _, _, _, np_r, _ = co.correlations(s, w)
+        R, C = rho_r.shape[:2]
+        f = co.exponential_fits(centres, rho_r.reshape(R * C, B), np.repeat(np_r, C, 0), 20.0).reshape(R, C, 2)
+        return np.stack([f[..., 0], np.log(f[..., 1])], -1).reshape(R, -1)
+
+    est = fits(np.ones((1, len(s["n"]))))[0]
+    return est, *(
+        np.reshape(v, (len(COMPONENTS), 2)) for v in co.unit_bootstrap(fits, len(s["n"]), 200, 0.95, seed, True)
+    )
 
 
 def calibration(estimates, ses, lows, highs, truth, scale=1.0, level=0.95, k=3.0):
@@ -244,6 +264,23 @@ def assert_calibrated(name, estimates, ses, lows, highs, truth):
     assert ok, (name, ratio, cover)
 
 
+def assert_covers(name, estimates, lows, highs, truth, widened_fails=True):
+    """An interval given without an SE: it covers the truth as it says, and the same check rejects
+    it with its distances from the estimate scaled by 0.7 and by 1.4 (widened_fails false: by 0.7
+    only, where a few estimates lie far from the truth, as for a pooled quantile)."""
+    est = np.asarray(estimates, float)
+    cover = {
+        s: float(
+            np.mean((est + s * (np.asarray(lows) - est) <= truth) & (truth <= est + s * (np.asarray(highs) - est)))
+        )
+        for s in (1.0, 0.7, 1.4)
+    }
+    print(f"\nCALIBRATION {name}: coverage {cover[1.0]:.3f}; ×0.7: {cover[0.7]:.3f}; ×1.4: {cover[1.4]:.3f}")
+    tol = 3.0 * np.sqrt(0.95 * 0.05 / len(est))
+    assert abs(cover[0.7] - 0.95) >= tol and (abs(cover[1.4] - 0.95) >= tol or not widened_fails), (name, cover)
+    assert abs(cover[1.0] - 0.95) < tol, (name, cover)
+
+
 def per_component(replicates, c, key, index=None):
     """(estimates, SEs, lows, highs) of one component's key over the replicates (index: a bin/lag/𝒩)."""
     pick = (lambda v: v) if index is None else (lambda v: v[index])
@@ -265,44 +302,53 @@ def per_component(replicates, c, key, index=None):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 38, open: the fitted length's SE is 1.0–1.4× the spread of log ℓ and its interval covers "
-    "90–95 % (400 ensembles of 12 packings): the fit of c·exp(−r/ℓ) trades c against ℓ when ℓ is about a "
-    "grain spacing, and some resamples run to the bound of 20 D",
-)
-@pytest.mark.parametrize("c", COMPONENTS)
-def test_correlation_length_is_calibrated(correlation_replicates, c):
-    """length_se_D and length_ci_D, on log ℓ where the module computes them (length_se_D/ℓ is the SE of
-    log ℓ; the interval scaled there too), over 400 synthetic ensembles of 12 packings."""
-    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
-    est, se, lo, hi = (np.asarray(v, float) for v in per_component(reps, c, "length_D"))
-    assert_calibrated(f"log length_D {c}", np.log(est), se / est, np.log(lo), np.log(hi), np.log(truth["length_D"]))
-
-
-HEAVY_XX = pytest.mark.xfail(
-    strict=True,
-    reason="issue 38, open: the heavy-tailed xx field's integral scale interval covers 90.7 % on the design effect's "
-    "log scale (the symmetric one 88.5 %, a plain log scale 93 % but 46–53 % for independent cells)",
-)
+def test_fitted_length_and_amplitude_get_no_interval(correlation_replicates):
+    """band_correlation gives the fit's ℓ and c without an interval or SE, because the unit
+    bootstrap's would not be calibrated over the 400 synthetic ensembles: the SE of log ℓ for zz and
+    xz (1.4 and 1.16 of the spread), the t interval of log ℓ for xx (89.7 %; log ℓ̂ is right-skewed at
+    12 packings), and c's t interval for zz and xz (c is bounded to [0, 1] and traded against ℓ)."""
+    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"]
+    gone = ("length_ci_D", "length_se_D", "amplitude_ci", "amplitude_se")
+    assert not any(k in r[0]["components"][c] for r in reps for c in COMPONENTS for k in gone)
+    for i, c in enumerate(COMPONENTS):
+        fitted = np.array([r[2][0].reshape(-1, 2)[i] for r in reps])
+        assert np.allclose(fitted[:, 0], [r[0]["components"][c]["amplitude"] for r in reps])
+        assert np.allclose(np.exp(fitted[:, 1]), [r[0]["components"][c]["length_D"] for r in reps])
+        for k, name, true in (
+            (0, "amplitude", truth[c]["amplitude"]),
+            (1, "log length_D", np.log(truth[c]["length_D"])),
+        ):
+            lo, hi, se = (np.array([r[2][j][i, k] for r in reps]) for j in (1, 2, 3))
+            ratio, cover, ok = calibration(fitted[:, k], se, lo, hi, true)
+            print(
+                f"\nCALIBRATION {name} {c}, the bootstrap's (not reported): SE/spread {ratio:.3f}, coverage {cover:.3f}"
+            )
+            assert ok == (name == "amplitude" and c == "xx"), (name, c, ratio, cover)  # xx's amplitude alone passes
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("c", ["zz", pytest.param("xx", marks=HEAVY_XX), "xz"])
+@pytest.mark.parametrize("c", COMPONENTS)
 def test_integral_scale_is_calibrated(correlation_replicates, c):
     """integral_scale_se_D and integral_scale_ci_D over 400 synthetic ensembles of 12 packings
     (exponential, heavy-tailed and Laplace fields with packing offsets): the SE as the bootstrap gives
-    it, the interval on the log of the design effect (correlation.design_effect_interval). The
-    symmetric t interval it replaced is short for zz and xx, the truth above it 8.7 and 10.5 % of the
-    time: checked here."""
+    it, the interval on the cube-root scale of the design effect (correlation_intervals.design_effect_interval).
+    The symmetric t interval it replaced is short for zz and xx, the truth above it 8.7 and 10.5 % of
+    the time, and the log scale of the design effect used before it for xx (90.7 %): checked here."""
     reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
-    est, se, lo, hi = per_component(reps, c, "integral_scale_D")
+    est, se, lo, hi = (np.asarray(v, float) for v in per_component(reps, c, "integral_scale_D"))
     t = stats.t.ppf(0.975, PACKINGS - 1)
-    sym_lo, sym_hi = np.asarray(est) - t * np.asarray(se), np.asarray(est) + t * np.asarray(se)
+    sym_lo, sym_hi = est - t * se, est + t * se
     above = np.mean(truth["integral_scale_D"] > sym_hi)
     print(f"\nCALIBRATION integral_scale_D {c}, symmetric t (replaced): truth above it {above:.3f}")
     if c != "xz":  # xz's symmetric interval covered 92.0 %, at the tolerance's edge
         assert above > 0.05 and not calibration(est, se, sym_lo, sym_hi, truth["integral_scale_D"])[2]
+    spacing = np.array([1.0 / r[0]["grains_per_D"] for r in reps])
+    scale, half = spacing + 2 * est, t * 2 * se / (spacing + 2 * est)
+    log_lo, log_hi = (scale * np.exp(-half) - spacing) / 2, (scale * np.exp(half) - spacing) / 2
+    log_cover = np.mean((log_lo <= truth["integral_scale_D"]) & (truth["integral_scale_D"] <= log_hi))
+    print(f"CALIBRATION integral_scale_D {c}, log of the design effect (replaced): coverage {log_cover:.3f}")
+    if c == "xx":
+        assert not calibration(est, se, log_lo, log_hi, truth["integral_scale_D"])[2]
     assert_calibrated(f"integral_scale_D {c}", est, se, lo, hi, truth["integral_scale_D"])
 
 
@@ -328,22 +374,6 @@ def test_integral_scale_of_independent_cells_is_calibrated():
             hi[c].append(corr[c]["integral_scale_ci_D"][1])
     for c in COMPONENTS:
         assert_calibrated(f"integral_scale_D {c}, independent cells", est[c], se[c], lo[c], hi[c], 0.0)
-
-
-AT_BOUND = pytest.mark.xfail(
-    strict=True,
-    reason="issue 38, open: the fitted amplitude is bounded to [0, 1] and its t interval covers 85.5 % (xz) and "
-    "88.5 % (zz, whose truth is at the bound) with its SE 0.94–1.0 of the spread; fitted with ℓ, it trades against it",
-)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("c", [pytest.param("zz", marks=AT_BOUND), "xx", pytest.param("xz", marks=AT_BOUND)])
-def test_amplitude_is_calibrated(correlation_replicates, c):
-    """amplitude_se and amplitude_ci (the c of ρ(r) = c·exp(−r/ℓ), bounded to [0, 1]) over the 400
-    synthetic ensembles, against the module's fit of the model's correlation."""
-    reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"][c]
-    assert_calibrated(f"amplitude {c}", *per_component(reps, c, "amplitude"), truth["amplitude"])
 
 
 @pytest.mark.slow
@@ -383,26 +413,24 @@ def test_effective_number_and_predicted_frame_are_calibrated(correlation_replica
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 38, open: the measured frame's CV₉₅ interval covers 94–97 % but its bootstrap SE is 1.12 "
-    "(𝒩 = 5) and 1.22 (𝒩 = 20) of the spread (a quantile's bootstrap over 12 packings: a few replicates "
-    "give 2–3× the spread); the interval is conservative, the SE too large",
-)
 def test_measured_frame_cv95_is_calibrated(correlation_replicates):
-    """The measured frame's CV₉₅ of sliding windows (cv95_windows_se, cv95_windows_ci) at 𝒩 = 5 and 20
-    against the CV₉₅ of the same field's windows over 4000 packings."""
+    """The measured frame's CV₉₅ of sliding windows (cv95_windows_ci, given without an SE) at 𝒩 = 5
+    and 20 against the CV₉₅ of the same field's windows over 4000 packings. At 𝒩 = 20 its ×1.4
+    widening still covers 96.8 % (3 % of the ensembles have the truth far above the interval: a pooled
+    tail quantile of 12 packings, whose bootstrap SE grows with it, correlation 0.5); a log
+    scale (95.0 %, ×1.4 97.3 %), log(1 + CV₉₅), the percentile and basic intervals and a MAD SE were no
+    better (docs/measurements/calibration.md)."""
     reps, truth = correlation_replicates["replicates"], correlation_replicates["truth"]
     for i, n in enumerate(WINDOWS):
         f = [r[1][i] for r in reps]
-        assert all(v["enough_windows"] for v in f)
-        assert_calibrated(
+        assert all(v["enough_windows"] for v in f) and not any("cv95_windows_se" in v for v in f)
+        assert_covers(
             f"cv95_windows N={n}",
             [v["cv95_windows"] for v in f],
-            [v["cv95_windows_se"] for v in f],
             [v["cv95_windows_ci"][0] for v in f],
             [v["cv95_windows_ci"][1] for v in f],
             truth["cv95_windows"][i],
+            widened_fails=n < 20,
         )
 
 
@@ -434,15 +462,12 @@ def lobe_fields(rng, x):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 38, open: the zero crossing's bootstrap SE is 1.33–1.46× its spread in root mean square (its "
-    "median 0.93–1.04: a few resamples put the first bin ≤ 0 far out) and its interval covers 91–93.5 %",
-)
 def test_zero_crossing_is_calibrated():
-    """zero_crossing_D's SE and interval over 400 synthetic ensembles of 12 packings whose three
+    """zero_crossing_ci_D (the band of ρ(r)'s pointwise intervals inverted:
+    correlation.zero_crossing_interval) over 400 synthetic ensembles of 12 packings whose three
     components are independent fields with a negative lobe (lobe_correlation), against the crossing
-    of the model's correlation averaged over the band's pairs (as correlation_truth does)."""
+    of the model's correlation averaged over the band's pairs (as correlation_truth does). The
+    bootstrap's own SE of r₀, replaced, was 1.33–1.46 of its spread: checked here."""
     rng = np.random.default_rng(3805)
     x = positions(rng, (2000, GRAINS))
     B = int(CORR_CFG["max_distance_D"] / CORR_CFG["bin_width_D"])
@@ -453,25 +478,34 @@ def test_zero_crossing_is_calibrated():
     npairs = np.bincount(b, minlength=B).astype(float)
     truth = co.zero_crossings(centres, (np.bincount(b, lobe_correlation(d), B) / npairs)[None, :], npairs)[0]
     assert 1.4 < truth < 2.0, truth
-    est, se, lo, hi = ({c: [] for c in COMPONENTS} for _ in range(4))
+    est, lo, hi, boot_se = ({c: [] for c in COMPONENTS} for _ in range(4))
     for rep in range(REPLICATES):
         x = positions(rng, (PACKINGS, GRAINS))
         fields = {c: lobe_fields(rng, x) for c in COMPONENTS}
         bands = [{"x": x[p] * D, "residual": {c: fields[c][p] for c in COMPONENTS}} for p in range(PACKINGS)]
-        corr = co.band_correlation(bands, D, CORR_CFG, WINDOWS, seed=rep)["components"]
-        for c in COMPONENTS:
-            est[c].append(corr[c]["zero_crossing_D"])
-            se[c].append(corr[c]["zero_crossing_se_D"])
-            lo[c].append(corr[c]["zero_crossing_ci_D"][0])
-            hi[c].append(corr[c]["zero_crossing_ci_D"][1])
-    for c in COMPONENTS:
-        ratio, cover, _ = calibration(est[c], se[c], lo[c], hi[c], truth)
-        median = np.median(se[c]) / np.std(est[c], ddof=1)
-        print(
-            f"\nCALIBRATION zero_crossing_D ({c} field): SE/spread {ratio:.3f} (median {median:.3f}), coverage {cover:.3f}"
+        corr = co.band_correlation(bands, D, CORR_CFG, WINDOWS, seed=rep)
+        s = co.pair_sums(bands, *co.unit_ids([GRAINS] * PACKINGS, 25, 8), D, 0.5, 20.0, 20)
+        boot = co.unit_bootstrap(
+            lambda w, s=s: co.zero_crossings(
+                centres, (r := co.correlations(s, w))[0].reshape(-1, B), np.repeat(r[4], 3, 0)
+            ),
+            PACKINGS,
+            CORR_CFG["bootstrap"],
+            0.95,
+            rep,
+            batched=True,
         )
+        for i, c in enumerate(COMPONENTS):
+            e = corr["components"][c]
+            est[c].append(e["zero_crossing_D"])
+            lo[c].append(e["zero_crossing_ci_D"][0])
+            hi[c].append(e["zero_crossing_ci_D"][1])
+            boot_se[c].append(boot[2][i])
     for c in COMPONENTS:
-        assert_calibrated(f"zero_crossing_D ({c} field)", est[c], se[c], lo[c], hi[c], truth)
+        ratio = np.sqrt(np.mean(np.square(boot_se[c]))) / np.std(est[c], ddof=1)
+        print(f"\nCALIBRATION zero_crossing_D ({c} field), the bootstrap's SE (replaced): SE/spread {ratio:.3f}")
+        assert abs(ratio - 1) > 0.1
+        assert_covers(f"zero_crossing_D ({c} field)", est[c], lo[c], hi[c], truth)
 
 
 # ---------------------------------------------------------------------------------------------- #

@@ -45,16 +45,18 @@ def exponential_field(rng, n, ell):
     return band(x, -np.log(stats.norm.sf(z)))
 
 
-@pytest.mark.parametrize("packings,grains", [(20, 300), (1, 3000)], ids=["ensemble", "one wide packing"])
-def test_recovers_the_length_of_an_exponential_kernel(packings, grains):
+@pytest.mark.parametrize("packings,grains,rel", [(20, 300, 0.1), (1, 3000, 0.3)], ids=["ensemble", "one wide packing"])
+def test_recovers_the_length_of_an_exponential_kernel(packings, grains, rel):
+    """rel: the fit's tolerance, an ensemble's bins against one record's (whose ℓ̂ varies between
+    seeds, 13 % over 12 of them: the fit of one band of 3000 grains)."""
     rng = np.random.default_rng([1, packings])
     ell = 3.0
     bands = [band(*(lambda x, z: (x, 1.0 + 0.3 * z))(*ou_field(rng, grains, ell))) for _ in range(packings)]
     res = co.band_correlation(bands, D, CFG, [1, 10, 100], seed=2)
     zz = res["components"]["zz"]
     assert res["resampling"] == ("packings" if packings > 1 else "blocks of 25 grains (fewer than 8 packings)")
-    assert abs(zz["length_D"] - ell) < 3 * zz["length_se_D"], zz["length_D"]
-    assert zz["length_se_D"] < 0.3 * ell  # a usable error, not a vacuous one
+    assert zz["length_D"] == pytest.approx(ell, rel=rel)  # the fit has no interval (correlation.py)
+    assert "length_se_D" not in zz and "amplitude_ci" not in zz
     assert zz["amplitude"] == pytest.approx(1.0, abs=0.1)
     assert zz["correlated"] and zz["white_noise_pvalue"] < 1e-6
     # the integral scale of c exp(−r/ℓ) up to 20 D is cℓ(1 − e^{−20/ℓ})
@@ -277,3 +279,59 @@ def test_packing_sample_bp_point_errors_count_its_correlation():
     assert blocks["P_se"] > 1.8 * plain["P_se"]  # f = 1 + 2Σρ_k ≈ 6 for ℓ = 3 grains: √f ≈ 2.4
     assert blocks["b_se"] > 1.3 * np.std(np.abs(s13), ddof=1) / np.sqrt(n)  # |z| correlates as ~ρ²
     assert blocks["P_ci"][1] - blocks["P_ci"][0] > 1.8 * (plain["P_ci"][1] - plain["P_ci"][0])
+
+
+def test_zero_crossing_interval_inverts_the_band_by_hand():
+    """Hand-made bands of ρ(r) at bin centres 0.25, 0.75, …: the interval runs from where the lower
+    curve first reaches 0 (linear between centres) to where the upper one does; an upper curve that
+    stays positive gives inf, a lower one already ≤ 0 in its first bin gives 0."""
+    r = np.arange(6) * 0.5 + 0.25
+    pairs = np.full(6, 100)
+    low = np.array([0.6, 0.2, -0.2, -0.3, -0.1, 0.0])  # 0 between 0.75 and 1.25: at 1.0
+    high = np.array([0.9, 0.7, 0.4, 0.1, -0.3, 0.2])  # 0 between 1.75 and 2.25: at 1.75 + 0.5·0.25
+    assert co.zero_crossing_interval(r, low, high, pairs) == pytest.approx([1.0, 1.875])
+    assert co.zero_crossing_interval(r, low, np.full(6, 0.5), pairs)[1] == np.inf
+    assert co.zero_crossing_interval(r, -np.ones(6), high, pairs)[0] == 0.0
+    few = pairs.copy()
+    few[1] = 5  # a bin with fewer than MIN_PAIRS pairs is stepped over: low reaches 0 from 0.25 to 1.25
+    assert co.zero_crossing_interval(r, low, high, few)[0] == pytest.approx(0.25 + 1.0 * 0.6 / 0.8)
+    assert co.zero_crossing_interval(r, np.full(6, np.nan), high, pairs) == [pytest.approx(np.nan, nan_ok=True)] * 2
+
+
+def test_design_effect_interval_is_near_the_exact_chi2_interval_of_a_variance():
+    """The integral scale's interval maps the design effect Δ + 2ℓ_I through its cube-root scale. For
+    a variance estimated on 11 degrees of freedom (12 units) with its usual SE s·√(2/11), the exact
+    interval is s·11/χ²₁₁(0.975) to s·11/χ²₁₁(0.025) (scipy), 0.50–2.88 s: the cube-root one
+    (0.44–3.08 s) is within 15 % of both ends and nearer than the log scale's s·exp(∓t·SE/s)
+    (0.39–2.56 s), whose ends are 22 % and 11 % short."""
+    spacing, scale, df = 1.0, 4.0, 11
+    ell = (scale - spacing) / 2
+    se_scale = scale * np.sqrt(2 / df)
+    lo, hi = co.design_effect_interval(ell, se_scale / 2, spacing, np.nan, np.nan, df + 1, 0.95)
+    got = np.array([spacing + 2 * lo, spacing + 2 * hi])
+    exact = scale * df / stats.chi2.ppf([0.975, 0.025], df)
+    t = stats.t.ppf(0.975, df)
+    log_scale = scale * np.exp(np.array([-1, 1]) * t * se_scale / scale)
+    assert np.all(np.abs(got / exact - 1) < 0.15), (got, exact)
+    assert np.all(np.abs(got / exact - 1) < np.abs(log_scale / exact - 1)), (got, log_scale, exact)
+    assert log_scale[0] / exact[0] < 0.8 and log_scale[1] / exact[1] < 0.9
+    # near ℓ_I = 0 (independent cells) it is near the symmetric t interval (a 2 % SE of Δ: within 5 %)
+    lo0, hi0 = co.design_effect_interval(0.0, 0.01, spacing, np.nan, np.nan, df + 1, 0.95)
+    assert lo0 == pytest.approx(-t * 0.01, rel=0.05) and hi0 == pytest.approx(t * 0.01, rel=0.05)
+
+
+def test_bootstrap_bench_runs_old_against_new():
+    """bench/correlation_bootstrap.py loads the old modules with the package they imported then (it
+    broke when sample_stats.expanded_level went) and prints both rows with their ratio."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    bench = repo / "bench" / "correlation_bootstrap.py"
+    old = next(line.split('"')[1] for line in bench.read_text().splitlines() if line.startswith("OLD = "))
+    if subprocess.run(["git", "-C", str(repo), "cat-file", "-e", f"{old}^{{commit}}"]).returncode:
+        pytest.skip(f"commit {old} is not in this clone's history")
+    out = subprocess.run([sys.executable, str(bench), "--repeat", "1"], capture_output=True, text=True, check=True)
+    rows = [line.split() for line in out.stdout.splitlines() if line.startswith(("band_correlation", "measured_frame"))]
+    assert len(rows) == 2 and all(float(v) > 0 for row in rows for v in row[-3:]), out.stdout

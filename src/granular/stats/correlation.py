@@ -15,8 +15,8 @@ horizontal distance r = |x_i − x_j| falls in a bin of width `bin_width` (in D)
 Along the band's grain order, ρ_k is the same for the pairs (i, i + k) of x-neighbours (lags in
 grains, up to `max_lag`). Reported, in D:
 
-* the **correlation length** ℓ and amplitude c of a fit ρ(r) = c exp(−r/ℓ), c in [0, 1] (scipy
-  curve_fit over the bins with at least MIN_PAIRS pairs, each weighted by its pair count; c < 1 is
+* the **correlation length** ℓ and amplitude c of a fit ρ(r) = c exp(−r/ℓ), c in [0, 1] (least
+  squares over the bins with at least MIN_PAIRS pairs, each weighted by its pair count; c < 1 is
   the uncorrelated part of neighbouring cells; c → 0, where ℓ means nothing, when ρ turns negative
   right after the first bins);
 * the **zero crossing** r₀, where ρ(r) first reaches 0;
@@ -41,14 +41,22 @@ of the band's mean, deff = n SE²(ū)/s² from the bootstrap, is the same factor
 **The frame measured** (studies/measured_frame.py) and **hypothesis (iii)** (stats/normal_shear.py)
 have their own modules.
 
-**Errors.** Bootstrap (unit_bootstrap: SE and the estimate ± t_{U−1} SE; the length's on log ℓ, the
-integral scale's on the log of the design effect it sets, design_effect_interval) over resampling
-units: the packings when the band has at least `min_units` of them (an ensemble), else
-consecutive blocks of `block` grains of the band (one wide packing: the packing sample), a block
-being far longer than the correlation length. Sums over grains and pairs are additive over units,
-so a resample re-weights per-unit sums. A window belongs to the unit of its first grain, and for
-windows the blocks are max(block, 𝒩) grains long (so that one block's windows do not overlap the
-next block's). Fewer than `min_units` units: no interval (NaN), the estimate is still given.
+**Errors.** Bootstrap (unit_bootstrap: SE and the estimate ± t_{U−1} SE; the integral scale's on
+the cube-root scale of the design effect it sets, design_effect_interval; the zero crossing's from
+the band of ρ(r)'s intervals, zero_crossing_interval, without an SE) over resampling units: the
+packings when the band has at least `min_units` of them (an ensemble), else consecutive blocks of
+`block` grains of the band (one wide packing: the packing sample), a block being far longer than the
+correlation length. Sums over grains and pairs are additive over units, so a resample re-weights
+per-unit sums. A window belongs to the unit of its first grain, and for windows the blocks are
+max(block, 𝒩) grains long (so that one block's windows do not overlap the next block's). Fewer than
+`min_units` units: no interval (NaN), the estimate is still given.
+
+The fit's ℓ and c have no interval: they describe the curve. Their bootstrap's is not calibrated
+(tests/test_calibration.py: over 400 synthetic ensembles of 12 packings, log ℓ's SE 1.0–1.4× its
+spread and its interval covering 89.7–94.8 %, 90.5 % for Σ_zz at 24 packings; c's 85.5–95 %): at
+12 packings log ℓ̂ is right-skewed (skewness 0.8–2.6), its median below the truth, and the fit
+trades c against ℓ. The integral scale, c·ℓ for an exponential kernel, is the length with an
+interval.
 """
 
 import warnings
@@ -56,6 +64,14 @@ import warnings
 import numpy as np
 from scipy import stats
 
+from granular.stats.correlation_fits import (  # noqa: F401 (exponential_fit, zero_crossing: the module's API)
+    MIN_PAIRS,
+    exponential_fit,
+    exponential_fits,
+    zero_crossing,
+    zero_crossings,
+)
+from granular.stats.correlation_intervals import design_effect_interval, zero_crossing_interval
 from granular.stats.grain_bands import COMPONENTS
 
 NAN = float("nan")
@@ -245,108 +261,6 @@ def correlations(s, w=None):
     return tuple(r[0] for r in res) if single else res
 
 
-MIN_PAIRS = 20  # a distance bin with fewer pairs is reported but not fitted
-
-
-def exponential_fit(r, rho, npairs, max_distance):
-    """(c, ℓ) of ρ(r) = c exp(−r/ℓ) fitted by weighted least squares (weights ∝ pair counts) over the
-    bins with at least MIN_PAIRS pairs; c in [0, 1] (the decay of a positive short-range
-    correlation: a negative lobe drives c to 0, where ℓ means nothing), ℓ in [0.02, max_distance];
-    NaN when fewer than 3 bins can be fitted. One component; exponential_fits does several."""
-    return tuple(float(v) for v in exponential_fits(r, np.asarray(rho, float)[None, :], npairs, max_distance)[0])
-
-
-GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
-
-
-def exponential_fits(r, rho, npairs, max_distance, grid_points=65, tolerance=1e-6):
-    """exponential_fit of every row of rho (C, B) at once: (C, 2) array of (c, ℓ).
-
-    The least squares are profiled: for a given ℓ the best c is linear (clipped to [0, 1]), so the
-    fit is a one-dimensional search over log ℓ: a grid of `grid_points` over the bounds (one grid for
-    every row), then a golden-section search within ± one grid step of its minimum,
-    down to a bracket of `tolerance` (ℓ to a relative 1e-6; the best point evaluated is kept). This is
-    the global minimum within the bounds where the profile is unimodal at the grid's scale (scipy's
-    curve_fit, used before, finds a local one and was 95 % of the bootstrap's time). npairs: (B,) for
-    every row, or (C, B), one per row (a bootstrap's resamples fitted at once)."""
-    r, rho = np.asarray(r, float), np.atleast_2d(np.asarray(rho, float))
-    npairs = np.broadcast_to(np.asarray(npairs, float), rho.shape)  # (B,) or one row per row of rho
-    out = np.full((len(rho), 2), np.nan)
-    good = np.isfinite(rho) & (npairs >= MIN_PAIRS)
-    fit = good.sum(1) >= 3
-    if not fit.any():
-        return out
-    w = np.where(good, npairs, 0.0)[fit]  # a bin left out weighs 0
-    y = np.where(good, rho, 0.0)[fit]
-    wy, wyy = w * y, (w * y * y).sum(1)
-    lmin, lmax = np.log(0.02), np.log(max(max_distance, 0.02))
-
-    def profile(ey, ee):  # the best c and Σ w (y − c e)² from Σ w y e and Σ w e²
-        c = np.clip(ey / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
-        return c, np.reshape(wyy, (-1,) + (1,) * (np.ndim(ey) - 1)) - 2.0 * c * ey + c * c * ee
-
-    def at(t):  # (c, ssr) of every row at its own log ℓ t (rows,)
-        e = np.exp(-r[None, :] / np.exp(t)[:, None])
-        return profile((wy * e).sum(1), (w * e * e).sum(1))
-
-    grid = np.linspace(lmin, lmax, grid_points)
-    e = np.exp(-r[None, :] / np.exp(grid)[:, None])  # (G, B)
-    c, ssr = profile(
-        np.einsum("cb,gb->cg", wy, e), np.einsum("cb,gb->cg", w, e * e)
-    )  # (rows, G); einsum: correlations()
-    i = np.argmin(ssr, axis=1)
-    rows = np.arange(len(y))
-    best_t, best_c, best_s = grid[i], c[rows, i], ssr[rows, i]
-    step = grid[1] - grid[0]
-    a, b = np.maximum(best_t - step, lmin), np.minimum(best_t + step, lmax)
-    x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
-    (c1, f1), (c2, f2) = at(x1), at(x2)
-    for _ in range(int(np.ceil(np.log(tolerance / (2 * step)) / np.log(GOLDEN)))):
-        for x, cx, fx in ((x1, c1, f1), (x2, c2, f2)):
-            take = fx < best_s
-            best_t, best_c, best_s = np.where(take, x, best_t), np.where(take, cx, best_c), np.where(take, fx, best_s)
-        left = f1 <= f2  # the minimum is in [a, x2]: x2 ← x1, a new x1; else in [x1, b]
-        a, b = np.where(left, a, x1), np.where(left, x2, b)
-        x_new = np.where(left, b - GOLDEN * (b - a), a + GOLDEN * (b - a))
-        c_new, f_new = at(x_new)
-        x1, c1, f1, x2, c2, f2 = (
-            np.where(left, x_new, x2),
-            np.where(left, c_new, c2),
-            np.where(left, f_new, f2),
-            np.where(left, x1, x_new),
-            np.where(left, c1, c_new),
-            np.where(left, f1, f_new),
-        )
-    for x, cx, fx in ((x1, c1, f1), (x2, c2, f2)):
-        take = fx < best_s
-        best_t, best_c = np.where(take, x, best_t), np.where(take, cx, best_c)
-        best_s = np.where(take, fx, best_s)
-    out[fit, 0], out[fit, 1] = best_c, np.exp(best_t)
-    return out
-
-
-def zero_crossing(r, rho, npairs):
-    """First distance where ρ(r) reaches 0 (linear between bin centres with at least MIN_PAIRS
-    pairs); 0 when the first such bin is already ≤ 0, NaN when ρ stays positive. One row rho (B,);
-    zero_crossings does several."""
-    return float(zero_crossings(r, np.asarray(rho, float)[None, :], npairs)[0])
-
-
-def zero_crossings(r, rho, npairs):
-    """zero_crossing of every row of rho (C, B) at once; npairs (B,) or (C, B)."""
-    r, rho = np.asarray(r, float), np.atleast_2d(np.asarray(rho, float))
-    good = np.isfinite(rho) & (np.broadcast_to(np.asarray(npairs, float), rho.shape) >= MIN_PAIRS)
-    rows, bins = np.arange(len(rho)), np.arange(rho.shape[1])
-    below = good & (rho <= 0)
-    first = np.argmax(below, axis=1)  # the first good bin at or below 0
-    last_good = np.maximum.accumulate(np.where(good, bins[None, :], -1), axis=1)  # latest good bin up to each bin
-    prev = np.where(first > 0, last_good[rows, np.maximum(first - 1, 0)], -1)  # the good bin before it
-    p = np.maximum(prev, 0)
-    with np.errstate(all="ignore"):
-        cross = r[p] + (r[first] - r[p]) * rho[rows, p] / (rho[rows, p] - rho[rows, first])
-    return np.where(~below.any(1), np.nan, np.where(prev < 0, 0.0, cross))
-
-
 def variance_inflation(rho_k, n_values):
     """f(𝒩) = 1 + 2 Σ_{k<𝒩, k≤K} (1 − k/𝒩) ρ_k: the variance of the mean of 𝒩 adjacent values over
     s²/𝒩 (NaN lags count as 0). N_eff = 𝒩/f; f ≤ 0 (an estimate, when strong anticorrelation
@@ -387,24 +301,23 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
     n_values = np.asarray(n_values, int)
     zz = COMPONENTS.index("zz")
 
-    def summarise(w):  # w: (R, U) weightings → every part with a leading R axis
-        rho_r, rho_k, m, v, np_r, _ = correlations(s, np.atleast_2d(w))
-        R, C = rho_r.shape[:2]
-        fits = exponential_fits(centres, rho_r.reshape(R * C, -1), np.repeat(np_r, C, axis=0), rmax).reshape(R, C, 2)
-        r0 = zero_crossings(centres, rho_r.reshape(R * C, -1), np.repeat(np_r, C, axis=0)).reshape(R, C)
-        integral = np.nansum(rho_r, axis=2) * bw
+    def summarise(w):  # w: (R, U) weightings → {name: (R, ...)}
+        rho_r, rho_k, m, v, _, _ = correlations(s, np.atleast_2d(w))
         f = variance_inflation(rho_k, n_values)  # (R, C, N)
-        pred = gamma_cv(
-            1.0 + m[:, zz, None], v[:, zz, None], n_values[None, :], f[:, zz], q
-        )  # ratio_zz = 1 + residual_zz
-        return rho_r, rho_k, fits, r0, integral, f, pred, m, v, np.log(fits[..., 1])
+        return {
+            "rho_r": rho_r,
+            "rho_k": rho_k,
+            "integral": np.nansum(rho_r, axis=2) * bw,
+            "f": f,
+            "pred": gamma_cv(1.0 + m[:, zz, None], v[:, zz, None], n_values[None, :], f[:, zz], q),  # ratio_zz = 1 + u
+            "m": m,
+            "v": v,
+        }
 
-    parts = [p[0] for p in summarise(np.ones((1, n_units)))]
-    shapes = [np.shape(p) for p in parts]
+    est = {k: p[0] for k, p in summarise(np.ones((1, n_units))).items()}
 
     def flat(w):
-        parts = summarise(w)
-        return np.concatenate([p.reshape(len(p), -1) for p in parts], axis=1)
+        return np.concatenate([p.reshape(len(p), -1) for p in summarise(w).values()], axis=1)
 
     boot = (
         unit_bootstrap(flat, n_units, cfg["bootstrap"], level, seed, batched=True)
@@ -412,16 +325,18 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
         else None
     )
 
-    def unflat(v):
-        out, i = [], 0
-        for sh in shapes:
-            size = int(np.prod(sh))
-            out.append(np.reshape(v[i : i + size], sh))
-            i += size
+    def unflat(vector):
+        out, i = {}, 0
+        for k, p in est.items():
+            out[k] = np.reshape(vector[i : i + p.size], p.shape)
+            i += p.size
         return out
 
-    lo, hi, se = (unflat(b) for b in boot) if boot else ([np.full(sh, np.nan) for sh in shapes],) * 3
-    rho_r, rho_k, fits, r0, integral, f, pred, m, v, _ = parts
+    lo, hi, se = (unflat(b) for b in boot) if boot else ({k: np.full(p.shape, np.nan) for k, p in est.items()},) * 3
+    rho_r, rho_k, integral, f, pred, m, v = (est[k] for k in ("rho_r", "rho_k", "integral", "f", "pred", "m", "v"))
+    pairs = s["np_r"].sum(0)
+    fits = exponential_fits(centres, rho_r, pairs, rmax)  # (C, 2): (c, ℓ), a description: no interval
+    r0 = zero_crossings(centres, rho_r, pairs)
     with np.errstate(all="ignore"):
         mean_r = np.where(s["np_r"].sum(0) > 0, s["sd_r"].sum(0) / s["np_r"].sum(0), np.nan)
         mean_k = np.where(s["np_k"].sum(0) > 0, s["sd_k"].sum(0) / s["np_k"].sum(0), np.nan)
@@ -444,74 +359,50 @@ def band_correlation(bands, mean_diameter, cfg, n_values, q=0.95, level=0.95, se
     }
     for c, name in enumerate(COMPONENTS):
         with np.errstate(divide="ignore", invalid="ignore"):
-            deff = n_grains * se[7][c] ** 2 / v[c]
+            deff = n_grains * se["m"][c] ** 2 / v[c]
             n_eff_ci = [
                 np.where(np.isnan(b), np.nan, np.where(b > 0, n_values / b, np.inf)).tolist()
-                for b in (hi[5][c], lo[5][c])
+                for b in (hi["f"][c], lo["f"][c])
             ]
         entry = {
             "mean_residual": float(m[c]),
-            "mean_residual_se": float(se[7][c]),
+            "mean_residual_se": float(se["m"][c]),
             "variance": float(v[c]),
             "design_effect": float(deff),
             "rho_r": rho_r[c].tolist(),
-            "rho_r_ci": [lo[0][c].tolist(), hi[0][c].tolist()],
-            "rho_r_se": se[0][c].tolist(),
+            "rho_r_ci": [lo["rho_r"][c].tolist(), hi["rho_r"][c].tolist()],
+            "rho_r_se": se["rho_r"][c].tolist(),
             "rho_lag": rho_k[c].tolist(),
-            "rho_lag_ci": [lo[1][c].tolist(), hi[1][c].tolist()],
-            "rho_lag_se": se[1][c].tolist(),
+            "rho_lag_ci": [lo["rho_k"][c].tolist(), hi["rho_k"][c].tolist()],
+            "rho_lag_se": se["rho_k"][c].tolist(),
             "amplitude": float(fits[c, 0]),
-            "amplitude_ci": [float(lo[2][c, 0]), float(hi[2][c, 0])],
-            "amplitude_se": float(se[2][c, 0]),
             "length_D": float(fits[c, 1]),
-            "length_ci_D": [float(np.exp(lo[9][c])), float(np.exp(hi[9][c]))],  # the t interval of log ℓ
-            # the length's SE from that of log ℓ (ℓ·SE(log ℓ)): the fit's bootstrap distribution has a long
-            # tail towards the bound of 20 D, whose SD made the plain SE 1.3–3× the spread of ℓ
-            "length_se_D": float(fits[c, 1] * se[9][c]),
             "zero_crossing_D": float(r0[c]),
-            "zero_crossing_ci_D": [float(lo[3][c]), float(hi[3][c])],
-            "zero_crossing_se_D": float(se[3][c]),
+            "zero_crossing_ci_D": zero_crossing_interval(centres, lo["rho_r"][c], hi["rho_r"][c], pairs),
             "integral_scale_D": float(integral[c]),
             "integral_scale_ci_D": design_effect_interval(
-                integral[c], se[4][c], 1.0 / out["grains_per_D"], lo[4][c], hi[4][c], n_units, level
+                integral[c],
+                se["integral"][c],
+                1.0 / out["grains_per_D"],
+                lo["integral"][c],
+                hi["integral"][c],
+                n_units,
+                level,
             ),
-            "integral_scale_se_D": float(se[4][c]),
+            "integral_scale_se_D": float(se["integral"][c]),
             "inflation": f[c].tolist(),
-            "inflation_ci": [lo[5][c].tolist(), hi[5][c].tolist()],
-            "inflation_se": se[5][c].tolist(),
+            "inflation_ci": [lo["f"][c].tolist(), hi["f"][c].tolist()],
+            "inflation_se": se["f"][c].tolist(),
             "n_eff": n_effective(rho_k[c], n_values).tolist(),
             "n_eff_ci": n_eff_ci,
         }
-        entry["white_noise_chi2"], entry["white_noise_pvalue"] = white_noise_test(rho_r[c], se[0][c])
+        entry["white_noise_chi2"], entry["white_noise_pvalue"] = white_noise_test(rho_r[c], se["rho_r"][c])
         entry["correlated"] = bool(entry["white_noise_pvalue"] < 1.0 - level)
         out["components"][name] = entry
     out["predicted_cv95"] = pred.tolist()
-    out["predicted_cv95_ci"] = [lo[6].tolist(), hi[6].tolist()]
-    out["predicted_cv95_se"] = se[6].tolist()
+    out["predicted_cv95_ci"] = [lo["pred"].tolist(), hi["pred"].tolist()]
+    out["predicted_cv95_se"] = se["pred"].tolist()
     return out
-
-
-def design_effect_interval(estimate, se, spacing, low, high, n_units, level):
-    """The integral scale's interval, on the scale of the design effect it sets: a long window's mean
-    has its variance inflated by deff ≈ 1 + 2 ℓ_I/Δ (Δ the mean grain spacing, in D), and deff is
-    a variance ratio, whose error is multiplicative. So the t interval of log(Δ + 2 ℓ_I), with the
-    delta method's SE 2·SE/(Δ + 2 ℓ_I), mapped back: near ℓ_I = 0 (independent cells) it is the
-    symmetric t interval, for ℓ_I ≫ Δ the multiplicative one. When Δ + 2 ℓ_I ≤ 0 or Δ is unknown,
-    the bootstrap's t interval (low, high).
-
-    Over 400 synthetic ensembles of 12 packings (tests/test_calibration.py) the symmetric interval
-    covered correlated fields 88.5–92 %, the truth above it 7–10.5 % of the time: the integral scale
-    holds the between-packing variance of the band (its far bins), a variance over 12 units whose
-    spread grows with its value (the estimate's correlation with its SE 0.64–0.71, its skewness
-    0.6–0.9). This one covers them 91–96 % and independent cells 95–96.5 %; a plain log scale
-    (ℓ_I × exp(∓t·SE/ℓ_I)) covered the correlated fields 93–95.5 % but independent cells 46–53 %,
-    since it cannot reach 0."""
-    ok = np.isfinite(estimate) and np.isfinite(se) and np.isfinite(spacing) and spacing > 0
-    scale = spacing + 2.0 * estimate if ok else NAN
-    if not (np.isfinite(scale) and scale > 0):
-        return [float(low), float(high)]
-    half = stats.t.ppf(0.5 + level / 2, n_units - 1) * 2.0 * se / scale
-    return [float((scale * np.exp(-half) - spacing) / 2.0), float((scale * np.exp(half) - spacing) / 2.0)]
 
 
 def white_noise_test(rho, se):

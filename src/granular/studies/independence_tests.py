@@ -22,9 +22,9 @@ def _at(values, n_values, n):
 
 def correlation_rows(corr_by_scene):
     """One row per (scene, band, component): sizes, the correlation length ℓ and amplitude c of the
-    exponential fit, the zero crossing, the integral scale, the white-noise test, the design effect
-    of the band mean, and the variance inflation f and N_eff under a frame of 𝒩 = 100 grains
-    (L_f = 100 D), with their intervals."""
+    exponential fit (no interval: correlation.py), the zero crossing, the integral scale, the
+    white-noise test, the design effect of the band mean, and the variance inflation f and N_eff
+    under a frame of 𝒩 = 100 grains (L_f = 100 D), with their intervals."""
     rows = []
     for scene, res in corr_by_scene.items():
         for band in res["bands"]:
@@ -47,9 +47,8 @@ def correlation_rows(corr_by_scene):
                         "n_units": corr["n_units"],
                         "rho_first_bin": e["rho_r"][0] if e["rho_r"] else NAN,
                         **with_interval("rho_lag1", e["rho_lag"][0], [ci[0] for ci in e["rho_lag_ci"]]),
-                        **with_interval("length", e["length_D"], e["length_ci_D"], "_D"),
-                        "length_se_D": e["length_se_D"],
-                        **with_interval("amplitude", e["amplitude"], e["amplitude_ci"]),
+                        "length_D": e["length_D"],  # the fit's: described, no interval (correlation.py)
+                        "amplitude": e["amplitude"],
                         **with_interval("zero_crossing", e["zero_crossing_D"], e["zero_crossing_ci_D"], "_D"),
                         **with_interval("integral_scale", e["integral_scale_D"], e["integral_scale_ci_D"], "_D"),
                         "white_noise_pvalue": e["white_noise_pvalue"],

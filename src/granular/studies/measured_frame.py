@@ -7,7 +7,10 @@ pressures over their mean; CV₉₅ = (p₉₅ − p̄)/p̄ of all windows poole
 windows, s²/Var(window mean). Below 1/(1 − q) non-overlapping windows (20 for p₉₅) the quantile is
 only indicative (biased low) and gets no interval. Errors: the unit bootstrap of
 stats/correlation.py, a window belonging to the unit of its first grain (blocks max(block, 𝒩) grains
-long for windows, so that one block's windows do not overlap the next block's)."""
+long for windows, so that one block's windows do not overlap the next block's): the interval ± t·SE
+only, which covers what it says over synthetic ensembles of 12 packings, while the SE alone (a
+pooled quantile's bootstrap over few packings: a few resamples give 2–3× the spread) is 1.1–1.2 of
+the estimate's spread and is not reported (tests/test_calibration.py)."""
 
 import numpy as np
 
@@ -77,7 +80,6 @@ def measured_frame(ratios, n, cfg, q=0.95, level=0.95, seed=0):
         "n_disjoint_windows": int(sum(len(r) // n for r in ratios)),
         "cv95_windows": cv_quantile(allw, q),
         "cv95_windows_ci": [NAN, NAN],
-        "cv95_windows_se": NAN,
         "cv_windows": float(np.std(allw, ddof=1) / np.mean(allw)) if len(allw) > 1 else NAN,
     }
     out["enough_windows"] = bool(out["n_disjoint_windows"] >= min_disjoint_windows(q))
@@ -93,9 +95,8 @@ def measured_frame(ratios, n, cfg, q=0.95, level=0.95, seed=0):
             )[:, None]
 
         boot = unit_bootstrap(stat, n_units, cfg["bootstrap"], level, seed, batched=True)
-        if boot:
-            out["cv95_windows_ci"] = [float(boot[0][0]), float(boot[1][0])]
-            out["cv95_windows_se"] = float(boot[2][0])
+        if boot:  # the interval alone: its bootstrap SE is 1.1–1.2 of the spread, the interval covers
+            out["cv95_windows_ci"] = [float(boot[0][0]), float(boot[1][0])]  # (tests/test_calibration.py)
     return out
 
 
