@@ -44,8 +44,9 @@ def test_monte_carlo_agrees_with_erlang_within_mc_error():
 
 @pytest.mark.parametrize("n", [1, 5, 50])
 def test_the_monte_carlo_error_bars_are_calibrated(n):
-    """Repeated over 400 seeds: the spread of CV₉₅ matches the reported cv95_mc_se (mean within ±15 %;
-    the quantile's interval alone, before the delta method, was 26–55 % too wide), and the interval covers the true CV₉₅ (the χ² oracle) about 95 % of the time, checked
+    """Repeated over 400 seeds: the spread of CV₉₅ matches the reported cv95_mc_se (√mean SE² within
+    ±10 %: 1.09, 1.04, 1.04 at 𝒩 = 1, 5, 50; the quantile's interval alone, before the delta method, was
+    26–55 % too wide), and the interval covers the true CV₉₅ (the χ² oracle) about 95 % of the time, checked
     both ways: not too narrow (< 0.95 − 4 SE), not too wide (> 0.95 + 4 SE, which an interval twice
     too wide would reach: it covers 99.99 %)."""
     reps, trials = 400, 2_000
@@ -53,10 +54,14 @@ def test_the_monte_carlo_error_bars_are_calibrated(n):
     rows = [app.application_table([n], trials=trials, seed=1000 + k)[0] for k in range(reps)]
     estimates = np.array([r["cv95_mc"] for r in rows])
     ses = np.array([r["cv95_mc_se"] for r in rows])
-    assert np.mean(ses) == pytest.approx(np.std(estimates, ddof=1), rel=0.15)
+    assert abs(np.sqrt(np.mean(ses**2)) / np.std(estimates, ddof=1) - 1) < 0.1  # √mean SE², as everywhere
     # the sample quantile's O(1/trials) bias is small next to one estimate's error
     assert abs(np.mean(estimates) - truth) < 0.25 * np.mean(ses)
     coverage = np.mean([r["cv95_mc_ci"][0] <= truth <= r["cv95_mc_ci"][1] for r in rows])
+    rms = np.sqrt(np.mean(ses**2)) / np.std(estimates, ddof=1)
+    print(
+        f"\nCALIBRATION frame Monte Carlo CV95 N={n}: SE/spread {rms:.3f} (mean SE {np.mean(ses) / np.std(estimates, ddof=1):.3f}), coverage {coverage:.3f}"
+    )
     binomial_se = np.sqrt(0.95 * 0.05 / reps)
     assert abs(coverage - 0.95) < 4 * binomial_se, coverage
 

@@ -81,6 +81,7 @@ def test_laplace_location_interval_is_calibrated(n):
     assert st.laplace_analysis(x[0], 2.0, n_mc=0)["fitted"]["loc_ci"] == st.median_ci(x[0])
     k = int(stats.binom.ppf(0.025, n, 0.5))
     exact = 1 - 2 * stats.binom.cdf(k - 1, n, 0.5)
+    print(f"\nCALIBRATION Laplace location n={n}: coverage {np.mean(hits):.3f} (its ranks give {exact:.3f})")
     assert exact >= 0.95 and coverage_within(hits, exact), (np.mean(hits), exact)
     assert (
         np.isnan(st.median_ci(x[0, :5])).all()
@@ -206,6 +207,7 @@ def test_mean_tensor_rotation_interval_is_calibrated(m):
     rng = np.random.default_rng([38, m])
     th = np.radians(12.0)
     hits = [st.mean_tensor_rotation(principal_ensemble(rng, m, th), th)["predicted_in_ci"] for k in range(600)]
+    print(f"\nCALIBRATION rotation (Fieller) M={m}: coverage {np.mean(hits):.3f}")
     assert coverage_within(hits), np.mean(hits)
 
 
@@ -279,8 +281,12 @@ def test_gravity_fit_per_packing_standard_errors_are_calibrated(rng):
     t = stats.t.ppf(0.975, h.size - 2)
     for key, truth in (("H", H), ("gamma", gamma), ("porosity", 1 - gamma / (2600 * 9.81))):
         values, ses = np.array([f[key] for f in fits]), np.array([f[f"{key}_se"] for f in fits])
+        cover = np.abs(values - truth) <= t * ses
+        print(
+            f"\nCALIBRATION gravity fit per packing {key}: SE/spread {se_ratio(values, ses):.3f}, coverage {cover.mean():.3f}"
+        )
         assert se_ratio(values, ses) == pytest.approx(1.0, abs=0.1), key
-        assert coverage_within(np.abs(values - truth) <= t * ses), key
+        assert coverage_within(cover), key
 
 
 def offset_ensemble(rng, m, h, gamma=2.1e4, H=0.46, K0=0.55, sd_H=0.003, noise=40.0):
@@ -316,10 +322,44 @@ def test_ensemble_profile_standard_errors_are_calibrated(m):
     t = stats.t.ppf(0.975, m - 1)
     for key in ("H", "gamma", "porosity", "K0"):
         values, ses = np.array([f[key] for f in fits]), np.array([f[f"{key}_se"] for f in fits])
+        cover = np.abs(values - truth[key]) <= t * ses
+        print(
+            f"\nCALIBRATION ensemble profile M={m} {key}: SE/spread {se_ratio(values, ses):.3f}, coverage {cover.mean():.3f}"
+        )
         assert se_ratio(values, ses) == pytest.approx(1.0, abs=0.1), key
-        assert coverage_within(np.abs(values - truth[key]) <= t * ses), key
+        assert coverage_within(cover), key
     assert se_ratio([f["H"] for f in fits], ols) < 0.6
     assert fits[0]["se_method"] == f"jackknife over the {m} packings" and fits[0]["n_packings"] == m
+
+
+@pytest.mark.parametrize("m", [6, 16])
+def test_per_packing_means_are_calibrated(m):
+    """The scenes table's H, γ, n and K₀: the mean of the per-packing fits with sample_mean's SE over
+    the M packings (SD/√M) and its t interval, over 800 ensembles with packing-to-packing offsets
+    (offset_ensemble): the SE within ±10 % of the spread of the means (√mean SE²), the interval covering
+    the population's mean of the fits 95 % of the time, both ways."""
+    rng = np.random.default_rng([3838, m])
+    h = np.linspace(0.0125, 0.4375, 18)
+    population = [
+        gravity_fit.fit_gravity_profile(h, *p, 2600.0, 9.81) for p in zip(*offset_ensemble(rng, 20000, h), strict=True)
+    ]
+    keys = ("H", "gamma", "porosity", "K0")
+    truth = {k: np.mean([f[k] for f in population]) for k in keys}
+    means = {k: [] for k in keys}
+    for _ in range(800):
+        fits = [
+            gravity_fit.fit_gravity_profile(h, *p, 2600.0, 9.81) for p in zip(*offset_ensemble(rng, m, h), strict=True)
+        ]
+        for k in keys:
+            means[k].append(st.sample_mean([f[k] for f in fits]))
+    for k in keys:
+        values, ses = np.array([v["mean"] for v in means[k]]), np.array([v["se"] for v in means[k]])
+        cover = [v["ci"][0] <= truth[k] <= v["ci"][1] for v in means[k]]
+        print(
+            f"\nCALIBRATION per-packing mean M={m} {k}: SE/spread {se_ratio(values, ses):.3f}, coverage {np.mean(cover):.3f}"
+        )
+        assert se_ratio(values, ses) == pytest.approx(1.0, abs=0.1), k
+        assert coverage_within(cover), k
 
 
 def test_mean_difference_test_has_its_stated_size_and_power(rng):
