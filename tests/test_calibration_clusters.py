@@ -39,8 +39,9 @@ OLD_FAILS_PAIR = ("mean 11 (exponential interval)", "expected mean 11", "b (Lapl
 # Not calibrated, measured with these seeds (strict: each must fail, assert_all_calibrated). The
 # median's order-statistic interval over 8-32 cells is conservative (98-99 % over 8 cells) or too
 # coarse for its ×1.4 widening to fail, and so is the rotation's interval over 8 pairs, which is every
-# angle in 58 % of them; the Gamma shape's Fisher-information SE over 8-16 single cells is 0.75-0.90
-# of its spread (its interval covers 97 %): both in analysis.json, neither printed by the report.
+# angle in 58 % of them; the Gamma shape's parametric-bootstrap interval over 8 cells covers 94 % but
+# its ×1.4 widening only 98 % (its Fisher SE, 0.75-0.90 of the spread there, is not checked here:
+# bootstrapped_over_units): all in analysis.json, none printed by the report.
 # Calibrated since sample_stats.mean_ratio_test,
 # positive_mean_interval and Fieller's rotation interval: a pair's P and Σ₁₁ mean test (the symmetric
 # t covered 90-91 %; now 92-94 %, at M = 8 at the edge of the tolerance) and its rotation (the delta
@@ -51,8 +52,12 @@ KNOWN = {
     16: ("Laplace location interval (passes scaled)",),
 }
 KNOWN_CELLS = {
-    8: ("gamma shape 11", "gamma shape 33", "Laplace location interval", "Laplace location interval (passes scaled)"),
-    16: ("gamma shape 33", "Laplace location interval (passes scaled)"),
+    8: (
+        "gamma shape 11 interval (passes scaled)",
+        "Laplace location interval",
+        "Laplace location interval (passes scaled)",
+    ),
+    16: ("Laplace location interval (passes scaled)",),
 }
 CFG = {"level": 0.95, "ks_mc": 00, "correlation": {"bootstrap": 200}}
 
@@ -153,13 +158,14 @@ def quantities(results, truth):
             [v["fit"]["fitted"]["scale_ci"][1] for v in e],
             truth[c],
         )
-        q[f"gamma shape {c}"] = (
-            [v["gamma"]["shape"] for v in e],
-            [v["gamma"]["shape_se"] for v in e],
-            [v["gamma"]["shape_ci"][0] for v in e],
-            [v["gamma"]["shape_ci"][1] for v in e],
-            truth["shape"][c],
-        )
+        if bootstrapped_over_units(e[0]["gamma"]):  # else its interval alone: intervals()
+            q[f"gamma shape {c}"] = (
+                [v["gamma"]["shape"] for v in e],
+                [v["gamma"]["shape_se"] for v in e],
+                [v["gamma"]["shape_ci"][0] for v in e],
+                [v["gamma"]["shape_ci"][1] for v in e],
+                truth["shape"][c],
+            )
     e = comp("11")
     expected = np.array([v["expected"] for v in e])
     if np.std(expected) > 0:  # the pair: each packing's own continuum (the band's is one packing's)
@@ -210,12 +216,31 @@ def covered(lows, highs, truth):
     return (np.asarray(lows, float) <= truth) & (truth <= np.asarray(highs, float))
 
 
+def bootstrapped_over_units(gamma):
+    """Whether a Gamma fit's SE and interval come from a bootstrap over units (the packing sample's
+    blocks); else the samples are taken as independent draws: a parametric bootstrap's interval and
+    the Fisher information's SE, asymptotic (0.75–0.90 of the spread over 8 and 16 cells, where the
+    MLE is far from normal: tests/test_sample_stats.py checks that shortfall), not checked here."""
+    return gamma.get("resampled", "").endswith(" units")
+
+
 def intervals(results, truth):
-    """name → (estimates, lows, highs, truth) of the intervals that come without an SE: the Laplace
-    location (the median) and the mean tensor's rotation (its SE, when given, is in quantities)."""
+    """name → (estimates, lows, highs, truth) of the intervals that come without a calibrated SE: the
+    Laplace location (the median), the mean tensor's rotation (its SE, when given, is in quantities)
+    and the Gamma shape of samples taken as independent draws (parametric bootstrap)."""
     loc = [r["components"]["13"]["fit"]["fitted"] for r in results]
     rot = [r["rotation"] for r in results]
-    return {
+    shapes = {}
+    for c in ("11", "33"):
+        g = [r["components"][c]["gamma"] for r in results]
+        if not bootstrapped_over_units(g[0]):
+            shapes[f"gamma shape {c}"] = (
+                [v["shape"] for v in g],
+                [v["shape_ci"][0] for v in g],
+                [v["shape_ci"][1] for v in g],
+                truth["shape"][c],
+            )
+    return shapes | {
         "Laplace location": (
             [v["loc"] for v in loc],
             [v["loc_ci"][0] for v in loc],

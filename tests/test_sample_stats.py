@@ -102,20 +102,42 @@ def test_gamma_fit_shape_within_ci(rng):
     x = rng.gamma(1.6, 2.0, 5000)
     res = st.gamma_fit(x)
     assert abs(res["shape"] - 1.6) < 4 * res["shape_se"]
-    assert res["shape_ci"] == pytest.approx(
-        [res["shape"] - 1.96 * res["shape_se"], res["shape"] + 1.96 * res["shape_se"]]
-    )
+    lo, hi = res["shape_ci"]  # a large sample: the bootstrap's interval is the normal one, ± z·SE
+    assert lo < res["shape"] < hi and (hi - lo) == pytest.approx(2 * 1.96 * res["shape_se"], rel=0.1)
     assert res["scale"] == pytest.approx(2.0, rel=0.1)
+    assert st.gamma_fit(x, n_boot=200, seed=4)["shape_ci"] == st.gamma_fit(x, n_boot=200, seed=4)["shape_ci"]
+    assert np.isnan(st.gamma_fit(x[:3])["shape_ci"]).all()
 
 
 def test_gamma_fit_standard_errors_are_calibrated(rng):
     """Repeated samples (600 of 400 draws, shape 1.6): shape_se and scale_se match the spread of the
     estimates (within ±10 %), and shape_ci covers the true shape 95 % of the time, both ways."""
-    fits = [st.gamma_fit(rng.gamma(1.6, 2.0, 400)) for _ in range(600)]
+    fits = [st.gamma_fit(rng.gamma(1.6, 2.0, 400), n_boot=400, seed=k) for k in range(600)]
     shapes, scales = np.array([f["shape"] for f in fits]), np.array([f["scale"] for f in fits])
     assert np.mean([f["shape_se"] for f in fits]) == pytest.approx(np.std(shapes, ddof=1), rel=0.1)
     assert np.mean([f["scale_se"] for f in fits]) == pytest.approx(np.std(scales, ddof=1), rel=0.1)
     assert coverage_within([f["shape_ci"][0] <= 1.6 <= f["shape_ci"][1] for f in fits])
+
+
+@pytest.mark.parametrize("n, k", [(8, 1.0), (8, 2.5), (16, 1.0), (16, 2.5)])
+def test_gamma_shape_interval_is_calibrated_over_few_samples(n, k):
+    """Over 800 Gamma samples of an ensemble's size, shape_ci (the parametric bootstrap of k̂/k at the
+    bias-corrected shape) covers the true shape 95 % of the time, and its ×0.7 version fails. The
+    interval k ± z·SE_Fisher it replaced covered 96–96.5 %, symmetric about a right-skewed MLE with an
+    SE short of its spread (0.82–0.92 here: why gamma_fit calls that SE asymptotic)."""
+    rng = np.random.default_rng([3839, n, int(10 * k)])
+    fits = [st.gamma_fit(rng.gamma(k, 2.0, n), n_boot=400, seed=j) for j in range(800)]
+    est = np.array([f["shape"] for f in fits])
+    lo, hi = np.array([f["shape_ci"] for f in fits]).T
+    hits = {s: (est + s * (lo - est) <= k) & (k <= est + s * (hi - est)) for s in (1.0, 0.7)}
+    se = np.array([f["shape_se"] for f in fits])
+    fisher = np.mean(np.abs(est - k) <= 1.96 * se)
+    print(
+        f"\nCALIBRATION gamma shape n={n} k={k}: coverage {hits[1.0].mean():.3f} (×0.7 {hits[0.7].mean():.3f}); "
+        f"± z·SE_Fisher {fisher:.3f}, Fisher SE/spread {se_ratio(est, se):.3f}"
+    )
+    assert coverage_within(hits[1.0]) and not coverage_within(hits[0.7])
+    assert se_ratio(est, se) < 0.95
 
 
 def test_ks_pvalues_reject_a_true_exponential_at_their_nominal_rate(rng):

@@ -123,30 +123,37 @@ def weighted_median(x, w):
 # ---------------------------------------------------------------------------------------------- #
 # bootstraps over units
 # ---------------------------------------------------------------------------------------------- #
-def gamma_mle(x, w, iterations=30):
-    """Gamma (loc 0) MLE (shape, scale) of the positive x under each row of weights w (R, n):
-    Newton on log k − ψ(k) = log x̄_w − mean_w log x from Minka's start (rows at once)."""
-    w = w / w.sum(1, keepdims=True)
-    m = w @ x
-    s = np.log(m) - w @ np.log(x)
+def gamma_shape(s, iterations=30):
+    """The Gamma MLE's shape k from s = log(mean x) − mean(log x) (any array): Newton on
+    log k − ψ(k) = s from Minka's start."""
+    s = np.asarray(s, float)
     k = (3 - s + np.sqrt((s - 3) ** 2 + 24 * s)) / (12 * s)
     for _ in range(iterations):
         k = np.maximum(k - (np.log(k) - special.digamma(k) - s) / (1 / k - special.polygamma(1, k)), 1e-8)
+    return k
+
+
+def gamma_mle(x, w, iterations=30):
+    """Gamma (loc 0) MLE (shape, scale) of the positive x under each row of weights w (R, n), rows
+    at once (gamma_shape)."""
+    w = w / w.sum(1, keepdims=True)
+    m = w @ x
+    k = gamma_shape(np.log(m) - w @ np.log(x), iterations)
     return k, m / k
 
 
 def gamma_fit(x, units, level=0.95, n_boot=1000, seed=0):
     """sample_stats.gamma_fit's keys for the positive x with their SEs bootstrapped over the units
     and shape_ci the estimate ± t_{U−1} SE. For units of a few samples each (a pooled pair,
-    rank_split) the Fisher-information SEs over the samples instead (sample_stats.gamma_fit without
-    units): over M = 8 and 16 packings they were 0.92–0.96 of the shape's spread and the bootstrap
-    over the packings 1.75 and 1.13 (tests/test_calibration_clusters.py)."""
+    rank_split) the samples' own errors instead (sample_stats.gamma_fit without units: Fisher SEs,
+    a parametric bootstrap's interval): over M = 8 and 16 packings the Fisher SE was 0.92–0.96 of the
+    shape's spread and the bootstrap over the packings 1.75 and 1.13 (tests/test_calibration_clusters.py)."""
     x = np.asarray(x, float)
     if rank_split(units) is not None:
         from granular.stats.sample_stats import gamma_fit as independent_fit
 
-        fit = independent_fit(x, level)
-        return fit | {"resampled": f"{labels(units)[1]} units: Fisher information over the samples"}
+        fit = independent_fit(x, level, n_boot=n_boot, seed=seed)
+        return fit | {"resampled": f"{labels(units)[1]} units: the samples as independent draws"}
     keep = x > 0
     x, (u, U) = x[keep], labels(np.asarray(units)[keep])
     k, theta = (float(v[0]) for v in gamma_mle(x, np.ones((1, len(x)))))

@@ -252,9 +252,13 @@ def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0, units=N
 
 def gamma_fit(x, level=0.95, units=None, n_boot=1000, seed=0):
     """Gamma (loc 0) MLE with standard errors from the inverse Fisher information (per observation:
-    I_kk = ψ'(k), I_kθ = 1/θ, I_θθ = k/θ²). Asymptotic: shape_ci is ± z·SE, too narrow at an
-    ensemble's M (the report prints the shape alone, as a description, not its interval). units (the
-    unit of every sample): SEs bootstrapped over the units, `n_boot` resamples (clustered.gamma_fit)."""
+    I_kk = ψ'(k), I_kθ = 1/θ, I_θθ = k/θ²), and the shape's interval from a parametric bootstrap
+    (gamma_shape_interval). units (the unit of every sample): SEs and interval bootstrapped over the
+    units, `n_boot` resamples (clustered.gamma_fit).
+
+    The Fisher SEs are asymptotic: calibrated at n = 400, 0.83–0.94 of the MLE's spread at n ≤ 16
+    (0.75–0.90 over 8 and 16 cells), where the MLE is far from normal (at n = 8 its mean is 1.45 for a
+    shape of 1). The report prints the shape alone, as a description."""
     if units is not None:
         return clustered.gamma_fit(*_clean_units(x, units), level, n_boot, seed)
     x = _clean(x)
@@ -263,15 +267,34 @@ def gamma_fit(x, level=0.95, units=None, n_boot=1000, seed=0):
     info = len(x) * np.array([[special.polygamma(1, k), 1 / theta], [1 / theta, k / theta**2]])
     cov = np.linalg.inv(info)
     se_k, se_t = np.sqrt(np.diag(cov))
-    z = _z(level)
     return {
         "shape": float(k),
         "shape_se": float(se_k),
-        "shape_ci": [float(k - z * se_k), float(k + z * se_k)],
+        "shape_ci": gamma_shape_interval(k, len(x), level, n_boot, seed),
         "scale": float(theta),
         "scale_se": float(se_t),
         "n": int(len(x)),
     }
+
+
+def gamma_shape_interval(k, n, level=0.95, n_boot=1000, seed=0):
+    """The Gamma shape's interval from n independent samples with the MLE k: k̂/k is nearly pivotal
+    (its law depends little on k), so its quantiles are drawn by a parametric bootstrap at the
+    nearly unbiased k̃ = (n − 3)/n·k + 2/(3n) (Anderson and Ray's correction of the MLE's bias):
+    [k·q_lo(k̃/k*), k·q_hi(k̃/k*)] over `n_boot` samples of n Gamma(k̃) draws, k* their MLEs. Over
+    800–1000 Gamma samples of shape 1 and 2.5 it covers 92–95 % at n = 8, 16 and 60, and over
+    single cells and pairs of 8 and 16 packings, 92–96 % (the interval k ± z·SE_Fisher, before: 96–98 %,
+    symmetric about a right-skewed MLE with an SE short of its spread; the basic bootstrap interval
+    86–93 %; tests/test_sample_stats.py, tests/test_calibration_clusters.py).
+    NaN with fewer than 4 samples or no bootstrap."""
+    if n < 4 or n_boot < 1 or not np.isfinite(k):
+        return [float("nan")] * 2
+    rng = np.random.default_rng(seed)
+    k_tilde = max((n - 3) / n * k + 2 / (3 * n), 1e-3)
+    draws = rng.gamma(k_tilde, 1.0, (int(n_boot), n))
+    k_star = clustered.gamma_shape(np.log(draws.mean(1)) - np.log(draws).mean(1))
+    lo, hi = np.quantile(k_tilde / k_star, [0.5 - level / 2, 0.5 + level / 2])
+    return [float(k * lo), float(k * hi)]
 
 
 NORMAL_FAMILIES = ("exponential", "gamma", "gaussian")
