@@ -36,11 +36,11 @@ CELL_CV = 0.1  # single cells: the packings' expected values' spread (Case 2 O a
 # the grain- or cell-independent errors that fail the check (assert_old_fail)
 OLD_FAILS = ("mean 11 (exponential interval)", "mean test 13", "b (Laplace diversity)", "P (b–P)")
 OLD_FAILS_PAIR = ("mean 11 (exponential interval)", "expected mean 11", "b (Laplace diversity)", "P (b–P)")
-# Not calibrated, measured with these seeds (strict: each must fail, assert_all_calibrated). The
-# median's order-statistic interval over 8-32 cells is conservative (98-99 % over 8 cells) or too
-# coarse for its ×1.4 widening to fail, and so is the rotation's interval over 8 pairs, which is every
-# angle in 58 % of them; the Gamma shape's parametric-bootstrap interval over 8 cells covers 94 % but
-# its ×1.4 widening only 98 % (its Fisher SE, 0.75-0.90 of the spread there, is not checked here:
+# Not calibrated, measured with these seeds (strict: each must fail, assert_all_calibrated). Over 8
+# cells or pairs the median's interval (Hettmansperger-Sheather's over cells: 94.8 %; the sign test's
+# over pairs) and the Gamma shape's (94 % over cells) cover their level but their ×1.4 widening only
+# 98 %, too coarse to fail, and so is the rotation's interval over 8 pairs, which is every angle in
+# 58 % of them (the Gamma shape's Fisher SE, 0.75-0.90 of the spread over cells, is not checked here:
 # bootstrapped_over_units): all in analysis.json, none printed by the report.
 # Calibrated since sample_stats.mean_ratio_test,
 # positive_mean_interval and Fieller's rotation interval: a pair's P and Σ₁₁ mean test (the symmetric
@@ -52,12 +52,8 @@ KNOWN = {
     16: ("Laplace location interval (passes scaled)",),
 }
 KNOWN_CELLS = {
-    8: (
-        "gamma shape 11 interval (passes scaled)",
-        "Laplace location interval",
-        "Laplace location interval (passes scaled)",
-    ),
-    16: ("Laplace location interval (passes scaled)",),
+    8: ("gamma shape 11 interval (passes scaled)", "Laplace location interval (passes scaled)"),
+    16: (),
 }
 CFG = {"level": 0.95, "ks_mc": 00, "correlation": {"bootstrap": 200}}
 

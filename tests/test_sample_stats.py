@@ -71,18 +71,25 @@ def test_laplace_recovers_diversity(rng):
 
 @pytest.mark.parametrize("n", [8, 16, 60])
 def test_laplace_location_interval_is_calibrated(n):
-    """The fitted Laplace location's interval (median_ci, order statistics) covers the true median
-    with the probability its ranks give, 1 − 2 P(Binomial(n, ½) < k) ≥ 95 %, on Laplace samples of an
-    ensemble's size (4000 of them, within 4 binomial SEs); the asymptotic median ± 1.96·b/√n it
-    replaced covers 85 % at n = 8."""
+    """The fitted Laplace location's interval (median_ci: order statistics interpolated as
+    Hettmansperger and Sheather's) covers the true median 95 % of the time on Laplace samples of an
+    ensemble's size (4000 of them, within 4 binomial SEs both ways); the plain order statistics it
+    interpolates from cover what their ranks give, 1 − 2 P(Binomial(n, ½) < k) (99.2 % at n = 8), and the
+    asymptotic median ± 1.96·b/√n it replaced covers 85 % at n = 8."""
     rng = np.random.default_rng([38, n])
     x = rng.laplace(2.0, 1.3, (4000, n))
-    hits = [lo <= 2.0 <= hi for lo, hi in (st.median_ci(v) for v in x)]
-    assert st.laplace_analysis(x[0], 2.0, n_mc=0)["fitted"]["loc_ci"] == st.median_ci(x[0])
+    cis = np.array([st.median_ci(v) for v in x])
+    hits = (cis[:, 0] <= 2.0) & (2.0 <= cis[:, 1])
     k = int(stats.binom.ppf(0.025, n, 0.5))
     exact = 1 - 2 * stats.binom.cdf(k - 1, n, 0.5)
-    print(f"\nCALIBRATION Laplace location n={n}: coverage {np.mean(hits):.3f} (its ranks give {exact:.3f})")
-    assert exact >= 0.95 and coverage_within(hits, exact), (np.mean(hits), exact)
+    s = np.sort(x, axis=1)
+    plain = (s[:, k - 1] <= 2.0) & (2.0 <= s[:, n - k])
+    print(
+        f"\nCALIBRATION Laplace location n={n}: coverage {hits.mean():.3f} (the plain order statistics {plain.mean():.3f}, their ranks give {exact:.3f})"
+    )
+    assert st.laplace_analysis(x[0], 2.0, n_mc=0)["fitted"]["loc_ci"] == st.median_ci(x[0])
+    assert coverage_within(hits) and coverage_within(plain, exact)
+    assert np.all((s[:, k - 1] <= cis[:, 0]) & (cis[:, 1] <= s[:, n - k]))  # inside the plain interval
     assert (
         np.isnan(st.median_ci(x[0, :5])).all()
         and st.laplace_analysis(x[0, :5], 2.0, n_mc=0)["predicted_loc_in_ci"] is None

@@ -205,23 +205,31 @@ def laplace_scale_ci(b, n, level=0.95):
 
 
 def median_ci(x, level=0.95):
-    """Distribution-free interval for the median (the Laplace location's MLE): the order statistics
-    x_(k), x_(n+1−k) with k the largest rank such that P(Binomial(n, ½) < k) ≤ (1 − level)/2, so it
-    covers the median with probability ≥ level at any n. The asymptotic median ± z·b/√n it replaces
-    covered 85 % at n = 8 and 88 % at n = 16 (the M of an ensemble) at a stated 95 %. NaN for n < 2
-    or when no rank reaches the level (n ≤ 5 at 95 %)."""
+    """Interval for the median (the Laplace location's MLE) from the order statistics: x_(k),
+    x_(n+1−k) with k the largest rank whose interval covers with probability γ_k = 1 − 2 P(B ≤ k − 1)
+    ≥ level (B ~ Binomial(n, ½)), interpolated towards the next pair x_(k+1), x_(n−k) (γ_{k+1} < level)
+    with Hettmansperger and Sheather's (1986) weight λ = (n − k) I/(k + (n − 2k) I) on that pair,
+    I = (γ_k − level)/(γ_k − γ_{k+1}): its coverage is the level for a symmetric law (the Laplace of the
+    hypothesis), where the plain order statistics give γ_k (99.2 % at n = 8). The asymptotic median
+    ± z·b/√n it replaced covered 85 % at n = 8 and 88 % at n = 16 (the M of an ensemble). NaN for
+    n < 2 or when no rank reaches the level (n ≤ 5 at 95 %)."""
     x = np.sort(_clean(x))
     n = len(x)
     k = int(stats.binom.ppf((1 - level) / 2, n, 0.5)) if n else 0  # P(B ≤ k − 1) ≤ α/2 < P(B ≤ k)
     if n < 2 or k < 1 or stats.binom.cdf(k - 1, n, 0.5) > (1 - level) / 2:
         return [float("nan"), float("nan")]
-    return [float(x[k - 1]), float(x[n - k])]
+    gamma_k, gamma_next = (1 - 2 * stats.binom.cdf(j - 1, n, 0.5) for j in (k, k + 1))
+    if k + 1 > n - k or gamma_k <= level:  # no inner pair, or the level met exactly
+        return [float(x[k - 1]), float(x[n - k])]
+    share = (gamma_k - level) / (gamma_k - gamma_next)
+    lam = (n - k) * share / (k + (n - 2 * k) * share)  # the inner pair's weight
+    return [float((1 - lam) * x[k - 1] + lam * x[k]), float((1 - lam) * x[n - k] + lam * x[n - k - 1])]
 
 
 def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0, units=None):
     """Shear component: Laplace. Predicted: loc = the continuum shear (0 in principal axes),
     b = E|Σ − loc| (its MLE given loc) with its exact interval. Fitted: MLE loc (median, with the
-    distribution-free interval of median_ci) and scale (mean absolute deviation from the median). KS
+    interpolated order-statistic interval of median_ci) and scale (mean absolute deviation from the median). KS
     for both. units (the unit of every sample): the intervals and the KS p-values over the units
     instead (clustered.laplace_errors; `n_mc` resamples of the units)."""
     if units is not None:
