@@ -229,8 +229,8 @@ def median_ci(x, level=0.95):
 def laplace_analysis(x, predicted_loc=0.0, level=0.95, n_mc=199, seed=0, units=None):
     """Shear component: Laplace. Predicted: loc = the continuum shear (0 in principal axes),
     b = E|Σ − loc| (its MLE given loc) with its exact interval. Fitted: MLE loc (median, with the
-    interpolated order-statistic interval of median_ci) and scale (mean absolute deviation from the median). KS
-    for both. units (the unit of every sample): the intervals and the KS p-values over the units
+    interpolated order-statistic interval of median_ci) and scale (mean absolute deviation from the
+    median). KS for both. units (the unit of every sample): the intervals and the KS p-values over the units
     instead (clustered.laplace_errors; `n_mc` resamples of the units)."""
     if units is not None:
         x, units = _clean_units(x, units)
