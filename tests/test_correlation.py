@@ -322,7 +322,8 @@ def test_design_effect_interval_is_near_the_exact_chi2_interval_of_a_variance():
 
 def test_bootstrap_bench_runs_old_against_new():
     """bench/correlation_bootstrap.py loads the old modules with the package they imported then (it
-    broke when sample_stats.expanded_level went) and prints both rows with their ratio."""
+    broke when sample_stats.expanded_level went) and prints both rows with their ratio. In a clone
+    whose history lacks the bench's old commit, HEAD stands in for it: the same extraction and worker."""
     import subprocess
     import sys
     from pathlib import Path
@@ -331,7 +332,9 @@ def test_bootstrap_bench_runs_old_against_new():
     bench = repo / "bench" / "correlation_bootstrap.py"
     old = next(line.split('"')[1] for line in bench.read_text().splitlines() if line.startswith("OLD = "))
     if subprocess.run(["git", "-C", str(repo), "cat-file", "-e", f"{old}^{{commit}}"]).returncode:
-        pytest.skip(f"commit {old} is not in this clone's history")
-    out = subprocess.run([sys.executable, str(bench), "--repeat", "1"], capture_output=True, text=True, check=True)
+        old = "HEAD"
+    out = subprocess.run(
+        [sys.executable, str(bench), "--repeat", "1", "--old", old], capture_output=True, text=True, check=True
+    )
     rows = [line.split() for line in out.stdout.splitlines() if line.startswith(("band_correlation", "measured_frame"))]
     assert len(rows) == 2 and all(float(v) > 0 for row in rows for v in row[-3:]), out.stdout
