@@ -219,24 +219,35 @@ def correlation_replicates():
     return {"replicates": out, "truth": correlation_truth()}
 
 
+def correlation_bootstrap(bands, statistic, seed):
+    """(estimate, low, high, se) of statistic(ρ(r) (R, C, B), pairs per bin (R, B)) → (R, ...) over the
+    bands' packings, with the analysis' settings (CORR_CFG): a statistic band_correlation does not
+    report, bootstrapped as it bootstraps its own (to show why it is not reported)."""
+    units, n_units = co.unit_ids([len(b["x"]) for b in bands], CORR_CFG["block_grains"], CORR_CFG["min_units"])
+    cfg = (CORR_CFG["bin_width_D"], CORR_CFG["max_distance_D"], CORR_CFG["max_lag"])
+    s = co.pair_sums(bands, units, n_units, D, *cfg)
+
+    def stat(w):
+        rho_r, _, _, _, np_r, _ = co.correlations(s, w)
+        return np.reshape(statistic(rho_r, np_r), (len(rho_r), -1))
+
+    return (stat(np.ones((1, n_units)))[0], *co.unit_bootstrap(stat, n_units, CORR_CFG["bootstrap"], 0.95, seed, True))
+
+
 def fit_bootstrap(bands, seed):
     """(estimate, low, high, se) of the exponential fit's (c, log ℓ) (the estimate (C·2,), the rest
     (C, 2)): the unit bootstrap's t interval and SE, which band_correlation does not use (checked
     here to be uncalibrated)."""
-    s = co.pair_sums(bands, *co.unit_ids([len(b["x"]) for b in bands], 25, 8), D, 0.5, 20.0, 20)
-    B = s["np_r"].shape[1]
-    centres = (np.arange(B) + 0.5) * CORR_CFG["bin_width_D"]
 
-    def fits(w):
-        rho_r, _, _, _, np_r, _ = co.correlations(s, w)
-        R, C = rho_r.shape[:2]
-        f = co.exponential_fits(centres, rho_r.reshape(R * C, B), np.repeat(np_r, C, 0), 20.0).reshape(R, C, 2)
-        return np.stack([f[..., 0], np.log(f[..., 1])], -1).reshape(R, -1)
+    def fits(rho_r, np_r):
+        R, C, B = rho_r.shape
+        centres = (np.arange(B) + 0.5) * CORR_CFG["bin_width_D"]
+        f = co.exponential_fits(centres, rho_r.reshape(R * C, B), np.repeat(np_r, C, 0), CORR_CFG["max_distance_D"])
+        f = f.reshape(R, C, 2)
+        return np.stack([f[..., 0], np.log(f[..., 1])], -1)
 
-    est = fits(np.ones((1, len(s["n"]))))[0]
-    return est, *(
-        np.reshape(v, (len(COMPONENTS), 2)) for v in co.unit_bootstrap(fits, len(s["n"]), 200, 0.95, seed, True)
-    )
+    est, *boot = correlation_bootstrap(bands, fits, seed)
+    return est, *(np.reshape(v, (len(COMPONENTS), 2)) for v in boot)
 
 
 def calibration(estimates, ses, lows, highs, truth, scale=1.0, level=0.95, k=3.0):
@@ -269,16 +280,13 @@ def assert_covers(name, estimates, lows, highs, truth, widened_fails=True):
     it with its distances from the estimate scaled by 0.7 and by 1.4 (widened_fails false: by 0.7
     only, where a few estimates lie far from the truth, as for a pooled quantile)."""
     est = np.asarray(estimates, float)
-    cover = {
-        s: float(
-            np.mean((est + s * (np.asarray(lows) - est) <= truth) & (truth <= est + s * (np.asarray(highs) - est)))
-        )
+    hits = {
+        s: (est + s * (np.asarray(lows) - est) <= truth) & (truth <= est + s * (np.asarray(highs) - est))
         for s in (1.0, 0.7, 1.4)
     }
-    print(f"\nCALIBRATION {name}: coverage {cover[1.0]:.3f}; ×0.7: {cover[0.7]:.3f}; ×1.4: {cover[1.4]:.3f}")
-    tol = 3.0 * np.sqrt(0.95 * 0.05 / len(est))
-    assert abs(cover[0.7] - 0.95) >= tol and (abs(cover[1.4] - 0.95) >= tol or not widened_fails), (name, cover)
-    assert abs(cover[1.0] - 0.95) < tol, (name, cover)
+    print(f"\nCALIBRATION {name}: " + "; ".join(f"×{s}: {h.mean():.3f}" for s, h in hits.items()))
+    assert not coverage_ok(hits[0.7]) and (not coverage_ok(hits[1.4]) or not widened_fails), name
+    assert coverage_ok(hits[1.0]), (name, hits[1.0].mean())
 
 
 def per_component(replicates, c, key, index=None):
@@ -478,23 +486,18 @@ def test_zero_crossing_is_calibrated():
     npairs = np.bincount(b, minlength=B).astype(float)
     truth = co.zero_crossings(centres, (np.bincount(b, lobe_correlation(d), B) / npairs)[None, :], npairs)[0]
     assert 1.4 < truth < 2.0, truth
+
+    def crossings(rho_r, np_r):  # the bootstrap's own r₀ of every component, to show its SE
+        R, C, _ = rho_r.shape
+        return co.zero_crossings(centres, rho_r.reshape(R * C, B), np.repeat(np_r, C, 0)).reshape(R, C)
+
     est, lo, hi, boot_se = ({c: [] for c in COMPONENTS} for _ in range(4))
     for rep in range(REPLICATES):
         x = positions(rng, (PACKINGS, GRAINS))
         fields = {c: lobe_fields(rng, x) for c in COMPONENTS}
         bands = [{"x": x[p] * D, "residual": {c: fields[c][p] for c in COMPONENTS}} for p in range(PACKINGS)]
         corr = co.band_correlation(bands, D, CORR_CFG, WINDOWS, seed=rep)
-        s = co.pair_sums(bands, *co.unit_ids([GRAINS] * PACKINGS, 25, 8), D, 0.5, 20.0, 20)
-        boot = co.unit_bootstrap(
-            lambda w, s=s: co.zero_crossings(
-                centres, (r := co.correlations(s, w))[0].reshape(-1, B), np.repeat(r[4], 3, 0)
-            ),
-            PACKINGS,
-            CORR_CFG["bootstrap"],
-            0.95,
-            rep,
-            batched=True,
-        )
+        boot = correlation_bootstrap(bands, crossings, rep)[1:]
         for i, c in enumerate(COMPONENTS):
             e = corr["components"][c]
             est[c].append(e["zero_crossing_D"])
