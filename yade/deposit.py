@@ -48,6 +48,7 @@ def save(scene, raw, path, preload):
         "grain_ids": scene.grain_ids,
         "radius": [scene.radius[i] for i in scene.grain_ids],
         "boundary_ids": scene.boundary_ids,
+        "floor_grains": scene.floor_grains,
         "engine_names": scene.engine_names,
         "functor_names": scene.functor_names,
         "scalars": {k: getattr(scene, k) for k in SCALARS},
@@ -85,6 +86,7 @@ def load(path, cfg, raw, seed):
     scene.grain_ids = state["grain_ids"]
     scene.radius = dict(zip(scene.grain_ids, state["radius"], strict=True))
     scene.boundary_ids = state["boundary_ids"]
+    scene.floor_grains = state.get("floor_grains", scene.floor_grains)  # absent: saved before the rough floor (flat)
     scene.engine_names, scene.functor_names = state["engine_names"], state["functor_names"]
     for key, value in state["scalars"].items():
         setattr(scene, key, value)

@@ -225,19 +225,22 @@ class WaveClock:
     by WAVE_FRACTION of 2a·p from its value at the footing stage's start (the packing at rest)."""
 
     def __init__(self, scene, target):
-        self.floor = scene.boundary_ids["floor"]
+        self.floor = [scene.boundary_ids["floor"]] + list(scene.floor_grains["id"])  # wall + a rough floor's disks
         self.floor0 = None  # the floor's force at the stage's first step (a loaded deposit has no forces before it)
         self.threshold = WAVE_FRACTION * target
         self.contact_time = self.arrival_time = None
 
+    def floor_force(self):
+        return sum(O.forces.f(i)[2] for i in self.floor)
+
     def step(self, footing_force):
         if self.floor0 is None:
-            self.floor0 = O.forces.f(self.floor)[2]
+            self.floor0 = self.floor_force()
         if self.contact_time is None:
             if footing_force > 0:
                 self.contact_time = O.time
             return
-        if self.arrival_time is None and abs(O.forces.f(self.floor)[2] - self.floor0) > self.threshold:
+        if self.arrival_time is None and abs(self.floor_force() - self.floor0) > self.threshold:
             self.arrival_time = O.time
 
     def crossing(self):

@@ -63,6 +63,8 @@ def final(scene):
     raw = np.zeros((n, 2, 2))
     contacts = np.zeros(n, dtype=np.int32)
     names = {v: k for k, v in scene.boundary_ids.items()}
+    floor_grains = getattr(scene, "floor_grains", None)  # absent on a hand-made scene (tests)
+    names.update({i: "floor" for i in (floor_grains or {}).get("id", [])})  # a rough floor's disks are floor
     reactions = {name: np.zeros(2) for name in scene.boundary_ids}
     moments = {name: np.zeros((2, 2)) for name in scene.boundary_ids}
     tangents, pairs, points, normal, shear = [], [], [], [], []

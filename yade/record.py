@@ -3,6 +3,7 @@
 import platform
 import time
 
+import box_floor
 import measure
 import numpy as np
 import runfile
@@ -46,6 +47,7 @@ def write(scene, raw, out, preload=None, extra=None):
         "n_particles": len(scene.grain_ids),
         "box": {"x_min": -cfg["box_width"] / 2, "x_max": cfg["box_width"] / 2, "floor_h": 0.0},
         "boundary_ids": scene.boundary_ids,
+        **box_floor.meta_entry(scene.cfg, scene.floor_grains),
         "dt": scene.dt,
         "stages": scene.records,
         "engines": scene.engine_names,

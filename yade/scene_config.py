@@ -6,6 +6,7 @@ import json
 import math
 import os
 
+import box_floor
 import yaml
 
 SCHEMA = os.path.join(
@@ -128,6 +129,9 @@ def load(path):
         schema = yaml.safe_load(handle)
     body = {k: v for k, v in raw.items() if k != "name"}
     cfg = _check(body, schema, "")
+    bad = box_floor.problems(cfg.get("floor"))
+    if bad:
+        raise ConfigError("\n".join(bad))
     cfg["name"] = str(raw.get("name", os.path.splitext(os.path.basename(path))[0]))
     interval = os.environ.get("SCENE_PROGRESS_INTERVAL_S")
     if interval is not None:  # a print setting (yade.progress_interval_s): kept out of config_hash

@@ -20,6 +20,7 @@ import json
 import os
 import time
 
+import box_floor
 import numpy as np
 import runfile
 import scene_config
@@ -225,6 +226,7 @@ def write(path, scene, recorders):
         "seed": scene.seed,
         "run_format_version": runfile.FORMAT_VERSION,
         "boundary_ids": scene.boundary_ids,
+        **box_floor.meta_entry(scene.cfg, scene.floor_grains),
         "box": {"x_min": -scene.cfg["box_width"] / 2, "x_max": scene.cfg["box_width"] / 2, "floor_h": 0.0},
         "footing": None
         if scene.footing is None

@@ -3,6 +3,7 @@
 import math
 import time
 
+import box_floor
 import disks
 import guards
 import measure
@@ -49,6 +50,7 @@ class Scene:
         self.cpu_start = self.cpu0  # this process's start (cpu0, wall0 include a loaded deposit's time)
         # set by build(): bodies, scales and the engines the stages adjust
         self.boundary_ids, self.grain_ids, self.radius = {}, [], {}
+        self.floor_grains = {"id": [], "x": [], "h": [], "r": []}  # the rough floor's fixed disks (box_floor.py)
         self.weight = self.ke_scale = self.energy_input = self.cloud_height = self.ceiling = None
         self.dt = None  # at E: every stage after the deposition (and `stiffen`)
         self.collider = self.loop = self.newton = None
@@ -60,6 +62,8 @@ class Scene:
 def build(scene):
     cfg = scene.cfg
     x, z, r, height = disks.cloud(cfg, scene.seed)
+    lift = box_floor.start_lift(cfg)  # 0 on the flat floor: the start above a rough floor's row
+    z, height = z + lift, height + lift
     phi0 = math.radians(cfg["deposition"]["friction_deg"])
     young = cfg["young_modulus"] * cfg["deposition"]["stiffness_factor"]  # E·f until `stiffen`
     mat = dict(young=young, poisson=cfg["stiffness_ratio"], density=cfg["density"], frictionAngle=phi0)
@@ -71,6 +75,8 @@ def build(scene):
         "left_wall": O.bodies.append(utils.wall((-half, 0, 0), axis=0, material=wall_mat)),
         "right_wall": O.bodies.append(utils.wall((half, 0, 0), axis=0, material=wall_mat)),
     }
+    if box_floor.is_rough(cfg):
+        add_floor_grains(scene, wall_mat)
     scene.grain_ids, scene.radius = [], {}
     for xi, zi, ri in zip(x, z, r, strict=True):
         body = utils.sphere((float(xi), 0, float(zi)), float(ri), material=grain_mat)
@@ -91,6 +97,21 @@ def build(scene):
     scene.functor_names = [
         type(f).__name__ for f in scene.collider.boundDispatcher.functors + scene.loop.geomDispatcher.functors
     ]
+
+
+def add_floor_grains(scene, material):
+    """The rough floor's row of fixed disks (box_floor.rough_row): boundary bodies, not grains."""
+    fx, fh, fr = box_floor.rough_row(scene.cfg, scene.seed)
+    ids = [
+        O.bodies.append(utils.sphere((float(xi), 0, float(hi)), float(ri), material=material, fixed=True))
+        for xi, hi, ri in zip(fx, fh, fr, strict=True)
+    ]
+    scene.floor_grains = {"id": ids, "x": fx.tolist(), "h": fh.tolist(), "r": fr.tolist()}
+
+
+def floor_body_ids(scene):
+    """Every body of the floor: the wall and, on a rough floor, its fixed disks."""
+    return [scene.boundary_ids["floor"]] + list(scene.floor_grains["id"])
 
 
 def engines(scene):

@@ -73,6 +73,53 @@ properties:
         exclusiveMinimum: 0
         maximum: 1
         default: 0.5
+  floor:
+    description: >
+      the box floor. Absent (the default) or kind "flat" - the plane wall at h = 0. Kind "rough" - a
+      seeded row of fixed disks resting on that wall (yade/box_floor.py): from the left wall, each disk's
+      diameter uniform in [min_diameter, max_diameter]·D, the gap before it uniform in [0, max_gap]·D,
+      its centre lifted by a height uniform in [0, max_lift]·D above touching the wall; the row ends
+      with the last disk that fits. The disks are boundary, not grains (fixed, the walls' material,
+      their forces in the floor's reaction); the start packing is raised by start_lift·D to begin
+      above them (start_lift ≥ max_diameter + max_lift). A flat floor templates a floor-aligned
+      triangular crystal in a frictionless deposition at ΔD/D = 0.05 (docs/measurements/floor.md)
+    type: object
+    additionalProperties: false
+    properties:
+      kind:
+        description: '"flat" (the plane wall) or "rough" (a row of fixed disks on it)'
+        type: string
+        enum: [flat, rough]
+        default: flat
+      min_diameter:
+        description: smallest floor disk diameter, in units of D
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      max_diameter:
+        description: largest floor disk diameter, in units of D (≥ min_diameter)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 4
+        default: 1.0
+      max_gap:
+        description: largest gap between neighbouring floor disks, in units of D (below the smallest grain, so none falls through)
+        type: number
+        minimum: 0
+        maximum: 0.9
+        default: 0.3
+      max_lift:
+        description: largest lift of a floor disk's centre above touching the wall, in units of D
+        type: number
+        minimum: 0
+        maximum: 2
+        default: 0.3
+      start_lift:
+        description: how far the start packing is raised above the wall, in units of D (≥ max_diameter + max_lift)
+        type: number
+        minimum: 0
+        maximum: 10
+        default: 1.5
   deposition:
     description: stage 1, random cloud settling under gravity to static equilibrium
     type: object
