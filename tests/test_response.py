@@ -172,7 +172,7 @@ def test_rattlers_coordination_and_force_distribution_of_known_contacts():
         n_contacts=np.array([0, 1, 2, 3, 4, 5, 9]),
         contacts=contacts,
     )
-    out = structure.region_structure(run, BOUNDARIES, {"half_width": 0.12, "min_h": 0.30}, D)
+    out = structure.region_structure(run, {"half_width": 0.12, "min_h": 0.30}, D)
     assert out["n_grains"] == 6
     assert out["rattler_fraction"] == pytest.approx(2 / 6)
     assert out["coordination"] == pytest.approx(3.5)

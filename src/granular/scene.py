@@ -123,6 +123,12 @@ class Scene:
     points: dict  # control point name -> (x, h), m
     mirror: bool = False  # each point off the axis also measured at −x
     footing: Footing | None = None
+    floor: str = "flat"  # "flat" (the wall) or "rough" (a row of fixed disks: boundary, not grains)
+
+    @property
+    def rough_floor(self):
+        """Whether the floor is a row of fixed disks (their contacts are the floor's, not grains')."""
+        return self.floor == "rough"
 
     @property
     def loaded(self):
@@ -143,6 +149,7 @@ class Scene:
             points={p: tuple(float(v) for v in xy) for p, xy in measurement["points"].items()},
             mirror=bool(measurement.get("mirror", False)),
             footing=Footing.from_loading(loading) if loading else None,
+            floor=(simulation.get("floor") or {}).get("kind", "flat"),
         )
 
     def to_json(self):

@@ -98,7 +98,35 @@ FIT_VARIABLES = {
         "1",
         "mean |psi_6| of the unloaded packing's interior grains (src/granular/physics/crystal_order.py)",
     ),
+    "psi6_shared": ("1", "|<psi_6>| of the unloaded packing's interior grains (1: one crystal of one orientation)"),
+    "lattice_angle": (
+        "degree",
+        "arg<psi_6>/6 of the unloaded packing's interior grains (0: rows parallel to the floor)",
+    ),
 }
+# K0 from the contacts of the fitted bands (src/granular/physics/fabric.py fills them): orientation
+# bins of 30 deg centred on 0, 30, ..., 150 deg of the branch vector, modulo 180 (0: horizontal)
+FABRIC_BINS_DEG = (0, 30, 60, 90, 120, 150)
+FABRIC_VARIABLES = {
+    "K0_contacts": ("1", "K0 of the fitted bands recomputed from the contacts (equals K0)"),
+    "K0_horizontal": ("1", "the part of K0 carried by horizontal contacts (0 +- 15 deg)"),
+    "K0_diagonal": ("1", "the part of K0 carried by the lattice diagonals (60 and 120 +- 15 deg)"),
+    "K0_rest": ("1", "the part of K0 carried by the other contacts (30, 90 and 150 +- 15 deg)"),
+    **{f"K0_bin{c}": ("1", f"the part of K0 carried by contacts at {c} +- 15 deg") for c in FABRIC_BINS_DEG},
+    "fabric_xx": ("1", "fabric <n_x n_x> of the fitted bands' grain-grain contacts"),
+    "fabric_xz": ("1", "fabric <n_x n_z> of the fitted bands' grain-grain contacts"),
+    "force_fabric_xx": ("1", "force-weighted fabric sum(f_n n_x n_x) / sum(f_n)"),
+    "force_fabric_xz": ("1", "force-weighted fabric sum(f_n n_x n_z) / sum(f_n)"),
+    "horizontal_contact_share": ("1", "share of the fitted bands' grain-grain contacts within 15 deg of horizontal"),
+    "H_over_W": (
+        "1",
+        "mean horizontal normal force / (sqrt(3) x mean diagonal normal force): H/W of a triangular lattice",
+    ),
+    "coordination": ("1", "mean contacts of the fitted bands' grains with at least 2"),
+    "K0_lattice": ("1", "1/3 + 2 (H/W) / sqrt(3): K0 of a triangular lattice with these forces"),
+    "K0_sff": ("1", "force_fabric_xx / force_fabric_zz: K0 of the stress-force-fabric relation (normal forces)"),
+}
+FIT_VARIABLES.update(FABRIC_VARIABLES)
 # the footing's response (granular.physics.response, structure): per run and slab, band and bin, state
 SLAB_VARIABLES = {
     "slab_total_force": (

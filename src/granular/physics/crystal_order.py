@@ -58,3 +58,15 @@ def hexatic_order(x, h, r, x_min, x_max, floor_h=0.0, margin_diameters=2.0):
     inside = interior(x, h, r, x_min, x_max, floor_h, margin_diameters * 2 * float(np.mean(r)))
     inside &= np.isfinite(psi)
     return (float(np.mean(psi[inside])) if inside.any() else float("nan")), int(inside.sum())
+
+
+def shared_order(x, h, r, x_min, x_max, floor_h=0.0, margin_diameters=2.0):
+    """(|⟨ψ₆⟩|, lattice angle arg⟨ψ₆⟩/6 in degrees) over the interior grains: 1 and the rows'
+    angle to the floor for one crystal of one orientation, near 0 for domains of many."""
+    psi = bond_order(x, h)
+    inside = interior(x, h, r, x_min, x_max, floor_h, margin_diameters * 2 * float(np.mean(r)))
+    inside &= np.isfinite(psi)
+    if not inside.any():
+        return float("nan"), float("nan")
+    shared = np.mean(psi[inside])
+    return float(abs(shared)), float(np.degrees(np.angle(shared)) / 6)

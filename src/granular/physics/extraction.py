@@ -7,7 +7,7 @@ Input: a `runfile.Run`; output: a JSON-ready dict (the per-run extract, see work
 import numpy as np
 
 from granular.io.outputs import nan_to_none
-from granular.physics import cells, crystal_order, gravity_fit, response
+from granular.physics import cells, crystal_order, fabric, gravity_fit, response
 from granular.scene import mirror_name
 
 
@@ -34,10 +34,21 @@ def cell_areas(run, mean_diameter):
     return _cells(run, run.meta["box"], mean_diameter)[2]
 
 
+def _away(run, box, prof_cfg):
+    """The grains the band profile uses: farther than the wall clearance from both side walls."""
+    clear = prof_cfg["wall_clearance"]
+    return (run.x - box["x_min"] > clear) & (box["x_max"] - run.x > clear)
+
+
+def floor_disk_area(meta):
+    """Σ π r² of a rough floor's fixed disks (meta `floor`, yade/FORMAT.md); 0 on the flat floor."""
+    return float(np.sum(np.pi * np.asarray(meta.get("floor", {}).get("r", []), float) ** 2))
+
+
 def _profile(run, area, zs, box, prof_cfg):
     """Band profile of one packing away from the walls, and which bands the gravity fit may use."""
-    x_min, x_max, floor_h = box["x_min"], box["x_max"], box["floor_h"]
-    away = (run.x - x_min > prof_cfg["wall_clearance"]) & (x_max - run.x > prof_cfg["wall_clearance"])
+    floor_h = box["floor_h"]
+    away = _away(run, box, prof_cfg)
     surface = float(np.median(zs))
     centres, sxx, szz, band_area = gravity_fit.band_profile(
         run.h, run.stress, area, away, prof_cfg["bin_height"], top=float(zs.max())
@@ -120,9 +131,16 @@ def extract_run(run, measurement, simulation):
     fit = gravity_fit.fit_gravity_profile(
         centres[fit_band], szz[fit_band], sxx[fit_band], simulation["density"], simulation["gravity"]
     )
-    fit["porosity_disks"] = float(1.0 - np.sum(np.pi * run.r**2) / ((x_max - x_min) * fit["H"]))
+    # the solid below H: the grains and a rough floor's disks (boundary bodies, but solid all the same)
+    solid = np.sum(np.pi * run.r**2) + floor_disk_area(meta)
+    fit["porosity_disks"] = float(1.0 - solid / ((x_max - x_min) * fit["H"]))
     fit["surface_mean_top"] = float(np.mean(pre_zs))
     fit["hexatic_order"] = crystal_order.hexatic_order(unloaded.x, unloaded.h, run.r, x_min, x_max, box["floor_h"])[0]
+    fit["psi6_shared"], fit["lattice_angle"] = crystal_order.shared_order(
+        unloaded.x, unloaded.h, run.r, x_min, x_max, box["floor_h"]
+    )
+    bands = (_away(unloaded, box, prof_cfg), prof_cfg["bin_height"], fit_band)
+    fit.update(fabric.decomposition(unloaded, pre_area, bands))
     reactions = meta["reactions"]
     footing = meta.get("footing")
     # forces by the grains on the boundaries balance the weight: Σ F_z = −W

@@ -190,9 +190,6 @@ def run_response(run, mean_diameter, control_height, response=None):
         },
         "structure": {
             "region": region,
-            **{
-                name: structure.region_structure(s, run.meta.get("boundary_ids", {}), region, D)
-                for name, s in states.items()
-            },
+            **{name: structure.region_structure(s, region, D) for name, s in states.items()},
         },
     }

@@ -45,13 +45,12 @@ def order(state, region, mean_diameter):
     return float(np.mean(np.abs(psi[use]))), float(abs(shared)), float(np.degrees(np.angle(shared)) / 6), int(use.sum())
 
 
-def force_distribution(state, boundary_ids, region):
+def force_distribution(state, region):
     """(density of f/⟨f⟩ over FORCE_EDGES, ⟨f⟩ in N/m, contacts) of the region's grain–grain contacts."""
     c = state.contacts
     if c is None:
         return np.full(len(FORCE_EDGES) - 1, np.nan), np.nan, 0
-    walls = np.array(list(boundary_ids.values()), dtype=np.int64)
-    grain_pair = ~np.isin(c.id, walls).any(axis=1)
+    grain_pair = np.isin(c.id, state.id).all(axis=1)  # not a wall, the footing or a rough floor's disk
     use = grain_pair & in_region(c.point[:, 0], c.point[:, 1], region)
     f = np.hypot(c.normal_force[use, 0], c.normal_force[use, 1])
     mean = float(np.mean(f)) if len(f) else np.nan
@@ -61,13 +60,13 @@ def force_distribution(state, boundary_ids, region):
     return counts / (len(f) * FORCE_BIN), mean, int(len(f))
 
 
-def region_structure(state, boundary_ids, region, mean_diameter):
+def region_structure(state, region, mean_diameter):
     """Every structure number of the region in one state (a `runfile.Run`), JSON-ready."""
     grains = in_region(state.x, state.h, region)
     nc = np.asarray(state.n_contacts)[grains]
     rattler = nc < RATTLER_CONTACTS
     psi6, shared, angle, n_order = order(state, region, mean_diameter)
-    pdf, mean_f, n_f = force_distribution(state, boundary_ids, region)
+    pdf, mean_f, n_f = force_distribution(state, region)
     return {
         "n_grains": int(grains.sum()),
         "psi6": psi6,
