@@ -152,13 +152,16 @@ def test_rattlers_coordination_and_force_distribution_of_known_contacts():
     """Six grains in the region with 0, 1, 2, 3, 4, 5 contacts: rattlers (< 2) are 2 of 6, the
     others' mean is 3.5. Grain–grain contacts in the region with forces 1, 1, 1, 1, 2, 2, 4, 4 N/m
     (⟨f⟩ = 2: f/⟨f⟩ = 0.5 four times, 1 twice, 2 twice) give densities 4/(8·0.25) = 2 in [0.5, 0.75)
-    and 1 in [1, 1.25) and [2, 2.25); a wall contact and a contact outside the region do not count."""
+    and 1 in [1, 1.25) and [2, 2.25); a wall's, a rough floor disk's and a contact outside the region do not
+    count."""
     x = np.array([-0.02, -0.01, 0.0, 0.01, 0.02, 0.03, 0.5])
     h = np.array([0.35, 0.35, 0.35, 0.36, 0.37, 0.38, 0.1])
     ids = np.arange(10, 17)
-    forces = [1, 1, 1, 1, 2, 2, 4, 4, 100, 100]
-    pairs = [(ids[k % 6], ids[(k + 1) % 6]) for k in range(8)] + [(BOUNDARIES["left_wall"], ids[0]), (ids[0], ids[6])]
-    points = [(0.0, 0.36)] * 8 + [(0.0, 0.36), (0.3, 0.1)]
+    forces = [1, 1, 1, 1, 2, 2, 4, 4, 100, 100, 100]
+    floor_disk = 999  # a rough floor's fixed disk: boundary, in neither the grains nor boundary_ids
+    pairs = [(ids[k % 6], ids[(k + 1) % 6]) for k in range(8)]
+    pairs += [(BOUNDARIES["left_wall"], ids[0]), (ids[0], ids[6]), (floor_disk, ids[1])]
+    points = [(0.0, 0.36)] * 8 + [(0.0, 0.36), (0.3, 0.1), (0.0, 0.36)]
     normal = np.array([[0.0, f] for f in forces], float)
     contacts = Contacts(np.array(pairs), np.array(points), normal, np.zeros_like(normal))
     meta = {"box": {"x_min": -0.6, "x_max": 0.6, "floor_h": 0.0}}

@@ -240,6 +240,13 @@ rule summary:
             subcategory="Tables",
             labels={"table": "scenes"},
         ),
+        k0_drivers=report(
+            study_path("tables/k0_drivers.csv"),
+            caption="../report/k0_drivers.rst",
+            category="Numerics",
+            subcategory="Tables",
+            labels={"table": "K0 and the structure"},
+        ),
         rotation=report(
             study_path("tables/rotation.csv"),
             caption="../report/rotation.rst",

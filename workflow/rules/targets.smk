@@ -30,6 +30,7 @@ def analysis_targets():
         study_path("tables/components.csv"),
         study_path("tables/scenes.csv"),
         study_path("tables/rotation.csv"),
+        study_path("tables/k0_drivers.csv"),
         study_path("tables/bp_points.csv"),
         study_path("tables/bp_regression.csv"),
         study_path("tables/application.csv"),

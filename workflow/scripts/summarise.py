@@ -30,6 +30,7 @@ def main(sm):
     write_frame(pd.DataFrame(analysis.component_rows(scenes)), sm.output.components)
     write_frame(pd.DataFrame(analysis.scene_rows(scenes)), sm.output.scenes)
     write_frame(pd.DataFrame(analysis.rotation_rows(scenes)), sm.output.rotation)
+    write_frame(pd.DataFrame(analysis.driver_rows(scenes)), sm.output.k0_drivers)
     reg = summary["b_P"]["regression"]
     write_frame(pd.DataFrame(summary["b_P"]["points"]), sm.output.bp_points)
     write_frame(

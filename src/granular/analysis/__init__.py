@@ -5,6 +5,7 @@ profiles, structure; used as the module `granular.analysis.response`). Callers u
 through `granular.analysis`."""
 
 from granular.analysis.footing import bearing_regime, footing_state, footing_state_columns, settlement_summary
+from granular.analysis.k0_structure import driver_rows, scene_k0_structure, structure_columns
 from granular.analysis.scene import (
     ALL_COMPONENTS,
     NORMAL,
@@ -40,10 +41,12 @@ __all__ = [
     "component_rows",
     "continuum_parameters",
     "convergence_rows",
+    "driver_rows",
     "expected_tensors",
     "footing_pressure",
     "footing_state",
     "footing_state_columns",
+    "scene_k0_structure",
     "ok_runs",
     "packing_parameters",
     "parameter_correlation",
@@ -53,6 +56,7 @@ __all__ = [
     "scene_analysis",
     "scene_rows",
     "settlement_summary",
+    "structure_columns",
     "study_summary",
     "tensors",
 ]

@@ -60,6 +60,7 @@ import warnings
 import numpy as np
 
 from granular.analysis.footing import footing_state, settlement_summary
+from granular.analysis.k0_structure import scene_k0_structure
 from granular.physics import continuum, gravity_fit
 from granular.scene import Scene, is_mirror, is_packing_sample, is_pooled, packing_sample_name, pooled_name, unmirrored
 from granular.stats import clustered, sample_stats
@@ -319,6 +320,7 @@ def scene_analysis(ds, cfg):
             for k in ("H", "gamma", "porosity", "porosity_disks", "r2", "K0", "K0_band_mean", "K0_slope")
             if k in ds
         },
+        "k0_structure": scene_k0_structure(ds, ok, cfg["level"]),
         "settlement": settlement_summary(ds, ok, cfg["level"]),
         "footing_state": footing_state(ds, ok, cfg["level"]) if loaded else None,
         "points": {},

@@ -4,6 +4,7 @@ component, scene and rotation rows of the report."""
 import numpy as np
 
 from granular.analysis.footing import footing_state_columns
+from granular.analysis.k0_structure import structure_columns
 from granular.analysis.scene import ok_runs, tensors
 from granular.io.outputs import with_interval
 from granular.physics import continuum
@@ -195,6 +196,7 @@ def scene_rows(scene_results):
                     f"{k}_per_run": res["per_run"].get(k, {}).get("mean", float("nan"))
                     for k in ("K0_band_mean", "K0_slope")
                 },
+                **structure_columns(res.get("k0_structure")),
             }
         )
     return rows

@@ -60,16 +60,22 @@ def _array(values, name):
 
 
 def _cells(connectivity):
-    """vtkCellArray of cells of equal size from an (n, k) int array."""
+    """vtkCellArray from an (n, k) int array, or a list of cells of any sizes (polylines)."""
     from vtkmodules.util.numpy_support import numpy_to_vtkIdTypeArray
     from vtkmodules.vtkCommonDataModel import vtkCellArray
 
-    connectivity = np.asarray(connectivity, dtype=np.int64).reshape(len(connectivity), -1)
+    sizes = [len(cell) for cell in connectivity] if isinstance(connectivity, list) else None
+    if sizes is not None and len(set(sizes)) > 1:
+        flat = np.concatenate([np.asarray(cell, dtype=np.int64) for cell in connectivity])
+        offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    else:
+        connectivity = np.asarray(connectivity, dtype=np.int64).reshape(len(connectivity), -1)
+        flat = connectivity.ravel()
+        offsets = np.arange(0, connectivity.size + 1, max(connectivity.shape[1], 1), dtype=np.int64)
+        if not len(connectivity):
+            offsets = np.zeros(1, dtype=np.int64)
     cells = vtkCellArray()
-    offsets = np.arange(0, connectivity.size + 1, max(connectivity.shape[1], 1), dtype=np.int64)
-    if not len(connectivity):
-        offsets = np.zeros(1, dtype=np.int64)
-    cells.SetData(numpy_to_vtkIdTypeArray(offsets, deep=True), numpy_to_vtkIdTypeArray(connectivity.ravel(), deep=True))
+    cells.SetData(numpy_to_vtkIdTypeArray(offsets, deep=True), numpy_to_vtkIdTypeArray(flat, deep=True))
     return cells
 
 
@@ -148,13 +154,24 @@ def contacts_polydata(grain_ids, x, h, contact_id, point, normal_force, shear_fo
     return polydata(points, point_data, cell_data, lines=lines)
 
 
-def boundaries_polydata(box, ids, top, footing=None):
+FLOOR_DISK_SEGMENTS = 24  # a rough floor's fixed disk drawn as a closed polyline of this many sides
+
+
+def boundaries_polydata(box, ids, top, footing=None, floor=None):
     """Floor and side walls up to `top` (m) as lines; `footing` {x_center, width, bottom_h,
-    thickness} as a quad, or None."""
-    x0, x1, floor = box["x_min"], box["x_max"], box["floor_h"]
-    corners = [(x0, floor), (x1, floor), (x0, top), (x1, top)]
+    thickness} as a quad, or None; a rough floor's disks (meta `floor`: id, x, h, r) as closed
+    polylines, each with its own body id."""
+    x0, x1, floor_h = box["x_min"], box["x_max"], box["floor_h"]
+    corners = [(x0, floor_h), (x1, floor_h), (x0, top), (x1, top)]
     lines = [[0, 1], [0, 2], [1, 3]]
     boundary_id = [ids["floor"], ids["left_wall"], ids["right_wall"]]
+    if floor:
+        angle = np.linspace(0.0, 2 * np.pi, FLOOR_DISK_SEGMENTS, endpoint=False)
+        for xc, hc, rc in zip(floor["x"], floor["h"], floor["r"], strict=True):
+            first = len(corners)
+            corners += list(zip(xc + rc * np.cos(angle), hc + rc * np.sin(angle), strict=True))
+            lines.append(list(range(first, first + FLOOR_DISK_SEGMENTS)) + [first])
+        boundary_id += list(floor["id"])
     polys = None
     if footing is not None:
         half, base = footing["width"] / 2, footing["bottom_h"]
@@ -314,7 +331,9 @@ def state_parts(run, state_name, cell_area):
     return {
         "grains": grains_polydata(state.x, state.h, run.r, run.id, state.velocity, state.n_contacts, extra),
         "contacts": contacts_polydata(run.id, state.x, state.h, c.id, c.point, c.normal_force, c.shear_force),
-        "boundaries": boundaries_polydata(run.meta["box"], run.meta["boundary_ids"], top, footing),
+        "boundaries": boundaries_polydata(
+            run.meta["box"], run.meta["boundary_ids"], top, footing, run.meta.get("floor")
+        ),
     }
 
 
@@ -362,7 +381,7 @@ def frame_parts(snapshots, frame):
     return {
         "grains": grains_polydata(frame.x, frame.h, snapshots.r, ids, frame.velocity, n_contacts),
         "contacts": contacts_polydata(ids, frame.x, frame.h, c.id, c.point, c.normal_force, c.shear_force),
-        "boundaries": boundaries_polydata(meta["box"], meta["boundary_ids"], top, footing),
+        "boundaries": boundaries_polydata(meta["box"], meta["boundary_ids"], top, footing, meta.get("floor")),
     }
 
 
