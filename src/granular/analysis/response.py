@@ -179,10 +179,21 @@ def load_rows(arr, level=0.95, fraction=None):
     return rows
 
 
+def ratio_to_continuum(m, continuum):
+    """The bin's mean over the continuum, with its t interval divided by the same continuum (the
+    continuum, averaged over the packings' own parameters, taken as known); NaN where the continuum
+    is zero or not given."""
+    if not (np.isfinite(continuum) and continuum != 0):
+        return {"ratio": np.nan, "ratio_lo": np.nan, "ratio_hi": np.nan}
+    lo, hi = sorted(c / continuum for c in m["ci"])
+    return {"ratio": m["mean"] / continuum, "ratio_lo": lo, "ratio_hi": hi}
+
+
 def profile_rows(arr, continuum_delta=None, continuum_total=None, level=0.95):
     """Per band, |x| bin, component (zz, xx, xz) and quantity (delta: stop minus pre-load; total: the
     stop state): mean over packings of the bin means, SE, t-interval, the number of packings and
-    the mean grains per bin, and the continuum's mean over the same packings (Pa)."""
+    the mean grains per bin, the continuum's mean over the same packings (Pa) and the ratio of the
+    two with its interval."""
     rows = []
     counts = arr.get("band_count")
     for b, hb in enumerate(arr["band_h"]):
@@ -193,6 +204,7 @@ def profile_rows(arr, continuum_delta=None, continuum_total=None, level=0.95):
                     ("total", arr["band_stress"], continuum_total),
                 ):
                     m = sample_stats.sample_mean(data[:, b, k, c], level)
+                    cont = float(np.nanmean(model[:, b, k, c])) if model is not None else np.nan
                     rows.append(
                         {
                             "band_h": float(hb),
@@ -202,7 +214,8 @@ def profile_rows(arr, continuum_delta=None, continuum_total=None, level=0.95):
                             "M": m["n"],
                             **with_interval("mean", m["mean"], m["ci"], "_Pa"),
                             "se_Pa": m["se"],
-                            "continuum_Pa": float(np.nanmean(model[:, b, k, c])) if model is not None else np.nan,
+                            "continuum_Pa": cont,
+                            **ratio_to_continuum(m, cont),
                             "grains_per_bin": float(np.nanmean(counts[:, b, k])) if counts is not None else np.nan,
                         }
                     )

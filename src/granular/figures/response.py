@@ -76,6 +76,17 @@ def response_profile_figure(rows, scene, path):
             ax.errorbar(x, m, yerr=[np.nan_to_num(lo), np.nan_to_num(hi)], fmt="ko", ms=3, capsize=2, lw=0.8)
             ax.plot(x, np.array([r["continuum_Pa"] for r in sel]) / 1e3, "C3-", lw=1.2)
             ax.axhline(0.0, color="0.6", lw=0.6)
+            centre = sel[int(np.argmin(x))]
+            if comp == "zz" and np.isfinite(centre.get("ratio", np.nan)):  # the crystal's dip shows here
+                ax.text(
+                    0.97,
+                    0.95,
+                    f"centre bin: {centre['ratio']:.2f} [{centre['ratio_lo']:.2f}, {centre['ratio_hi']:.2f}]\n× the strip solution",
+                    transform=ax.transAxes,
+                    ha="right",
+                    va="top",
+                    fontsize="small",
+                )
             M = max(r["M"] for r in sel)
             ax.set_title(f"{COMPONENT_LABELS[comp]}, band h = {hb:g} m, M = {M}")
             ax.set_xlabel("|x| [m] (x < 0 folded)")
