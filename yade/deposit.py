@@ -14,11 +14,13 @@ import json
 import os
 import time
 
+import deposit_checks
 import measure
 import numpy as np
 import runfile
 import scene_config
 import stages
+import yade.config
 from yade.wrapper import InsertionSortCollider, InteractionLoop, NewtonIntegrator
 
 from yade import O
@@ -38,6 +40,7 @@ def save(scene, raw, path, preload):
     arrays, meta = preload
     state = {
         "format": FORMAT,
+        "yade_version": yade.config.version,  # its writer: format, YADE and machine (read_state checks)
         "seed": scene.seed,
         "deposition_hash": identity_hash(raw),
         "machine": runfile.machine(),
@@ -69,10 +72,41 @@ class DepositMismatch(ValueError):
     """The deposit was made for another deposition or seed than the scene asks for."""
 
 
+class DepositUnreadable(DepositMismatch):
+    """The deposit file is truncated or corrupt (its path and the reason in the message)."""
+
+
+class DepositForeign(DepositMismatch):
+    """The deposit was written in another deposit format or by another YADE version."""
+
+
+def read_state(path):
+    """O.load the deposit and return its saved state, refusing a file that is not a whole deposit
+    (DepositUnreadable) or one from another writer (DepositForeign); one from another machine is
+    accepted and said so."""
+    problem = deposit_checks.unreadable(path)
+    if problem is None:
+        try:
+            O.load(path)
+            state = json.loads(O.tags[STATE_TAG])
+        except RuntimeError as err:  # YADE's own: "gzip error: iostream error", a broken archive
+            problem = f"YADE cannot load it ({err})"
+        except (KeyError, ValueError) as err:
+            problem = f"its saved state O.tags[{STATE_TAG!r}] is missing or not JSON ({err})"
+    if problem is not None:
+        raise DepositUnreadable(f"deposit {path}: {deposit_checks.UNREADABLE}: {problem}")
+    problem = deposit_checks.writer_problem(state, FORMAT, yade.config.version)
+    if problem is not None:
+        raise DepositForeign(f"deposit {path}: {problem}")
+    note = deposit_checks.machine_note(state.get("machine"), runfile.machine())
+    if note is not None:
+        print(f"[scene] deposit {path}: {note}", flush=True)
+    return state
+
+
 def load(path, cfg, raw, seed):
     """(scene, preload) from a deposit made by `save` for this scene's deposition and seed."""
-    O.load(path)
-    state = json.loads(O.tags[STATE_TAG])
+    state = read_state(path)
     want = identity_hash(raw)
     if state["deposition_hash"] != want or state["seed"] != seed:
         raise DepositMismatch(

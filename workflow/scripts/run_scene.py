@@ -26,6 +26,7 @@ from granular.io.snapshots import write_empty_snapshots  # noqa: E402
 from granular.io.yade_modules import scene_module  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
+UNREADABLE = scene_module("deposit_checks").UNREADABLE  # the scene's refusal of a corrupt deposit
 
 
 # How often YADE prints is not part of the scene (config_hash covers the scene config only): it is
@@ -196,7 +197,14 @@ def main(sm):
         record_failed_run(out, failed_meta(sm.input.config, seed, code, cause))
         no_frames(snapshots_out, failed_meta(sm.input.config, seed, code, cause))
         return
-    fail(f"YADE exited with code {code} for seed {seed}: {last_message(log, yade_output)} (log: {log})")
+    message = last_message(log, yade_output)
+    if code == 2 and "deposit" in sm.input.keys() and UNREADABLE in message:
+        # a deposit the workflow's start could not see was corrupt (its saved state inside a whole
+        # gzip stream, say): removed with its status, so the next run redoes its deposition
+        for path in (sm.input.deposit, sm.input.deposit_status):
+            Path(path).unlink(missing_ok=True)
+        fail(f"{message}: removed with its status; run again to redo its deposition (log: {log})")
+    fail(f"YADE exited with code {code} for seed {seed}: {message} (log: {log})")
 
 
 main(snakemake)
