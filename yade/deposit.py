@@ -10,6 +10,7 @@ bit-identical (yade/PROTOCOL.md, Stages); the file is written atomically through
 (.<name>.tmp-<pid>.yade.gz: runfile's temporary name, plus the ending by which YADE picks the
 format), which the next writer of the same deposit removes if a kill left it."""
 
+import gzip
 import json
 import os
 import time
@@ -64,8 +65,10 @@ def save(scene, raw, path, preload):
         raise FileNotFoundError(f"deposit file {path}: its folder {folder} does not exist")
     if not str(path).endswith(suffix):
         raise ValueError(f"deposit file {path}: must end with {suffix} (YADE picks the format by the name)")
-    with runfile.atomic_path(path, suffix) as tmp:  # + the ending by which YADE picks the format
-        O.save(tmp)
+    # O.save(tmp) into a full disk hangs (2023.02a), like into a missing folder: the same bytes (YADE's
+    # binary archive, gzip) are written by Python, whose write raises on a full disk (atomic_path)
+    with runfile.atomic_path(path, suffix) as tmp, open(tmp, "wb") as handle:
+        handle.write(gzip.compress(O.sceneToString(), mtime=0))
 
 
 class DepositMismatch(ValueError):

@@ -1,6 +1,7 @@
 """Write the run file of yade/FORMAT.md (stdlib + numpy only; read by src/granular)."""
 
 import contextlib
+import errno
 import glob
 import hashlib
 import json
@@ -64,20 +65,45 @@ def remove_stale_temporaries(path):
     return stale
 
 
+# A write that fails for want of space: a full disk, a quota, a file-size limit (RLIMIT_FSIZE)
+DISK_FULL_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+
+
+class DiskFull(OSError):
+    """A write failed for want of space; the message names the file (atomic_path)."""
+
+
+def _no_space_left(tmp):
+    """Whether the file system of `tmp` has no block left (a writer whose error lost the errno, such
+    as the netCDF library or VTK's writers, failed on a full disk)."""
+    try:
+        return os.statvfs(os.path.dirname(os.path.abspath(tmp))).f_bavail == 0
+    except OSError:
+        return False
+
+
 @contextlib.contextmanager
 def atomic_path(path, suffix=""):
     """`with atomic_path(path) as tmp:` write the file `tmp` (temporary_path, + `suffix` for a
-    writer that picks its format by the file's ending, e.g. YADE's O.save), which becomes `path`
-    (os.replace) when the block ends without an error and is removed when it raises. Stale
-    temporaries of `path` are removed first."""
+    writer that picks its format by the file's ending), which becomes `path` (os.replace) when the
+    block ends without an error and is removed when it raises. Stale temporaries of `path` are
+    removed first. A write that fails on a full disk or a file-size limit raises DiskFull, whose
+    message names `path` and the errno, with nothing left under either name."""
     remove_stale_temporaries(path)
     tmp = temporary_path(path) + suffix
     try:
         yield tmp
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
+        full = isinstance(err, Exception) and not isinstance(err, DiskFull) and _no_space_left(tmp)
         if os.path.exists(tmp):
             os.unlink(tmp)
+        code = getattr(err, "errno", None) if isinstance(err, OSError) else None
+        if (code in DISK_FULL_ERRNOS and not isinstance(err, DiskFull)) or full:
+            code = code if code in DISK_FULL_ERRNOS else errno.ENOSPC
+            raise DiskFull(
+                code, f"disk full: {path} not written ({os.strerror(code)}; {err}); free space and run again"
+            ) from err
         raise
 
 
