@@ -124,6 +124,25 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
     assert not (tmp_path / "results").exists()  # nothing ran
 
 
+def test_a_stiffness_whose_steps_cannot_finish_is_refused_before_any_job(tmp_path):
+    """Young's modulus 1e300 passes the schema, but its time step (~1e-152 s) makes a stage's cap on
+    simulated time ~1e150 steps: refused when the workflow is read, naming the key and the estimate
+    (workflow/rules/checks.smk, check_steps_can_finish; issue 45)."""
+    config = smoke_config()
+    config["scenes"]["case2"]["simulation"]["young_modulus"] = 1e300
+    result = snakemake(tmp_path, configfile=write_config(tmp_path / "stiff.yaml", config), check=False)
+    assert result.returncode != 0
+    message = result.stdout + result.stderr
+    found = re.search(
+        r"scenes\.case2\.simulation\.young_modulus: 1e\+300 Pa gives a time step of ~(\S+) s .* the cap "
+        r"simulation\.deposition\.max_time = 10 s is ~(\S+) estimated steps, more than 1e\+09",
+        message,
+    )
+    assert found, message[-3000:]
+    assert float(found.group(1)) < 1e-140 and float(found.group(2)) > 1e140
+    assert not (tmp_path / "results").exists()  # nothing ran
+
+
 @pytest.mark.parametrize(
     ("scene", "stage"), [("case1", "footing"), ("case2", "deposition")], ids=["case1-footing", "case2-deposition"]
 )

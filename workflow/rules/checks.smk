@@ -6,6 +6,8 @@
 import math
 import re
 
+import numpy as np
+
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
@@ -185,7 +187,41 @@ def check_snapshots(scenes):
             )
 
 
+# A stiffness (or density, or grain size) whose time step is so small that a stage's cap on its
+# simulated time (max_time) is more steps than any job finishes: such a run would step until its
+# job's time limit killed it (Young's modulus 1e300: dt ~ 1e-152 s). The study's deposition cap is
+# ~280 000 steps; 1e9 steps of even a 200-grain scene take ~12 h at the fastest rate seen here
+# (4.5e6 particle-steps/s).
+MAX_PLANNED_STEPS = 1e9
+
+
+def check_steps_can_finish(scenes):
+    """dt from the scene's own formula (yade/disks.time_step, safety mode, at the extreme radii; the
+    pwave mode gives the same order), and each stage cap's steps, max_time / dt."""
+    disks = scene_module("disks")
+    for name, scene in scenes.items():
+        sim = scene["simulation"]
+        half, spread = sim["mean_diameter"] / 2, sim["diameter_spread"]
+        radii = np.array([half * (1 - spread), half * (1 + spread)])
+        safety = dict(sim, time_step=dict(sim["time_step"], mode="safety"))
+        with np.errstate(all="ignore"):
+            dt = disks.time_step(safety, radii)
+        stages = [("deposition", sim["deposition"]["max_time"])]
+        if "loading" in sim:
+            stages.append(("loading", sim["loading"]["max_time"]))
+        for stage, cap in stages:
+            steps = cap / dt if dt > 0 and math.isfinite(dt) else math.inf
+            if not steps <= MAX_PLANNED_STEPS:
+                raise WorkflowError(
+                    f"scenes.{name}.simulation.young_modulus: {sim['young_modulus']:g} Pa gives a time step of "
+                    f"~{dt:.3g} s (with density {sim['density']:g}, mean_diameter {sim['mean_diameter']:g}), so "
+                    f"the cap simulation.{stage}.max_time = {cap:g} s is ~{steps:.3g} estimated steps, more than "
+                    f"{MAX_PLANNED_STEPS:.0e} a job can finish: the run would step until its time limit"
+                )
+
+
 check_scenes(config["scenes"])
+check_steps_can_finish(config["scenes"])
 check_targets(config)
 check_named_references(config)
 check_snapshots(config["scenes"])
