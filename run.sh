@@ -16,9 +16,16 @@ for arg in "$@"; do
 done
 busy=0
 for pid in $(pgrep -f 'bin/snakemake' || true); do
-    [ "$(readlink "/proc/$pid/cwd" 2>/dev/null)" = "$workdir" ] && busy=1
+    [ "$(readlink "/proc/$pid/cwd" 2>/dev/null)" = "$workdir" ] && busy=$pid
 done
-[ "$busy" = 0 ] && .venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
+# A second run on a results tree in use stops here, before it starts anything (no watcher, no job).
+if [ "$busy" != 0 ]; then
+    echo "run.sh: another run works in $workdir (Snakemake, pid $busy) and holds its lock," \
+        "$workdir/.snakemake/locks/: wait for it to end, or stop it (kill $busy) and run ./run.sh again" \
+        "(which lifts the lock a stopped run leaves)" >&2
+    exit 1
+fi
+.venv/bin/snakemake --profile profiles/workstation "$@" --unlock >/dev/null 2>&1 || true
 # the study's results: results/<study>/ of the config these arguments give (the report goes there)
 results=$(.venv/bin/python tools/results_dir.py "$@")
 # every 30 s (PROGRESS_INTERVAL_S), one line per running packing (scene, seed, stage, progress, wall
