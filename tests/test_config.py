@@ -355,6 +355,20 @@ WRONG_BUT_VALID = [
         "studies.knobs.scenes",
     ),
     ("a study role under its old key", lambda c: _set(c, ("stability_matrix",), True), "stability_matrix"),
+    # a rough floor whose start lies inside its row of disks (1.0 D + 0.3 D tall), or whose gaps let grains through
+    (
+        "rough floor's start inside its row",
+        lambda c: _set(c, ("scenes", "case1", "simulation", "floor"), {"kind": "rough", "start_lift": 1.0}),
+        "scenes.case1.simulation.floor.start_lift",
+    ),
+    (
+        "rough floor's gaps wider than a grain",
+        lambda c: (
+            _set(c, ("scenes", "case1", "simulation", "floor"), {"kind": "rough", "max_gap": 0.9}),
+            _set(c, ("scenes", "case1", "simulation", "diameter_spread"), 0.2),  # the smallest grain 0.8 D
+        ),
+        "scenes.case1.simulation.floor.max_gap",
+    ),
     # a control volume whose square does not fit: V^c = 1 m² (a square 1 m wide) in case1's 0.12 m box
     (
         "control volume wider than the box",

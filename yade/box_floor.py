@@ -48,11 +48,16 @@ def start_lift(cfg):
     return spec(cfg)["start_lift"] * cfg["mean_diameter"] if is_rough(cfg) else 0.0
 
 
-def problems(block, key="floor"):
-    """Messages naming each key of a floor block (with its defaults) that cannot make a floor."""
+def problems(block, diameter_spread, key="floor"):
+    """Messages naming each key of a floor block (with its defaults) that cannot make a floor for
+    grains of that spread (the smallest grain is (1 − ΔD/D)·D across)."""
     if not block or block.get("kind", "flat") == "flat":
         return []
     out = []
+    if block["max_gap"] >= 1 - diameter_spread:
+        out.append(
+            f"{key}.max_gap: {block['max_gap']} D lets the smallest grain ({1 - diameter_spread:g} D) fall between the disks"
+        )
     if block["max_diameter"] < block["min_diameter"]:
         out.append(f"{key}.max_diameter: {block['max_diameter']} is below min_diameter {block['min_diameter']}")
     top = block["max_diameter"] + block["max_lift"]

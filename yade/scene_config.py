@@ -129,7 +129,7 @@ def load(path):
         schema = yaml.safe_load(handle)
     body = {k: v for k, v in raw.items() if k != "name"}
     cfg = _check(body, schema, "")
-    bad = box_floor.problems(cfg.get("floor"))
+    bad = box_floor.problems(cfg.get("floor"), cfg["diameter_spread"])
     if bad:
         raise ConfigError("\n".join(bad))
     cfg["name"] = str(raw.get("name", os.path.splitext(os.path.basename(path))[0]))

@@ -117,9 +117,12 @@ def check_scenes(scenes):
             check_scene(name, scene, max_settled_height(scene["simulation"]))
         except SceneConfigError as err:
             raise WorkflowError(str(err)) from None
-        bad = scene_module("box_floor").problems(scene["simulation"].get("floor"), f"scenes.{name}.simulation.floor")
+        sim = scene["simulation"]
+        bad = scene_module("box_floor").problems(
+            sim.get("floor"), sim["diameter_spread"], f"scenes.{name}.simulation.floor"
+        )
         if bad:
-            raise WorkflowError("Error validating config file: " + "\n".join(bad))
+            raise WorkflowError("\n".join(bad))
 
 
 def check_named_references(cfg):
