@@ -5,7 +5,7 @@
 # ΔD/D = 0.1 and 0.2 (Case 2, seeds 1..SPREAD_SEEDS). Every arm on this machine, in one run, paired by
 # seed. Two YADE processes at a time (one per core, -j1), at nice 10.
 #
-#   bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
+#   [SKIP="<job> ..."] bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
 #
 # The code is frozen at the start: yade/ and bench/ of this checkout are copied to <out>/code, so the
 # checkout can change while the study runs. Writes <out>/case2/<variant>/<seed>.npz (footing_protocols),
@@ -35,14 +35,15 @@ yade=(env "PYTHONPATH=$code/yade:$code/bench" unshare --net --map-root-user yade
 jobs=()
 case2_job() { jobs+=("case2_$1_$2|${yade[*]} $code/bench/footing_protocols.py $code/bench/floor_study/case2_$1_plan.json $2 $out/case2"); }
 case1_job() { jobs+=("case1_$1_$2|${yade[*]} $code/yade/scene.py $code/bench/floor_study/case1_$1.json $2 $out/case1/$1/$2.npz"); }
-half=$(( (seeds + 1) / 2 ))
-for s in $(seq 1 "$half"); do case2_job floor "$s"; done
+# the cheap Case 1 arms first (a Case 1 packing costs about a tenth of a Case 2 deposition), then
+# the Case 2 floor arms seed by seed, then the explanation arms
 for s in $(seq 1 "$seeds"); do case1_job flat "$s"; case1_job rough "$s"; done
-for s in $(seq $((half + 1)) "$seeds"); do case2_job floor "$s"; done
+for s in $(seq 1 "$seeds"); do case2_job floor "$s"; done
 for s in $(seq 1 "$spread_seeds"); do case2_job spread "$s"; done
 
 run_job() {
     name=${1%%|*}; cmd=${1#*|}
+    case " ${SKIP:-} " in *" $name "*) return 0 ;; esac  # SKIP: jobs another runner is still running
     case $name in
         case1_*) f=${name#case1_}; target="$out/case1/${f%_*}/${f##*_}.npz"; [ -f "$target" ] && return 0 ;;
     esac
@@ -52,6 +53,6 @@ run_job() {
     printf '%s\t%s\t%s\t%s\n' "$name" "$start" "$(date +%s)" "$rc" >> "$out/jobs.tsv"
 }
 export -f run_job
-export out
+export out SKIP
 printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} bash -c 'run_job "$@"' _ {}
 echo "finished $(date -u +%FT%TZ)" >> "$out/provenance.txt"
