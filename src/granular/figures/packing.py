@@ -58,6 +58,10 @@ def packing_figure(run, area, points, path, title=""):
         ax.add_collection(col)
         if chains is not None:
             lines.append(ax.add_collection(LineCollection(chains[0], colors="k", alpha=0.8, capstyle="round")))
+        floor = run.meta.get("floor")  # a rough floor's fixed disks: boundary, drawn as the footing is
+        if floor:
+            disks = [Circle((x, h), r) for x, h, r in zip(floor["x"], floor["h"], floor["r"], strict=True)]
+            ax.add_collection(PatchCollection(disks, color="0.4", linewidths=0, zorder=3))
         if footing is not None:
             ax.add_patch(
                 Rectangle(
