@@ -1,4 +1,5 @@
-# The study's scenes at its size (Nagy et al., docs/science.md): N = 5000 disks of D = 1 cm in a box
+# The study's scenes at its size (I. G. Tejada, "Boussinesq-like problems in discrete media",
+# docs/science.md): N = 5000 disks of D = 1 cm in a box
 # L = 1 m wide, the grain constants, Case 2's footing (2a = 4.5 cm, p = 44.4 kPa) and the control
 # points. Written here once: a config's scene says `from: <name>` and only what it changes
 # (src/granular/config_files.py: mappings merge key by key, other values replace, null removes a key).
