@@ -46,7 +46,10 @@ def test_smoke_grains_equal_the_run_files_bit_for_bit(smoke_run, scene):
         assert n == run.meta["n_particles"] == len(run.id) == cfg["simulation"]["n_particles"]
         sl = slice(start[k], start[k + 1])
         got = {v: ds[v].values[sl] for v in ("grain_id", "x", "h", "r", "n_contacts", "cell_area", "grain_seed")}
-        assert same_bits(got["grain_id"], run.id) and same_bits(got["n_contacts"], run.n_contacts)
+        # body ids are stored as CF-1.8's int32 (the writer refuses one that does not fit): the same
+        # values, not the run file's int64 bits
+        assert got["grain_id"].dtype == np.int32 and np.array_equal(got["grain_id"], run.id)
+        assert same_bits(got["n_contacts"], run.n_contacts)
         for v in ("x", "h", "r"):
             assert same_bits(got[v], getattr(run, v)), v
         assert same_bits(ds["stress"].values[sl].reshape(n, 2, 2), run.stress)

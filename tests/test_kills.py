@@ -246,6 +246,7 @@ def test_killed_snakemake_during_extract_keeps_every_finished_file(tmp_path):
     assert sorted(after) == [f"{seed}.json" for seed in range(1, 7)]  # no temporary left
     with xr.open_dataset(work / target) as got, xr.open_dataset(tmp_path / "reference" / target) as want:
         got, want = got.drop_vars(TIMING_VARIABLES), want.drop_vars(TIMING_VARIABLES)
-        got.attrs.pop("created", None), want.attrs.pop("created", None)
+        for attr in ("created", "history"):  # the attributes that differ run to run (workflow/DATASET.md)
+            got.attrs.pop(attr, None), want.attrs.pop(attr, None)
         xr.testing.assert_identical(got, want)
         assert list(got["run"].values) == list(range(1, 7))

@@ -28,7 +28,7 @@ HEAVY_RULES = {"simulate", "simulate_snapshots", "extract", "deposit", "gather_g
 # Beyond the ensembles, the SLURM run asks for a few outputs of seconds-long rules, which must run
 # on the login node: the analysis and figure of a scene, the failed runs and the planning table.
 LOCAL_TARGETS = ("case1/figures/pdfs.png", "tables/failed_runs.csv", "tables/planning.csv")
-TIMING_ATTRS = ("created",)
+TIMING_ATTRS = ("created", "history")  # the dataset attributes that differ run to run (workflow/DATASET.md)
 TIMING_META = ("timing",)  # run-file header keys that do
 SLURM_PROFILES = ("slurm", "slurm-test")  # the cluster's profile, then the test cluster's settings
 # s, a bound, not a timing: the run takes 2–4 min here on a quiet machine; several times that on a

@@ -9,7 +9,7 @@ from granular.physics.extraction import control_points
 def main(sm):
     log = start(sm)
     p = sm.params
-    attrs = scene_attrs(FORMAT, p.study, sm.wildcards.scene, p.case, p.simulation, p.measurement)
+    attrs = scene_attrs(FORMAT, p.study, sm.wildcards.scene, p.case, p.simulation, p.measurement, sm.rule)
     h_o = response.control_height(p.measurement["points"])
     lay = response.layout(h_o, p.simulation["mean_diameter"], p.simulation["box_width"] / 2, p.measurement["response"])
     failed = gather(sm.input.extracts, sm.output.ensemble, control_points(p.measurement), attrs, lay)

@@ -13,7 +13,9 @@ from granular.physics.extraction import cell_areas
 def main(sm):
     log = start(sm)
     simulation = sm.params.simulation
-    attrs = scene_attrs(FORMAT, sm.params.study, sm.wildcards.scene, sm.params.case, simulation, sm.params.measurement)
+    attrs = scene_attrs(
+        FORMAT, sm.params.study, sm.wildcards.scene, sm.params.case, simulation, sm.params.measurement, sm.rule
+    )
     attrs["state"] = (
         "final packing (Case 2: loaded, with the footing); the pre-load state of Case 2 is in the run "
         "files only (yade/FORMAT.md)"

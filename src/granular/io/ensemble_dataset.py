@@ -7,7 +7,11 @@ does not grow with the number of runs.
 import csv
 import datetime
 import json
+import os
+import shlex
+import sys
 from importlib.metadata import version
+from pathlib import Path
 
 import netCDF4
 import numpy as np
@@ -138,6 +142,25 @@ def _value(read, extract):
     return NAN if value is None else float(value)
 
 
+# CF 1.8 (section 2.2) allows integers of at most 32 bits; the datasets declare CF-1.8, so every
+# integer variable (seeds, body ids, grain counts and indices) is stored as int32, and a value that
+# does not fit stops the write (workflow/DATASET.md, "Conventions")
+INT = "i4"
+INT_RANGE = np.iinfo(np.int32)
+
+
+def int32(values, name):
+    """`values` as int32 for variable `name`, or OverflowError naming it if any does not fit (a
+    plain cast would wrap around without a word)."""
+    a = np.asarray(values)
+    if a.size and (a.min() < INT_RANGE.min or a.max() > INT_RANGE.max):
+        raise OverflowError(
+            f"{name}: values from {a.min()} to {a.max()} do not fit CF-1.8's 32-bit integers "
+            f'({INT_RANGE.min} to {INT_RANGE.max}; workflow/DATASET.md, "Conventions")'
+        )
+    return a.astype(np.int32)
+
+
 def set_units(var, units, long_name):
     """CF's units and long_name of a variable: a string variable (labels) gets no units."""
     var.long_name = long_name
@@ -154,8 +177,8 @@ class EnsembleWriter:
         for dim, size in (("run", None), ("point", len(points)), ("component", 4), ("bin", None), ("sample", None)):
             nc.createDimension(dim, size)
         self.point_names = [p[0] for p in points]
-        self._var("run", "i8", ("run",), "1", "run, labelled by its seed")
-        self._var("seed", "i8", ("run",), "1", "random seed of the packing")
+        self._var("run", INT, ("run",), "1", "run, labelled by its seed")
+        self._var("seed", INT, ("run",), "1", "random seed of the packing")
         self._var("point", str, ("point",), "", "control point")[:] = np.array(self.point_names, dtype=object)
         self._var("component", str, ("component",), "", "tensor component ij (branch index first)")[:] = np.array(
             COMPONENTS, dtype=object
@@ -187,7 +210,7 @@ class EnsembleWriter:
             "stress of the cell containing the point, sigma^m = Sigma^m / V^m",
         )
         self._var("cell_area", "f8", ("run", "point"), "m2", "clipped Voronoi cell area V^m")
-        self._var("cell_grain", "i8", ("run", "point"), "1", "body id of the grain whose cell holds the point")
+        self._var("cell_grain", INT, ("run", "point"), "1", "body id of the grain whose cell holds the point")
         self._var("profile_h", "f8", ("bin",), "m", "band centre height")
         for prefix, which in PROFILES.items():
             for comp in ("sigma_xx", "sigma_zz"):
@@ -197,7 +220,7 @@ class EnsembleWriter:
         self._var("sample_stress", "f8", ("sample", "component"), "J/m", "packing-sample Sigma^c")
         self._var("sample_x", "f8", ("sample",), "m", "packing-sample grain centre, horizontal")
         self._var("sample_h", "f8", ("sample",), "m", "packing-sample grain centre, height")
-        self._var("sample_seed", "i8", ("sample",), "1", "seed of the packing the sample grain is in")
+        self._var("sample_seed", INT, ("sample",), "1", "seed of the packing the sample grain is in")
         self.response = response_layout is not None
         if self.response:
             self._response_variables(response_layout)
@@ -280,7 +303,7 @@ class EnsembleWriter:
 
     def add(self, extract):
         nc, i = self.nc, self.n_runs
-        nc["run"][i] = nc["seed"][i] = extract["seed"]
+        nc["run"][i] = nc["seed"][i] = int32(extract["seed"], "seed")
         nc["status"][i] = extract["status"]
         nc["cause"][i] = extract.get("cause", "")
         ok = extract["status"] == "ok"
@@ -310,7 +333,7 @@ class EnsembleWriter:
             nc["extensive_stress"][i, j] = np.ravel(p["extensive_stress"])
             nc["cell_stress"][i, j] = np.ravel(p["cell_stress"])
             nc["cell_area"][i, j] = p["cell_area"]
-            nc["cell_grain"][i, j] = p["grain"]
+            nc["cell_grain"][i, j] = int32(p["grain"], "cell_grain")
         for prefix in PROFILES:
             prof = extract.get(prefix)
             if prof is None:
@@ -329,7 +352,7 @@ class EnsembleWriter:
             nc["sample_stress"][s : s + m] = np.reshape(sample["extensive_stress"], (m, 4))
             nc["sample_x"][s : s + m] = sample["x"]
             nc["sample_h"][s : s + m] = sample["h"]
-            nc["sample_seed"][s : s + m] = np.full(m, extract["seed"])
+            nc["sample_seed"][s : s + m] = int32(np.full(m, extract["seed"]), "sample_seed")
             self.n_samples += m
 
     def close(self):
@@ -416,10 +439,40 @@ CONVENTIONS = "CF-1.8"  # workflow/DATASET.md, "Conventions"
 REFERENCE = "Tejada, I. G.: Boussinesq-like problems in discrete media (the study reproduced here, docs/science.md)"
 
 
-def scene_attrs(fmt, study, scene, case, simulation, measurement):
+def launching_command(pid=None):
+    """The command line of the Snakemake process this one runs under (the nearest ancestor whose
+    command names snakemake: the workflow's own invocation, or on a cluster node the job's), else
+    this process's own; from /proc, so "unknown" where it cannot be read."""
+    pid = os.getpid() if pid is None else pid
+    try:
+        while pid > 1:
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace").split("\0")
+            argv = [a for a in argv if a]
+            at = next((k for k, a in enumerate(argv) if Path(a).name == "snakemake" or a == "snakemake"), None)
+            if at is not None:
+                return shlex.join(["snakemake", *argv[at + 1 :]])
+            # /proc/<pid>/stat: "pid (comm) state ppid ...", comm may hold spaces and parentheses
+            pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    return shlex.join(sys.argv) if sys.argv and sys.argv[0] else "unknown"
+
+
+def history(created, rule=None, command=None):
+    """CF's `history` (section 2.6.2): one line, the time, the command and the workflow's version
+    and commit. The one attribute, with `created`, that differs between two runs of the same
+    config and seeds (workflow/DATASET.md, "Conventions")."""
+    where = f"rule {rule}, " if rule else ""
+    command = launching_command() if command is None else command
+    return f"{created}: {command} ({where}granular workflow {__version__}, commit {source_commit()})"
+
+
+def scene_attrs(fmt, study, scene, case, simulation, measurement, rule=None):
     """The global attributes every per-scene dataset carries (ensemble.nc, grains.nc): what it is,
-    which study, scene and configs made it, with which software, when, and the constants it needs
-    (V^c, ρ_s, g, L, D; Case 2 the footing's width and load)."""
+    which study, scene and configs made it, with which software, when and by which command (rule:
+    the Snakemake rule that writes it, for `history`), and the constants it needs (V^c, ρ_s, g, L,
+    D; Case 2 the footing's width and load)."""
+    created = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
     attrs = {
         "Conventions": CONVENTIONS,
         "title": f"{scene} of study {study}: Case {case} DEM packings ({fmt})",
@@ -432,7 +485,8 @@ def scene_attrs(fmt, study, scene, case, simulation, measurement):
         "packages": json.dumps({name: version(name) for name in PACKAGES}),
         "workflow_version": __version__,
         "workflow_commit": source_commit(),
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "created": created,
+        "history": history(created, rule),
         "control_volume": measurement["control_volume"],
         "density": simulation["density"],
         "gravity": simulation["gravity"],

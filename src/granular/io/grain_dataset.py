@@ -19,7 +19,7 @@ import json
 import netCDF4
 import numpy as np
 
-from granular.io.ensemble_dataset import COMPONENTS, refuse_mixed_config_hashes, set_units
+from granular.io.ensemble_dataset import COMPONENTS, INT, int32, refuse_mixed_config_hashes, set_units
 from granular.io.outputs import atomic_path
 
 FORMAT = "grains-1"
@@ -33,13 +33,13 @@ CHUNK_CACHE = 4 << 20
 
 # per-grain variables: name → (dtype, units, long name)
 GRAIN_VARIABLES = {
-    "grain_seed": ("i8", "1", "seed of the run the grain belongs to (the run's `seed`)"),
-    "grain_id": ("i8", "1", "YADE body id of the grain (run file `id`)"),
+    "grain_seed": (INT, "1", "seed of the run the grain belongs to (the run's `seed`)"),
+    "grain_id": (INT, "1", "YADE body id of the grain (run file `id`)"),
     "x": ("f8", "m", "grain centre, horizontal (box centre at x = 0)"),
     "h": ("f8", "m", "grain centre, height above the floor"),
     "r": ("f8", "m", "grain radius"),
     "cell_area": ("f8", "m2", "V^m, area of the grain's Voronoi cell clipped to the box and the free surface"),
-    "n_contacts": ("i4", "1", "number of real contacts of the grain (grains and walls)"),
+    "n_contacts": (INT, "1", "number of real contacts of the grain (grains and walls)"),
 }
 STRESS = (
     "stress",
@@ -58,16 +58,16 @@ class GrainsWriter:
         nc.createDimension("run", None)
         nc.createDimension("grain", None)
         nc.createDimension("component", len(COMPONENTS))
-        self._var("run", "i8", ("run",), "1", "run, labelled by its seed")
-        self._var("seed", "i8", ("run",), "1", "random seed of the packing")
+        self._var("run", INT, ("run",), "1", "run, labelled by its seed")
+        self._var("seed", INT, ("run",), "1", "random seed of the packing")
         self._var("status", str, ("run",), "", "ok or failed (a failed run has no grains)")
         count = self._var(
-            "count", "i8", ("run",), "1", "number of grains of the run (N for an ok run, 0 for a failed one)"
+            "count", INT, ("run",), "1", "number of grains of the run (N for an ok run, 0 for a failed one)"
         )
         count.sample_dimension = "grain"
         self._var(
             "first_grain",
-            "i8",
+            INT,
             ("run",),
             "1",
             "index along `grain` of the run's first grain (sum of the counts before it)",
@@ -107,10 +107,10 @@ class GrainsWriter:
         for key in ("yade_version", "config_hash"):
             if run.meta.get(key) is not None:
                 self.provenance.setdefault(key, run.meta[key])
-        nc["run"][i] = nc["seed"][i] = seed
+        nc["run"][i] = nc["seed"][i] = int32(seed, "seed")
         nc["status"][i] = "ok" if run.ok else "failed"
-        nc["first_grain"][i] = g
         n = len(run.id) if run.ok else 0
+        nc["first_grain"][i] = int32([g, g + n], "first_grain")[0]  # the next run's start must fit too
         nc["count"][i] = n
         if run.ok:
             self._check_box(seed, run.meta["box"])
@@ -118,11 +118,11 @@ class GrainsWriter:
             if area.shape != (n,):
                 raise ValueError(f"seed {seed}: {area.shape} cell areas for {n} grains")
             sl = slice(g, g + n)
-            nc["grain_seed"][sl] = np.full(n, seed, dtype=np.int64)
-            nc["grain_id"][sl] = run.id
+            nc["grain_seed"][sl] = np.full(n, seed, dtype=np.int32)
+            nc["grain_id"][sl] = int32(run.id, "grain_id")
             nc["x"][sl], nc["h"][sl], nc["r"][sl] = run.x, run.h, run.r
             nc["cell_area"][sl] = area
-            nc["n_contacts"][sl] = run.n_contacts
+            nc["n_contacts"][sl] = int32(run.n_contacts, "n_contacts")
             # components in COMPONENTS order: (xx, xz, zx, zz) = stress[:, i, j] row by row
             nc["stress"][sl] = run.stress.reshape(n, 4)
         else:
