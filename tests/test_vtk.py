@@ -386,7 +386,7 @@ def test_the_recipe_draws_every_grain_as_a_disk_of_its_radius(smoke_run):
 
 def test_the_macro_builds_the_pipeline_the_tests_check():
     """The macro sets the filters' properties from the constants the two tests above use, and
-    the README points to it."""
+    the README's details (docs/running.md, which the README links) point to it."""
     text = (REPO / "tools" / "paraview" / "open_packing.py").read_text()
     for line in (
         'tube.Scalars = ["POINTS", "forceN"]',
@@ -401,9 +401,10 @@ def test_the_macro_builds_the_pipeline_the_tests_check():
         "mean_radius = 0.5 * (radius_range[0] + radius_range[1])",
     ):
         assert line in text, line
-    readme = (REPO / "README.md").read_text()
-    assert "tools/paraview/open_packing.py" in readme
-    assert ".vtu" not in readme.split("### Looking at a packing")[1].split("\n## ")[0]
+    assert "docs/running.md" in (REPO / "README.md").read_text()
+    running = (REPO / "docs" / "running.md").read_text()
+    assert "tools/paraview/open_packing.py" in running
+    assert ".vtu" not in running.split("## Looking at a packing")[1].split("\n## ")[0]
 
 
 def test_a_version_3_run_without_its_contacts_is_refused(smoke_run, tmp_path):
