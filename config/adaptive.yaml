@@ -1,5 +1,5 @@
 # Adaptive ensembles: each scene grows in batches until the relative standard error of
-# its ensemble means is at the target, or until max_count packings (README, "Adaptive ensembles").
+# its ensemble means is at the target, or until max_count packings (docs/running.md, "Adaptive ensembles").
 # Small scenes, so that the whole study runs on a workstation in a few minutes: a Case 1 packing of
 # 600 grains (a few CPU-s each) and the smoke config's Case 2 footing (with mirrors, pooled per
 # packing). The batch decisions are results/adaptive/<scene>/target/batch_<k>.json; the trail is in

@@ -19,17 +19,17 @@ yade:
 scenes:
   case1:
     from: case1
-    seeds: {first: 1, count: 16}  # ~1-2.5 min each here, on the core Case 2 leaves (README)
+    seeds: {first: 1, count: 16}  # ~1-2.5 min each here, on the core Case 2 leaves (docs/measurements/default-run.md)
     measurement:
       mirror: false
   case2:
     from: case2                   # the study's protocol: pushed at 5 cm/s to the first reach of 2a·p, then held under 2a·p for 4 round trips of the load's wave
-    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 111 000-269 000 steps of deposition to rest each (12 seeds), 5-70 CPU-min here with the host's load (README)
+    seeds: {first: 1, count: 8}   # N = 5000 Case 2 packings: 111 000-269 000 steps of deposition to rest each (12 seeds), 5-70 CPU-min here with the host's load (docs/measurements/default-run.md)
     runtime_minutes: 90           # its time limit (the longest of 12 depositions, 268 600 steps, took 29 min here), and its priority: the long depositions start first
-    snapshots: {seeds: [1], footing: {frames: 20}}  # seed 1's push and hold as a ParaView movie, 20-40 frames (vtk/1_footing.pvd; README, "Looking at a packing"); cost: bench/RESULTS.md, "Snapshots"
+    snapshots: {seeds: [1], footing: {frames: 20}}  # seed 1's push and hold as a ParaView movie, 20-40 frames (vtk/1_footing.pvd; docs/running.md, "Looking at a packing: ParaView"); cost: bench/RESULTS.md, "Snapshots"
   packing:
     from: case1
-    seeds: {first: 1, count: 1}   # one packing: L = 3 m, N = 15 000 took 350 CPU-s here (README)
+    seeds: {first: 1, count: 1}   # one packing: L = 3 m, N = 15 000 took 350 CPU-s here (docs/measurements/default-run.md)
     runtime_minutes: 40           # its time limit and priority: it starts before the short case1 packings
     simulation:
       n_particles: 15000      # 3 x the N of case1 in a 3 x wider box: the same depth (H = 0.485 m measured)

@@ -22,7 +22,7 @@ scenes:
   case2:
     from: case2                 # the study's protocol, as the default config runs it
     seeds: {first: 1, count: 5324}
-    runtime_minutes: 120        # one N = 5000 Case 2 packing took 27-51 min wall on the workstation (README); other seeds punch deeper
+    runtime_minutes: 120        # one N = 5000 Case 2 packing took 27-51 min wall on the workstation (docs/measurements/); other seeds punch deeper
   packing:
     from: case1
     seeds: {first: 1, count: 1}

@@ -1,7 +1,7 @@
 """The workflow's version and the commit of the code that made an output (both go into every
 dataset's attributes, beside the YADE version and the config hash).
 
-Version scheme (README, "Version"): MAJOR.MINOR.PATCH, tagged `v<version>` on main. MINOR rises
+Version scheme (docs/running.md, "Version"): MAJOR.MINOR.PATCH, tagged `v<version>` on main. MINOR rises
 with any change of what a run measures or of an output format (run file, extract, dataset);
 PATCH with fixes that leave both alone; MAJOR stays 0 until the formats are frozen."""
 

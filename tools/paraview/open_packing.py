@@ -1,5 +1,5 @@
 """ParaView macro: open one packing's time series with its force chains as tubes and its grains as
-disks (README, "Looking at a packing"; the files: yade/FORMAT.md).
+disks (docs/running.md, "Looking at a packing: ParaView"; the files: yade/FORMAT.md).
 
     pvpython tools/paraview/open_packing.py results/default/case2/vtk/1.pvd
     paraview --script=tools/paraview/open_packing.py      # then it asks for nothing: set PACKING=<.pvd>

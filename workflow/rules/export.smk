@@ -1,4 +1,4 @@
-# Export: VTK files for ParaView (src/granular/io/vtk_files.py, README "Looking at a packing"), not
+# Export: VTK files for ParaView (src/granular/io/vtk_files.py, docs/running.md, "Looking at a packing: ParaView"), not
 # part of the report: per chosen seed (config `vtk.seeds`) one .vtm per recorded state (grains,
 # contacts and boundaries as .vtp pieces) from the run file, and a .pvd listing the states in time
 # order; the snapshot runs' frames (yade/FORMAT.md, "Snapshots") as a .pvd per stage.

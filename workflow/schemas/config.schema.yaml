@@ -67,14 +67,14 @@ properties:
           default: {}
         simulation: {$ref: "simulation.schema.yaml", description: "the scene's physics, written to results/<study>/<scene>/scene.json for YADE: a change reruns the scene's packings"}
         measurement: {$ref: "measurement.schema.yaml", description: "what the extraction measures in each packing: a change re-extracts the packings without rerunning YADE"}
-        target: {$ref: "target.schema.yaml", description: "optional: grow the ensemble in batches until the ensemble means are precise enough (seeds.count is the first batch; README, Adaptive ensembles). Not part of the scene's physics: a change reruns only the batch decisions and what reads them, never a packing"}
+        target: {$ref: "target.schema.yaml", description: "optional: grow the ensemble in batches until the ensemble means are precise enough (seeds.count is the first batch; docs/running.md, Adaptive ensembles). Not part of the scene's physics: a change reruns only the batch decisions and what reads them, never a packing"}
       required: [case, seeds, simulation, measurement]
       additionalProperties: false
   analysis: {$ref: "analysis.schema.yaml", default: {}, description: "the statistics of the gathered ensembles and the buried-frame application: a change reruns only the analysis jobs that read the key"}
   studies:
     type: object
     default: {}
-    description: "the studies across scenes this config asks for, beside every scene's own analysis; each names its scenes (README, Configs)"
+    description: "the studies across scenes this config asks for, beside every scene's own analysis; each names its scenes (docs/running.md, Configs)"
     properties:
       stability: {type: boolean, default: false, description: "every scene is a cell of the stability matrix (config/stability.yaml): rule all also writes results/<study>/tables/stability.csv (stability_table, workflow/rules/analyse.smk)"}
       knobs:
@@ -95,7 +95,7 @@ properties:
     additionalProperties: false
   vtk:
     type: object
-    description: "VTK files of recorded states for ParaView (README, \"Looking at a packing\"): results/<study>/<scene>/vtk/<seed>_<state>_{grains,contacts,boundaries}.vtu, state final (Case 2: loaded, at the footing's stop) and, in Case 2, preload. Written from the run files, after the simulation: changing this key reruns no packing"
+    description: "VTK files of recorded states for ParaView (docs/running.md, \"Looking at a packing: ParaView\"): results/<study>/<scene>/vtk/<seed>_<state>_{grains,contacts,boundaries}.vtu, state final (Case 2: loaded, at the footing's stop) and, in Case 2, preload. Written from the run files, after the simulation: changing this key reruns no packing"
     properties:
       seeds:
         description: "which seeds of every scene get VTK files: first (default) - the scene's first seed; none; or a list of seed numbers (each scene writes those of its seeds block that it has)"

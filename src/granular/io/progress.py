@@ -80,7 +80,7 @@ MIN_FRACTION = 0.05  # below this fraction of a stage done, its own trend says n
 PRIOR_CV = 0.4
 # What a packing costs before any of its kind has run here, per grain, by what the job runs (the
 # plan's cost_class): the default config's run from a fresh clone on this 2-core VM, 2026-12-21
-# (README, "How long ./run.sh takes here"): 8 Case 2 depositions to rest 103 CPU-min, 16 Case 1
+# (docs/measurements/default-run.md, "How long ./run.sh takes here"): 8 Case 2 depositions to rest 103 CPU-min, 16 Case 1
 # packings 26 CPU-min, all at N = 5000; a held footing on a deposit 33 ± 7 CPU-s
 # (docs/measurements/case2-protocol-study.md). Without it the first guess scaled a running
 # deposition's cost to every kind, and a fresh clone's default run read ~6 h left for ~1.3 h.

@@ -1,4 +1,4 @@
-"""VTK files of a run's recorded states and of its snapshots, for ParaView (README, "Looking at a
+"""VTK files of a run's recorded states and of its snapshots, for ParaView (docs/running.md, "Looking at a
 packing", which also has the macro that opens them).
 
 Every picture is one multiblock file (.vtm, VTK's XML multiblock) of three polydata pieces (.vtp,
