@@ -36,6 +36,8 @@ watcher=$!
 trap 'kill "$watcher" 2>/dev/null || true' EXIT
 .venv/bin/snakemake --profile profiles/workstation "$@"
 kill "$watcher" 2>/dev/null || true
-.venv/bin/snakemake --profile profiles/workstation "$@" --report "$results/report.html"
+# the report into a temporary beside report.html, moved into place when complete (a full disk
+# leaves no partial report.html), refused while a run holds the lock: tools/build_report.py
+.venv/bin/python tools/build_report.py "$@"
 .venv/bin/python -m granular.io.progress summary "$workdir/$results" || echo "run.sh: no summary (granular.io.progress failed)"
 echo "run.sh: report at $workdir/$results/report.html"
