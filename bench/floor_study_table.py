@@ -1,7 +1,7 @@
 """The paired floor study's tables (docs/measurements/floor.md), from the run files of
 bench/floor_study/run.sh, through the workflow's own extraction, gather and analysis.
 
-    .venv/bin/python bench/floor_study/table.py <study out dir> --to <dir>
+    .venv/bin/python bench/floor_study_table.py <study out dir> --to <dir>
 
 Per case and arm: mean ± SE over the packings of K₀ (three definitions) and its parts by contact
 orientation, H/W, the fabric, the porosity (fitted and geometric), H, |ψ₆|, the shared order and the
