@@ -18,9 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # bench/: protocol_study, plan
-from protocol_study import MEASUREMENT as CASE2_MEASUREMENT
+from protocol_study import MEASUREMENT as CASE2_MEASUREMENT  # bench/, the script's folder
 from protocol_study import analysis_config, variant_simulation
 
 from granular import analysis
@@ -32,7 +30,7 @@ from granular.physics import crystal_order
 from granular.physics.extraction import control_points, extract_run
 from granular.studies import protocols
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parent / "floor_study"  # the study's plans and configs
 CASE1_MEASUREMENT = dict(CASE2_MEASUREMENT, points={"O": [0.0, 0.10]}, mirror=False)
 ORDER_BANDS = ((0.03, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4))  # h ranges (m) of the shared order
 FIT_KEYS = ("K0", "K0_band_mean", "K0_slope", "porosity", "porosity_disks", "H", "hexatic_order")
