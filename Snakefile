@@ -37,8 +37,8 @@ include: "workflow/rules/progress.smk"
 
 # On a cluster (profiles/slurm) only the jobs that simulate a packing, extract it, or read every
 # grain of the study go to the scheduler: simulate, extract (one job with it, the group `packing`),
-# deposit, gather_grains and correlate_scene (grains.nc: minutes and GBs at the paper config's
-# size). Every other rule runs in seconds and runs where Snakemake runs (the login node), instead
+# deposit, gather_grains, correlate_scene and band_samples (grains.nc: minutes and GBs at the paper
+# config's size). Every other rule runs in seconds and runs where Snakemake runs (the login node), instead
 # of waiting in the queue. A new rule belongs here unless it is as heavy (tests/test_slurm.py
 # checks that every rule is one or the other).
 localrules:
@@ -63,6 +63,8 @@ localrules:
     plot_packing,
     plot_study,
     plot_independence,
+    band_tests,
+    plot_bands,
     vtk,
     vtk_series,
     vtk_frames,

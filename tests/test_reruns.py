@@ -65,6 +65,7 @@ def scene_jobs(scene, *, simulate):
     )
     # grains.nc and its correlation (gather.grains, on by default): its attributes carry the measurement
     jobs += Counter({("gather_grains", scene): 1, ("correlate_scene", scene): 1}) + INDEPENDENCE_JOBS
+    jobs += Counter({(rule, scene): 1 for rule in BAND_RULES})  # the pooled band samples of grains.nc
     jobs += RESPONSE_JOBS[scene]
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
@@ -74,6 +75,7 @@ def scene_jobs(scene, *, simulate):
     return jobs
 
 
+BAND_RULES = ("band_samples", "band_tests", "plot_bands")
 PRINT_AND_LAUNCH = [
     (("yade", "progress_interval_s"), 7.0),
     (("yade", "isolate_network"), False),
@@ -119,6 +121,10 @@ ANALYSIS_KEYS = {
         Counter({("application", None): 1, ("summary", None): 1, ("plot_study", None): 1})
         + Counter({("correlate_scene", s): 1 for s in SCENES})  # the measured frame's Monte Carlo
         + INDEPENDENCE_JOBS,
+    ),
+    "bands.bootstrap": (
+        (("analysis", "bands", "bootstrap"), 99),
+        Counter({(rule, s): 1 for rule in ("band_tests", "plot_bands") for s in SCENES}),
     ),
     "ks_mc": (
         (("analysis", "ks_mc"), 19),

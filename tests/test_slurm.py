@@ -24,7 +24,15 @@ from workflow_util import file_states, job_counts, smoke_config, snakemake_comma
 SCENES = ("case1", "case2", "packing")
 # The rules whose jobs go to the cluster (the Snakefile's comment above `localrules:` says why); every
 # other rule is a local rule. vtk joins its packing's job (the profile's group `packing`).
-HEAVY_RULES = {"simulate", "simulate_snapshots", "extract", "deposit", "gather_grains", "correlate_scene"}
+HEAVY_RULES = {
+    "simulate",
+    "simulate_snapshots",
+    "extract",
+    "deposit",
+    "gather_grains",
+    "correlate_scene",
+    "band_samples",
+}
 # Beyond the ensembles, the SLURM run asks for a few outputs of seconds-long rules, which must run
 # on the login node: the analysis and figure of a scene, the failed runs and the planning table.
 LOCAL_TARGETS = ("case1/figures/pdfs.png", "tables/failed_runs.csv", "tables/planning.csv")

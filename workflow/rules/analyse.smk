@@ -110,6 +110,55 @@ rule correlate_scene:
         "../scripts/correlate_scene.py"
 
 
+# The pooled band samples (hypothesis (iv) with every grain of each control-height band): the
+# samples stream every grain (heavy, like correlate_scene); their tests read only the band grains.
+BAND_SAMPLE_KEYS = ("band_half_height_D", "wall_clearance", "region_edges")
+
+
+rule band_samples:
+    input:
+        grains=study_path("{scene}/grains.nc"),
+        ensemble=study_path("{scene}/ensemble.nc"),
+    output:
+        bands=study_path("{scene}/bands.nc"),
+    log:
+        study_path("{scene}/logs/band_samples.log"),
+    benchmark:
+        study_path("{scene}/benchmarks/band_samples.tsv")
+    params:
+        # the keys that make the sample (a changed bootstrap reruns the tests only)
+        bands={k: v for k, v in config["analysis"]["bands"].items() if k in BAND_SAMPLE_KEYS},
+        load_level=config["analysis"]["load_level"],
+        measurement=lambda w: scene_measurement(w.scene),
+    threads: 1
+    script:
+        "../scripts/band_samples.py"
+
+
+rule band_tests:
+    input:
+        bands=study_path("{scene}/bands.nc"),
+    output:
+        json=study_path("{scene}/band_tests.json"),
+        table=report(
+            study_path("{scene}/tables/band_tests.csv"),
+            caption="../report/band_tests_table.rst",
+            category=case_category,
+            subcategory="Band distributions",
+            labels={"scene": "{scene}", "table": "band tests"},
+        ),
+    log:
+        study_path("{scene}/logs/band_tests.log"),
+    benchmark:
+        study_path("{scene}/benchmarks/band_tests.tsv")
+    params:
+        analysis=analysis_keys("bands", "level", "seed"),
+        units={k: config["analysis"]["correlation"][k] for k in ("block_grains", "min_units")},
+    threads: 1
+    script:
+        "../scripts/band_tests.py"
+
+
 # A local job (on SLURM: the login node): it reads small JSON files, and each batch waits for it.
 # Its params are the target and the seeds block: a changed target redoes the decisions (they are
 # cheap), and through them only what reads the decisions, never a packing.

@@ -105,3 +105,21 @@ rule plot_independence:
     threads: 1
     script:
         "../scripts/plot_independence.py"
+
+
+rule plot_bands:
+    input:
+        json=study_path("{scene}/band_tests.json"),
+    output:
+        figure=report(
+            study_path("{scene}/figures/band_ccdf.png"),
+            caption="../report/band_ccdf.rst",
+            category=case_category,
+            subcategory="Band distributions",
+            labels={"scene": "{scene}", "figure": "band CCDFs"},
+        ),
+    log:
+        study_path("{scene}/logs/plot_bands.log"),
+    threads: 1
+    script:
+        "../scripts/plot_bands.py"

@@ -55,7 +55,15 @@ def grains_targets():
     per_scene = [
         study_path(f"{scene}/{name}")
         for scene in GRAIN_SCENES
-        for name in ("grains.nc", "correlation.json", "tables/correlogram.csv")
+        for name in (
+            "grains.nc",
+            "correlation.json",
+            "tables/correlogram.csv",
+            "bands.nc",
+            "band_tests.json",
+            "tables/band_tests.csv",
+            "figures/band_ccdf.png",
+        )
     ]
     return (
         per_scene

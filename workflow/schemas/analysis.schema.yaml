@@ -78,4 +78,38 @@ properties:
       bootstrap: {type: integer, minimum: 0, default: 1000, description: "bootstrap resamples of every interval (0: none)"}
     additionalProperties: false
     default: {}
+  bands:
+    type: object
+    description: >
+      The pooled band samples (hypothesis (iv) with every grain of each control-height band:
+      src/granular/stats/band_samples.py, band_tests.py; from grains.nc → <scene>/bands.nc,
+      band_tests.json, tables/band_tests.csv, figures/band_ccdf.png). Resampling units: the
+      packings, or analysis.correlation's blocks (block_grains, min_units) for one wide packing.
+    properties:
+      band_half_height_D:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: "Δh/D of the band h ± Δh (the response profile's h_O ± D); a scene's packing sample at that height uses its own band_half_height instead"
+      wall_clearance:
+        type: number
+        minimum: 0
+        description: "grains closer than this to a side wall are left out [m] (default: the packing sample's wall_clearance, else measurement.profile.wall_clearance)"
+      region_edges:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [0.1, 0.2]
+        description: "Case 2 |x| regions [m]: under the footing |x| ≤ a, beside a < |x| ≤ first, far first < |x| ≤ second (grains beyond are kept in bands.nc as `outer`, not tested)"
+      below: {type: number, exclusiveMinimum: 0, default: 0.1, description: "the threshold t of P(Σ/E < t) (1 − e^−t for Exp(1): 0.095 at 0.1)"}
+      bootstrap: {type: integer, minimum: 1, default: 1000, description: "unit resamples of the Gamma shape's interval, the KS nulls and the CCDF bands"}
+      targets:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        default: [0.1, 0.05]
+        description: "half-widths of the mean ratio's and k's 95 % intervals whose packings the table gives (from the measured between-packing variance)"
+    additionalProperties: false
+    default: {}
 additionalProperties: false
