@@ -65,6 +65,7 @@ localrules:
     plot_independence,
     band_tests,
     plot_bands,
+    band_planning,
     vtk,
     vtk_series,
     vtk_frames,

@@ -11,6 +11,7 @@ from granular.analysis import bands
 from granular.io import band_dataset
 from granular.physics import continuum
 from granular.stats import band_samples, band_tests
+from granular.studies import ensemble_planning
 
 BOX = {"x_min": -0.5, "x_max": 0.5, "floor_h": 0.0}
 CASE2 = {"H": 0.47, "gamma": 2.1e4, "K0": 0.6, "p": 4.44e4, "x0": 0.0, "h_base": 0.46}
@@ -133,9 +134,9 @@ def test_packings_needed_scales_with_the_variance():
     # an interval of ±t₇·SE over 8 packings: half of it needs 4 × 8 × (t₂₄/t₇)² ≈ 24.5 → 25 packings
     se = 0.05
     now = band_tests.stats.t.ppf(0.975, 7) * se
-    assert bands.packings_needed(se, 8, now) == 8
-    assert bands.packings_needed(se, 8, now / 2) == 25
-    assert np.isnan(bands.packings_needed(float("nan"), 8, 0.1))
+    assert ensemble_planning.packings_needed(se, 8, now) == 8
+    assert ensemble_planning.packings_needed(se, 8, now / 2) == 25
+    assert np.isnan(ensemble_planning.packings_needed(float("nan"), 8, 0.1))
 
 
 def clustered_sample(seed=7, U=9):
@@ -205,3 +206,26 @@ def test_the_ks_statistic_on_a_grid_beyond_max_grid_values():
     exact = clustered.ks_pvalue(x, units, band_tests.exponential_cdf, fixed, 20, 1)[0]
     coarse = band_tests.ks_exponential(band_tests.UnitSums(x, units), 1.0, 20, 1)["ks_statistic"]
     assert len(x) > band_tests.MAX_GRID and exact - 1 / band_tests.MAX_GRID <= coarse <= exact
+
+
+def test_scene_tests_and_planning_rows_per_region():
+    """A Case 2 sample of 8 packings whose grains are their continuum times Exp(1) factors: every
+    tested region gets rows; the planning rows need more packings for a narrower interval, and a
+    one-packing band (blocks) gets none."""
+    rng = np.random.default_rng(8)
+    samples = []
+    for k in range(1, 9):
+        g = grains_as_continuum(CASE2, n=3000, seed=k)
+        g["stress"] = g["stress"] * rng.exponential(1.0, (3000, 1, 1))
+        samples.append(band_samples.packing_sample(k, g, CASE2, A, "surface", BAND, BOX, [0.1, 0.2]))
+    sample = band_samples.pooled(samples)
+    cfg = {"bootstrap": 99, "below": 0.1}
+    results = bands.scene_tests(sample, True, cfg, {"block_grains": 25, "min_units": 8}, 0.95, 1)
+    assert [r["region"] for r in results] == ["under", "beside", "far", "all"]
+    assert all(r["packings"] == r["units"] == 8 for r in results)
+    rows = bands.table_rows("case2", results)
+    assert len(rows) == 12 and {r["component"] for r in rows} == {"11", "33", "13"}
+    plan = ensemble_planning.band_rows("case2", 2, {"results": results}, 100.0, [0.1, 0.05])
+    assert len(plan) == 16 and all(r["M_pm0.05"] >= r["M_pm0.1"] for r in plan)
+    one = [r | {"units": 3} for r in results]
+    assert all(np.isnan(r["M_pm0.1"]) for r in ensemble_planning.band_rows("p", 1, {"results": one}, 1.0, [0.1]))

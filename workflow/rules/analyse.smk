@@ -334,6 +334,27 @@ rule planning:
         "../scripts/planning.py"
 
 
+rule band_planning:
+    input:
+        unpack(band_planning_inputs),
+    output:
+        table=report(
+            study_path("tables/band_planning.csv"),
+            caption="../report/band_planning.rst",
+            category="Ensemble size",
+            subcategory="Planning",
+            labels={"table": "M and core-hours for an interval on k and the mean ratio"},
+        ),
+    log:
+        study_path("logs/band_planning.log"),
+    params:
+        scenes={scene: scene_case(scene) for scene in GRAIN_SCENES},
+        targets=config["analysis"]["bands"]["targets"],
+    threads: 1
+    script:
+        "../scripts/band_planning.py"
+
+
 # The stability matrix and the knob study read every scene's ensemble.nc (and the run files, for
 # the radii and weight that the checks need, and the simulate benchmarks, the only timing of a failed
 # run). Their seed lists are functions: the rules exist in every config, and a scene with a target

@@ -119,6 +119,14 @@ def planning_inputs(wildcards):
     return inputs
 
 
+def band_planning_inputs(wildcards):
+    """Every grain scene's band_tests.json and the simulate benchmarks of its seeds (named by scene)."""
+    inputs = {f"bands_{scene}": study_path(f"{scene}/band_tests.json") for scene in GRAIN_SCENES}
+    for scene in GRAIN_SCENES:
+        inputs[f"benchmarks_{scene}"] = [simulate_benchmark_file(scene, seed) for seed in scene_seeds(scene)]
+    return inputs
+
+
 def vtk_seeds(scene):
     """The scene's seeds that get VTK files (config vtk.seeds, among the seeds of its seeds block)."""
     chosen = config.get("vtk", {}).get("seeds", "first")

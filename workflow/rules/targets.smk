@@ -69,6 +69,7 @@ def grains_targets():
         per_scene
         + [study_path(f"tables/{name}.csv") for name in INDEPENDENCE_TABLES]
         + [study_path("independence.json"), study_path("figures/correlation.png"), study_path("figures/frame.png")]
+        + ([study_path("tables/band_planning.csv")] if GRAIN_SCENES else [])
     )
 
 

@@ -19,7 +19,7 @@ def main(sm):
     out = {"scene": sm.wildcards.scene, "case": int(attrs.get("case", 0)), "level": level, "results": results}
     out |= {k: attrs[k] for k in ("footing_half_width", "region_edges", "load_level") if k in attrs}
     write_json(out, sm.output.json)
-    rows = bands.table_rows(sm.wildcards.scene, results, cfg, level)
+    rows = bands.table_rows(sm.wildcards.scene, results)
     write_frame(pd.DataFrame(rows or [{"note": f"{sm.wildcards.scene}: no band grain"}]), sm.output.table)
     for r in rows:
         log.info(

@@ -1,10 +1,10 @@
 """A scene's pooled band samples and their tests (hypothesis (iv) with every grain of every band):
 the sample streamed from grains.nc (stats/band_samples.py), the tests per band, region and component
-(stats/band_tests.py), the table's rows and the packings a target interval needs."""
+(stats/band_tests.py) and the table's rows (the packings a target interval needs:
+studies/ensemble_planning.band_rows)."""
 
 import numpy as np
 import xarray as xr
-from scipy import stats
 
 from granular.analysis.scene import ok_runs, packing_parameters
 from granular.io import grain_dataset
@@ -106,21 +106,8 @@ def ccdf_entry(v, units, level, n_boot, seed):
     return {"t": band_tests.CCDF_GRID.tolist(), "ccdf": ccdf.tolist(), "low": lo.tolist(), "high": hi.tolist()}
 
 
-def packings_needed(se, packings, half_width, level=0.95):
-    """Packings whose interval ±t_{M−1}·SE_M reaches half_width, SE_M = SE·√(packings/M) from the
-    measured SE over `packings` (the between-packing variance): the smallest M ≥ 2 (NaN if SE is)."""
-    if not np.isfinite(se) or se <= 0 or packings < 2:
-        return float("nan")
-    var = se**2 * packings
-    m = max(2, int(np.ceil(var * (stats.norm.ppf(0.5 + level / 2) / half_width) ** 2)))
-    while stats.t.ppf(0.5 + level / 2, m - 1) * np.sqrt(var / m) > half_width:
-        m += 1
-    return m
-
-
-def table_rows(scene, results, cfg, level):
-    """One row per band, region and component: the estimates, intervals, verdicts and the packings
-    the planning targets need (cfg["targets"]: half-widths of the mean ratio's and k's intervals)."""
+def table_rows(scene, results):
+    """One row per band, region and component: the estimates, intervals and verdicts."""
     rows = []
     for r in results:
         for c, e in r["components"].items():
@@ -154,11 +141,6 @@ def table_rows(scene, results, cfg, level):
                     "p_below_hi": e["p_below_ci"][1],
                     "ks_fitted_pvalue": e["ks_fitted_pvalue"],
                 }
-                by_packing = r["units"] == r["packings"]  # blocks of one packing: no between-packing variance
-                for w in cfg["targets"]:
-                    for name, se in (("mean", e["mean_se"]), ("k", e["shape_se"])):
-                        need = packings_needed(se, r["packings"], w, level) if by_packing else float("nan")
-                        row[f"packings_{name}_pm{w:g}"] = need
             row |= {"ks_pvalue": e["ks_pvalue"], "holds": e["holds"], "fails_in": " ".join(e["fails_in"])}
             rows.append(row)
     return rows
