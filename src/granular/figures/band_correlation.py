@@ -19,10 +19,6 @@ WORDS = {
 }
 
 
-def _arr(v):
-    return np.array([np.nan if x is None else x for x in v], float)
-
-
 def _bands(scenes):
     """(label, scene result, band) of every band that has grains, in scene order."""
     out = []
@@ -49,13 +45,15 @@ def correlation_figure(scenes, path):
         for i, (label, _, band) in enumerate(bands):
             corr = band["correlation"]
             e = corr["components"][c]
-            r = _arr(corr["r_D"])
-            (line,) = ax.plot(r, _arr(e["rho_r"]), "-o", ms=2.5, lw=1.0, color=f"C{i}", label=label)
-            ax.fill_between(r, _arr(e["rho_r_ci"][0]), _arr(e["rho_r_ci"][1]), color=f"C{i}", alpha=0.2, lw=0)
+            r = style.values(corr["r_D"])
+            (line,) = ax.plot(r, style.values(e["rho_r"]), "-o", ms=2.5, lw=1.0, color=f"C{i}", label=label)
+            ax.fill_between(
+                r, style.values(e["rho_r_ci"][0]), style.values(e["rho_r_ci"][1]), color=f"C{i}", alpha=0.2, lw=0
+            )
             if c == COMPONENTS[0]:
                 handles.append(line)
         ax.axhline(0.0, color="k", lw=0.6)
-        ax.set_xlim(0, max(float(_arr(b[2]["correlation"]["r_D"]).max()) for b in bands) + 0.5)
+        ax.set_xlim(0, max(float(style.values(b[2]["correlation"]["r_D"]).max()) for b in bands) + 0.5)
         ax.set_xlabel("horizontal distance r / D")
         ax.set_ylabel("correlation ρ(r) between cells of one packing" if c == COMPONENTS[0] else "ρ(r)")
         ax.yaxis.set_tick_params(labelleft=True)
@@ -69,7 +67,7 @@ def correlation_figure(scenes, path):
 
 
 def _positive(v):
-    v = _arr(v)
+    v = style.values(v)
     return np.where(v > 0, v, np.nan)
 
 

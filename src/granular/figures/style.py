@@ -65,6 +65,11 @@ def number(v):
     return float("nan") if v is None else float(v)
 
 
+def values(v):
+    """A JSON list with nulls (NaNs written by outputs.write_json) as a float array."""
+    return np.array([np.nan if x is None else x for x in v], float)
+
+
 def save(fig, path):
     """Written atomically (outputs.atomic_path); the format is the path's suffix (the temporary's
     name does not end in it)."""

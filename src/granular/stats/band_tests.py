@@ -145,6 +145,17 @@ def gamma_interval(sums, level, n_boot, seed):
     return k, float(boot[2][0]), [float(boot[0][0]), float(boot[1][0])]
 
 
+def mean_entry(m):
+    """The sample's size and units and its mean's keys, from clustered.mean's result."""
+    return {
+        "n": int(m["n"]),
+        "units": int(m["units"]),
+        "mean": m["mean"],
+        "mean_se": m["se"],
+        "mean_ci": [float(c) for c in m["ci"]],
+    }
+
+
 def normal_tests(x, units, level=0.95, n_boot=1000, seed=0, below=0.1, gof=True):
     """The normal component's tests (module docstring) of the values x (n,) with their units
     (gof False: no KS test, its keys NaN)."""
@@ -155,12 +166,7 @@ def normal_tests(x, units, level=0.95, n_boot=1000, seed=0, below=0.1, gof=True)
     k, k_se, k_ci = gamma_interval(sums, level, n_boot, seed)
     ks = ks_exponential(sums, 1.0, n_boot, seed) if gof else NO_KS
     ks_fit = ks_exponential(sums, None, n_boot, seed) if gof else NO_KS
-    out = {
-        "n": int(len(x)),
-        "units": int(m["units"]),
-        "mean": m["mean"],
-        "mean_se": m["se"],
-        "mean_ci": [float(c) for c in m["ci"]],
+    out = mean_entry(m) | {
         "shape": k,
         "shape_se": k_se,
         "shape_ci": k_ci,
@@ -232,12 +238,7 @@ def shear_tests(s, units, level=0.95, n_boot=1000, seed=0, gof=True):
     lo, hi = ratio - half, ratio + half
     fit = lambda c, su: ((c @ su.abs) / (c @ su.n))[:, None]  # noqa: E731
     ks = ks_entry(UnitSums(s, units), laplace_cdf, fit, n_boot, seed, "scale") if gof else NO_KS
-    out = {
-        "n": int(len(s)),
-        "units": int(m["units"]),
-        "mean": m["mean"],
-        "mean_se": m["se"],
-        "mean_ci": [float(c) for c in m["ci"]],
+    out = mean_entry(m) | {
         "b": float(np.mean(np.abs(s))),
         "mad_sd": ratio,
         "mad_sd_plain": plain,
