@@ -225,6 +225,8 @@ def test_scene_tests_and_planning_rows_per_region():
     assert all(r["packings"] == r["units"] == 8 for r in results)
     rows = bands.table_rows("case2", results)
     assert len(rows) == 12 and {r["component"] for r in rows} == {"11", "33", "13"}
+    small = {r["region"]: r["load_small"] for r in rows}
+    assert small["under"] is False and small["far"] == (results[2]["load_share"] < bands.LOAD_SMALL)
     plan = ensemble_planning.band_rows("case2", 2, {"results": results}, 100.0, [0.1, 0.05])
     assert len(plan) == 16 and all(r["M_pm0.05"] >= r["M_pm0.1"] for r in plan)
     one = [r | {"units": 3} for r in results]

@@ -13,6 +13,9 @@ from granular.stats import band_samples, band_tests, correlation, grain_bands
 
 COMPONENTS = ("11", "33")  # the normal components; the shear is "13"
 ALL = "all"  # Case 2: the three regions together (|x| ≤ region_edges[1])
+# a Case 2 region whose median load share of the continuum's pressure is below this tests the
+# gravity field more than the footing's: the table says so (load_small)
+LOAD_SMALL = 0.25
 
 
 def seed_parameters(ds):
@@ -120,6 +123,7 @@ def table_rows(scene, results):
                 "packings": r["packings"],
                 "units": r["units"],
                 "load_share": r["load_share"],
+                "load_small": bool(r["region"] != band_samples.BAND and r["load_share"] < LOAD_SMALL),
                 "mean": e["mean"],
                 "mean_lo": e["mean_ci"][0],
                 "mean_hi": e["mean_ci"][1],
