@@ -231,3 +231,25 @@ def test_scene_tests_and_planning_rows_per_region():
     assert len(plan) == 16 and all(r["M_pm0.05"] >= r["M_pm0.1"] for r in plan)
     one = [r | {"units": 3} for r in results]
     assert all(np.isnan(r["M_pm0.1"]) for r in ensemble_planning.band_rows("p", 1, {"results": one}, 1.0, [0.1]))
+
+
+def test_the_bench_runs_at_a_small_size(tmp_path):
+    """bench/band_samples.py writes its synthetic grains.nc and runs both rules' work in a worker:
+    one line per size, with the band grains of every Case 2 region."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "bench" / "band_samples.py"
+    out = subprocess.run(
+        [sys.executable, str(bench), "--workdir", str(tmp_path), "--sizes", "case2:9,case1:9"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    lines = out.stdout.splitlines()
+    assert [line.split(":")[0] for line in lines] == ["case2 M=9", "case1 M=9"], out.stdout
+    rows = [json.loads(line[line.index("{") :]) for line in lines]
+    assert set(rows[0]["regions"]) == {"under", "beside", "far", "all"} and rows[1]["regions"].keys() == {"band"}
+    assert all(r["peak_mb"] > 0 and r["band_samples_cpu_s"] > 0 for r in rows)
