@@ -128,6 +128,10 @@ def test_ccdf_band_brackets_the_estimate():
     assert np.all(lo <= est + 1e-12) and np.all(est <= hi + 1e-12)
     single = band_tests.ccdf_band(x, np.zeros(800, int), n_boot=199, seed=2)
     assert np.all(np.isnan(single[1]))
+    # one unit: no interval, no verdict (not a pass)
+    for test in (band_tests.normal_tests, band_tests.shear_tests):
+        one = test(x, np.zeros(800, int), n_boot=99, seed=2)
+        assert one["holds"] is None and one["fails_in"] == ["untested: 1 resampling unit"]
 
 
 def test_packings_needed_scales_with_the_variance():

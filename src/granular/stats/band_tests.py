@@ -188,7 +188,7 @@ def normal_tests(x, units, level=0.95, n_boot=1000, seed=0, below=0.1, gof=True)
         "P(below)": covers(out["p_below_ci"], out["p_below_exponential"]),
         "KS": not out["ks_pvalue"] < 1 - level,
     }
-    return out | verdict(checks)
+    return out | verdict(checks, out["units"])
 
 
 def abs_deviation_sums(sorted_s, prefix, c):
@@ -256,11 +256,14 @@ def shear_tests(s, units, level=0.95, n_boot=1000, seed=0, gof=True):
         "MAD/SD": covers(out["mad_sd_ci"], LAPLACE_MAD_SD),
         "KS": not out["ks_pvalue"] < 1 - level,
     }
-    return out | verdict(checks)
+    return out | verdict(checks, out["units"])
 
 
-def verdict(checks):
-    """{"holds", "fails_in"} from {check: passed} (holds None when no check could be made)."""
+def verdict(checks, units):
+    """{"holds", "fails_in"} from {check: passed}; with fewer than 2 units no interval exists:
+    holds None and fails_in names why."""
+    if units < 2:
+        return {"holds": None, "fails_in": [f"untested: {units} resampling unit"]}
     failed = [k for k, ok in checks.items() if not ok]
     return {"holds": not failed, "fails_in": failed}
 
