@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 
 # UDUNITS spellings of the units the datasets use (CF 3.1: units must be UDUNITS-parseable)
-UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree"}  # degree: UDUNITS' (and CF's) plane angle
+UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree", "rad"}  # degree, rad: plane angles
 
 
 def datasets(smoke_run):
     workdir, _ = smoke_run
     base = workdir / "results" / "smoke"
-    return sorted(base.glob("*/ensemble.nc")) + sorted(base.glob("*/grains.nc"))
+    return sorted(base.glob("*/ensemble.nc")) + sorted(base.glob("*/grains.nc")) + sorted(base.glob("*/bands.nc"))
 
 
 def test_every_dataset_declares_cf_and_describes_itself(smoke_run):
     paths = datasets(smoke_run)
-    assert len(paths) == 6  # case1, case2, packing × ensemble, grains
+    assert len(paths) == 9  # case1, case2, packing × ensemble, grains, bands
     for path in paths:
         with netCDF4.Dataset(path) as nc:
             assert nc.getncattr("Conventions") == "CF-1.8", path  # CF 2.6.1

@@ -29,6 +29,8 @@ VARIABLES = {
     "load_share": ("1", "the strip load's share of the continuum's mean pressure at the grain (0 in Case 1)"),
 }
 PROVENANCE = (
+    "source",
+    "references",
     "study",
     "scene",
     "case",
