@@ -65,7 +65,8 @@ def scene_jobs(scene, *, simulate):
     )
     # grains.nc and its correlation (gather.grains, on by default): its attributes carry the measurement
     jobs += Counter({("gather_grains", scene): 1, ("correlate_scene", scene): 1}) + INDEPENDENCE_JOBS
-    jobs += Counter({(rule, scene): 1 for rule in BAND_RULES})  # the pooled band samples of grains.nc
+    # the pooled band samples of grains.nc and the study's band planning table
+    jobs += Counter({(rule, scene): 1 for rule in BAND_RULES}) + BAND_PLANNING
     jobs += RESPONSE_JOBS[scene]
     if simulate:
         jobs.update({("scene_config", scene): 1, ("simulate", scene): seeds(scene), ("plot_packing", scene): 1})
@@ -76,6 +77,7 @@ def scene_jobs(scene, *, simulate):
 
 
 BAND_RULES = ("band_samples", "band_tests", "plot_bands")
+BAND_PLANNING = Counter({("band_planning", None): 1})
 PRINT_AND_LAUNCH = [
     (("yade", "progress_interval_s"), 7.0),
     (("yade", "isolate_network"), False),
@@ -124,7 +126,7 @@ ANALYSIS_KEYS = {
     ),
     "bands.bootstrap": (
         (("analysis", "bands", "bootstrap"), 99),
-        Counter({(rule, s): 1 for rule in ("band_tests", "plot_bands") for s in SCENES}),
+        Counter({(rule, s): 1 for rule in ("band_tests", "plot_bands") for s in SCENES}) + BAND_PLANNING,
     ),
     "ks_mc": (
         (("analysis", "ks_mc"), 19),
