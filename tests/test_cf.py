@@ -17,7 +17,7 @@ import pytest
 CONVENTIONS = "CF-1.8"
 CHECKER = Path(sys.executable).parent / "compliance-checker"
 # UDUNITS spellings of the units the datasets use (CF 3.1: units must be UDUNITS-parseable)
-UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree"}  # degree: UDUNITS' (and CF's) plane angle
+UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree", "rad"}  # degree, rad: plane angles (UDUNITS', CF's)
 # Checks that raise inside compliance-checker 6.1 instead of reporting: strict monotonicity subtracts
 # neighbouring values, which fails on the string-valued label coordinates `point`, `component` and
 # `state` (workflow/DATASET.md, "Conventions"). Any other exception fails the test.
@@ -27,12 +27,12 @@ KNOWN_CHECKER_EXCEPTIONS = {"check_coordinate_variables_strict_monotonicity"}
 def datasets(smoke_run):
     workdir, _ = smoke_run
     base = workdir / "results" / "smoke"
-    return sorted(base.glob("*/ensemble.nc")) + sorted(base.glob("*/grains.nc"))
+    return sorted(base.glob("*/ensemble.nc")) + sorted(base.glob("*/grains.nc")) + sorted(base.glob("*/bands.nc"))
 
 
 def test_every_dataset_declares_cf_1_8_and_references_the_study(smoke_run):
     paths = datasets(smoke_run)
-    assert len(paths) == 6  # case1, case2, packing × ensemble, grains
+    assert len(paths) == 9  # case1, case2, packing × ensemble, grains, bands
     for path in paths:
         with netCDF4.Dataset(path) as nc:
             assert nc.getncattr("Conventions") == CONVENTIONS, path  # CF 2.6.1

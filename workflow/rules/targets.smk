@@ -56,12 +56,21 @@ def grains_targets():
     per_scene = [
         study_path(f"{scene}/{name}")
         for scene in GRAIN_SCENES
-        for name in ("grains.nc", "correlation.json", "tables/correlogram.csv")
+        for name in (
+            "grains.nc",
+            "correlation.json",
+            "tables/correlogram.csv",
+            "bands.nc",
+            "band_tests.json",
+            "tables/band_tests.csv",
+            "figures/band_ccdf.png",
+        )
     ]
     return (
         per_scene
         + [study_path(f"tables/{name}.csv") for name in INDEPENDENCE_TABLES]
         + [study_path("independence.json"), study_path("figures/correlation.png"), study_path("figures/frame.png")]
+        + ([study_path("tables/band_planning.csv")] if GRAIN_SCENES else [])
     )
 
 
