@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+import yaml
 from protocol_study import MEASUREMENT as CASE2_MEASUREMENT  # bench/, the script's folder
 from protocol_study import analysis_config, variant_simulation
 
@@ -27,10 +28,21 @@ from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs
 from granular.io.outputs import write_table
 from granular.io.runfile import read_run
 from granular.physics import crystal_order
+from granular.physics import response as physics_response
 from granular.physics.extraction import control_points, extract_run
 from granular.studies import protocols
 
 HERE = Path(__file__).resolve().parent / "floor_study"  # the study's plans and configs
+ROOT = HERE.parents[1]
+
+
+def response_defaults():
+    """The measurement schema's `response` defaults (the workflow's validation fills them)."""
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "measurement.schema.yaml").read_text())
+    return {k: v["default"] for k, v in schema["properties"]["response"]["properties"].items() if "default" in v}
+
+
+CASE2_MEASUREMENT = dict(CASE2_MEASUREMENT, response=response_defaults())
 CASE1_MEASUREMENT = dict(CASE2_MEASUREMENT, points={"O": [0.0, 0.10]}, mirror=False)
 ORDER_BANDS = ((0.03, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4))  # h ranges (m) of the shared order
 FIT_KEYS = ("K0", "K0_band_mean", "K0_slope", "porosity", "porosity_disks", "H", "hexatic_order")
@@ -48,12 +60,12 @@ def ensemble(runs, measurement, simulation, case, name):
         path = out / f"extract_{f.stem}.json"
         path.write_text(json.dumps(extract_run(read_run(f), measurement, simulation)))
         paths.append(path)
-    gather(
-        paths,
-        out / "ensemble.nc",
-        control_points(measurement),
-        scene_attrs(FORMAT, "floor", name, case, simulation, measurement),
+    h_o = physics_response.control_height(measurement["points"])
+    lay = physics_response.layout(
+        h_o, simulation["mean_diameter"], simulation["box_width"] / 2, measurement["response"]
     )
+    attrs = scene_attrs(FORMAT, "floor", name, case, simulation, measurement)
+    gather(paths, out / "ensemble.nc", control_points(measurement), attrs, lay)
     with xr.open_dataset(out / "ensemble.nc") as ds:
         ds.load()
     return ds
@@ -93,7 +105,8 @@ def case2_response(ds):
     per_seed = {}
     for name, hb in (("centre_ratio_hO", H_O), ("centre_ratio_dip", H_DIP)):
         b = int(np.argmin(np.abs(arr["band_h"] - hb)))
-        per_seed[name] = arr["band_delta_stress"][:, b, 0, 1] / delta[:, b, 0, 1]
+        zz = response.PROFILE_COMPONENTS["zz"]
+        per_seed[name] = arr["band_delta_stress"][:, b, 0, zz] / delta[:, b, 0, zz]
     s = int(np.argmin(np.abs(arr["slab_h"] - H_O)))
     per_seed["load_fraction_hO"] = arr["load_fraction"][:, s]
     ens = {}
