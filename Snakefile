@@ -24,6 +24,7 @@ include: "workflow/rules/paths.smk"
 include: "workflow/rules/scenes.smk"
 include: "workflow/rules/seeds.smk"
 include: "workflow/rules/targets.smk"
+include: "workflow/rules/deposits.smk"
 # The rules, stage by stage.
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/extract.smk"
