@@ -223,7 +223,10 @@ def test_scripts_end_to_end(ensembles, tmp_path):
     # the measured sample is taken in the frame the scene's analysis uses at that point
     point = json.loads(Path(analyses[0]).read_text())["points"][cfg["application"]["point"]]
     assert json.loads(Path(app["json"]).read_text())["frame_theta"] == point["frame_theta"]
-    tables = {k: str(tmp_path / f"{k}.csv") for k in ("components", "scenes", "rotation", "bp_points", "bp_regression")}
+    tables = {
+        k: str(tmp_path / f"{k}.csv")
+        for k in ("components", "scenes", "rotation", "k0_drivers", "bp_points", "bp_regression")
+    }
     _run(
         "summarise.py",
         _sm(

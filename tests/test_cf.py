@@ -17,7 +17,7 @@ import pytest
 CONVENTIONS = "CF-1.8"
 CHECKER = Path(sys.executable).parent / "compliance-checker"
 # UDUNITS spellings of the units the datasets use (CF 3.1: units must be UDUNITS-parseable)
-UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree", "rad"}  # degree, rad: plane angles (UDUNITS', CF's)
+UDUNITS = {"m", "m2", "Pa", "J/m", "N/m", "N/m3", "s", "1", "J", "degree", "rad"}  # plane angles: degree, rad
 # Checks that raise inside compliance-checker 6.1 instead of reporting: strict monotonicity subtracts
 # neighbouring values, which fails on the string-valued label coordinates `point`, `component` and
 # `state` (workflow/DATASET.md, "Conventions"). Any other exception fails the test.

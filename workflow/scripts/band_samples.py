@@ -17,7 +17,7 @@ def main(sm):
     per_seed, a, loaded, D = bands.seed_parameters(ds)
     level = sm.params.load_level
     sample, info = bands.scene_sample(sm.input.grains, per_seed, a, loaded, sm.params.measurement, cfg, level, D)
-    band_dataset.write(sample, sm.output.bands, ds.attrs, info)
+    band_dataset.write(sample, sm.output.bands, ds.attrs, info, sm.rule)
     regions = {str(r): int((sample["region"] == r).sum()) for r in sorted(set(sample["region"]))}
     log.info(
         "%s: %d band grains %s, skipped seeds %s", sm.wildcards.scene, len(sample["x"]), regions, info["skipped_seeds"]

@@ -9,6 +9,7 @@ import json
 import numpy as np
 import xarray as xr
 
+from granular.io.ensemble_dataset import CONVENTIONS, history, int32
 from granular.io.outputs import atomic_path
 from granular.version import source_commit
 
@@ -45,25 +46,30 @@ PROVENANCE = (
 )
 
 
-def write(sample, path, source_attrs, attrs):
+def write(sample, path, source_attrs, attrs, rule=None):
     """bands.nc from a pooled sample {variable: (n,)} (band_samples.pooled); source_attrs: the
-    ensemble.nc attributes whose provenance it keeps; attrs: what made it (bands, regions, ...)."""
+    ensemble.nc attributes whose provenance it keeps; attrs: what made it (bands, regions, ...);
+    rule: the Snakemake rule that writes it, for `history`."""
     n = len(sample["x"])
     data = {}
     for name, (units, long_name) in VARIABLES.items():
         values = np.asarray(sample[name], str if name == "region" else None)
+        if values.dtype.kind in "iu":  # CF-1.8 has no 64-bit integers (workflow/DATASET.md, "Conventions")
+            values = int32(values, name)
         var = xr.Variable("grain", values, {"long_name": long_name} | ({"units": units} if units else {}))
         data[name] = var
     kept = {k: source_attrs[k] for k in PROVENANCE if k in source_attrs}
+    created = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
     ds = xr.Dataset(
         data,
         attrs={
-            "Conventions": "CF-1.8",
+            "Conventions": CONVENTIONS,
             "title": f"{kept.get('scene', '?')}: pooled band samples, normalised by the continuum ({FORMAT})",
             "format": FORMAT,
             **kept,
             "workflow_commit": source_commit(),
-            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "created": created,
+            "history": history(created, rule),
             "n_grains": n,
             **{k: v if isinstance(v, (str, int, float)) else json.dumps(v) for k, v in attrs.items()},
         },

@@ -141,6 +141,7 @@ def extract_run(run, measurement, simulation):
     )
     bands = (_away(unloaded, box, prof_cfg), prof_cfg["bin_height"], fit_band)
     fit.update(fabric.decomposition(unloaded, pre_area, bands))
+    fit = nan_to_none(fit)  # no contacts (a version-2 file), no interior: null in the JSON, NaN in the dataset
     reactions = meta["reactions"]
     footing = meta.get("footing")
     # forces by the grains on the boundaries balance the weight: Σ F_z = −W
