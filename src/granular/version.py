@@ -8,7 +8,7 @@ PATCH with fixes that leave both alone; MAJOR stays 0 until the formats are froz
 import subprocess
 from pathlib import Path
 
-__version__ = "0.13.0"
+__version__ = "0.14.0"
 ROOT = Path(__file__).resolve().parents[2]  # src/granular/version.py -> the checkout
 
 
