@@ -28,7 +28,8 @@ def small_disk(tmp_path):
     folder.mkdir()
     mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)], capture_output=True)
     if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here (root only): {mounted.stderr.decode()[-200:]}")
+        # ./test.sh runs as root (README): a full disk that cannot be made is a failure, not a skip
+        pytest.fail(f"cannot mount a tmpfs (./test.sh runs as root): {mounted.stderr.decode()[-200:]}")
 
     def grow():
         subprocess.run(["mount", "-o", "remount,size=16m", str(folder)], check=True)

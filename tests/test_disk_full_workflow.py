@@ -22,7 +22,8 @@ def mount(folder, size):
     folder.mkdir(exist_ok=True)
     mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)], capture_output=True)
     if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here (root only): {mounted.stderr.decode()[-200:]}")
+        # ./test.sh runs as root (README): a full disk that cannot be made is a failure, not a skip
+        pytest.fail(f"cannot mount a tmpfs (./test.sh runs as root): {mounted.stderr.decode()[-200:]}")
 
 
 def umount(folder):
