@@ -11,6 +11,7 @@ import numpy as np
 from scipy import stats
 
 from granular.io.ensemble_dataset import FABRIC_VARIABLES
+from granular.io.outputs import with_interval
 from granular.stats import sample_stats
 
 # per-packing numbers of the scenes table: K₀'s parts, the fabric, H/W and the order
@@ -81,7 +82,7 @@ def structure_columns(entry):
     out = {}
     for k in STRUCTURE_KEYS:
         m = means.get(k, {"mean": float("nan"), "ci": [float("nan")] * 2})
-        out.update({k: m["mean"], f"{k}_lo": m["ci"][0], f"{k}_hi": m["ci"][1]})
+        out.update(with_interval(k, m["mean"], m["ci"]))
     return out
 
 
@@ -96,9 +97,7 @@ def driver_rows(scene_results):
                     "case": res["case"],
                     "driver": driver,
                     "n_packings": c["n"],
-                    "r": c["r"],
-                    "r_lo": c["ci"][0],
-                    "r_hi": c["ci"][1],
+                    **with_interval("r", c["r"], c["ci"]),
                     "p": c["p"],
                 }
             )

@@ -60,6 +60,14 @@ class Run:
     def ok(self):
         return self.meta.get("status") == "ok"
 
+    def grain_rows(self, body_ids):
+        """(row of each body among the grains, whether it is a grain) for YADE body ids, e.g. a
+        contact column `contacts.id[:, k]`; a boundary's row is meaningless where it is False."""
+        order = np.argsort(self.id)
+        k = np.searchsorted(self.id, body_ids, sorter=order)
+        rows = order[np.clip(k, 0, len(order) - 1)]
+        return rows, self.id[rows] == body_ids
+
     @property
     def unloaded(self):
         """The packing before any surface load: `preload` in Case 2, the run itself in Case 1."""

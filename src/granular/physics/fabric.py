@@ -40,12 +40,9 @@ def band_grains(h, away, bin_height, fit_band):
 def contact_ends(state):
     """Every grain end of every contact: (grain row, branch vector (E, 2), force on the grain (E, 2))."""
     c = state.contacts
-    order = np.argsort(state.id)
     rows, branch, force = [], [], []
     for col, sign in ((1, 1.0), (0, -1.0)):  # the force on id2, and its opposite on id1
-        k = np.searchsorted(state.id, c.id[:, col], sorter=order)
-        k = order[np.clip(k, 0, len(order) - 1)]
-        grain = state.id[k] == c.id[:, col]
+        k, grain = state.grain_rows(c.id[:, col])
         rows.append(k[grain])
         branch.append(c.point[grain] - np.column_stack([state.x, state.h])[k[grain]])
         force.append(sign * c.force[grain])
@@ -84,12 +81,10 @@ def band_contacts(state, use):
     grains, once per used grain they touch (a contact between two used grains twice, as the band's
     stress sums it); n from the grain's centre to the other's."""
     c = state.contacts
-    order = np.argsort(state.id)
     rows = []
     for col in (0, 1):
-        k = np.searchsorted(state.id, c.id[:, col], sorter=order)
-        k = order[np.clip(k, 0, len(order) - 1)]
-        rows.append(np.where(state.id[k] == c.id[:, col], k, -1))
+        k, grain = state.grain_rows(c.id[:, col])
+        rows.append(np.where(grain, k, -1))
     pair = (rows[0] >= 0) & (rows[1] >= 0)
     centres = np.column_stack([state.x, state.h])
     normals, forces = [], []

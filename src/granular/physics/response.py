@@ -77,12 +77,9 @@ def branch_terms(state):
     """Every grain end of every contact: (h of the grain's centre, h of the contact point, its term
     −(h^c − h^m) F^c_z of Σ^m_zz); the ends on a boundary (walls, floor, footing) have no centre."""
     c = state.contacts
-    order = np.argsort(state.id)
     h_m, h_c, term = [], [], []
     for col, sign in ((1, 1.0), (0, -1.0)):  # the force on id2, and its opposite on id1
-        k = np.searchsorted(state.id, c.id[:, col], sorter=order)
-        k = order[np.clip(k, 0, len(order) - 1)]
-        grain = state.id[k] == c.id[:, col]
+        k, grain = state.grain_rows(c.id[:, col])
         h_m.append(state.h[k[grain]])
         h_c.append(c.point[grain, 1])
         term.append(-(c.point[grain, 1] - state.h[k[grain]]) * sign * c.force[grain, 1])
