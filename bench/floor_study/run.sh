@@ -5,7 +5,7 @@
 # ΔD/D = 0.1 and 0.2 (Case 2, seeds 1..SPREAD_SEEDS). Every arm on this machine, in one run, paired by
 # seed. Two YADE processes at a time (one per core, -j1), at nice 10.
 #
-#   [SKIP="<job> ..."] bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
+#   [SKIP="<job> ..."] [ARMS="case2 case1 spread"] bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
 #
 # The code is frozen at the start: yade/ and bench/ of this checkout are copied to <out>/code, so the
 # checkout can change while the study runs. Writes <out>/case2/<variant>/<seed>.npz (footing_protocols),
@@ -35,11 +35,16 @@ yade=(env "PYTHONPATH=$code/yade:$code/bench" unshare --net --map-root-user yade
 jobs=()
 case2_job() { jobs+=("case2_$1_$2|${yade[*]} $code/bench/footing_protocols.py $code/bench/floor_study/case2_$1_plan.json $2 $out/case2"); }
 case1_job() { jobs+=("case1_$1_$2|${yade[*]} $code/yade/scene.py $code/bench/floor_study/case1_$1.json $2 $out/case1/$1/$2.npz"); }
-# the cheap Case 1 arms first (a Case 1 packing costs about a tenth of a Case 2 deposition), then
-# the Case 2 floor arms seed by seed, then the explanation arms
-for s in $(seq 1 "$seeds"); do case1_job flat "$s"; case1_job rough "$s"; done
-for s in $(seq 1 "$seeds"); do case2_job floor "$s"; done
-for s in $(seq 1 "$spread_seeds"); do case2_job spread "$s"; done
+# ARMS sets the order (default: the cheap Case 1 arms first, a Case 1 packing costing about a tenth
+# of a Case 2 deposition; then the Case 2 floor arms seed by seed; then the explanation arms)
+for arm in ${ARMS:-case1 case2 spread}; do
+    case $arm in
+        case1) for s in $(seq 1 "$seeds"); do case1_job flat "$s"; case1_job rough "$s"; done ;;
+        case2) for s in $(seq 1 "$seeds"); do case2_job floor "$s"; done ;;
+        spread) for s in $(seq 1 "$spread_seeds"); do case2_job spread "$s"; done ;;
+        *) echo "ARMS: unknown arm '$arm' (case1, case2 or spread)" >&2; exit 2 ;;
+    esac
+done
 
 run_job() {
     name=${1%%|*}; cmd=${1#*|}
