@@ -21,7 +21,9 @@ there continues from it instead of depositing anew (yade/deposit.py checks that 
 made for that scene and seed). The plan's deposition must then be the scene's: the two loaded configs'
 deposition identities (scene_config.deposition_identity: every key but the name and the footing's
 own loading keys; the progress interval left out too) are compared, and a difference is refused,
-naming the key.
+naming the key. A plan with several depositions, of which only one is the workflow's, names it:
+"workflow_deposits": [name, ...] (default: every deposition); the others deposit here (the floor
+study's rough arm beside the default run's flat deposits, docs/measurements/floor.md).
 """
 
 import copy
@@ -95,6 +97,9 @@ def deposited(cfg, seed, source):
 def main(plan_path, seed, out_dir, scene_path=None, deposits=None):
     with open(plan_path) as handle:
         plan = json.load(handle)
+    unknown = sorted(set(plan.get("workflow_deposits", [])) - set(plan["depositions"]))
+    if unknown:
+        raise SystemExit(f"[protocols] workflow_deposits names no deposition of the plan: {', '.join(unknown)}")
     for dep_name, dep_over in plan["depositions"].items():
         users = {
             v: spec
@@ -107,7 +112,7 @@ def main(plan_path, seed, out_dir, scene_path=None, deposits=None):
         O.reset()
         cfg, raw = checked(merged(plan["base"], dep_over), dep_name)
         source = None
-        if scene_path is not None:
+        if scene_path is not None and dep_name in plan.get("workflow_deposits", plan["depositions"]):
             scene_cfg, scene_raw = scene_config.load(scene_path)
             source = (scene_cfg, scene_raw, os.path.join(deposits, f"{seed}.yade.gz"))
         scene, preload, dep_cpu = deposited(cfg, seed, source)

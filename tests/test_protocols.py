@@ -155,6 +155,33 @@ def test_the_bench_continues_a_workflow_deposit_bit_for_bit(study, tmp_path):
         assert refused.returncode != 0, message[-3000:]
         assert f"not the plan's deposition: {expected}" in message, message[-3000:]
         assert not (tmp_path / name / "v").exists()
+    # a plan whose second deposition is not the workflow's names the one that is: that one is
+    # loaded, the other is deposited here (the floor study's rough arm beside the default's deposits)
+    mixed = json.loads(bench_plan(tmp_path / "mixed.json", base, {}).read_text())
+    mixed["depositions"]["wide"] = {"diameter_spread": 0.07}
+    mixed["variants"]["w"] = {"deposition": "wide"}
+    mixed["workflow_deposits"] = ["rest"]
+    (tmp_path / "mixed.json").write_text(json.dumps(mixed))
+    both = subprocess.run(
+        BENCH_YADE + [str(tmp_path / "mixed.json"), "1", str(tmp_path / "mixed"), str(scene_json), str(deposits)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert both.returncode == 0, (both.stdout + both.stderr)[-3000:]
+    assert both.stdout.count("deposition loaded from") == 1
+    assert np.array_equal(read_run(tmp_path / "mixed" / "v" / "1.npz").stress, theirs.stress)
+    wide = read_run(tmp_path / "mixed" / "w" / "1.npz")
+    assert wide.meta["deposition"] == "wide" and not np.array_equal(wide.preload.x, theirs.preload.x)
+    mixed["workflow_deposits"] = ["rest", "nowhere"]
+    (tmp_path / "mixed.json").write_text(json.dumps(mixed))
+    named = subprocess.run(
+        BENCH_YADE + [str(tmp_path / "mixed.json"), "1", str(tmp_path / "named"), str(scene_json), str(deposits)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert named.returncode != 0 and "workflow_deposits names no deposition of the plan: nowhere" in named.stderr + named.stdout
 
 
 def test_scenes_of_different_depositions_are_refused(tmp_path):

@@ -5,7 +5,7 @@
 # ΔD/D = 0.1 and 0.2 (Case 2, seeds 1..SPREAD_SEEDS). Every arm on this machine, in one run, paired by
 # seed. Two YADE processes at a time (one per core, -j1), at nice 10.
 #
-#   [SKIP="<job> ..."] [ARMS="case2 case1 spread"] bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
+#   [SKIP="<job> ..."] [ARMS="case2 case1 spread"] [FROM=results/default] bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
 #
 # The code is frozen at the start: yade/ and bench/ of this checkout are copied to <out>/code, so the
 # checkout can change while the study runs. Writes <out>/case2/<variant>/<seed>.npz (footing_protocols),
@@ -33,7 +33,23 @@ code=$out/code
 yade=(env "PYTHONPATH=$code/yade:$code/bench" unshare --net --map-root-user yade -n -x -j1)
 
 jobs=()
-case2_job() { jobs+=("case2_$1_$2|${yade[*]} $code/bench/footing_protocols.py $code/bench/floor_study/case2_$1_plan.json $2 $out/case2"); }
+# FROM=<a workflow run's results/<study>>: the Case 2 floor arm's flat packings continue from that
+# run's Case 2 deposits where it has them (its case2/scene.json must deposit as the plan's flat
+# deposition; footing_protocols.py checks it, and continues bit for bit), the rest deposit here
+from=()
+if [ -n "${FROM:-}" ]; then
+    dirs=("$FROM"/deposits/*/)
+    if [ ${#dirs[@]} != 1 ] || [ ! -f "$FROM/case2/scene.json" ]; then
+        echo "FROM=$FROM: expected case2/scene.json and one deposits/<id>/ (Case 2's), found ${dirs[*]}" >&2
+        exit 2
+    fi
+    from=("$(realpath "$FROM/case2/scene.json")" "$(realpath "${dirs[0]}")")
+    echo "Case 2 flat deposits from ${from[*]}" >> "$out/provenance.txt"
+fi
+case2_job() {
+    local extra=""; [ "$1" = floor ] && extra="${from[*]}"
+    jobs+=("case2_$1_$2|${yade[*]} $code/bench/footing_protocols.py $code/bench/floor_study/case2_$1_plan.json $2 $out/case2 $extra")
+}
 case1_job() { jobs+=("case1_$1_$2|${yade[*]} $code/yade/scene.py $code/bench/floor_study/case1_$1.json $2 $out/case1/$1/$2.npz"); }
 # ARMS sets the order (default: the cheap Case 1 arms first, a Case 1 packing costing about a tenth
 # of a Case 2 deposition; then the Case 2 floor arms seed by seed; then the explanation arms)
