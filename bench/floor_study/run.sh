@@ -5,7 +5,8 @@
 # ΔD/D = 0.1 and 0.2 (Case 2, seeds 1..SPREAD_SEEDS). Every arm on this machine, in one run, paired by
 # seed. Two YADE processes at a time (one per core, -j1), at nice 10.
 #
-#   [SKIP="<job> ..."] [ARMS="case2 case1 spread"] [FROM=results/default] bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
+#   [SKIP="<job> ..."] [ARMS="case2 case1 spread"] [FROM=results/default] [CASE2_SEEDS="9 10 1 2"]
+#   bench/floor_study/run.sh <out dir> [SEEDS=12] [SPREAD_SEEDS=6]
 #
 # The code is frozen at the start: yade/ and bench/ of this checkout are copied to <out>/code, so the
 # checkout can change while the study runs. Writes <out>/case2/<variant>/<seed>.npz (footing_protocols),
@@ -56,7 +57,7 @@ case1_job() { jobs+=("case1_$1_$2|${yade[*]} $code/yade/scene.py $code/bench/flo
 for arm in ${ARMS:-case1 case2 spread}; do
     case $arm in
         case1) for s in $(seq 1 "$seeds"); do case1_job flat "$s"; case1_job rough "$s"; done ;;
-        case2) for s in $(seq 1 "$seeds"); do case2_job floor "$s"; done ;;
+        case2) for s in ${CASE2_SEEDS:-$(seq 1 "$seeds")}; do case2_job floor "$s"; done ;;
         spread) for s in $(seq 1 "$spread_seeds"); do case2_job spread "$s"; done ;;
         *) echo "ARMS: unknown arm '$arm' (case1, case2 or spread)" >&2; exit 2 ;;
     esac
