@@ -15,6 +15,7 @@ from pathlib import Path
 import yaml
 
 from granular.config_files import load  # the package's own expansion of `from:` (installed in .venv)
+from granular.scene import until_force
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -57,7 +58,7 @@ def protocol_parts(loading, defaults):
     from the scene's loading block and the schema's defaults."""
     get = {**defaults, **(loading or {})}.get
     approach = get("approach")
-    if approach == "until_force":
+    if until_force(approach):
         words = "`until_force` at {speed} cm/s, `after_first_reach: " + get("after_first_reach") + "`"
         if get("after_first_reach") == "hold":
             words += f" ({_number(get('hold_round_trips'))} round trips)"

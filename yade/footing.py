@@ -17,6 +17,7 @@ Three approaches (`loading.approach`):
 import math
 
 import measure
+import scene_config
 import stages
 from yade.wrapper import FrictMat
 
@@ -32,7 +33,7 @@ class Footing:
         load = scene.cfg["loading"]
         self.load = load
         self.half_width = load["footing_width"] / 2
-        self.target = load["footing_width"] * load["surface_load"]
+        self.target = scene_config.target_force(load["footing_width"], load["surface_load"])
         self.half_thick = load["footing_thickness"] / 2
         self.start_bottom = surface_under(scene, self.half_width)
         self.friction_deg = load.get("footing_friction_deg", load["friction_deg"])
@@ -307,7 +308,7 @@ def surface_under(scene, half_width):
 
 def footing_stage(scene):
     approach = scene.cfg["loading"]["approach"]
-    if approach == "until_force":
+    if scene_config.until_force(approach):
         first_reach_stage(scene)
         return
     kind = Loader if approach == "load" else Pusher

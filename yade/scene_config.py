@@ -31,6 +31,22 @@ def deposition_identity(raw):
     return out
 
 
+# What the footing's keys mean, written once for the scene and the analysis (the package reads them
+# through granular.io.yade_modules: granular.scene's Footing)
+UNTIL_FORCE = "until_force"  # the approach pushed at push_speed until the first reach of 2a·p
+
+
+def until_force(approach):
+    """Whether a `loading.approach` pushes the footing until its first reach of 2a·p (what follows
+    it: `after_first_reach`)."""
+    return approach == UNTIL_FORCE
+
+
+def target_force(footing_width, surface_load):
+    """2a·p, the vertical force per unit length (N/m) the footing is brought to."""
+    return footing_width * surface_load
+
+
 class ConfigError(ValueError):
     """Bad scene config; str() names the offending key."""
 

@@ -7,6 +7,7 @@ import box_floor
 import disks
 import guards
 import measure
+import scene_config
 from yade.wrapper import (
     Bo1_Box_Aabb,
     Bo1_Sphere_Aabb,
@@ -39,7 +40,7 @@ class Scene:
             self.stage_names = ["deposition"] + soft
         else:  # order as in scene.run
             load = cfg["loading"]
-            after = load.get("after_first_reach") if load.get("approach") == "until_force" else None
+            after = load.get("after_first_reach") if scene_config.until_force(load.get("approach")) else None
             relax = {"rest": ["relax"], "hold": ["hold"]}.get(after, [])
             self.stage_names = ["deposition"] + soft + ["friction_switch"] + (["settle"] if early else [])
             self.stage_names += ["footing"] + relax

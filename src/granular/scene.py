@@ -2,7 +2,12 @@
 its protocol. Built once from the scene's validated config (Scene.from_config), written into every
 dataset of the scene as one attribute (ATTRIBUTE, JSON) and read back by one accessor
 (Scene.of_dataset): every "is this Case 2, what is its load, what force does the footing aim at"
-question of the analysis goes through it. Standard library only (the bottom layer of the package)."""
+question of the analysis goes through it; so do a scene's control points and their mirrors
+(control_points), the pooling of a point with its mirror (pooled_with_mirror) and the load level of
+its tests (Scene.load_level). What the footing's keys mean where YADE reads them too (the target
+force 2a·p, whether the footing is pushed until that force) is written once, in the YADE side's
+config module yade/scene_config.py, and read here through granular.io.yade_modules. Numpy and the
+standard library only (the bottom layer of the package)."""
 
 import functools
 import json
@@ -10,19 +15,32 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
+
+from granular.io.yade_modules import scene_module
+
 ATTRIBUTE = "scene_model"  # the datasets' global attribute holding Scene.to_json() ("scene" is its name)
-# the one place the footing's defaults are written: the simulation schema (read, never repeated here)
-SIMULATION_SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "simulation.schema.yaml"
+# the one place the defaults are written: the schemas (read, never repeated here)
+SCHEMAS = Path(__file__).resolve().parents[2] / "workflow" / "schemas"
 
 
 @functools.cache
+def schema_defaults(schema, block):
+    """The defaults of one block of workflow/schemas/<schema>.schema.yaml (a top-level key)."""
+    import yaml  # the schema's own format
+
+    props = yaml.safe_load((SCHEMAS / f"{schema}.schema.yaml").read_text())["properties"][block]["properties"]
+    return {key: spec["default"] for key, spec in props.items() if "default" in spec}
+
+
 def loading_defaults():
     """The `loading` block's defaults, from workflow/schemas/simulation.schema.yaml."""
-    import yaml  # the schema's own format; the one import beyond the standard library here
+    return schema_defaults("simulation", "loading")
 
-    schema = yaml.safe_load(SIMULATION_SCHEMA.read_text())
-    props = schema["properties"]["loading"]["properties"]
-    return {key: spec["default"] for key, spec in props.items() if "default" in spec}
+
+def correlation_defaults():
+    """The analysis' `correlation` block's defaults, from workflow/schemas/analysis.schema.yaml."""
+    return schema_defaults("analysis", "correlation")
 
 
 # ---------------------------------------------------------------------------------------------- #
@@ -32,6 +50,7 @@ def loading_defaults():
 # spelled; every module asks here.
 # ---------------------------------------------------------------------------------------------- #
 MIRROR_SUFFIX, POOL_JOIN, PACKING_SAMPLE_SUFFIX = "_m", "+", "_packing"
+SURFACE = "surface"  # the load level of a scene without footing: its free surface (physics.continuum.LOAD_LEVELS)
 
 
 def mirror_name(point):
@@ -73,6 +92,55 @@ def base_point(name):
     return unmirrored(name.removesuffix(PACKING_SAMPLE_SUFFIX) if is_packing_sample(name) else name)
 
 
+def control_points(measurement):
+    """[(name, x, h, mirror_sign)] of a `measurement` block (its `points` and `mirror`): the configured
+    points, then their mirrors (x → −x, x ≠ 0), the order of the extract's and the dataset's points."""
+    points = [(name, float(x), float(h), 1) for name, (x, h) in measurement["points"].items()]
+    if measurement.get("mirror", False):
+        points += [(mirror_name(name), -x, h, -1) for name, x, h, _ in points if x != 0.0]
+    return points
+
+
+def reflected(T):
+    """A tensor (..., 2, 2) reflected x → −x: σ_xz and σ_zx change sign. A sample at a mirror point,
+    reflected, is a sample of the original point's continuum state (the continuum field of a load
+    centred at x = 0 is symmetric in σ_xx, σ_zz and antisymmetric in σ_xz)."""
+    out = np.array(T, float, copy=True)
+    out[..., 0, 1] *= -1.0
+    out[..., 1, 0] *= -1.0
+    return out
+
+
+def pooled_with_mirror(point, tensors):
+    """The value at a configured point pooled with its mirror's, packing by packing: the mean of the
+    point's tensor and its mirror's reflected, entry by entry over the finite ones (NaN where neither
+    is); the point's own where tensors (name → array (..., 2, 2)) has no mirror of it. One value per
+    packing, so that a standard error over packings accounts for the two cells' correlation."""
+    own = np.asarray(tensors[point], float)
+    if mirror_name(point) not in tensors:
+        return own
+    cells = np.stack([own, reflected(tensors[mirror_name(point)])])
+    finite = np.isfinite(cells)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(finite, cells, 0.0).sum(axis=0) / finite.sum(axis=0)
+
+
+def yade_config():
+    """yade/scene_config.py: what the footing's keys mean, written once for YADE and the package."""
+    return scene_module("scene_config")
+
+
+def until_force(approach):
+    """Whether a `loading.approach` pushes the footing at push_speed until its first reach of 2a·p."""
+    return yade_config().until_force(approach)
+
+
+def stops_at_first_reach(approach, after_first_reach):
+    """The stop rule of a footing protocol (as a scene's Footing, or a table row, spells it): pushed
+    until the first reach of 2a·p and stopped there, the state measured at that step."""
+    return until_force(approach) and after_first_reach == "stop"
+
+
 @dataclass(frozen=True)
 class Footing:
     """The rigid strip footing of Case 2 and how it is brought to its load."""
@@ -80,7 +148,7 @@ class Footing:
     width: float  # 2a, m
     surface_load: float  # p, Pa
     friction_deg: float  # φ₁, the contacts' friction once the footing loads the packing
-    approach: str  # "until_force" (stopped at the first reach), "push" (held at 2a·p until rest) or "load"
+    approach: str  # "until_force" (pushed until the first reach), "push" (held at 2a·p until rest) or "load"
     push_speed: float | None = None  # m/s, until_force only
     after_first_reach: str | None = None  # "stop", "rest" or "hold", until_force only
 
@@ -91,14 +159,25 @@ class Footing:
 
     @property
     def target_force(self):
-        """2a·p, the vertical force (N/m) the footing is brought to."""
-        return self.width * self.surface_load
+        """2a·p, the vertical force (N/m) the footing is brought to (yade/scene_config.py's)."""
+        return yade_config().target_force(self.width, self.surface_load)
+
+    @property
+    def until_force(self):
+        """Whether the footing is pushed at push_speed until its first reach of 2a·p (approach
+        until_force); after_first_reach says what follows."""
+        return until_force(self.approach)
+
+    @property
+    def stops_at_first_reach(self):
+        """Whether the state measured is the one at the first reach of 2a·p (until_force, stop)."""
+        return stops_at_first_reach(self.approach, self.after_first_reach)
 
     @classmethod
     def from_loading(cls, loading):
         """From a `loading` block; a key it leaves out takes the schema's default."""
         loading = {**loading_defaults(), **loading}
-        stopped = loading["approach"] == "until_force"
+        stopped = until_force(loading["approach"])
         return cls(
             width=float(loading["footing_width"]),
             surface_load=float(loading["surface_load"]),
@@ -134,6 +213,15 @@ class Scene:
     def loaded(self):
         """Whether a footing loads the packing (Case 2)."""
         return self.footing is not None
+
+    def control_points(self):
+        """[(name, x, h, mirror_sign)]: the points, then their mirrors (control_points)."""
+        return control_points({"points": self.points, "mirror": self.mirror})
+
+    def load_level(self, configured):
+        """Where the continuum's strip load sits for the tests: the analysis' `load_level` (its
+        schema's default when a config leaves it out) under a footing; without one, the free surface."""
+        return configured if self.loaded else SURFACE
 
     @classmethod
     def from_config(cls, name, case, simulation, measurement):

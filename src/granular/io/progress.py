@@ -71,6 +71,7 @@ import time
 from pathlib import Path
 
 from granular.io.benchmark import read_benchmark
+from granular.scene import until_force
 
 STALE_S = 120.0  # a log not written for this long belongs to a job that is no longer running
 MIN_FRACTION = 0.05  # below this fraction of a stage done, its own trend says nothing yet
@@ -149,7 +150,7 @@ def stage_fraction(same, eq, loading):
     out = []
     ke_peak = unb_peak = 0.0
     for r in same:
-        if r.get("stage") == "footing" and loading.get("approach") == "until_force" and "footing_force/target" in r:
+        if r.get("stage") == "footing" and until_force(loading.get("approach")) and "footing_force/target" in r:
             out.append(min(1.0, max(0.0, r["footing_force/target"])))
             continue
         ke_peak = max(ke_peak, *finite([r.get("ke_ratio")]))
@@ -170,7 +171,7 @@ def estimate(lines, eq, loading):
         return None
     last = records[-1]
     stage = str(last.get("stage", "?"))
-    if stage == "footing" and loading.get("approach") == "until_force" and "footing_force/target" in last:
+    if stage == "footing" and until_force(loading.get("approach")) and "footing_force/target" in last:
         ratio = last["footing_force/target"]
         return stage, f"force {ratio:.2f} of 2a·p, settlement {1e3 * last.get('settlement', 0.0):.1f} mm"
     same = [r for r in records if r.get("stage") == stage]

@@ -1,7 +1,8 @@
 """Modules of the YADE scene (yade/*.py) that need no YADE (numpy and the standard library only),
 loaded from their folder, so that the workflow uses the scene's own definitions instead of copies:
-its time step (disks.time_step, checked by the stability matrix) and its config hash
-(runfile.config_hash, which a failed run's file records like a finished one's)."""
+its time step (disks.time_step, checked by the stability matrix), its config hash
+(runfile.config_hash, which a failed run's file records like a finished one's) and what the
+footing's keys mean (scene_config.target_force, until_force: granular.scene's Footing)."""
 
 import importlib.util
 import sys
