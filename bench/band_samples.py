@@ -23,6 +23,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from granular.scene import mirror_name
+
 N = 5000
 BOX = {"x_min": -0.5, "x_max": 0.5, "floor_h": 0.0}
 PARAMS = {"H": 0.48, "gamma": 2.1e4, "K0": 0.78}
@@ -30,7 +32,13 @@ LOAD = {"p": 4.44e4, "x0": 0.0, "h_base": 0.47}
 A = 0.0225
 POINTS = {
     1: {"O": [0.0, 0.10]},
-    2: {"O": [0.0, 0.35], "A": [0.08, 0.35], "B": [0.15, 0.35], "A_m": [-0.08, 0.35], "B_m": [-0.15, 0.35]},
+    2: {
+        "O": [0.0, 0.35],
+        "A": [0.08, 0.35],
+        "B": [0.15, 0.35],
+        mirror_name("A"): [-0.08, 0.35],
+        mirror_name("B"): [-0.15, 0.35],
+    },
 }
 CFG = {"band_half_height_D": 1.0, "region_edges": [0.1, 0.2], "below": 0.1, "bootstrap": 1000, "targets": [0.1, 0.05]}
 CORR = {"block_grains": 25, "min_units": 8}

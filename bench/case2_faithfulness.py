@@ -5,7 +5,7 @@
 For each quantity: mean ± standard error per protocol and the difference to the reference in units
 of the combined SE (unpaired: different depositions). Pre-load porosity, H and K₀ (fitted on the
 unloaded packing), the footing's settlement and final load, and Σ_zz, Σ_xx, Σ_xz at O, A, B, each run's
-point and its mirror averaged first (Σ_xz of the mirror with the sign flipped, `mirror_sign`), so that
+point and its mirror averaged first (the mirror reflected: granular.scene.pooled_with_mirror), so that
 every run gives one independent value. Then steps and CPU seconds per packing and their ratio."""
 
 import argparse
@@ -14,28 +14,23 @@ import sys
 import numpy as np
 import xarray as xr
 
+from granular.analysis import tensors
+from granular.scene import is_mirror, pooled_with_mirror
+
 QUANTITIES = ["porosity", "H", "K0", "settlement", "footing_force"]
 COST = ("iterations", "cpu_time")
-COMPONENTS = {"zz": 1.0, "xx": 1.0, "xz": None}  # None: the mirror's sign flips
-
-
-def pooled_point(ds, name, component):
-    """Per-run Σ at a point, averaged with its mirror (if any)."""
-    values = ds["extensive_stress"].sel(component=component)
-    own = values.sel(point=name)
-    mirror = f"{name}_m"
-    if mirror not in ds["point"].values:
-        return own.values
-    sign = float(ds["mirror_sign"].sel(point=mirror)) if COMPONENTS[component] is None else 1.0
-    return 0.5 * (own.values + sign * values.sel(point=mirror).values)
+COMPONENTS = {"zz": (1, 1), "xx": (0, 0), "xz": (0, 1)}
 
 
 def columns(ds):
     ok = ds["status"].values == "ok"
     out = {q: ds[q].values[ok] for q in QUANTITIES}
-    for point in [p for p in ds["point"].values if not str(p).endswith("_m")]:
-        for comp in COMPONENTS:
-            out[f"S{comp}({point})"] = pooled_point(ds, point, comp)[ok]
+    T = tensors(ds["extensive_stress"].values, [str(c) for c in ds["component"].values])
+    cells = {str(p): T[:, k] for k, p in enumerate(ds["point"].values)}
+    for point in [p for p in cells if not is_mirror(p)]:
+        pooled = pooled_with_mirror(point, cells)
+        for comp, (i, j) in COMPONENTS.items():
+            out[f"S{comp}({point})"] = pooled[ok, i, j]
     out["iterations"] = ds["iterations"].values[ok]
     out["cpu_time"] = ds["cpu_time"].values[ok]
     return out

@@ -29,7 +29,8 @@ from granular.io.outputs import write_table
 from granular.io.runfile import read_run
 from granular.physics import crystal_order
 from granular.physics import response as physics_response
-from granular.physics.extraction import control_points, extract_run
+from granular.physics.extraction import extract_run
+from granular.scene import control_points
 from granular.studies import protocols
 
 HERE = Path(__file__).resolve().parent / "floor_study"  # the study's plans and configs

@@ -19,6 +19,7 @@ import numpy as np
 
 from granular.io.runfile import read_run
 from granular.physics.extraction import extract_run
+from granular.scene import is_mirror, pooled_with_mirror
 
 SIMULATION = {"mean_diameter": 0.01, "density": 2600.0, "gravity": 9.81}
 PROFILE = {"bin_height": 0.02, "wall_clearance": 0.05, "floor_clearance": 0.02, "surface_clearance": 0.04}
@@ -44,14 +45,11 @@ def quantities(run, meas):
         "footing_cpu_s": run.meta["timing"]["footing"]["cpu_s"],
         "deposition_cpu_s": run.meta.get("deposition_cpu_s", run.meta["timing"]["deposition"]["cpu_s"]),
     }
-    for name, p in e["points"].items():
-        if name.endswith("_m"):
-            continue
-        sig = np.array(p["extensive_stress"])
-        mirror = e["points"].get(f"{name}_m")
-        pooled = [sig] + ([np.array(mirror["extensive_stress"]) * np.array([[1, -1], [-1, 1]])] if mirror else [])
+    cells = {name: p["extensive_stress"] for name, p in e["points"].items()}
+    for name in [p for p in cells if not is_mirror(p)]:
+        pooled = pooled_with_mirror(name, cells)
         for comp, (i, j) in (("zz", (1, 1)), ("xx", (0, 0)), ("xz", (0, 1))):
-            out[f"S{comp}({name})"] = float(np.mean([s[i, j] for s in pooled]))
+            out[f"S{comp}({name})"] = float(pooled[i, j])
     return out
 
 

@@ -28,7 +28,8 @@ from granular.figures.protocols import protocol_figure
 from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs
 from granular.io.outputs import write_json, write_table
 from granular.io.runfile import read_run
-from granular.physics.extraction import control_points, extract_run
+from granular.physics.extraction import extract_run
+from granular.scene import control_points
 from granular.studies import protocols
 
 ROOT = Path(__file__).resolve().parents[1]

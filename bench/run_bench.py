@@ -195,7 +195,7 @@ def item_raw_rate(work, n, width, cost):
 GATHER_CHILD = r"""
 import json, resource, sys, time
 from pathlib import Path
-from granular.physics.extraction import control_points
+from granular.scene import control_points
 from granular.io.ensemble_dataset import gather
 
 meas = json.loads(sys.argv[2])

@@ -26,9 +26,8 @@ import numpy as np
 from scipy import integrate
 
 from granular.io.ensemble_dataset import EnsembleWriter
-from granular.physics.extraction import control_points
 from granular.scene import ATTRIBUTE as SCENE_ATTRIBUTE
-from granular.scene import Scene
+from granular.scene import Scene, control_points
 
 TRUTH = {
     "H": 0.46,

@@ -9,6 +9,7 @@ import pytest
 from scipy import integrate
 
 from granular.physics import continuum
+from granular.scene import reflected
 
 HANDMADE = Path(__file__).resolve().parent / "yade_handmade_contacts.py"
 
@@ -206,7 +207,7 @@ def test_strip_load_offset_and_mirror_symmetry():
     mxx, mzz, mxz = continuum.strip_load_stress(-0.08, 0.1, p, a)
     assert (mxx, mzz) == pytest.approx((xx, zz)) and mxz == pytest.approx(-xz)
     T = continuum.tensor(xx, zz, xz)
-    np.testing.assert_allclose(continuum.mirror(T), continuum.tensor(mxx, mzz, mxz), atol=1e-15)
+    np.testing.assert_allclose(reflected(T), continuum.tensor(mxx, mzz, mxz), atol=1e-15)
     # shifting the footing by x0 is shifting the point by −x0
     assert continuum.strip_load_stress(0.09, 0.1, p, a, x0=0.01) == pytest.approx((xx, zz, xz))
 

@@ -166,7 +166,7 @@ def test_a_vtk_file_on_a_full_disk(small_disk):
 def test_an_ensemble_on_a_full_disk(tmp_path, small_disk):
     """The gather's netCDF writer (netCDF4/HDF5) loses the errno: the full file system is seen by atomic_path."""
     from granular.io.ensemble_dataset import gather
-    from granular.physics.extraction import control_points
+    from granular.scene import control_points
     from test_extract import MEASUREMENT
     from test_gather import make_extracts
 

@@ -8,7 +8,8 @@ import pytest
 
 from granular.io.runfile import RunFileError, read_run
 from granular.physics import cells
-from granular.physics.extraction import control_points, extract_run
+from granular.physics.extraction import extract_run
+from granular.scene import control_points
 from handmade import lattice_run, write_run
 
 MEASUREMENT = {

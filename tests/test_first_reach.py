@@ -15,7 +15,8 @@ from granular import analysis
 from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs
 from granular.io.runfile import read_run
 from granular.physics import continuum
-from granular.physics.extraction import control_points, extract_run
+from granular.physics.extraction import extract_run
+from granular.scene import control_points
 from scene_util import REPO, have_yade, load, run_scene, run_yade_script
 
 pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)

@@ -9,7 +9,8 @@ import xarray as xr
 
 from granular.io.ensemble_dataset import gather, refuse_mixed_config_hashes
 from granular.io.runfile import read_run
-from granular.physics.extraction import control_points, extract_run
+from granular.physics.extraction import extract_run
+from granular.scene import control_points
 from handmade import lattice_run, write_run
 from test_extract import MEASUREMENT, SIMULATION
 

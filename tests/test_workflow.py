@@ -8,7 +8,8 @@ import pytest
 import xarray as xr
 
 from granular.io.runfile import read_run
-from granular.physics.extraction import control_points, extract_run
+from granular.physics.extraction import extract_run
+from granular.scene import control_points
 from workflow_util import job_counts, smoke_config, snakemake, write_config
 
 PER_RUN = (

@@ -3,7 +3,7 @@
 from granular.io.ensemble_dataset import FORMAT, gather, scene_attrs, write_failed_runs
 from granular.io.snakemake_job import start
 from granular.physics import response
-from granular.physics.extraction import control_points
+from granular.scene import control_points
 
 
 def main(sm):

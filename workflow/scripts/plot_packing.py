@@ -5,7 +5,7 @@ from granular import figures
 from granular.io.runfile import read_run
 from granular.io.snakemake_job import start
 from granular.physics import cells, crystal_order
-from granular.physics.extraction import control_points
+from granular.scene import control_points
 
 
 def main(sm):

@@ -28,7 +28,7 @@ from granular.io.outputs import with_interval
 from granular.io.runfile import read_run
 from granular.physics import continuum, structure
 from granular.physics.extraction import extract_run
-from granular.scene import mirror_name
+from granular.scene import mirror_name, reflected
 from granular.stats import sample_stats
 
 STATES = ("stop", "preload")
@@ -143,7 +143,7 @@ def continuum_bins(params, a, band_h, half_height, xbin_x, bin_width, load_level
                         T = continuum.packing_tensors(side * (xc + dx), hb + dh, params, a, load_level)
                         G = continuum.packing_tensors(side * (xc + dx), hb + dh, unloaded, a, load_level)
                         if side < 0:
-                            T, G = continuum.mirror(T), continuum.mirror(G)
+                            T, G = reflected(T), reflected(G)
                         total[:, b, k] += T
                         delta[:, b, k] += T - G
     count = 2 * GRID * GRID

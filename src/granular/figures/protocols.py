@@ -7,6 +7,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from granular.studies.protocols import speed_chain, stopped_at_first_reach
+
 PANELS = (
     ("settlement_mm", "settlement at the stop (mm)"),
     ("load_over_target", "footing force / 2a·p at the end"),
@@ -14,15 +16,6 @@ PANELS = (
     ("kinetic_energy", "kinetic energy at the end (J/m)"),
 )
 POINT_COLOURS = {"O": "tab:blue", "A": "tab:orange", "B": "tab:green"}
-
-
-def _speed_rows(rows):
-    chain = [r for r in rows if r["approach"] == "until_force" and r["after_first_reach"] == "stop"]
-    return sorted(chain, key=lambda r: r["push_speed"])
-
-
-def _others(rows):
-    return [r for r in rows if not (r["approach"] == "until_force" and r["after_first_reach"] == "stop")]
 
 
 def _plot(ax, chain, others, key, colour="k", label=None, offset=1.0):
@@ -38,7 +31,7 @@ def _plot(ax, chain, others, key, colour="k", label=None, offset=1.0):
 def protocol_figure(rows, points, diameter, path):
     """Panels: the stopped state (settlement with the 0.2 D line, load, steps, kinetic energy) and
     Σ_zz, Σ_xx, Σ_xz at each point (mean ± SE; dashed: the continuum's expected value) against v."""
-    chain, others = _speed_rows(rows), _others(rows)
+    chain, others = speed_chain(rows), [r for r in rows if not stopped_at_first_reach(r)]
     fig, axes = plt.subplots(2, 4, figsize=(15, 7), constrained_layout=True)
     for ax, (key, title) in zip(axes[0], PANELS, strict=True):
         _plot(ax, chain, others, key)

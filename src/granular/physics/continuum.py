@@ -118,16 +118,6 @@ def components(T, theta):
     return {"xx": T[..., 0, 0], "zz": T[..., 1, 1], "xz": T[..., 0, 1], "11": t11, "33": t33, "13": t13}
 
 
-def mirror(T):
-    """Reflect x → −x: σ_xz and σ_zx change sign. A sample at a mirror point, reflected, is a sample
-    of the original point's continuum state (the continuum field of a load centred at x = 0 is
-    symmetric in σ_xx, σ_zz and antisymmetric in σ_xz)."""
-    out = np.array(T, float, copy=True)
-    out[..., 0, 1] *= -1.0
-    out[..., 1, 0] *= -1.0
-    return out
-
-
 # ---------------------------------------------------------------------------------------------- #
 # the box is large enough
 # ---------------------------------------------------------------------------------------------- #

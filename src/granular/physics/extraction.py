@@ -8,15 +8,7 @@ import numpy as np
 
 from granular.io.outputs import nan_to_none
 from granular.physics import cells, crystal_order, fabric, gravity_fit, response
-from granular.scene import mirror_name
-
-
-def control_points(measurement):
-    """[(name, x, h, mirror_sign)]: the configured points, then their mirrors (x → −x, x ≠ 0)."""
-    points = [(name, float(x), float(h), 1) for name, (x, h) in measurement["points"].items()]
-    if measurement.get("mirror", False):
-        points += [(mirror_name(name), -x, h, -1) for name, x, h, _ in points if x != 0.0]
-    return points
+from granular.scene import control_points
 
 
 def _stress_entry(stress, area, control_volume):

@@ -9,7 +9,7 @@ spread across a band (docs/science.md, "The response to the footing").
   pre-load state's, over the footing's actual vertical force F. A slab must lie inside the packing
   (above the floor, below the lowest column of the free surface), else NaN.
 * Band profile. The grains with centre at h_b ± half_height, all x, in bins of |x| (x < 0 folded
-  onto x > 0, its σ_xz and σ_zx sign-flipped as a mirror sample is, continuum.mirror): the bin's
+  onto x > 0, its σ_xz and σ_zx sign-flipped as a mirror sample is, granular.scene.reflected): the bin's
   mean stress Σ_{grains in bin} Σ^m / (bin width × 2 half_height × 2), a stress in Pa (the 2: both
   sides are pooled). Stop state and stop minus pre-load.
 

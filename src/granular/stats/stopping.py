@@ -8,7 +8,7 @@ targets).
 
 The stopping quantity of a (point, component): the per-packing value y_i of packing i is the
 extensive stress Σ^c_c of the cell at the point; with a mirror (measurement.mirror), the mean of the
-point's and its mirror's cells, the mirror reflected (continuum.mirror): the analysis' pooled point
+point's and its mirror's cells, the mirror reflected (granular.scene.pooled_with_mirror): the analysis' pooled point
 "<p>+<p>_m", whose sample mean this is. Averaging the two cells of one packing first makes the
 standard error account for their correlation (one value per packing). Over the M ok packings with a
 finite value: mean ȳ, sd s, SE = s/√M (sample_stats.sample_mean), relative SE r = SE/|ȳ|.
@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from granular.physics import continuum
-from granular.scene import mirror_name
+from granular.scene import mirror_name, pooled_with_mirror
 from granular.stats import sample_stats
 
 STOP_TARGET = "target met"
@@ -47,13 +47,10 @@ def packing_values(runs, point, component):
     is finite."""
     out = []
     for run in runs:
-        cells = [run["stress"][point]] if point in run["stress"] else []
-        mirror = mirror_name(point)
-        if mirror in run["stress"]:
-            cells.append(continuum.mirror(run["stress"][mirror]))
-        values = [float(continuum.components(T, 0.0)[component]) for T in cells]
-        values = [v for v in values if np.isfinite(v)]
-        out.append(float(np.mean(values)) if values else math.nan)
+        if point not in run["stress"]:  # a failed run
+            out.append(math.nan)
+            continue
+        out.append(float(continuum.components(pooled_with_mirror(point, run["stress"]), 0.0)[component]))
     return np.asarray(out, float)
 
 

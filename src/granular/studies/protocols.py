@@ -13,19 +13,28 @@ from scipy import stats
 
 from granular import analysis
 from granular.physics import continuum
-from granular.scene import Scene, base_point, is_mirror, mirror_name, pooled_name
+from granular.scene import Scene, base_point, is_mirror, pooled_name, pooled_with_mirror, stops_at_first_reach
 from granular.stats import sample_stats
 
 COMPONENTS = ("zz", "xx", "xz")
 COMPONENT_INDEX = {"xx": (0, 0), "xz": (0, 1), "zz": (1, 1)}
 
 
-def protocol(ds):
-    """(approach, push speed m/s or NaN, after_first_reach or "") of a scene's dataset (its scene
+def protocol(footing):
+    """(approach, push speed m/s or NaN, after_first_reach or "") of a scene's footing (its scene
     model: the schema's defaults filled in)."""
-    footing = Scene.of_dataset(ds).footing
-    stopped = footing.approach == "until_force"
-    return footing.approach, footing.push_speed if stopped else float("nan"), footing.after_first_reach or ""
+    speed = footing.push_speed if footing.until_force else float("nan")
+    return footing.approach, speed, footing.after_first_reach or ""
+
+
+def stopped_at_first_reach(row):
+    """Whether a table row's scene measures the state at the first reach of 2a·p (the speed chain)."""
+    return stops_at_first_reach(row["approach"], row["after_first_reach"])
+
+
+def speed_chain(rows):
+    """The rows stopped at the first reach (stopped_at_first_reach), by push speed."""
+    return sorted((r for r in rows if stopped_at_first_reach(r)), key=lambda r: r["push_speed"])
 
 
 def point_values(ds):
@@ -35,16 +44,10 @@ def point_values(ds):
     seeds = [int(s) for s in np.asarray(ds["run"].values)[ok]]
     comps = [str(c) for c in ds["component"].values]
     T = analysis.tensors(ds["extensive_stress"].values, comps)[ok]
-    names = [str(p) for p in ds["point"].values]
-    out = {}
-    for k, name in enumerate(names):
-        if is_mirror(name):
-            continue
-        values = T[:, k]
-        if mirror_name(name) in names:
-            values = 0.5 * (values + continuum.mirror(T[:, names.index(mirror_name(name))]))
-        out[name] = dict(zip(seeds, values, strict=True))
-    return out
+    cells = {str(p): T[:, k] for k, p in enumerate(ds["point"].values)}
+    return {
+        name: dict(zip(seeds, pooled_with_mirror(name, cells), strict=True)) for name in cells if not is_mirror(name)
+    }
 
 
 def _mean_se(values):
@@ -54,9 +57,9 @@ def _mean_se(values):
 
 def scene_row(scene, ds, result):
     """The table row of one scene from its dataset and analysis.json."""
-    approach, speed, after = protocol(ds)
-    ok = analysis.ok_runs(ds)
     footing = Scene.of_dataset(ds).footing
+    approach, speed, after = protocol(footing)
+    ok = analysis.ok_runs(ds)
     a = footing.half_width
     row = {"scene": scene, "approach": approach, "push_speed": speed, "after_first_reach": after}
     row["n_ok"], row["n_runs"] = int(ok.sum()), int(ds.sizes["run"])
@@ -115,10 +118,7 @@ def paired_difference(a, b):
 def speed_steps(values_by_scene, rows):
     """Between neighbouring speeds of the until_force/stop scenes: per (point, component), the
     paired difference of the per-packing means in SE. values_by_scene: scene → point_values."""
-    chain = sorted(
-        (r for r in rows if r["approach"] == "until_force" and r["after_first_reach"] == "stop"),
-        key=lambda r: r["push_speed"],
-    )
+    chain = speed_chain(rows)
     steps = []
     for lo, hi in zip(chain[:-1], chain[1:], strict=True):
         a, b = values_by_scene[lo["scene"]], values_by_scene[hi["scene"]]
