@@ -25,9 +25,8 @@ def main(sm):
     params, a = packing_parameters(ds)
     ok_seeds = [int(s) for s in ds["run"].values[ds["status"].values == "ok"]]
     per_seed = {s: {k: float(v[i]) for k, v in params.items()} for i, s in enumerate(ok_seeds)}
-    D = float(ds.attrs["mean_diameter"])
-    loaded = Scene.of_dataset(ds).loaded
-    load_level = sm.params.analysis.get("load_level", "surface") if loaded else "surface"
+    scene = Scene.of_dataset(ds)
+    D, load_level = scene.mean_diameter, scene.load_level(sm.params.analysis["load_level"])
     bands = grain_bands.scene_bands(measurement, D, cfg)
     with xr.open_dataset(sm.input.grains) as g:
         box = {k: float(g.attrs.get(f"box_{k}", float("nan"))) for k in ("x_min", "x_max", "floor_h")}
@@ -58,10 +57,10 @@ def main(sm):
                 )
             )
     out = {
-        "scene": str(ds.attrs.get("scene", sm.wildcards.scene)),
-        "case": int(ds.attrs.get("case", 0)),
+        "scene": scene.name,
+        "case": scene.case,
         "mean_diameter": D,
-        "load_level": load_level if loaded else None,
+        "load_level": load_level if scene.loaded else None,
         "skipped_seeds": skipped,
         "bands": [],
     }

@@ -47,7 +47,7 @@ Conventions and choices (the report's captions point here):
   mean in that frame.
 * Mirror points are analysed on their own (their expected value is evaluated at x → −x, where the
   continuum σ_xz has the opposite sign) and, pooled with their original after reflection
-  (continuum.mirror), as "<point>+<point>_m".
+  (granular.scene.reflected), as "<point>+<point>_m".
 * b–P: b = E|Σ₁₃| in the fixed frame (Laplace diversity about the expected mean, 0), P = ½(mean Σ₁₁ +
   mean Σ₃₃). Rotation test: the measured mean tensor's principal rotation against θ̄.
 * Settlement (Case 2, when ensemble.nc has `settlement` and `footing_start_h`): mean, sd and quantiles
@@ -62,7 +62,17 @@ import numpy as np
 from granular.analysis.footing import footing_state, settlement_summary
 from granular.analysis.k0_structure import scene_k0_structure
 from granular.physics import continuum, gravity_fit
-from granular.scene import Scene, is_mirror, is_packing_sample, is_pooled, packing_sample_name, pooled_name, unmirrored
+from granular.scene import (
+    Scene,
+    correlation_defaults,
+    is_mirror,
+    is_packing_sample,
+    is_pooled,
+    packing_sample_name,
+    pooled_name,
+    reflected,
+    unmirrored,
+)
 from granular.stats import clustered, sample_stats
 
 NORMAL = ("xx", "zz", "11", "33")
@@ -231,7 +241,7 @@ def component_entry(c, x, by_level, selected, cfg, seed, units=None):
     if m["n"] >= 5:
         if c in NORMAL:
             entry["fit"] = sample_stats.exponential_analysis(x, e["expected"], level, n_mc, seed, units)
-            n_boot = cfg.get("correlation", {}).get("bootstrap", 1000)
+            n_boot = {**correlation_defaults(), **cfg.get("correlation", {})}["bootstrap"]
             entry["gamma"] = sample_stats.gamma_fit(x, level, units, n_boot, seed)
             entry["families"] = sample_stats.compare_families(x, "normal")
         else:
@@ -273,11 +283,11 @@ def _sample_units(ds, cfg):
     block_grains and min_units), None without its positions or that config."""
     from granular.stats.correlation import sample_units
 
-    corr = cfg.get("correlation")
-    if not corr or "sample_x" not in ds:
+    if not cfg.get("correlation") or "sample_x" not in ds:
         return None
+    corr = {**correlation_defaults(), **cfg["correlation"]}
     seeds = ds["sample_seed"].values if "sample_seed" in ds else np.zeros(ds.sizes["sample"], int)
-    return sample_units(ds["sample_x"].values, seeds, corr.get("block_grains", 25), corr.get("min_units", 8))
+    return sample_units(ds["sample_x"].values, seeds, corr["block_grains"], corr["min_units"])
 
 
 def sample_set_units(ds, cfg, name, smp):
@@ -298,16 +308,14 @@ def scene_analysis(ds, cfg):
     vc = float(ds.attrs["control_volume"])
     mean, sd, a = continuum_parameters(ds)
     params, _ = packing_parameters(ds)
-    loaded = Scene.of_dataset(ds).loaded
-    selected = cfg.get("load_level", "surface")
-    levels = list(continuum.LOAD_LEVELS) if loaded else ["surface"]
-    if selected not in levels:
-        selected = "surface"
+    scene = Scene.of_dataset(ds)
+    loaded, selected = scene.loaded, scene.load_level(cfg["load_level"])
+    levels = list(continuum.LOAD_LEVELS) if loaded else [selected]
     measurement = json.loads(ds.attrs.get("measurement_config", "{}"))
     seed = int(cfg["seed"])
     out = {
-        "scene": str(ds.attrs.get("scene", "")),
-        "case": int(ds.attrs.get("case", 0)),
+        "scene": scene.name,
+        "case": scene.case,
         "n_runs": int(ds.sizes["run"]),
         "n_ok": int(ok.sum()),
         "failed_seeds": json.loads(ds.attrs.get("failed_seeds", "[]")),
@@ -353,7 +361,7 @@ def expected_tensors(smp, params, a, load_level):
         got = np.full((len(runs), 2, 2), np.nan)
         have = (runs >= 0) & (runs < n_ok)
         got[have] = E[runs[have]]
-        out.append(continuum.mirror(got) if reflect else got)
+        out.append(reflected(got) if reflect else got)
     return np.concatenate(out) if out else np.zeros((0, 2, 2))
 
 
@@ -378,7 +386,7 @@ def sample_sets(ds, measurement=None):
             sets[pooled_name(unmirrored(name))] = {
                 "x": orig["x"],
                 "h": orig["h"],
-                "T": np.concatenate([orig["T"], continuum.mirror(mir["T"])]),
+                "T": np.concatenate([orig["T"], reflected(mir["T"])]),
                 "parts": [(orig["x"], orig["h"], runs_ok, False), (mir["x"], mir["h"], runs_ok, True)],
             }
     sample_point = measurement.get("packing_sample", {}).get("point")
