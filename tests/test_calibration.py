@@ -1,8 +1,8 @@
-"""Monte Carlo calibration of errors the report prints: the b–P line with Φ* (stats/sample_stats.york_regression
-on the analysis' b and P), the correlation module's (stats/correlation.py) and the measured frame's
-(studies/measured_frame.py). The per-scene ones are calibrated
-beside their modules (tests/test_sample_stats.py: the gravity fits, the rotation, the Laplace
-location; tests/test_application.py: the frame's Monte Carlo).
+"""Monte Carlo calibration of errors the report prints: the b–P line with Φ*
+(stats/sample_stats/regression.py, york_regression on the analysis' b and P), the correlation
+module's (stats/correlation.py) and the measured frame's (studies/measured_frame.py). The per-scene
+ones are calibrated beside their modules (tests/test_sample_stats.py: the gravity fits, the
+rotation, the Laplace location; tests/test_application.py: the frame's Monte Carlo).
 
 Synthetic studies with a known truth and the variation real data have (heavy-tailed exponential
 normal components and Laplace shear, M packings per point as in the default report). Calibrated means:

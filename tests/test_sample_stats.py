@@ -1,4 +1,4 @@
-"""Fits and tests (src/granular/stats/sample_stats.py) on synthetic samples with known parameters, and the
+"""Fits and tests (src/granular/stats/sample_stats/) on synthetic samples with known parameters, and the
 ensemble profile's gravity regression (src/granular/physics/gravity_fit.py)."""
 
 import numpy as np

@@ -105,3 +105,51 @@ def test_the_analysis_modules_do_not_import_the_snakemake_glue(path):
         elif isinstance(node, ast.Import):
             imported.update(alias.name for alias in node.names)
     assert not {"snakemake_job", "granular.io.snakemake_job"} & imported, f"{path.name} imports the Snakemake glue"
+
+
+STATS = sorted((REPO / "src" / "granular" / "stats").rglob("*.py"))
+SAMPLE_STATS = sorted((REPO / "src" / "granular" / "stats" / "sample_stats").glob("*.py"))
+
+
+def _imports_inside_functions(tree):
+    """(line, import) of every import statement inside a function."""
+    return [
+        (node.lineno, ast.unparse(node))
+        for function in ast.walk(tree)
+        if isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for node in ast.walk(function)
+        if isinstance(node, (ast.Import, ast.ImportFrom))
+    ]
+
+
+def test_the_function_import_check_sees_one():
+    assert _imports_inside_functions(ast.parse("def f():\n    from granular.stats import clustered\n"))
+    assert not _imports_inside_functions(ast.parse("from granular.stats import clustered\n"))
+
+
+@pytest.mark.parametrize("path", STATS, ids=[str(p.relative_to(REPO)) for p in STATS])
+def test_no_statistics_module_imports_inside_a_function(path):
+    """An import inside a function is an arrow import-linter's contracts cannot see: two of them in
+    stats/clustered.py held a cycle with sample_stats together."""
+    assert not _imports_inside_functions(ast.parse(path.read_text())), "move the import to the top"
+
+
+def _loaded_by(module):
+    """The granular modules a fresh interpreter has loaded after importing `module` alone."""
+    code = f"import sys, {module}; print(' '.join(sorted(m for m in sys.modules if m.startswith('granular'))))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return set(result.stdout.split())
+
+
+def test_the_errors_over_units_import_alone_without_the_sample_statistics():
+    loaded = _loaded_by("granular.stats.clustered")
+    assert "granular.stats.clustered" in loaded
+    assert not {m for m in loaded if m.startswith("granular.stats.sample_stats")}, loaded
+
+
+@pytest.mark.parametrize("path", SAMPLE_STATS, ids=[p.stem for p in SAMPLE_STATS])
+def test_each_sample_statistics_module_imports_alone(path):
+    module = "granular.stats.sample_stats" + ("" if path.stem == "__init__" else f".{path.stem}")
+    assert module in _loaded_by(module)
+

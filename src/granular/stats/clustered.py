@@ -1,4 +1,5 @@
-"""Errors of a sample whose draws come in correlated units (sample_stats' functions with `units`).
+"""Errors of a sample whose draws come in correlated units (sample_stats' functions with `units`,
+which call this module; it calls none of them).
 
 Two of the analysis' samples are not independent draws: the packing sample (~280 grains of ONE
 packing, which share force chains; units: blocks of adjacent grains, correlation.sample_units) and a
@@ -26,6 +27,7 @@ units: the unit of every sample (any integer labels); empty units do not count.
 import numpy as np
 from scipy import special, stats
 
+from granular.physics.continuum import symmetrise
 from granular.stats.correlation import unit_bootstrap
 
 
@@ -145,15 +147,9 @@ def gamma_mle(x, w, iterations=30):
 def gamma_fit(x, units, level=0.95, n_boot=1000, seed=0):
     """sample_stats.gamma_fit's keys for the positive x with their SEs bootstrapped over the units
     and shape_ci the estimate ± t_{U−1} SE. For units of a few samples each (a pooled pair,
-    rank_split) the samples' own errors instead (sample_stats.gamma_fit without units: Fisher SEs,
-    a parametric bootstrap's interval): over M = 8 and 16 packings the Fisher SE was 0.92–0.96 of the
-    shape's spread and the bootstrap over the packings 1.75 and 1.13 (tests/test_calibration_clusters.py)."""
+    rank_split) this bootstrap overstates the errors, and sample_stats.gamma_fit takes the samples'
+    own errors instead."""
     x = np.asarray(x, float)
-    if rank_split(units) is not None:
-        from granular.stats.sample_stats import gamma_fit as independent_fit
-
-        fit = independent_fit(x, level, n_boot=n_boot, seed=seed)
-        return fit | {"resampled": f"{labels(units)[1]} units: the samples as independent draws"}
     keep = x > 0
     x, (u, U) = x[keep], labels(np.asarray(units)[keep])
     k, theta = (float(v[0]) for v in gamma_mle(x, np.ones((1, len(x)))))
@@ -187,8 +183,6 @@ def rotation_interval(T, units, level=0.95):
     1.15–1.44 of its spread and the bootstrap interval covered 87 % over 8 exponential cells. This one
     covered 94–95.5 % over 8 and 16 cells or pairs and the band's 11 blocks
     (tests/test_calibration_clusters.py). Fieller, J. R. Stat. Soc. B 16, 175 (1954)."""
-    from granular.physics.continuum import symmetrise
-
     S = symmetrise(np.asarray(T, float))
     (u, v), cov = mean_covariance([S[:, 1, 1] - S[:, 0, 0], -2.0 * S[:, 0, 1]], units)
     theta = float(0.5 * np.arctan2(v, u))
@@ -266,23 +260,20 @@ def weighted_mean(v):
     return lambda xs, w: ((w @ v(xs)) / w.sum(1))[:, None]
 
 
-def exponential_errors(out, x, units, predicted_mean, level, n_boot, seed):
+def exponential_errors(out, x, units, predicted_mean, level, n_boot, seed, split_fits=None):
     """exponential_analysis' errors over the units, in place: the fitted mean's SE and interval
     (mean; the interval on the log scale, x̄·exp(±t_{U−1} SE/x̄), multiplicative as the exact χ²
     one of independent draws is: the t interval covered 88 % at M = 8 on a pair's skewed sample),
-    predicted_in_ci, and both KS p-values (ks_entry, or split_ks for units of a few samples each)."""
+    predicted_in_ci, and both KS p-values: ks_entry, or for units of a few samples each split_ks of
+    `split_fits`, exponential_analysis of each rank_split sub-sample (independent draws)."""
     m = mean(x, units, level)
     ci = log_scale_interval(m["mean"], m["se"], m["units"], level)
     out["fitted"].update(scale_se=m["se"], scale_ci=ci)
     out["predicted_in_ci"] = bool(ci[0] <= predicted_mean <= ci[1])
     out["resampled"] = f"{m['units']} units"
-    parts = rank_split(units)
-    if parts is not None:
-        from granular.stats.sample_stats import exponential_analysis
-
-        subs = [exponential_analysis(x[i], predicted_mean, level, n_boot, seed + j) for j, i in enumerate(parts)]
+    if split_fits is not None:
         for which in ("predicted", "fitted"):
-            out[which].update(split_ks([s[which] for s in subs], len(parts[0])))
+            out[which].update(split_ks([s[which] for s in split_fits], split_fits[0]["n"]))
         return out
 
     def cdf(xs, params):
@@ -299,9 +290,11 @@ def exponential_errors(out, x, units, predicted_mean, level, n_boot, seed):
 LAPLACE_FIT_NOTE = "; conservative: type-I error 0.5–2 % at 5 % on clustered Laplace samples"
 
 
-def laplace_errors(out, x, units, predicted_loc, level, n_boot, seed):
+def laplace_errors(out, x, units, predicted_loc, level, n_boot, seed, split_fits=None):
     """laplace_analysis' errors over the units, in place: the diversities' SEs and t intervals
-    (mean of |x − loc|), the location's interval (median_interval) and the KS p-values (ks_entry)."""
+    (mean of |x − loc|), the location's interval (median_interval) and the KS p-values: ks_entry, or
+    for units of a few samples each split_ks of `split_fits`, laplace_analysis of each rank_split
+    sub-sample (independent draws)."""
     pred, fitted = out["predicted"], out["fitted"]
     b = mean(np.abs(x - predicted_loc), units, level)
     s = mean(np.abs(x - fitted["loc"]), units, level)
@@ -323,13 +316,9 @@ def laplace_errors(out, x, units, predicted_loc, level, n_boot, seed):
         loc = weighted_median(xs, w)[:, None]
         return np.hstack([loc, (w * np.abs(xs[None, :] - loc)).sum(1, keepdims=True) / w.sum(1, keepdims=True)])
 
-    parts = rank_split(units)
-    if parts is not None:
-        from granular.stats.sample_stats import laplace_analysis
-
-        subs = [laplace_analysis(x[i], predicted_loc, level, n_boot, seed + j) for j, i in enumerate(parts)]
-        pred.update(split_ks([s["predicted"] for s in subs], len(parts[0])))
-        fitted.update(split_ks([s["fitted"] for s in subs], len(parts[0])))
+    if split_fits is not None:
+        pred.update(split_ks([s["predicted"] for s in split_fits], split_fits[0]["n"]))
+        fitted.update(split_ks([s["fitted"] for s in split_fits], split_fits[0]["n"]))
         return out
     pred.update(ks_entry(x, units, cdf, known_loc, n_boot, seed, ("scale",)))
     fitted.update(ks_entry(x, units, cdf, both, n_boot, seed, ("loc", "scale"), LAPLACE_FIT_NOTE))

@@ -12,6 +12,7 @@ import numpy as np
 from scipy import stats
 
 from granular.physics import continuum
+from granular.stats.correlation import unit_bootstrap
 
 NAN = float("nan")
 
@@ -43,8 +44,6 @@ def unit_correlations(a, b, mag, units, n_units, level, n_resamples, seed):
     resampling units: the samples of one unit (a packing, or a block of adjacent grains of one
     packing) are resampled together. For the packing sample, whose neighbouring grains share force
     chains: Fisher's interval and a bootstrap over grains take its grains as independent."""
-    from granular.stats.correlation import unit_bootstrap
-
     ra, rb = stats.rankdata(a), stats.rankdata(b)
     pairs = {"pearson": (a, b), "spearman": (ra, rb), "pearson_abs": (a, mag)}
 
