@@ -29,7 +29,7 @@ fi
 # the study's results: results/<study>/ of the config these arguments give (the report goes there)
 results=$(.venv/bin/python tools/results_dir.py "$@")
 # every 30 s (PROGRESS_INTERVAL_S), one line per running packing (scene, seed, stage, progress, wall
-# time, time left) and one for the study (its CPU done and the time left): src/granular/io/progress.py
+# time, time left) and one for the study (its CPU done and the time left): src/granular/io/progress/
 .venv/bin/python -m granular.io.progress watch "$workdir/$results" ${PROGRESS_INTERVAL_S:+--interval "$PROGRESS_INTERVAL_S"} \
     --since "$(date +%s)" --parent $$ &
 watcher=$!

@@ -1,6 +1,6 @@
-"""The console progress of run.sh (src/granular/io/progress.py): live lines for a real YADE run while it runs
-and none once it has ended, a watcher that does not outlive run.sh, and the end-of-run summary
-against the smoke run's own files."""
+"""The console progress of run.sh (src/granular/io/progress/): live lines for a real YADE run while
+it runs and none once it has ended, a watcher that does not outlive run.sh, and the end-of-run
+summary against the smoke run's own files."""
 
 import csv
 import json
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granular.io import progress
+from granular.io.progress import packing_estimate, study_line, summary, watcher
 from scene_util import SCENE, YADE, have_yade
 
 REPO = Path(__file__).resolve().parents[1]
@@ -36,7 +36,7 @@ def test_a_running_deposition_shows_its_stage_and_progress_then_nothing(tmp_path
     seen = []
     try:
         while proc.poll() is None:
-            lines = progress.report_lines(scene.parents[0], since)
+            lines = watcher.report_lines(scene.parents[0], since)
             if lines and ": deposition, ~" in lines[0]:
                 seen.append((lines, log.read_text()))
             time.sleep(0.3)
@@ -54,15 +54,15 @@ def test_a_running_deposition_shows_its_stage_and_progress_then_nothing(tmp_path
     percent = int(re.search(r"~(\d+) %", lines[0]).group(1))
     assert 0 <= percent <= 100
     # once YADE has written its run file the packing is no longer listed
-    assert progress.report_lines(scene.parents[0], since) == []
+    assert watcher.report_lines(scene.parents[0], since) == []
     # nor is a log from before the run started
-    assert progress.report_lines(scene.parents[0], time.time() + 10) == []
+    assert watcher.report_lines(scene.parents[0], time.time() + 10) == []
 
 
 def test_log_fraction_is_the_log_distance_from_peak_to_threshold():
-    assert progress.log_fraction(1e-2, 1e-4, 1e-6) == pytest.approx(0.5)
-    assert progress.log_fraction(1e-2, 1e-2, 1e-6) == 0.0
-    assert progress.log_fraction(1e-2, 1e-8, 1e-6) == 1.0
+    assert packing_estimate.log_fraction(1e-2, 1e-4, 1e-6) == pytest.approx(0.5)
+    assert packing_estimate.log_fraction(1e-2, 1e-2, 1e-6) == 0.0
+    assert packing_estimate.log_fraction(1e-2, 1e-8, 1e-6) == 1.0
 
 
 def test_the_watcher_stops_when_run_sh_is_gone(tmp_path):
@@ -71,18 +71,18 @@ def test_the_watcher_stops_when_run_sh_is_gone(tmp_path):
         f'"{sys.executable}" -m granular.io.progress watch "{tmp_path}" --interval 1 --parent $$ & echo $!; sleep 60'
     )
     shell = subprocess.Popen(["bash", "-c", script], stdout=subprocess.PIPE, text=True)
-    watcher = int(shell.stdout.readline())
+    watcher_pid = int(shell.stdout.readline())
     os.kill(shell.pid, signal.SIGKILL)
     shell.wait()
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         try:
-            os.kill(watcher, 0)
+            os.kill(watcher_pid, 0)
         except ProcessLookupError:
             break
         time.sleep(0.2)
     else:
-        os.kill(watcher, signal.SIGKILL)
+        os.kill(watcher_pid, signal.SIGKILL)
         pytest.fail("the watcher outlived the shell that started it")
 
 
@@ -91,7 +91,7 @@ def test_summary_counts_packings_and_cpu_time_from_the_runs_own_files(smoke_run)
 
     workdir, _ = smoke_run
     results = workdir / "results" / "smoke"
-    lines = progress.summary_lines(results)
+    lines = summary.summary_lines(results)
     for scene, spec in smoke_config()["scenes"].items():
         line = next(x for x in lines if x.startswith(f"[summary] {scene}:"))
         failed = list(csv.DictReader(open(results / scene / "failed_runs.tsv"), delimiter="\t"))
@@ -217,8 +217,8 @@ def test_pending_kinds_without_a_measured_cost_take_the_prior_of_what_they_run(t
         for k, n, c, seeds in (("case2", 5000, "footing", (1, 2)), ("case1", 5000, "packing", (1, 2, 3)))
         for s in seeds
     ]
-    (results / progress.PLAN).write_text(json.dumps({"written": time.time(), "jobs": jobs}))
-    line = progress.Watcher(results, time.time() - 5).study_line([], time.time())
+    (results / study_line.PLAN).write_text(json.dumps({"written": time.time(), "jobs": jobs}))
+    line = watcher.Watcher(results, time.time() - 5).study_line([], time.time())
     expected_cpu_min = 2 * 103 / 8 + 2 * 33 / 60 + 3 * 26 / 16  # 31.7 CPU-min
     shown = re.search(r"of ([\d.]+) CPU-min", line)
     assert shown and abs(float(shown[1]) - expected_cpu_min) < 0.5, line
@@ -231,7 +231,7 @@ def test_priors_are_scaled_by_this_runs_speed(tmp_path):
     early lines said 27 min left for 12 (2026-12-24), since Case 1 priors were the slow day's."""
     results = tmp_path / "results" / "p"
     (results / "deposits" / "abc" / "benchmarks").mkdir(parents=True)
-    prior_deposit = progress.PRIOR_CPU_S_PER_GRAIN["deposit"] * 5000
+    prior_deposit = study_line.PRIOR_CPU_S_PER_GRAIN["deposit"] * 5000
     measured = prior_deposit / 3
     (results / "deposits" / "abc" / "benchmarks" / "1.tsv").write_text(
         f"s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
@@ -260,10 +260,10 @@ def test_priors_are_scaled_by_this_runs_speed(tmp_path):
         }
         for s in (1, 2, 3)
     ]
-    (results / progress.PLAN).write_text(json.dumps({"written": time.time(), "jobs": jobs}))
-    line = progress.Watcher(results, time.time() - 5).study_line([], time.time())
+    (results / study_line.PLAN).write_text(json.dumps({"written": time.time(), "jobs": jobs}))
+    line = watcher.Watcher(results, time.time() - 5).study_line([], time.time())
     # done: deposit 1; left: deposit 2 at its measured cost, 3 case1 packings at a third of their prior
-    expected_cpu_min = (2 * measured + 3 * progress.PRIOR_CPU_S_PER_GRAIN["packing"] * 5000 / 3) / 60
+    expected_cpu_min = (2 * measured + 3 * study_line.PRIOR_CPU_S_PER_GRAIN["packing"] * 5000 / 3) / 60
     shown = re.search(r"of ([\d.]+) CPU-min", line)
     assert shown and abs(float(shown[1]) - expected_cpu_min) < 0.5, line  # unscaled: 13.5
     assert "prior cost for case1 at this run's speed (×0.33)" in line, line

@@ -1,4 +1,4 @@
-# The plan the console progress reads (src/granular/io/progress.py, started by run.sh beside
+# The plan the console progress reads (src/granular/io/progress/, started by run.sh beside
 # Snakemake): every packing job of the study, written when a run starts (onstart: not on a dry run,
 # nor when there is nothing to do), so that the watcher knows the CPU still ahead, not only what runs.
 import time
@@ -25,7 +25,7 @@ def progress_plan():
                     "log": f"{scene}/logs/simulate/{seed}.log",
                     "benchmark": f"{scene}/benchmarks/simulate/{seed}.tsv",
                     "n_particles": scene_simulation(scene)["n_particles"],
-                    # what the job runs, for the watcher's prior cost per grain (progress.PRIOR_CPU_S_PER_GRAIN)
+                    # what the job runs, for the watcher's prior cost per grain (progress/study_line.py, PRIOR_CPU_S_PER_GRAIN)
                     "cost_class": "footing" if scene_deposition(scene) is not None else "packing",
                 }
             )
