@@ -1,9 +1,9 @@
-"""The Case 2 protocol study (issue 34, item 4): every arm on paired seeds, against the reference.
+"""The Case 2 protocol study: every arm on paired seeds, against the reference.
 
     .venv/bin/python bench/case2_protocol_study.py <runs dir> <reference arm> [<csv dir>]
 
 <runs dir>/<arm>/<seed>.npz are run files of bench/footing_protocols.py (on the deposits of
-bench/rest_chain.py). Per arm: mean ± SE over its packings of what the issue asks to move toward
+bench/rest_chain.py). Per arm: mean ± SE over its packings of what the study asks to move toward
 the study's state, and its cost:
 - the load fraction at h_O = 0.35 m and at 0.25 m (granular.physics.response: the footing's added
   vertical force across a 5 D slab over the footing's own force);

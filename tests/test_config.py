@@ -127,7 +127,7 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
 def test_a_stiffness_whose_steps_cannot_finish_is_refused_before_any_job(tmp_path):
     """Young's modulus 1e300 passes the schema, but its time step (~1e-152 s) makes a stage's cap on
     simulated time ~1e150 steps: refused when the workflow is read, naming the key and the estimate
-    (workflow/rules/checks.smk, check_steps_can_finish; issue 45)."""
+    (workflow/rules/checks.smk, check_steps_can_finish: a stiffness that never finishes)."""
     config = smoke_config()
     config["scenes"]["case2"]["simulation"]["young_modulus"] = 1e300
     result = snakemake(tmp_path, configfile=write_config(tmp_path / "stiff.yaml", config), check=False)
@@ -156,8 +156,9 @@ def test_a_snapshot_stage_the_scene_does_not_run_is_refused(tmp_path, scene, sta
     assert not (tmp_path / "results").exists()
 
 
-# Non-finite numbers (issue 37): YAML reads .nan, .inf and -.inf as floats, NaN passes every bound of
-# a schema and .inf every lower one, so the schemas alone planned a study with young_modulus .nan.
+# Non-finite numbers (a config with .nan or .inf must not pass validation): YAML reads .nan, .inf
+# and -.inf as floats, NaN passes every bound of a schema and .inf every lower one, so the schemas
+# alone planned a study with young_modulus .nan.
 NON_FINITE = {".nan": math.nan, ".inf": math.inf, "-.inf": -math.inf}
 NON_FINITE_KEYS = [
     ("scenes", "case1", "simulation", "young_modulus"),  # a grain key
@@ -174,7 +175,7 @@ def spelt(keys):
 
 
 NON_FINITE_CASES = [(keys, text) for keys in NON_FINITE_KEYS for text in NON_FINITE] + [
-    # the issue's table: refused by a cross-field check about the points (x = 0.0 m is outside the box)
+    # the box width .nan: refused by a cross-field check about the points (x = 0.0 m is outside the box)
     (("scenes", "case1", "simulation", "box_width"), ".nan"),
 ]
 

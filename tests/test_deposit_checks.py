@@ -1,9 +1,9 @@
-"""A deposit is checked like a run file (issue 45): a truncated or unreadable one, or one from
-another deposit format or YADE version, is refused on load with its path and the reason (both
-versions named); one from another machine is accepted, said so, and recorded in the run file. Real
-YADE on a tiny scene; the foreign deposits are real deposits whose saved state YADE saved again with
-one key changed (tests/yade_edit_deposit.py). The workflow's redo of a corrupt deposit:
-tests/test_deposit_redo.py."""
+"""A deposit is checked like a run file (one of the faults a cluster run meets): a truncated or
+unreadable one, or one from another deposit format or YADE version, is refused on load with its path
+and the reason (both versions named); one from another machine is accepted, said so, and recorded in
+the run file. Real YADE on a tiny scene; the foreign deposits are real deposits whose saved state
+YADE saved again with one key changed (tests/yade_edit_deposit.py). The workflow's redo of a corrupt
+deposit: tests/test_deposit_redo.py."""
 
 import gzip
 import json

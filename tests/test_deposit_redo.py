@@ -1,8 +1,8 @@
-"""A corrupt deposit of a shared deposition (issue 45): the workflow finds it when it starts and says
-so in its log; when a scene added later needs it, the workflow redoes that seed's deposition and the
-footing runs on it in every scene that shares it, and nothing else; the redone run files are
-bit-identical to the first ones. The scene's own
-refusal of a corrupt or foreign deposit: tests/test_deposit_checks.py."""
+"""A corrupt deposit of a shared deposition (one of the faults a cluster run meets): the workflow
+finds it when it starts and says so in its log; when a scene added later needs it, the workflow
+redoes that seed's deposition and the footing runs on it in every scene that shares it, and nothing
+else; the redone run files are bit-identical to the first ones. The scene's own refusal of a corrupt
+or foreign deposit: tests/test_deposit_checks.py."""
 
 import copy
 import os

@@ -1,8 +1,9 @@
-"""A full disk at a writer (issue 45): a real file system that fills up (a small tmpfs, mounted by
-the test as root), not a mock of the writer. For each writer: the write fails with an error that
-names the file and says "disk full" with the errno, no file is left under the output's name nor a
-temporary beside it, and once space is freed the same write completes (a run file bit-identical to
-a clean run's). A writer that wrote in place would leave a partial file under the output's name."""
+"""A full disk at a writer (one of the faults a cluster run meets): a real file system that fills up
+(a small tmpfs, mounted by the test as root), not a mock of the writer. For each writer: the write
+fails with an error that names the file and says "disk full" with the errno, no file is left under
+the output's name nor a temporary beside it, and once space is freed the same write completes (a run
+file bit-identical to a clean run's). A writer that wrote in place would leave a partial file under
+the output's name."""
 
 import errno
 import json

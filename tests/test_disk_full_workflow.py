@@ -1,9 +1,9 @@
-"""A full disk at the workflow's own writers (issue 45): the extract written by the extract rule's
-script under Snakemake, and the report built by ./run.sh's last step (tools/build_report.py), on a
-real file system that fills up (tmpfs, mounted by the test as root). For each: the write fails with
-an error that names the file and says "disk full", nothing is left under the output's name nor a
-temporary beside it, and once space is freed the same command completes (the extract bit-identical
-to the first one)."""
+"""A full disk at the workflow's own writers (one of the faults a cluster run meets): the extract
+written by the extract rule's script under Snakemake, and the report built by ./run.sh's last step
+(tools/build_report.py), on a real file system that fills up (tmpfs, mounted by the test as root).
+For each: the write fails with an error that names the file and says "disk full", nothing is left
+under the output's name nor a temporary beside it, and once space is freed the same command
+completes (the extract bit-identical to the first one)."""
 
 import subprocess
 import sys

@@ -153,3 +153,34 @@ def test_each_sample_statistics_module_imports_alone(path):
     module = "granular.stats.sample_stats" + ("" if path.stem == "__init__" else f".{path.stem}")
     assert module in _loaded_by(module)
 
+
+# A number of the project's own tracker ("issue" and a number, or "#" and one) leads nowhere in a
+# user's clone: a document, a docstring or a comment names what was asked instead ("the Case 2
+# protocol study", "the faults a cluster run meets"). Colours (#1f77b4) and HTML entities are not numbers.
+WORK_ITEM = re.compile(r"\bissues?[\s_-]*#?\d+|(?<![\w&#/])#\d{1,5}\b", re.IGNORECASE)
+ROOT_FILES = ("README.md", "ENVIRONMENT.md", "CITATION.cff", "Snakefile", "run.sh", "test.sh")
+TEXT = {".md", ".py", ".smk", ".yaml", ".yml", ".sh", ".json", ".csv", ".rst", ".cff", ".txt", ""}
+DOCUMENTED = [REPO / name for name in ROOT_FILES] + sorted(
+    p
+    for part in ("docs", "bench", "src", "workflow", "yade", "tests", "tools", "config", "profiles")
+    for p in (REPO / part).rglob("*")
+    if p.is_file() and p.suffix in TEXT and "__pycache__" not in p.parts
+)
+
+
+@pytest.mark.parametrize("n", [34, 36, 45])
+def test_the_work_item_check_sees_a_number(n):
+    for text in (f"(issue {n})", f"Issue {n}:", f"branch issue{n}-band-distributions", f"see #{n}."):
+        assert WORK_ITEM.search(text), text
+    for text in (f"color #{n}f77b4", f"&#{n};", f"item {n}", f"{n} issues"):
+        assert not WORK_ITEM.search(text), text
+
+
+def test_no_document_or_code_names_a_work_item_number():
+    found = [
+        f"{path.relative_to(REPO)}:{text[: m.start()].count(chr(10)) + 1}: {m.group(0)}"
+        for path in DOCUMENTED
+        for text in [path.read_text(errors="replace")]
+        for m in WORK_ITEM.finditer(text)
+    ]
+    assert len(DOCUMENTED) > 300 and not found, "name what was asked instead of its number:\n" + "\n".join(found)

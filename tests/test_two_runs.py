@@ -1,7 +1,8 @@
-"""Two runs on one results tree (issue 45): while a first ./run.sh works in a directory, a second
-./run.sh, or a report built there (tools/build_report.py, run.sh's last step), stops at once, before
-any job or report, with a message that names the lock and says what to do; the first run goes on
-untouched. A real second process. (`snakemake --report` by hand neither takes nor checks the lock.)"""
+"""Two runs on one results tree (one of the faults a cluster run meets): while a first ./run.sh
+works in a directory, a second ./run.sh, or a report built there (tools/build_report.py, run.sh's
+last step), stops at once, before any job or report, with a message that names the lock and says
+what to do; the first run goes on untouched. A real second process. (`snakemake --report` by hand
+neither takes nor checks the lock.)"""
 
 import os
 import signal

@@ -1,5 +1,5 @@
 """Build results/<study>/report.html (run.sh's last step; by hand: `.venv/bin/python tools/build_report.py
---configfile config/smoke.yaml`, with run.sh's arguments). Two faults it guards against (issue 45):
+--configfile config/smoke.yaml`, with run.sh's arguments). Two faults a cluster run meets that it guards against:
 - a full disk or a file-size limit mid-write: Snakemake writes the report itself, in place, so it
   writes a temporary beside report.html (.report.html.tmp-<pid>.html) that becomes report.html only
   when complete (atomic_path); a failed write leaves the previous report.html, or none, and the error
