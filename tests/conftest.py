@@ -9,47 +9,24 @@ from pathlib import Path
 
 import pytest
 
+from tiers import DISAGREEMENTS, WORKFLOW_FIXTURES, disagreements
+
 REPO = Path(__file__).resolve().parents[1]
 
-# Tiers. `./test.sh -m quick` (a few minutes: unit, oracle and schema tests) runs the tests that run
-# no YADE scene and no Snakemake workflow: a test is "quick" unless its own code or a fixture it uses
-# names a runner (RUNNERS), or it is marked `slow` (for one that runs them through a helper this check
-# cannot see). A hand-made YADE configuration measured in one step (an oracle: seconds) stays quick.
-# `./test.sh` runs every tier, on two workers (pytest-xdist): the tests
-# that share a workflow run (a session fixture) stay on one worker (xdist_group "workflow"), so that
-# run is made once, and the SLURM tests with them (one cluster).
-WORKFLOW_FIXTURES = {"smoke_run", "studies"}
-RUNNERS = {"snakemake", "run_sh", "snakemake_exe", "run_scene", "run_yade_script", "YADE", "SCENE", "subprocess"}
+# Tiers. `./test.sh -m quick` (a few minutes: unit, oracle and schema tests) runs the tests marked
+# `quick` in their own files, those that start neither YADE nor Snakemake; tests/tiers.py checks each
+# marker against what its test runs (tests/test_tiers.py fails on a disagreement; tests/README.md).
+# `./test.sh` runs every tier, on two workers (pytest-xdist): the tests that share a workflow run (a
+# session fixture) stay on one worker (xdist_group "workflow"), so that run is made once, and the
+# SLURM tests with them (one cluster).
 
 
-def _names(code):
-    names = set(code.co_names) | set(code.co_varnames)
-    for const in code.co_consts:
-        if hasattr(const, "co_names"):
-            names |= _names(const)
-    return names
-
-
-def _runs_something(item):
-    function = getattr(item, "function", None)
-    if function is not None and RUNNERS & _names(function.__code__):
-        return True
-    info = getattr(item, "_fixtureinfo", None)
-    for name in getattr(item, "fixturenames", ()):
-        for fixturedef in info.name2fixturedefs.get(name, ()) if info else ():
-            code = getattr(fixturedef.func, "__code__", None)
-            if code is not None and "_pytest" not in code.co_filename and RUNNERS & _names(code):
-                return True
-    return False
-
-
+@pytest.hookimpl(tryfirst=True)  # before -m and -k deselect: the check sees every collected test
 def pytest_collection_modifyitems(config, items):
     for item in items:
-        fixtures = set(getattr(item, "fixturenames", ()))
-        if fixtures & WORKFLOW_FIXTURES or "slurm" in item.nodeid:
+        if set(getattr(item, "fixturenames", ())) & WORKFLOW_FIXTURES or "slurm" in item.nodeid:
             item.add_marker(pytest.mark.xdist_group("workflow"))
-        if not (fixtures & WORKFLOW_FIXTURES or _runs_something(item) or item.get_closest_marker("slow")):
-            item.add_marker(pytest.mark.quick)
+    config.stash[DISAGREEMENTS] = disagreements(items)
 
 
 @pytest.fixture(scope="session")

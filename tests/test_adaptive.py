@@ -67,6 +67,7 @@ def failed_run(seed):
 TARGET = {"relative_se": 0.2, "max_count": 10, "batch": 3, "points": ["O"], "components": ["zz", "xx"]}
 
 
+@pytest.mark.quick
 def test_the_decision_uses_the_standard_error_of_the_ok_runs():
     zz = [1.0, 2.5, 0.7, 1.9, 3.2]
     xx = [0.8, 1.1, 0.5, 1.4, 2.0]
@@ -104,6 +105,7 @@ def test_the_decision_uses_the_standard_error_of_the_ok_runs():
     assert not other["stop"] and other["quantities"][0]["relative_se"] > d["quantities"][0]["relative_se"]
 
 
+@pytest.mark.quick
 def test_the_last_batch_is_cut_at_max_count_and_max_count_stops():
     runs = [ok_run(s, O=(1.0 + s % 3, 2.0 + s % 5)) for s in range(4, 12)]  # 8 runs, seeds 4–11
     strict = dict(TARGET, relative_se=0.01, max_count=9)
@@ -115,6 +117,7 @@ def test_the_last_batch_is_cut_at_max_count_and_max_count_stops():
         stopping.decide(runs, strict, 5, 2)  # the runs are seeds 4…, not 5…
 
 
+@pytest.mark.quick
 def test_a_mirror_is_averaged_with_its_point_per_packing_and_failed_runs_give_no_value():
     a = [(1.0, 2.0, 0.3), (2.0, 4.0, 0.1), (0.5, 1.0, -0.2)]
     a_m = [(3.0, 1.0, -0.4), (1.0, 2.0, 0.2), (0.5, 3.0, 0.1)]
@@ -134,6 +137,7 @@ def test_a_mirror_is_averaged_with_its_point_per_packing_and_failed_runs_give_no
     assert not one["stop"]
 
 
+@pytest.mark.quick
 def test_the_running_relative_se_is_the_se_of_each_prefix():
     values = np.array([2.0, np.nan, 1.0, 4.0, 3.5, 0.2, 1.7])
     got = stopping.running_relative_se(values)
@@ -143,6 +147,7 @@ def test_the_running_relative_se_is_the_se_of_each_prefix():
         assert (np.isnan(got[m - 1]) and np.isnan(want)) or math.isclose(got[m - 1], want, rel_tol=1e-9), m
 
 
+@pytest.mark.quick
 def test_the_planning_rows_follow_from_the_cv_and_the_cpu_per_packing():
     runs = [ok_run(s, O=(1.0 + s, 3.0 - 0.4 * s)) for s in range(1, 5)] + [failed_run(5)]
     cpu = [10.0, 12.0, 11.0, 9.0, 3.0]  # the failed run's CPU counts in the cost

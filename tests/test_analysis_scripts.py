@@ -52,6 +52,7 @@ def results(ensembles):
     return out
 
 
+@pytest.mark.quick
 def test_scene_analysis_finds_the_hypothesis(results):
     """The synthetic ensembles follow the hypothesis exactly (per packing, load at the surface, in the
     physical (x, h-up) frame; tests/synthetic_ensemble.py, an implementation independent of
@@ -92,6 +93,7 @@ def test_scene_analysis_finds_the_hypothesis(results):
     assert results["case2"]["settlement"]["settlement"]["mean"] == pytest.approx(synth.SETTLEMENT)
 
 
+@pytest.mark.quick
 def test_expected_values_are_per_packing(ensembles, results):
     """Oracle: the per-run variables of ensemble.nc and the closed-form gravity stress. Case 1 at O:
     one packing's expected Σ_zz is γ_i(H_i − h)V^c; the interval is the central 95 % of those, the
@@ -109,6 +111,7 @@ def test_expected_values_are_per_packing(ensembles, results):
     assert "levels" not in e  # Case 1: no load, no load level
 
 
+@pytest.mark.quick
 def test_load_level_base_side_by_side_and_selected(ensembles, results):
     """Both load levels are in every Case 2 entry; `load_level: base` only changes which the tests use.
     The synthetic load sits at the surface, the footing base 3 D below it: with the load at the base
@@ -133,6 +136,7 @@ def test_load_level_base_side_by_side_and_selected(ensembles, results):
     assert rows[0]["expected_surface"] == pytest.approx(surf["expected"])
 
 
+@pytest.mark.quick
 def test_settlement_block_when_the_variables_exist(ensembles):
     with xr.open_dataset(ensembles["case2"]) as ds:
         ds.load()
@@ -153,6 +157,7 @@ def test_settlement_block_when_the_variables_exist(ensembles):
     assert row["settlement_mean"] == pytest.approx(want.mean()) and row["load_level"] == "surface"
 
 
+@pytest.mark.quick
 def test_study_summary_bp_regression(results):
     summary = analysis.study_summary(results, [], 0.95)
     reg = summary["b_P"]["regression"]
@@ -283,6 +288,7 @@ def test_scripts_end_to_end(ensembles, tmp_path):
         assert Path(f).stat().st_size > 10_000
 
 
+@pytest.mark.quick
 def test_packing_picture(tmp_path):
     """A small hand-made run file (hexagonal stack of disks) drawn by plot_packing.py."""
     rng = np.random.default_rng(0)
@@ -322,6 +328,7 @@ def test_packing_picture(tmp_path):
     assert png.stat().st_size > 10_000
 
 
+@pytest.mark.quick
 def test_a_footing_force_of_the_wrong_sign_is_refused(ensembles):
     """The run file stores the force by the grains on the footing (> 0, yade/FORMAT.md); the analysis
     must not take abs() of a file made with the other convention."""
@@ -332,6 +339,7 @@ def test_a_footing_force_of_the_wrong_sign_is_refused(ensembles):
         analysis.scene_analysis(ds, analysis_config())
 
 
+@pytest.mark.quick
 def test_the_response_script_says_so_for_a_dataset_without_the_response(tmp_path):
     """An ensemble.nc written before the response (format ensemble-2: no slab, band or region
     variables) gets notice figures and one-line tables, not an error."""

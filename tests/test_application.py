@@ -7,6 +7,8 @@ from scipy import stats
 
 from granular.studies import application as app
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 
 def erlang_cv95(n, q=0.95):
     """The oracle, independent of the module's gamma.ppf: 2 Σ of n iid Exp(1) is χ² with 2n degrees

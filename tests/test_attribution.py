@@ -5,7 +5,11 @@ beside it, the places a reader looks for it all mention it, and no other author 
 import re
 import subprocess
 
+import pytest
+
 from workflow_util import REPO
+
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
 
 TITLE = "Boussinesq-like problems in discrete media"
 AUTHOR = "Tejada"

@@ -5,6 +5,7 @@ read back from JSON (NaN written as null)."""
 import json
 
 import numpy as np
+import pytest
 
 from granular.analysis import bands
 from granular.figures import bands as band_figures
@@ -12,6 +13,8 @@ from granular.io.outputs import nan_to_none
 from granular.stats import band_samples
 from test_band_samples import BAND, BOX, CASE2, A, grains_as_continuum
 from test_figures import check, data_axes, rendered  # noqa: F401  (rendered is a fixture)
+
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
 
 
 def result(packings, params, a, loaded, n=3000):

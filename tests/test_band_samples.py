@@ -29,6 +29,7 @@ def grains_as_continuum(params, n=400, seed=1):
     return {"x": x, "h": h, "cell_area": area, "stress": E * area[:, None, None]}
 
 
+@pytest.mark.quick
 def test_a_grain_stressed_as_its_continuum_is_one_in_the_principal_frame():
     g = grains_as_continuum(CASE2)
     s = band_samples.packing_sample(7, g, CASE2, A, "surface", BAND, BOX, [0.1, 0.2])
@@ -45,6 +46,7 @@ def test_a_grain_stressed_as_its_continuum_is_one_in_the_principal_frame():
     assert 0 < far.max() < under.min() < 1
 
 
+@pytest.mark.quick
 def test_the_frame_is_the_continuums_not_the_grains():
     """A grain whose stress is the continuum's plus a shear in the continuum's frame reads that shear."""
     g = grains_as_continuum(CASE2, n=200)
@@ -65,6 +67,7 @@ def test_the_frame_is_the_continuums_not_the_grains():
     np.testing.assert_allclose(out["ratio_11"], 1.0, rtol=1e-9)
 
 
+@pytest.mark.quick
 def test_regions_by_abs_x():
     x = np.array([0.0, -0.02, 0.0225, 0.03, -0.1, 0.1001, -0.2, 0.25])
     got = band_samples.regions(x, A, [0.1, 0.2], loaded=True)
@@ -72,6 +75,7 @@ def test_regions_by_abs_x():
     assert set(band_samples.regions(x, 0.0, [0.1, 0.2], loaded=False)) == {"band"}
 
 
+@pytest.mark.quick
 def test_case1_has_one_region_and_no_load_share():
     params = {"H": 0.5, "gamma": 2.1e4, "K0": 0.78}
     g = grains_as_continuum(params)
@@ -80,6 +84,7 @@ def test_case1_has_one_region_and_no_load_share():
     np.testing.assert_allclose(s["theta"], 0.0, atol=1e-12)
 
 
+@pytest.mark.quick
 def test_the_dataset_round_trips_with_cf_attributes(tmp_path):
     samples = [
         band_samples.packing_sample(k, grains_as_continuum(CASE2, seed=k), CASE2, A, "surface", BAND, BOX, [0.1, 0.2])
@@ -105,6 +110,7 @@ def quantile_sample(law, n=1200, seed=5):
     return np.random.default_rng(seed).permutation(law.ppf((np.arange(n) + 0.5) / n))
 
 
+@pytest.mark.quick
 def test_the_tests_tell_an_exponential_from_a_gamma_of_shape_2():
     units = np.repeat(np.arange(12), 100)
     st = band_tests.stats
@@ -120,6 +126,7 @@ def test_the_tests_tell_an_exponential_from_a_gamma_of_shape_2():
     assert not nor["holds"] and "MAD/SD" in nor["fails_in"] and not nor["normal_excluded"]
 
 
+@pytest.mark.quick
 def test_ccdf_band_brackets_the_estimate():
     rng = np.random.default_rng(6)
     x, units = rng.exponential(1.0, 800), np.repeat(np.arange(8), 100)
@@ -134,6 +141,7 @@ def test_ccdf_band_brackets_the_estimate():
         assert one["holds"] is None and one["fails_in"] == ["untested: 1 resampling unit"]
 
 
+@pytest.mark.quick
 def test_packings_needed_scales_with_the_variance():
     # an interval of ±t₇·SE over 8 packings: half of it needs 4 × 8 × (t₂₄/t₇)² ≈ 24.5 → 25 packings
     se = 0.05
@@ -150,6 +158,7 @@ def clustered_sample(seed=7, U=9):
     return rng.exponential(1.0, units.size) * np.repeat(rng.gamma(20, 0.05, U), sizes), units
 
 
+@pytest.mark.quick
 def test_unit_sums_give_the_per_grain_weights_numbers():
     """band_tests' statistics from per-unit sums equal stats/clustered.py's per-grain ones: the
     Gamma shape's SE and interval, the KS p-values (same resamples), and a brute-force jackknife
@@ -200,6 +209,7 @@ def test_unit_sums_give_the_per_grain_weights_numbers():
     np.testing.assert_allclose(hi_c, np.clip(hi, 0, 1), atol=1e-12)
 
 
+@pytest.mark.quick
 def test_the_ks_statistic_on_a_grid_beyond_max_grid_values():
     """Beyond MAX_GRID values the KS distance is taken at MAX_GRID quantiles: within 1/MAX_GRID of
     the exact one (clustered.ks_pvalue's, on every value)."""
@@ -212,6 +222,7 @@ def test_the_ks_statistic_on_a_grid_beyond_max_grid_values():
     assert len(x) > band_tests.MAX_GRID and exact - 1 / band_tests.MAX_GRID <= coarse <= exact
 
 
+@pytest.mark.quick
 def test_scene_tests_and_planning_rows_per_region():
     """A Case 2 sample of 8 packings whose grains are their continuum times Exp(1) factors: every
     tested region gets rows; the planning rows need more packings for a narrower interval, and a

@@ -52,6 +52,7 @@ def bp_replicate(rng, fit=sample_stats.york_regression):
     return fit(P, b, P_se, b_se)
 
 
+@pytest.mark.quick
 def test_bp_regression_and_phi_star_are_calibrated():
     """2000 synthetic studies with the default report's pairs and M: the York line's slope unbiased,
     slope_se within ±10 % of the slope's spread, and slope_ci and phi_star_ci_deg covering the true

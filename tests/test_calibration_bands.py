@@ -88,6 +88,7 @@ def calibration_rows(size):
     }
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("size", list(SIZES))
 def test_band_intervals_are_calibrated(size):
     truth = truths()
@@ -146,6 +147,7 @@ POWER_SIZES = {"case2 band": (8, 80), "case1": (16, 180)}
 POWER_REPLICATES = 50
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("size", list(POWER_SIZES))
 @pytest.mark.parametrize("law", ["gamma2", "lognormal"])
 def test_band_tests_reject_gamma2_and_lognormal(size, law):

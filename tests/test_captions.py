@@ -8,6 +8,8 @@ from pathlib import Path
 import docutils.core
 import pytest
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 CAPTIONS = sorted((Path(__file__).resolve().parents[1] / "workflow" / "report").glob("*.rst"))
 
 

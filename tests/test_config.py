@@ -230,6 +230,7 @@ def scene_json(path, simulation):
     return path
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("keys", YADE_NON_FINITE_KEYS, ids=".".join)
 @pytest.mark.parametrize("text", NON_FINITE)
 def test_yade_refuses_a_non_finite_number_in_a_scene_config_naming_the_key(tmp_path, keys, text):
@@ -244,6 +245,7 @@ def test_yade_refuses_a_non_finite_number_in_a_scene_config_naming_the_key(tmp_p
     assert str(err.value) == f"{'.'.join(keys)}: {NON_FINITE[text]!r} is not a finite number"
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("text", NON_FINITE)
 def test_yade_refuses_a_non_finite_progress_interval_and_a_list_item_naming_the_key(tmp_path, monkeypatch, text):
     """The yade: key that reaches YADE outside the scene config (SCENE_PROGRESS_INTERVAL_S, from
@@ -278,6 +280,7 @@ def test_a_config_without_a_study_is_refused_naming_the_key(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.quick
 def test_every_config_names_its_own_study():
     import yaml
 

@@ -4,6 +4,7 @@ and names every key of every schema."""
 import subprocess
 import sys
 
+import pytest
 import yaml
 
 from workflow_util import REPO
@@ -24,6 +25,7 @@ def _keys(schema, path=""):
         yield from _keys(sub, f"{path}{name}.")
 
 
+@pytest.mark.quick
 def test_every_schema_key_is_in_the_readme():
     text = DOCS.read_text()
     prefixes = {

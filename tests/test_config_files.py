@@ -85,6 +85,7 @@ def case2_scenes(path):
 
 
 @pytest.mark.quick
+@pytest.mark.quick
 @pytest.mark.parametrize("path", sorted(DIFFERENCES))
 def test_each_configs_case2_differs_from_the_study_by_its_table(path):
     study = library()["case2"]
@@ -92,6 +93,7 @@ def test_each_configs_case2_differs_from_the_study_by_its_table(path):
     assert got == DIFFERENCES[path]
 
 
+@pytest.mark.quick
 @pytest.mark.quick
 def test_every_config_at_the_studys_size_starts_from_its_scenes():
     """No config copies the study's Case 2 block again: every Case 2 scene at the study's N and L
@@ -116,6 +118,7 @@ def test_every_config_at_the_studys_size_starts_from_its_scenes():
     assert listed <= set(DIFFERENCES), listed - set(DIFFERENCES)
 
 
+@pytest.mark.quick
 @pytest.mark.quick
 def test_the_merge_replaces_values_merges_mappings_and_null_removes():
     base = {"a": 1, "m": {"x": 1, "y": [1, 2]}, "gone": 3}

@@ -10,6 +10,8 @@ from scipy import integrate
 
 from granular.physics import continuum
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 HANDMADE = Path(__file__).resolve().parent / "yade_handmade_contacts.py"
 
 

@@ -45,6 +45,7 @@ def exponential_field(rng, n, ell):
     return band(x, -np.log(stats.norm.sf(z)))
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("packings,grains,rel", [(20, 300, 0.1), (1, 3000, 0.3)], ids=["ensemble", "one wide packing"])
 def test_recovers_the_length_of_an_exponential_kernel(packings, grains, rel):
     """rel: the fit's tolerance, an ensemble's bins against one record's (whose ℓ̂ varies between
@@ -63,6 +64,7 @@ def test_recovers_the_length_of_an_exponential_kernel(packings, grains, rel):
     assert abs(zz["integral_scale_D"] - ell * (1 - np.exp(-20 / ell))) < 3 * zz["integral_scale_se_D"]
 
 
+@pytest.mark.quick
 def test_independent_draws_give_no_correlation():
     rng = np.random.default_rng(7)
     bands = [band(np.sort(rng.uniform(0, 3.0, 300)), rng.exponential(1.0, 300)) for _ in range(20)]
@@ -78,6 +80,7 @@ def test_independent_draws_give_no_correlation():
     assert abs(zz["rho_lag"][0]) < 4 * zz["rho_lag_se"][0]
 
 
+@pytest.mark.quick
 def test_window_mean_of_independent_exponential_grains_is_erlang():
     rng = np.random.default_rng(11)
     bands = [band(np.arange(500) * D, rng.exponential(1.0, 500)) for _ in range(40)]
@@ -92,6 +95,7 @@ def test_window_mean_of_independent_exponential_grains_is_erlang():
         assert lo < r["cv95_erlang"] < hi, r
 
 
+@pytest.mark.quick
 def test_window_mean_of_a_correlated_field_follows_its_effective_n():
     rng = np.random.default_rng(12)
     bands = [exponential_field(rng, 500, 2.0) for _ in range(40)]
@@ -107,6 +111,7 @@ def test_window_mean_of_a_correlated_field_follows_its_effective_n():
         assert r["n_eff_windows"] == pytest.approx(r["n_eff"], rel=0.2)
 
 
+@pytest.mark.quick
 def test_windows_slide_over_adjacent_grains_and_never_across_packings():
     assert np.allclose(measured_frame.window_means([1, 2, 3, 4], 2), [1.5, 2.5, 3.5])
     assert len(measured_frame.window_means([1, 2], 3)) == 0
@@ -117,6 +122,7 @@ def test_windows_slide_over_adjacent_grains_and_never_across_packings():
     assert out["cv95_windows"] == pytest.approx(0.5)
 
 
+@pytest.mark.quick
 def test_normalisation_by_the_local_continuum_removes_the_gravity_gradient():
     """Independent exponential grains of mean γ(H − h), in a band whose grains wander in height along x
     (nearby grains at nearby depths) and in packings of different H: divided by one band-wide
@@ -159,6 +165,7 @@ def test_normalisation_by_the_local_continuum_removes_the_gravity_gradient():
     assert len(normalised[0]["x"]) == n and np.all(np.diff(normalised[0]["x"]) >= 0)
 
 
+@pytest.mark.quick
 def test_scene_bands_one_per_control_height():
     measurement = {
         "points": {"O": [0.0, 0.35], "A": [0.08, 0.35], "C": [0.0, 0.1]},
@@ -172,6 +179,7 @@ def test_scene_bands_one_per_control_height():
     ]
 
 
+@pytest.mark.quick
 def test_normal_shear_sees_a_dependence_that_leaves_the_shear_uncorrelated():
     rng = np.random.default_rng(14)
     n = 2000
@@ -193,6 +201,7 @@ def test_normal_shear_sees_a_dependence_that_leaves_the_shear_uncorrelated():
     assert scaled["33-13"]["independent"]  # Σ₃₃ does not set the shear here
 
 
+@pytest.mark.quick
 def test_independent_draws_of_the_application_agree_with_erlang():
     """The frame's independent-draw column is application.py's Monte Carlo from the band marginal."""
     rng = np.random.default_rng(15)
@@ -200,6 +209,7 @@ def test_independent_draws_of_the_application_agree_with_erlang():
     assert application.cv95_monte_carlo(p)["cv95"] == pytest.approx(application.erlang_cv95(10), abs=0.04)
 
 
+@pytest.mark.quick
 def test_batched_bootstrap_is_the_resample_by_resample_one():
     """unit_bootstrap's batched statistic (every resample at once) gives what calling it per resample
     gives, and the measured frame's weighted quantile is np.quantile of the repeated windows."""
@@ -232,6 +242,7 @@ def test_batched_bootstrap_is_the_resample_by_resample_one():
     assert np.allclose(measured_frame.weighted_cv_quantile(p, counts), want)
 
 
+@pytest.mark.quick
 def test_packing_sample_units_follow_each_packing_along_x():
     """The packing sample's resampling units (independence_tests.sample_units): blocks of adjacent
     grains in x order within one packing, whatever order the samples are stored in; whole packings
@@ -252,6 +263,7 @@ def test_packing_sample_units_follow_each_packing_along_x():
     assert n_units == 10 and np.array_equal(units, seeds)
 
 
+@pytest.mark.quick
 def test_packing_sample_bp_point_errors_count_its_correlation():
     """The packing sample's b–P point (analysis.point_analysis with units): grains of one packing
     correlated along x have a P and b whose SEs, by blocks of 25 grains, exceed the SEs over
@@ -281,6 +293,7 @@ def test_packing_sample_bp_point_errors_count_its_correlation():
     assert blocks["P_ci"][1] - blocks["P_ci"][0] > 1.8 * (plain["P_ci"][1] - plain["P_ci"][0])
 
 
+@pytest.mark.quick
 def test_zero_crossing_interval_inverts_the_band_by_hand():
     """Hand-made bands of ρ(r) at bin centres 0.25, 0.75, …: the interval runs from where the lower
     curve first reaches 0 (linear between centres) to where the upper one does; an upper curve that
@@ -298,6 +311,7 @@ def test_zero_crossing_interval_inverts_the_band_by_hand():
     assert co.zero_crossing_interval(r, np.full(6, np.nan), high, pairs) == [pytest.approx(np.nan, nan_ok=True)] * 2
 
 
+@pytest.mark.quick
 def test_design_effect_interval_is_near_the_exact_chi2_interval_of_a_variance():
     """The integral scale's interval maps the design effect Δ + 2ℓ_I through its cube-root scale. For
     a variance estimated on 11 degrees of freedom (12 units) with its usual SE s·√(2/11), the exact

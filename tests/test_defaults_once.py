@@ -6,6 +6,7 @@ schema's default, so the paper config and the default config run the same Case 2
 import json
 import re
 
+import pytest
 import yaml
 
 from granular.config_files import load as load_config
@@ -18,6 +19,7 @@ LOADING = SCHEMA["properties"]["loading"]["properties"]
 CODE = [p for folder in ("src", "yade", "workflow/scripts", "bench") for p in sorted((REPO / folder).rglob("*.py"))]
 
 
+@pytest.mark.quick
 def test_no_module_repeats_a_footing_default():
     keys = [k for k, spec in LOADING.items() if "default" in spec]
     assert {"approach", "push_speed", "after_first_reach"} <= set(keys)
@@ -33,6 +35,7 @@ def test_no_module_repeats_a_footing_default():
     assert not found, found
 
 
+@pytest.mark.quick
 def test_the_scene_model_takes_the_schemas_defaults():
     assert loading_defaults() == {k: s["default"] for k, s in LOADING.items() if "default" in s}
     bare = Footing.from_loading({"footing_width": 0.045, "surface_load": 44400.0, "friction_deg": 30.0})
@@ -50,6 +53,7 @@ def validated(name, scene):
     return checker._check(json.loads(json.dumps(config["scenes"][scene]["simulation"])), schema, "")
 
 
+@pytest.mark.quick
 def test_the_paper_config_runs_the_default_configs_case2():
     paper, default = validated("paper.yaml", "case2"), validated("config.yaml", "case2")
     assert paper == default

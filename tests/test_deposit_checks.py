@@ -105,6 +105,7 @@ def test_a_deposit_from_another_machine_is_accepted_and_recorded(deposit):
     assert not same_run(out, deposit[3])  # the meta tells them apart: its deposit entry
 
 
+@pytest.mark.quick
 def test_the_file_checks_name_the_cause(tmp_path):
     whole = tmp_path / "whole.yade.gz"
     with gzip.open(whole, "wb") as f:

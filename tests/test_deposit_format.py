@@ -10,7 +10,7 @@ import pytest
 
 from scene_util import REPO, SCENE, YADE, load
 
-pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/README.md: not in the quick tier)
 
 CASE2 = {
     "n_particles": 300,

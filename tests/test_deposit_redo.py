@@ -12,7 +12,7 @@ import pytest
 from fault_util import same_run
 from workflow_util import dry_run_jobs, file_states, smoke_config, snakemake, write_config
 
-pytestmark = pytest.mark.slow  # real YADE scenes through Snakemake (tests/conftest.py)
+pytestmark = pytest.mark.slow  # real YADE scenes through Snakemake (tests/README.md)
 
 STUDY = "deposit_redo"
 SCENES = ("push", "until_force")

@@ -13,7 +13,7 @@ import pytest
 from test_disk_full import fill
 from workflow_util import REPO, run_sh, snakemake, study_config, write_config
 
-pytestmark = pytest.mark.slow  # a real ./run.sh and YADE (tests/conftest.py)
+pytestmark = pytest.mark.slow  # a real ./run.sh and YADE (tests/README.md)
 
 STUDY = "full_disk"
 

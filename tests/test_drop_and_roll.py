@@ -12,6 +12,8 @@ import pytest
 
 from granular.io.yade_modules import scene_module
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 drop_and_roll = scene_module("drop_and_roll")  # yade/drop_and_roll.py: numpy only
 
 L, R_MEAN = 0.2, 0.005

@@ -11,6 +11,8 @@ from granular.physics import cells
 from granular.physics.extraction import control_points, extract_run
 from handmade import lattice_run, write_run
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 MEASUREMENT = {
     "control_volume": 2.5e-5,
     "points": {"O": [0.0, 0.04], "A": [0.021, 0.052]},

@@ -58,6 +58,7 @@ def interior_bands(run, rows, cols):
     return away, bin_height, fit_band
 
 
+@pytest.mark.quick
 def test_a_triangular_lattice_gives_back_its_forces_and_the_closed_form():
     H, F = 3.0, 2.0
     run, rows, cols = lattice(horizontal=H, inclined=F)
@@ -84,6 +85,7 @@ def test_a_triangular_lattice_gives_back_its_forces_and_the_closed_form():
     assert set(out) == set(FABRIC_VARIABLES)
 
 
+@pytest.mark.quick
 def test_the_horizontal_contacts_carry_all_of_k0_above_a_third():
     for H in (0.0, 1.0, 4.0):
         run, rows, cols = lattice(horizontal=H, inclined=2.0)
@@ -91,6 +93,7 @@ def test_the_horizontal_contacts_carry_all_of_k0_above_a_third():
         assert out["K0_contacts"] - 1 / 3 == pytest.approx(out["K0_horizontal"], abs=1e-12)
 
 
+@pytest.mark.quick
 def test_a_state_without_contacts_gives_nan():
     run, rows, cols = lattice()
     run.contacts = None

@@ -18,7 +18,7 @@ from workflow_util import (
     write_config,
 )
 
-pytestmark = pytest.mark.slow  # real YADE scenes and Snakemake runs (tests/conftest.py)
+pytestmark = pytest.mark.slow  # real YADE scenes and Snakemake runs (tests/README.md)
 
 
 CRASH_ONCE = """#!/bin/sh

@@ -30,6 +30,8 @@ from granular.physics import continuum, gravity_fit
 # continuum tensors (J/m, compression positive) of a Case-2-like scene: O under the footing, A and B
 from granular.studies import application
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 # off-axis with their mirrors (σ_xz flips sign), and a packing sample at O
 POINTS = {
     "O": ([0.0, 0.35], [[0.30, 0.0], [0.0, 0.80]]),

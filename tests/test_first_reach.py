@@ -18,7 +18,7 @@ from granular.physics import continuum
 from granular.physics.extraction import control_points, extract_run
 from scene_util import REPO, have_yade, load, run_scene, run_yade_script
 
-pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/README.md: not in the quick tier)
 
 SCRIPT = REPO / "tests" / "yade_first_reach.py"
 LOAD = {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 8000.0, "approach": "until_force"}

@@ -28,6 +28,7 @@ def make_extracts(tmp_path, seeds, failed=()):
     return paths
 
 
+@pytest.mark.quick
 def test_ensemble_has_documented_layout_and_values(tmp_path):
     paths = make_extracts(tmp_path, [1, 2, 3], failed=(2,))
     out = tmp_path / "ensemble.nc"
@@ -51,6 +52,7 @@ def test_ensemble_has_documented_layout_and_values(tmp_path):
     assert np.isnan(ds["profile_sigma_zz"][0, -1])
 
 
+@pytest.mark.quick
 def test_corrupt_extract_is_named(tmp_path):
     paths = make_extracts(tmp_path, [1, 2])
     paths[1].write_text('{"seed": 2, "status": "ok", "me')
@@ -58,6 +60,7 @@ def test_corrupt_extract_is_named(tmp_path):
         gather(paths, tmp_path / "ensemble.nc", control_points(MEASUREMENT), {})
 
 
+@pytest.mark.quick
 def test_extracts_of_different_scene_configs_are_refused_and_named(tmp_path):
     paths = make_extracts(tmp_path, [1, 2, 3, 4], failed=(4,))  # a failed run carries no hash
     other = json.loads(paths[1].read_text())
@@ -79,6 +82,7 @@ def test_extracts_of_different_scene_configs_are_refused_and_named(tmp_path):
         refuse_mixed_config_hashes({**{f"{i}.json": "a" for i in range(30)}, "x.json": "b"})
 
 
+@pytest.mark.quick
 def test_band_without_grains_is_nan_not_zero(tmp_path):
     # lattice rows sit at h = 0.005, 0.015, ...: with 5 mm bands every even band holds no centre
     measurement = dict(MEASUREMENT, profile=dict(MEASUREMENT["profile"], bin_height=0.005))
@@ -118,6 +122,7 @@ def test_datasets_record_the_workflow_version_and_commit(tmp_path):
         assert ds.attrs["workflow_commit"] == attrs["workflow_commit"]
 
 
+@pytest.mark.quick
 def test_the_dataset_lists_the_machine_of_every_run(tmp_path):
     """Runs compare bit for bit only on one machine: the dataset says which seeds ran where (from
     each run file's meta.machine, carried by its extract)."""

@@ -73,6 +73,7 @@ def test_iter_runs_reads_every_run_in_blocks(smoke_run):
         assert whole[seed]["stress"].shape == (200, 2, 2)
 
 
+@pytest.mark.quick
 def test_failed_run_keeps_its_place_with_count_zero(tmp_path):
     paths = [
         write_run(tmp_path / "1.npz", lattice_run(rows=8, seed=1)),
@@ -94,6 +95,7 @@ def test_failed_run_keeps_its_place_with_count_zero(tmp_path):
     assert np.allclose(ds["cell_area"].values, 1e-4)
 
 
+@pytest.mark.quick
 def test_runs_of_another_scene_config_are_refused(tmp_path):
     other = lattice_run(seed=2)
     meta = json.loads(str(other["meta"]))

@@ -14,6 +14,8 @@ from granular.stats import grain_bands
 from granular.studies import measured_frame
 from test_figures import check, data_axes, rendered  # noqa: F401  (rendered is a fixture)
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 D = 0.01
 CFG = {"bin_width_D": 0.5, "max_distance_D": 20.0, "max_lag": 20, "block_grains": 25, "min_units": 8, "bootstrap": 50}
 APP = {"quantile": 0.95, "trials": 500, "n_values": [1, 2, 3, 5, 10, 20, 50, 100, 200, 500]}

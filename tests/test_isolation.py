@@ -21,7 +21,7 @@ from workflow_util import (
     write_config,
 )
 
-pytestmark = pytest.mark.slow  # real YADE scenes and Snakemake runs (tests/conftest.py)
+pytestmark = pytest.mark.slow  # real YADE scenes and Snakemake runs (tests/README.md)
 
 
 # Shell payloads in the one free-form config string that reaches a command line, yade.executable

@@ -9,6 +9,8 @@ from scipy import stats
 from granular.analysis import k0_structure as ks  # the module
 from granular.io.ensemble_dataset import FABRIC_VARIABLES
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 REPS, M, RHO = 400, 12, 0.6
 
 

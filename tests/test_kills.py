@@ -37,7 +37,7 @@ from workflow_util import (
     write_config,
 )
 
-pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/README.md: not in the quick tier)
 
 
 def test_killed_run_resumes_with_the_documented_command(tmp_path):

@@ -8,7 +8,7 @@ import pytest
 
 from scene_util import REPO, have_yade, run_yade_script
 
-pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/README.md: not in the quick tier)
 
 SCRIPT = REPO / "tests" / "yade_stress_vs_bodystress.py"
 # 300 disks, 20 D wide, frictional (so contacts carry shear forces): ~2 s of YADE

@@ -5,7 +5,11 @@ results/) into results/<study>/ with their times, prints the same command as the
 import subprocess
 import sys
 
+import pytest
+
 from workflow_util import REPO, file_states
+
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
 
 TOOL = str(REPO / "tools" / "migrate_layout.py")
 OLD_LAYOUT = ("case1/runs/1.npz", "case1/ensemble.nc", "case1/scene.json", "summary.json", "tables/scenes.csv")

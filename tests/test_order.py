@@ -5,6 +5,8 @@ import pytest
 
 from granular.physics import crystal_order
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 R = 0.005
 
 

@@ -59,6 +59,7 @@ def test_a_running_deposition_shows_its_stage_and_progress_then_nothing(tmp_path
     assert watcher.report_lines(scene.parents[0], time.time() + 10) == []
 
 
+@pytest.mark.quick
 def test_log_fraction_is_the_log_distance_from_peak_to_threshold():
     assert packing_estimate.log_fraction(1e-2, 1e-4, 1e-6) == pytest.approx(0.5)
     assert packing_estimate.log_fraction(1e-2, 1e-2, 1e-6) == 0.0
@@ -187,6 +188,7 @@ def test_run_sh_prints_the_studys_time_left_falling_to_zero_near_the_truth(tmp_p
     print(f"time left at half-way: {left[k]:.0f} s printed, {truth:.0f} s true")
 
 
+@pytest.mark.quick
 def test_pending_kinds_without_a_measured_cost_take_the_prior_of_what_they_run(tmp_path):
     """Before any packing has run, a plan's deposits, footings and packings cost the prior CPU per
     grain of their class (the default run's 103 CPU-min for 8 depositions, 26 for 16 Case 1 packings,
@@ -225,6 +227,7 @@ def test_pending_kinds_without_a_measured_cost_take_the_prior_of_what_they_run(t
     assert "prior cost for case1, case2, deposition abc" in line and "first guess" not in line, line
 
 
+@pytest.mark.quick
 def test_priors_are_scaled_by_this_runs_speed(tmp_path):
     """When a kind's cost is measured (a finished deposition's benchmark, a third of its prior), the
     pending kinds that only have a prior take it at the same speed: on a fast host the default run's

@@ -10,6 +10,8 @@ import pytest
 
 from workflow_util import REPO
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 README = REPO / "README.md"
 MAX_LINES = 160  # about 150: five minutes of reading
 # a quantity: a date, or a number with what is stuck to it (2D, 2-core) and its unit if it has one

@@ -10,6 +10,7 @@ from workflow_util import snakemake
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 
 
+@pytest.mark.quick
 def test_chromium_and_chromedriver_are_installed():
     assert CHROMIUM and CHROMEDRIVER, "Debian's chromium and chromium-driver are needed (tools/install.sh test)"
 

@@ -53,6 +53,7 @@ def chain(force, n=40, width=0.1):
     return state(x, h, contacts, meta)
 
 
+@pytest.mark.quick
 def test_a_chain_carrying_a_force_gives_that_force_across_every_slab():
     """Each disk of the chain has Σ_zz = 2 r F (two contacts r from its centre, F each), so a slab of
     thickness t holding t/D of them sums to t F: the slab force is F, its footing share F − F₀ and
@@ -75,12 +76,14 @@ def test_a_chain_carrying_a_force_gives_that_force_across_every_slab():
     assert np.allclose(band[0, 1:], 0.0)
 
 
+@pytest.mark.quick
 def test_a_slab_reaching_out_of_the_packing_is_nan():
     run = chain(100.0, n=20)  # top at 0.20 m
     got = response.slab_forces(run, [0.03, 0.02, 0.18, 0.0412], 5 * D, response.surface_bottom(run, D))
     assert np.isnan(got[1]) and np.isnan(got[2]) and np.allclose(got[[0, 3]], 100.0)
 
 
+@pytest.mark.quick
 def test_without_contacts_the_slab_force_is_the_sum_over_the_grains_in_it():
     """A version-2 run file has no contacts: the grains with centre in the slab count whole (2rF each),
     exact for the chain when the slab holds whole disks (5 in 0.0412 ± 0.025 m) and off by the
@@ -98,6 +101,7 @@ def lattice(columns=20, rows=20):
     return (ix.ravel() + 0.5) * D - columns * D / 2, (iz.ravel() + 0.5) * D
 
 
+@pytest.mark.quick
 def test_band_bins_recover_a_uniform_stress_and_fold_an_antisymmetric_shear():
     """A square lattice of spacing D, each grain carrying σ D² (its cell): a bin of width D of the
     band h_b ± D (h_b between rows) holds 2 grains per side, 4 in all, over an area 4 D², so its
@@ -129,6 +133,7 @@ def triangular(angle_deg, n=30):
     return pts[keep, 0], pts[keep, 1]
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("angle", [0.0, 10.0, -20.0])
 def test_a_rotated_crystal_has_full_order_at_its_lattice_angle(angle):
     x, h = triangular(angle)
@@ -148,6 +153,7 @@ def test_a_rotated_crystal_has_full_order_at_its_lattice_angle(angle):
     assert got == pytest.approx(angle, abs=1e-6)
 
 
+@pytest.mark.quick
 def test_rattlers_coordination_and_force_distribution_of_known_contacts():
     """Six grains in the region with 0, 1, 2, 3, 4, 5 contacts: rattlers (< 2) are 2 of 6, the
     others' mean is 3.5. Grain–grain contacts in the region with forces 1, 1, 1, 1, 2, 2, 4, 4 N/m
@@ -187,6 +193,7 @@ def test_rattlers_coordination_and_force_distribution_of_known_contacts():
     assert np.sum(pdf) * structure.FORCE_BIN == pytest.approx(1.0)
 
 
+@pytest.mark.quick
 def test_the_schema_defaults_are_the_modules():
     schema = yaml.safe_load((REPO / "workflow" / "schemas" / "measurement.schema.yaml").read_text())
     props = schema["properties"]["response"]["properties"]
@@ -196,6 +203,7 @@ def test_the_schema_defaults_are_the_modules():
 # ---------------------------------------------------------------------------------------------- #
 # the ensemble side
 # ---------------------------------------------------------------------------------------------- #
+@pytest.mark.quick
 def test_the_load_interval_is_students_t_over_packings():
     values = np.array([0.71, 0.83, 0.94, 0.62, 0.88])
     arr = {
@@ -221,6 +229,7 @@ def boussinesq_strip_zz(x, z, p, a):
     return p / np.pi * (alpha + np.sin(alpha) * np.cos(alpha + 2 * delta))
 
 
+@pytest.mark.quick
 def test_the_continuum_fraction_is_the_strip_loads_force_across_the_box():
     a, L, H = 0.0225, 1.0, 0.46
     params = {"H": np.array([H]), "x0": np.array([0.0])}
@@ -232,6 +241,7 @@ def test_the_continuum_fraction_is_the_strip_loads_force_across_the_box():
     assert wide == pytest.approx(1.0, abs=1e-3)  # the half-space carries the whole load at every depth
 
 
+@pytest.mark.quick
 def test_the_continuum_bin_mean_is_the_fields_mean_over_the_folded_bin():
     a, H, p = 0.0225, 0.46, 44400.0
     params = {"H": np.array([H]), "gamma": np.array([2.0e4]), "K0": np.array([0.8]), "p": np.array([p])}

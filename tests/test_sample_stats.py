@@ -8,6 +8,8 @@ from scipy import stats
 from granular.physics import gravity_fit
 from granular.stats import sample_stats as st
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 
 @pytest.fixture
 def rng():

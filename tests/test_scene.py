@@ -8,7 +8,7 @@ import pytest
 
 from scene_util import have_yade, load, run_scene
 
-pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/README.md: not in the quick tier)
 
 
 def test_yade_and_unshare_are_installed():

@@ -18,6 +18,7 @@ def scene_of_config(name, config):
     return Scene.from_config(name, s["case"], s["simulation"], s["measurement"])
 
 
+@pytest.mark.quick
 def test_case1_has_no_footing_and_case2_its_load_and_target_force():
     config = smoke_config()
     case1, case2 = scene_of_config("case1", config), scene_of_config("case2", config)
@@ -31,6 +32,7 @@ def test_case1_has_no_footing_and_case2_its_load_and_target_force():
     assert case2.footing.approach == "push" and case2.footing.push_speed is None
 
 
+@pytest.mark.quick
 def test_the_stopped_footing_gets_the_schemas_defaults():
     loading = {"footing_width": 0.045, "surface_load": 44400.0, "friction_deg": 30.0, "approach": "until_force"}
     footing = Footing.from_loading(loading)
@@ -40,12 +42,14 @@ def test_the_stopped_footing_gets_the_schemas_defaults():
     assert (faster.push_speed, faster.after_first_reach) == (0.1, "rest")
 
 
+@pytest.mark.quick
 def test_round_trip_through_the_attribute():
     scene = scene_of_config("case2", smoke_config())
     assert Scene.from_json(scene.to_json()) == scene
     json.loads(scene.to_json())  # plain JSON: a netCDF attribute any reader can parse
 
 
+@pytest.mark.quick
 def test_a_dataset_is_read_through_its_attribute_and_an_older_one_through_its_configs():
     config = smoke_config()
     s = config["scenes"]["case2"]
@@ -78,6 +82,7 @@ def smoke_scene(name="case2"):
     return json.loads(json.dumps(smoke_config()["scenes"][name]))
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize(
     "name, change, top, named",
     [
@@ -112,6 +117,7 @@ def test_a_scene_that_cannot_run_is_refused_naming_the_key(name, change, top, na
     assert named in str(err.value), str(err.value)
 
 
+@pytest.mark.quick
 def test_sample_names_are_made_and_read_by_the_scene_model():
     assert scene_model.mirror_name("A") == "A_m" and scene_model.pooled_name("A") == "A+A_m"
     assert scene_model.packing_sample_name("B") == "B_packing"
@@ -131,6 +137,7 @@ def test_sample_names_are_made_and_read_by_the_scene_model():
 SPELLED = re.compile(r'\}_m\b|"_m"|\}_packing|"\+"|\.endswith\("_m|removesuffix\("_m|\[:-2\]')
 
 
+@pytest.mark.quick
 def test_no_module_spells_the_sample_names_itself():
     """The mirror, pooled and packing-sample names are the scene model's (granular.scene); a module
     that builds or parses them itself would drift from it (issue: they were spelled in five)."""

@@ -269,6 +269,7 @@ def test_each_packing_of_an_adaptive_scene_is_one_job(cluster, tmp_path):
         assert list(ds["run"].values) == [1, 2, 3, 4]
 
 
+@pytest.mark.quick
 def test_every_rule_is_a_local_rule_or_a_heavy_one(repo):
     """The Snakefile's `localrules:` names every rule that is not heavy (HEAVY_RULES) and no heavy
     one; a rule with `localrule: True` of its own counts as local. A new rule must be put on one side."""

@@ -14,7 +14,7 @@ import pytest
 
 from scene_util import REPO, YADE, load, run_scene
 
-pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
+pytestmark = pytest.mark.slow  # real YADE scenes (tests/README.md: not in the quick tier)
 
 E, NU, RHO, G, SAFETY = 1.0e10, 0.5, 2600.0, 9.81, 0.6  # schema defaults / scene values
 CASE2 = {

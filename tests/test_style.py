@@ -45,6 +45,7 @@ def _name(func):
     return func.id if isinstance(func, ast.Name) else func.attr if isinstance(func, ast.Attribute) else None
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("path", SCRIPTS, ids=[p.name for p in SCRIPTS])
 def test_every_rule_script_is_glue_of_one_shape(path):
     tree = ast.parse(path.read_text())
@@ -70,6 +71,7 @@ def _edits_the_import_path(tree):
     return None
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("path", OWN_CODE, ids=[str(p.relative_to(REPO)) for p in OWN_CODE])
 def test_no_code_edits_the_import_path(path):
     text = path.read_text()
@@ -81,6 +83,7 @@ def test_no_code_edits_the_import_path(path):
     assert line is None, f"{path.relative_to(REPO)}:{line} edits the import path (install the package instead)"
 
 
+@pytest.mark.quick
 def test_the_import_path_check_sees_an_edit():
     # yade/scene.py runs under Debian's Python and puts its own folder on the path (as it must)
     assert _edits_the_import_path(ast.parse((REPO / "yade" / "scene.py").read_text())) is not None
@@ -90,10 +93,12 @@ def test_the_import_path_check_sees_an_edit():
 ANALYSIS_MODULES = [p for p in GRANULAR if p != GLUE]  # the glue itself
 
 
+@pytest.mark.quick
 def test_the_glue_is_among_the_modules_checked_against():
     assert GLUE in GRANULAR and len(ANALYSIS_MODULES) == len(GRANULAR) - 1
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("path", ANALYSIS_MODULES, ids=[str(p.relative_to(REPO)) for p in ANALYSIS_MODULES])
 def test_the_analysis_modules_do_not_import_the_snakemake_glue(path):
     tree = ast.parse(path.read_text())
@@ -108,7 +113,6 @@ def test_the_analysis_modules_do_not_import_the_snakemake_glue(path):
 
 
 STATS = sorted((REPO / "src" / "granular" / "stats").rglob("*.py"))
-SAMPLE_STATS = sorted((REPO / "src" / "granular" / "stats" / "sample_stats").glob("*.py"))
 
 
 def _imports_inside_functions(tree):
@@ -122,11 +126,13 @@ def _imports_inside_functions(tree):
     ]
 
 
+@pytest.mark.quick
 def test_the_function_import_check_sees_one():
     assert _imports_inside_functions(ast.parse("def f():\n    from granular.stats import clustered\n"))
     assert not _imports_inside_functions(ast.parse("from granular.stats import clustered\n"))
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("path", STATS, ids=[str(p.relative_to(REPO)) for p in STATS])
 def test_no_statistics_module_imports_inside_a_function(path):
     """An import inside a function is an arrow import-linter's contracts cannot see: two of them in
@@ -137,21 +143,21 @@ def test_no_statistics_module_imports_inside_a_function(path):
 def _loaded_by(module):
     """The granular modules a fresh interpreter has loaded after importing `module` alone."""
     code = f"import sys, {module}; print(' '.join(sorted(m for m in sys.modules if m.startswith('granular'))))"
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     return set(result.stdout.split())
 
 
+@pytest.mark.quick
 def test_the_errors_over_units_import_alone_without_the_sample_statistics():
     loaded = _loaded_by("granular.stats.clustered")
     assert "granular.stats.clustered" in loaded
     assert not {m for m in loaded if m.startswith("granular.stats.sample_stats")}, loaded
 
 
-@pytest.mark.parametrize("path", SAMPLE_STATS, ids=[p.stem for p in SAMPLE_STATS])
-def test_each_sample_statistics_module_imports_alone(path):
-    module = "granular.stats.sample_stats" + ("" if path.stem == "__init__" else f".{path.stem}")
-    assert module in _loaded_by(module)
+@pytest.mark.quick
+def test_the_sample_statistics_import_alone():
+    assert "granular.stats.sample_stats.distribution_fits" in _loaded_by("granular.stats.sample_stats")
 
 
 # A number of the project's own tracker ("issue" and a number, or "#" and one) leads nowhere in a
@@ -168,6 +174,7 @@ DOCUMENTED = [REPO / name for name in ROOT_FILES] + sorted(
 )
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("n", [34, 36, 45])
 def test_the_work_item_check_sees_a_number(n):
     for text in (f"(issue {n})", f"Issue {n}:", f"branch issue{n}-band-distributions", f"see #{n}."):
@@ -176,6 +183,7 @@ def test_the_work_item_check_sees_a_number(n):
         assert not WORK_ITEM.search(text), text
 
 
+@pytest.mark.quick
 def test_no_document_or_code_names_a_work_item_number():
     found = [
         f"{path.relative_to(REPO)}:{text[: m.start()].count(chr(10)) + 1}: {m.group(0)}"

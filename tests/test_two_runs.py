@@ -15,7 +15,7 @@ import pytest
 from fault_util import yade_scene_under
 from workflow_util import REPO, study_config, wait_until, write_config
 
-pytestmark = pytest.mark.slow  # real ./run.sh and YADE (tests/conftest.py)
+pytestmark = pytest.mark.slow  # real ./run.sh and YADE (tests/README.md: not in the quick tier)
 
 
 @pytest.fixture(scope="module")

@@ -384,6 +384,7 @@ def test_the_recipe_draws_every_grain_as_a_disk_of_its_radius(smoke_run):
             assert np.allclose(distance, run.r[:, None], rtol=1e-5, atol=float32_step)
 
 
+@pytest.mark.quick
 def test_the_macro_builds_the_pipeline_the_tests_check():
     """The macro sets the filters' properties from the constants the two tests above use, and
     the README's details (docs/running.md, which the README links) point to it."""
