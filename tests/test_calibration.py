@@ -1,8 +1,8 @@
-"""Monte Carlo calibration of errors the report prints: the b–P line with Φ* (stats/sample_stats.york_regression
-on the analysis' b and P), the correlation module's (stats/correlation.py) and the measured frame's
-(studies/measured_frame.py). The per-scene ones are calibrated
-beside their modules (tests/test_sample_stats.py: the gravity fits, the rotation, the Laplace
-location; tests/test_application.py: the frame's Monte Carlo).
+"""Monte Carlo calibration of errors the report prints: the b–P line with Φ*
+(stats/sample_stats/regression.py, york_regression on the analysis' b and P), the correlation
+module's (stats/correlation.py) and the measured frame's (studies/measured_frame.py). The per-scene
+ones are calibrated beside their modules (tests/test_sample_stats.py: the gravity fits, the
+rotation, the Laplace location; tests/test_application.py: the frame's Monte Carlo).
 
 Synthetic studies with a known truth and the variation real data have (heavy-tailed exponential
 normal components and Laplace shear, M packings per point as in the default report). Calibrated means:
@@ -52,6 +52,7 @@ def bp_replicate(rng, fit=sample_stats.york_regression):
     return fit(P, b, P_se, b_se)
 
 
+@pytest.mark.quick
 def test_bp_regression_and_phi_star_are_calibrated():
     """2000 synthetic studies with the default report's pairs and M: the York line's slope unbiased,
     slope_se within ±10 % of the slope's spread, and slope_ci and phi_star_ci_deg covering the true

@@ -11,6 +11,8 @@ from scipy import integrate
 from granular.physics import continuum
 from granular.scene import reflected
 
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
+
 HANDMADE = Path(__file__).resolve().parent / "yade_handmade_contacts.py"
 
 

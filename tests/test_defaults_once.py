@@ -10,6 +10,7 @@ import ast
 import json
 import re
 
+import pytest
 import yaml
 
 from granular.config_files import load as load_config
@@ -53,6 +54,7 @@ def where(pattern, allowed=()):
     return [str(p.relative_to(REPO)) for p in CODE if p not in allowed and re.search(pattern, p.read_text())]
 
 
+@pytest.mark.quick
 def test_no_module_repeats_a_footing_default():
     keys = [k for k, spec in LOADING.items() if "default" in spec]
     assert {"approach", "push_speed", "after_first_reach"} <= set(keys)
@@ -68,6 +70,7 @@ def test_no_module_repeats_a_footing_default():
     assert not found, found
 
 
+@pytest.mark.quick
 def test_no_module_repeats_an_analysis_default():
     defaults = scalar_defaults(ANALYSIS)
     assert {"load_level", "block_grains", "min_units", "bootstrap"} <= set(defaults)
@@ -80,10 +83,12 @@ def test_no_module_repeats_an_analysis_default():
     assert not found, found
 
 
+@pytest.mark.quick
 def test_the_guards_literal_fallback_finder_sees_one():
     assert list(literal_fallbacks('cfg.get("load_level", "surface"); cfg.get("x", y)')) == [("load_level", "surface")]
 
 
+@pytest.mark.quick
 def test_the_footings_meaning_is_written_once():
     """No module compares the approach with "until_force" but the YADE side's config module (through a
     name), and none multiplies the footing's width by its surface load but that module."""
@@ -93,6 +98,7 @@ def test_the_footings_meaning_is_written_once():
     assert re.search(product, 'self.target = load["footing_width"] * load["surface_load"]')
 
 
+@pytest.mark.quick
 def test_the_mirror_suffix_is_spelt_once():
     """Only the scene model writes the mirror's name suffix onto a point's name (a placeholder's or a
     point's such as "A"); every other module asks mirror_name."""
@@ -102,6 +108,7 @@ def test_the_mirror_suffix_is_spelt_once():
     assert not re.search(spelt, '"force_N_per_m"')
 
 
+@pytest.mark.quick
 def test_the_scene_model_takes_the_schemas_defaults():
     assert loading_defaults() == {k: s["default"] for k, s in LOADING.items() if "default" in s}
     bare = Footing.from_loading({"footing_width": 0.045, "surface_load": 44400.0, "friction_deg": 30.0})
@@ -119,6 +126,7 @@ def validated(name, scene):
     return checker._check(json.loads(json.dumps(config["scenes"][scene]["simulation"])), schema, "")
 
 
+@pytest.mark.quick
 def test_the_paper_config_runs_the_default_configs_case2():
     paper, default = validated("paper.yaml", "case2"), validated("config.yaml", "case2")
     assert paper == default

@@ -1,4 +1,4 @@
-"""Fits and tests (src/granular/stats/sample_stats.py) on synthetic samples with known parameters, and the
+"""Fits and tests (src/granular/stats/sample_stats/) on synthetic samples with known parameters, and the
 ensemble profile's gravity regression (src/granular/physics/gravity_fit.py)."""
 
 import numpy as np
@@ -7,6 +7,8 @@ from scipy import stats
 
 from granular.physics import gravity_fit
 from granular.stats import sample_stats as st
+
+pytestmark = pytest.mark.quick  # starts neither YADE nor Snakemake (tests/README.md)
 
 
 @pytest.fixture
