@@ -84,7 +84,7 @@ def deposited(cfg, seed, source):
         scene.cfg = cfg
         print(f"[protocols] seed {seed}: deposition loaded from {path}", flush=True)
         return scene, preload, time.process_time() - scene.cpu0
-    scene = stages.Scene(cfg, seed)
+    scene = stages.RunState(cfg, seed)
     stages.build(scene)
     if stages.deposition(scene):  # loading.switch_ke_ratio: friction on, settle
         stages.friction_switch(scene)

@@ -18,7 +18,7 @@ from yade import O, utils
 cfg, _ = scene_config.load(sys.argv[1])
 data = np.load(sys.argv[2], allow_pickle=False)
 steps = int(sys.argv[3])
-scene = stages.Scene(cfg, 0)
+scene = stages.RunState(cfg, 0)
 mat = dict(
     young=cfg["young_modulus"],
     poisson=cfg["stiffness_ratio"],

@@ -82,7 +82,7 @@ def main(plan_path, seed, out_dir):
         cfg, raw = arm_config(plan["base"], threshold, out_dir)
         path = os.path.join(out_dir, arm_name(threshold), "deposits", f"{seed}.yade.gz")
         if scene is None:
-            scene = stages.Scene(cfg, seed)
+            scene = stages.RunState(cfg, seed)
             stages.build(scene)
         else:
             scene.cfg = cfg

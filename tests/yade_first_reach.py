@@ -20,7 +20,7 @@ from yade import O
 
 cfg, raw = scene_config.load(sys.argv[1])
 seed, out = int(sys.argv[2]), sys.argv[3]
-scene = stages.Scene(cfg, seed)
+scene = stages.RunState(cfg, seed)
 stages.build(scene)
 stages.deposition(scene)
 stages.friction_switch(scene)

@@ -16,7 +16,7 @@ import stages
 from yade import O
 
 cfg, _ = scene_config.load(sys.argv[1])
-scene = stages.Scene(cfg, 1)
+scene = stages.RunState(cfg, 1)
 stages.build(scene)
 dt_deposition = O.dt
 stages.deposition(scene)

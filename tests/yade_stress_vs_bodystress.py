@@ -21,7 +21,7 @@ from yade import O, utils
 
 cfg, raw = scene_config.load(sys.argv[1])
 seed, out = int(sys.argv[2]), sys.argv[3]
-scene = stages.Scene(cfg, seed)
+scene = stages.RunState(cfg, seed)
 stages.build(scene)
 stages.deposition(scene)
 arrays, sums = measure.final(scene)

@@ -4,7 +4,7 @@ own, so protocols are compared on identical packings and the deposition is paid 
 
 The file is YADE's own O.save (bodies, contacts with their forces, materials, engines, dt, time),
 and the scene's Python state rides in O.tags["scene_state"] as JSON (floats round-trip exactly):
-what the later stages read of the Scene, the deposition's records and timing, and the pre-load
+what the later stages read of the RunState (stages.py), the deposition's records and timing, and the pre-load
 record (record.preload) that the run file carries. Two continuations of one saved file are
 bit-identical (yade/PROTOCOL.md, Stages); the file is written atomically through a temporary named after it
 (.<name>.tmp-<pid>.yade.gz: runfile's temporary name, plus the ending by which YADE picks the
@@ -28,7 +28,7 @@ from yade import O
 
 STATE_TAG = "scene_state"
 FORMAT = 1
-# Scene attributes the stages after the deposition read, saved as they are
+# RunState attributes the stages after the deposition read, saved as they are
 SCALARS = ("weight", "ke_scale", "energy_input", "cloud_height", "ceiling", "dt", "settle_switch_iter")
 
 
@@ -117,7 +117,7 @@ def load(path, cfg, raw, seed):
             f"deposit {path}: made for deposition {state['deposition_hash'][:12]} seed {state['seed']}, "
             f"the scene asks for deposition {want[:12]} seed {seed}"
         )
-    scene = stages.Scene(cfg, seed)
+    scene = stages.RunState(cfg, seed)
     scene.records, scene.timing = state["records"], state["timing"]
     scene.deposit_machine = state.get("machine")  # None: saved before 0.12 recorded it
     scene.grain_ids = state["grain_ids"]

@@ -25,7 +25,10 @@ from yade import O, utils
 WAVE_FRACTION = 0.01  # the floor has felt the footing's load once its force changed by this × 2a·p
 
 
-class Footing:
+class FootingBody:
+    """The footing in YADE: its box body on the free surface, the force on it and its history; the
+    three approaches below move it. (The footing as a config value is granular.scene.Footing.)"""
+
     dynamic = False  # a kinematic box: YADE's unbalanced force and kinetic energy ignore it
 
     def __init__(self, scene):
@@ -105,7 +108,7 @@ class Footing:
         }
 
 
-class Pusher(Footing):
+class Pusher(FootingBody):
     """Kinematic footing moved by setting its velocity after every step."""
 
     def step(self):
@@ -135,7 +138,7 @@ class Pusher(Footing):
         O.bodies[self.id].state.vel = (0, 0, -max(-cap, min(cap, speed)))
 
 
-class FirstReach(Footing):
+class FirstReach(FootingBody):
     """Kinematic footing moved down at `push_speed` until the first step whose vertical force is at
     least 2a·p. `reached` holds that step's state (force, the step before's force, base, settlement,
     kinetic energy, unbalanced force); afterwards the footing stays where it is."""
@@ -253,7 +256,7 @@ class WaveClock:
         return {"contact_time": self.contact_time, "arrival_time": self.arrival_time, "crossing_time": self.crossing()}
 
 
-class Loader(Footing):
+class Loader(FootingBody):
     """Free rigid footing (vertical translation only, mass ρ_s · 2a · thickness) under a downward
     force ramped from 0 to the target over `ramp_time` s, a permanent force in YADE's container.
     Gravity acts on the footing too, so the applied force is the target minus its own weight."""

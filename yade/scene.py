@@ -66,7 +66,7 @@ def watch(scene, frames):
 def deposited(cfg, seed, frames=None):
     """Build and deposit; Case 2: also the early friction switch and its settle, then the pre-load
     record. Returns (scene, preload or None)."""
-    scene = stages.Scene(cfg, seed)
+    scene = stages.RunState(cfg, seed)
     stages.build(scene)
     announce(scene)
     watch(scene, frames)

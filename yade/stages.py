@@ -28,8 +28,10 @@ from yade import O, utils
 STIFFEN_RATIO = 2.0  # largest stiffness step of `stiffen` (a contact's force jumps by at most ×2)
 
 
-class Scene:
-    """What the stages share: config, body ids, scales, per-stage records."""
+class RunState:
+    """One run's state in YADE, what its stages share: config, body ids, scales, per-stage records.
+    Every stage takes it as `scene` (the YADE scene it runs; the scene's config model is the analysis
+    package's granular.scene.Scene, a different thing)."""
 
     def __init__(self, cfg, seed):
         self.cfg, self.seed = cfg, seed
