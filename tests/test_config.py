@@ -7,7 +7,7 @@ from collections import Counter
 
 import pytest
 
-from granular.io.yade_modules import scene_module
+from granular.checkout import yade_module
 from workflow_util import REPO, dry_run_jobs, job_counts, smoke_config, snakemake, write_config
 
 CONFIGS = sorted(p.name for p in (REPO / "config").glob("*.yaml"))
@@ -232,7 +232,7 @@ def scene_json(path, simulation):
 @pytest.mark.parametrize("keys", YADE_NON_FINITE_KEYS, ids=".".join)
 @pytest.mark.parametrize("text", NON_FINITE)
 def test_yade_refuses_a_non_finite_number_in_a_scene_config_naming_the_key(tmp_path, keys, text):
-    scene_config = scene_module("scene_config")
+    scene_config = yade_module("scene_config")
     simulation = dict(smoke_config()["scenes"]["case2"]["simulation"], name="case2")
     scene_config.load(scene_json(tmp_path / "good.json", simulation))  # as the workflow writes it: runnable
     _set(simulation, keys, NON_FINITE[text])
@@ -248,7 +248,7 @@ def test_yade_refuses_a_non_finite_progress_interval_and_a_list_item_naming_the_
     """The yade: key that reaches YADE outside the scene config (SCENE_PROGRESS_INTERVAL_S, from
     yade.progress_interval_s), a list's item (a point's coordinates pasted into a scene config by hand:
     named before its unknown key) and a number too large for a float (1e999) are refused too."""
-    scene_config = scene_module("scene_config")
+    scene_config = yade_module("scene_config")
     simulation = dict(smoke_config()["scenes"]["case1"]["simulation"], name="case1")
     good = scene_json(tmp_path / "good.json", simulation)
     monkeypatch.setenv("SCENE_PROGRESS_INTERVAL_S", text.replace(".", ""))  # nan, inf, -inf

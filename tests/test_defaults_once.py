@@ -8,8 +8,8 @@ import re
 
 import yaml
 
+from granular.checkout import yade_module
 from granular.config_files import load as load_config
-from granular.io.yade_modules import scene_module
 from granular.scene import Footing, loading_defaults
 from workflow_util import REPO
 
@@ -44,7 +44,7 @@ def test_the_scene_model_takes_the_schemas_defaults():
 def validated(name, scene):
     """The scene's simulation block as YADE reads it (yade/scene_config.py: defaults filled)."""
     config = load_config(REPO / "config" / name)
-    checker = scene_module("scene_config")
+    checker = yade_module("scene_config")
     with open(checker.SCHEMA) as handle:
         schema = yaml.safe_load(handle)
     return checker._check(json.loads(json.dumps(config["scenes"][scene]["simulation"])), schema, "")

@@ -12,11 +12,11 @@ import subprocess
 import pytest
 
 from fault_util import same_run
-from granular.io.yade_modules import scene_module
+from granular.checkout import yade_module
 from scene_util import REPO, SCENE, YADE, load
 from test_deposit_format import CASE2
 
-checks = scene_module("deposit_checks")
+checks = yade_module("deposit_checks")
 EDIT = REPO / "tests" / "yade_edit_deposit.py"
 
 

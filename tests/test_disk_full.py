@@ -125,13 +125,13 @@ def test_a_deposit_on_a_full_disk(tmp_path, small_disk):
 
 
 def test_a_json_output_on_a_full_disk(small_disk):
+    from granular.checkout import yade_module
     from granular.io.outputs import write_json
-    from granular.io.yade_modules import scene_module
 
     disk, grow = small_disk
     out = disk / "1.json"
     extract = {"meta": {"seed": 1}, "values": list(np.linspace(0, 1, 20_000))}  # ~400 KB of JSON
-    with pytest.raises(scene_module("runfile").DiskFull, match=rf"disk full: {out} not written \(No space left"):
+    with pytest.raises(yade_module("runfile").DiskFull, match=rf"disk full: {out} not written \(No space left"):
         write_json(extract, out)
     assert os.listdir(disk) == []
     grow()
@@ -145,8 +145,8 @@ def test_a_vtk_file_on_a_full_disk(small_disk):
     from vtkmodules.vtkCommonCore import vtkPoints
     from vtkmodules.vtkCommonDataModel import vtkPolyData
 
+    from granular.checkout import yade_module
     from granular.io.vtk_files import write_polydata
-    from granular.io.yade_modules import scene_module
 
     disk, grow = small_disk
     rng = np.random.default_rng(1)
@@ -155,7 +155,7 @@ def test_a_vtk_file_on_a_full_disk(small_disk):
     data = vtkPolyData()
     data.SetPoints(points)
     out = disk / "grains.vtp"
-    with pytest.raises(scene_module("runfile").DiskFull, match=rf"disk full: {out} not written"):
+    with pytest.raises(yade_module("runfile").DiskFull, match=rf"disk full: {out} not written"):
         write_polydata(data, out, {"scene": "case1"})
     assert os.listdir(disk) == []
     grow()
@@ -212,9 +212,9 @@ def test_grains_on_a_full_disk(tmp_path, small_disk):
 
 
 def assert_disk_full(refused, out):
-    from granular.io.yade_modules import scene_module
+    from granular.checkout import yade_module
 
-    assert refused.type is scene_module("runfile").DiskFull, refused.value
+    assert refused.type is yade_module("runfile").DiskFull, refused.value
     assert f"disk full: {out} not written (No space left on device" in str(refused.value)
 
 

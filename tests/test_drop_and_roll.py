@@ -10,9 +10,9 @@ import time
 import numpy as np
 import pytest
 
-from granular.io.yade_modules import scene_module
+from granular.checkout import yade_module
 
-drop_and_roll = scene_module("drop_and_roll")  # yade/drop_and_roll.py: numpy only
+drop_and_roll = yade_module("drop_and_roll")  # yade/drop_and_roll.py: numpy only
 
 L, R_MEAN = 0.2, 0.005
 TOUCH = 1e-8  # oracle: a gap below TOUCH · r is a contact (looser than the module's 1e-9)

@@ -17,11 +17,11 @@ from pathlib import Path
 
 from results_dir import study_of  # tools/results_dir.py, beside this script
 
+from granular.checkout import yade_module
 from granular.io.outputs import atomic_path
-from granular.io.yade_modules import scene_module
 
 REPO = Path(__file__).resolve().parents[1]
-DiskFull, DISK_FULL_ERRNOS = scene_module("runfile").DiskFull, scene_module("runfile").DISK_FULL_ERRNOS
+DiskFull, DISK_FULL_ERRNOS = yade_module("runfile").DiskFull, yade_module("runfile").DISK_FULL_ERRNOS
 
 PREFIX = "tools/build_report.py"
 

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import yaml
 
-LIBRARY = Path(__file__).resolve().parents[2] / "config" / "shared" / "study_scenes.yaml"
+from granular.checkout import STUDY_SCENES as LIBRARY
+
 FROM = "from"
 
 

@@ -2,17 +2,16 @@
 its protocol. Built once from the scene's validated config (Scene.from_config), written into every
 dataset of the scene as one attribute (ATTRIBUTE, JSON) and read back by one accessor
 (Scene.of_dataset): every "is this Case 2, what is its load, what force does the footing aim at"
-question of the analysis goes through it. Standard library only (the bottom layer of the package)."""
+question of the analysis goes through it. Standard library only (a low layer of the package)."""
 
 import functools
 import json
 import math
 from dataclasses import asdict, dataclass
-from pathlib import Path
+
+from granular.checkout import SIMULATION_SCHEMA  # the one place the footing's defaults are written
 
 ATTRIBUTE = "scene_model"  # the datasets' global attribute holding Scene.to_json() ("scene" is its name)
-# the one place the footing's defaults are written: the simulation schema (read, never repeated here)
-SIMULATION_SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "simulation.schema.yaml"
 
 
 @functools.cache

@@ -6,10 +6,10 @@ with any change of what a run measures or of an output format (run file, extract
 PATCH with fixes that leave both alone; MAJOR stays 0 until the formats are frozen."""
 
 import subprocess
-from pathlib import Path
+
+from granular.checkout import ROOT
 
 __version__ = "0.14.0"
-ROOT = Path(__file__).resolve().parents[2]  # src/granular/version.py -> the checkout
 
 
 def source_commit(root=ROOT):

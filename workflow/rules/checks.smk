@@ -12,7 +12,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from granular.config_files import SceneBlockError, expand_scenes  # noqa: E402
-from granular.io.yade_modules import scene_module  # noqa: E402  (yade/*.py that need numpy only)
+from granular.checkout import yade_module  # noqa: E402  (yade/*.py that need numpy only)
 from granular.scene import SOLID_FRACTION_FLOOR, SceneConfigError, check_scene  # noqa: E402
 
 
@@ -48,7 +48,7 @@ def check_finite_numbers(cfg):
     (each comparison is false) and .inf every lower one, so neither the schemas nor the cross-field
     checks below would name them. The YADE side refuses them in a scene.json the same way
     (yade/scene_config.py, whose walk this is)."""
-    scene_config = scene_module("scene_config")
+    scene_config = yade_module("scene_config")
     bad = [scene_config.not_finite(key, value) for key, value in scene_config.non_finite_numbers(cfg)]
     if bad:
         raise WorkflowError("Error validating config file: " + "\n".join(bad))
@@ -106,7 +106,7 @@ STUDY = config["study"]
 def max_settled_height(sim):
     """Upper bound of the settled height: the scene's expected disk area (yade/disks.py) over L × the
     solid-fraction floor (granular.scene.SOLID_FRACTION_FLOOR)."""
-    return scene_module("disks").expected_disk_area(sim) / (sim["box_width"] * SOLID_FRACTION_FLOOR)
+    return yade_module("disks").expected_disk_area(sim) / (sim["box_width"] * SOLID_FRACTION_FLOOR)
 
 
 def check_scenes(scenes):
@@ -118,7 +118,7 @@ def check_scenes(scenes):
         except SceneConfigError as err:
             raise WorkflowError(str(err)) from None
         sim = scene["simulation"]
-        bad = scene_module("box_floor").problems(
+        bad = yade_module("box_floor").problems(
             sim.get("floor"), sim["diameter_spread"], f"scenes.{name}.simulation.floor"
         )
         if bad:
@@ -204,7 +204,7 @@ MAX_PLANNED_STEPS = 1e9
 def check_steps_can_finish(scenes):
     """dt from the scene's own formula (yade/disks.time_step, safety mode, at the extreme radii; the
     pwave mode gives the same order), and each stage cap's steps, max_time / dt."""
-    disks = scene_module("disks")
+    disks = yade_module("disks")
     for name, scene in scenes.items():
         sim = scene["simulation"]
         half, spread = sim["mean_diameter"] / 2, sim["diameter_spread"]

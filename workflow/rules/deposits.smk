@@ -25,7 +25,7 @@ def changes_nothing(argv):
 
 def corrupt_deposits():
     """[(state file, status file, why)] of this study's deposits that cannot be continued."""
-    checks = scene_module("deposit_checks")
+    checks = yade_module("deposit_checks")
     found = []
     for status in sorted(Path(study_path("deposits")).glob("*/*.json")):
         if not re.fullmatch(r"\d+\.json", status.name):  # deposition.json is the deposition's config

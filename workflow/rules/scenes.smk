@@ -3,7 +3,7 @@
 # scenes of the grain, knob and protocol studies.
 import math
 
-from granular.io.yade_modules import scene_module  # noqa: E402  (yade/*.py that need numpy only)
+from granular.checkout import yade_module  # noqa: E402  (yade/*.py that need numpy only)
 
 
 def scene_config(scene):
@@ -57,12 +57,12 @@ def case_category(wildcards):
 # packings and the deposition is paid once per seed.
 def deposition_id(simulation):
     """The deposit folder's name: the first 16 hex digits of the deposition identity's hash."""
-    identity = scene_module("scene_config").deposition_identity(simulation)
-    return scene_module("runfile").config_hash(identity)[:16]
+    identity = yade_module("scene_config").deposition_identity(simulation)
+    return yade_module("runfile").config_hash(identity)[:16]
 
 
 DEPOSITIONS = {
-    deposition_id(scene_simulation(scene)): scene_module("scene_config").deposition_identity(scene_simulation(scene))
+    deposition_id(scene_simulation(scene)): yade_module("scene_config").deposition_identity(scene_simulation(scene))
     for scene in SCENES
     if "loading" in scene_simulation(scene)
 }

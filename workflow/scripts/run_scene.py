@@ -19,14 +19,14 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+from granular.checkout import yade_module  # noqa: E402
 from granular.io.outputs import atomic_path  # noqa: E402
 from granular.io.runfile import FORMAT_VERSION, write_failed_run  # noqa: E402
 from granular.io.snakemake_job import fail, start  # noqa: E402
 from granular.io.snapshots import write_empty_snapshots  # noqa: E402
-from granular.io.yade_modules import scene_module  # noqa: E402
 
 RECORDED_FAILURES = {3: "guard", 4: "not converged"}
-UNREADABLE = scene_module("deposit_checks").UNREADABLE  # the scene's refusal of a corrupt deposit
+UNREADABLE = yade_module("deposit_checks").UNREADABLE  # the scene's refusal of a corrupt deposit
 
 
 # How often YADE prints is not part of the scene (config_hash covers the scene config only): it is
@@ -127,7 +127,7 @@ def failed_meta(config_path, seed, code, cause):
         "status": "failed",
         "seed": seed,
         "scene": scene.get("name"),
-        "config_hash": scene_module("runfile").config_hash(scene),
+        "config_hash": yade_module("runfile").config_hash(scene),
         "exit_code": code,
         "kind": RECORDED_FAILURES[code],
         "cause": cause,

@@ -7,12 +7,12 @@ import math
 
 import numpy as np
 
-from granular.io.yade_modules import scene_module
+from granular.checkout import yade_module
 
 # The scene's own atomic writer (yade/runfile.py), so that run files and the workflow's outputs share
 # one naming of temporaries: <dir>/.<name>.tmp-<pid>, which no output's glob matches.
 # `with atomic_path(path) as tmp:` write tmp; it becomes path at the end of the block.
-_runfile = scene_module("runfile")
+_runfile = yade_module("runfile")
 atomic_path = _runfile.atomic_path
 remove_stale_temporaries = _runfile.remove_stale_temporaries
 

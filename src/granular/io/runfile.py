@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granular.io.yade_modules import scene_module
+from granular.checkout import yade_module
 
 # The format is defined once, by its writer (yade/runfile.py, numpy only): its version, the contact
 # arrays and the arrays stored as preload_<name> (Case 2).
-_WRITER = scene_module("runfile")
+_WRITER = yade_module("runfile")
 FORMAT_VERSION = _WRITER.FORMAT_VERSION
 CONTACT_ARRAYS = _WRITER.CONTACT_ARRAYS
 PRELOAD_ARRAYS = _WRITER.PRELOAD_ARRAYS

@@ -14,7 +14,7 @@ a valid input (equal disks, before the drop-and-roll fix) is a failure of the ma
 
 import math
 
-from granular.io.yade_modules import scene_module
+from granular.checkout import yade_module
 from granular.scene import Footing
 
 FORCE_BALANCE = 0.01
@@ -57,7 +57,7 @@ COLUMNS = [
 def expected_dt(sim, r):
     """The time step the scene sets for radii r (yade/disks.py time_step; the "safety" mode: "pwave"
     needs YADE's bodies)."""
-    return float(scene_module("disks").time_step(sim, r))
+    return float(yade_module("disks").time_step(sim, r))
 
 
 def expected_verdict(cfg):

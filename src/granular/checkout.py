@@ -1,0 +1,58 @@
+"""The package's one door to the checkout it is installed from: every file the package reads from
+outside src/granular is named here, found from this file's place in the checkout, and nowhere else
+(tests/test_checkout.py checks that no other module finds a file from its own location).
+
+- yade/: the YADE side's modules that need no YADE (numpy and the standard library only), loaded by
+  yade_module so that the workflow uses the scene's own definitions instead of copies: its time step
+  (disks.time_step, checked by the stability matrix) and its config hash (runfile.config_hash, which
+  a failed run's file records like a finished one's);
+- workflow/schemas/simulation.schema.yaml: the footing's defaults (granular.scene.loading_defaults);
+- config/shared/study_scenes.yaml: the study's scenes that a config's scenes start `from:`
+  (granular.config_files).
+
+So the package is editable-only: it works as installed by tools/install.sh (`pip install -e` of the
+checkout) and nowhere else, and a copy of the package without its checkout is refused when it is
+imported (NotInACheckout). Standard library only: the lowest layer of the package (import-linter's
+contract in pyproject.toml)."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]  # src/granular/checkout.py -> the checkout
+YADE_DIR = ROOT / "yade"
+SIMULATION_SCHEMA = ROOT / "workflow" / "schemas" / "simulation.schema.yaml"
+STUDY_SCENES = ROOT / "config" / "shared" / "study_scenes.yaml"
+READ = (YADE_DIR, SIMULATION_SCHEMA, STUDY_SCENES)
+EDITABLE_ONLY = (
+    "the analysis package granular is editable-only: it reads yade/, workflow/schemas/ and config/shared/ "
+    "from the checkout it is installed from; install it from a checkout with `pip install -e <checkout>` "
+    "(tools/install.sh does)"
+)
+
+
+class NotInACheckout(ImportError):
+    """The package was imported from somewhere that is not a checkout of the pipeline."""
+
+
+def missing(read=READ):
+    """The paths of `read` that are not there (none in a checkout)."""
+    return [path for path in read if not path.exists()]
+
+
+if missing():
+    raise NotInACheckout(f"{EDITABLE_ONLY}; {ROOT} has no {', '.join(str(p.relative_to(ROOT)) for p in missing())}")
+
+
+def yade_module(name):
+    """yade/<name>.py as a module, under its own name (its siblings import it by that name)."""
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, YADE_DIR / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        sys.path.append(str(YADE_DIR))  # its own sibling imports (disks imports drop_and_roll)
+        try:
+            spec.loader.exec_module(module)
+        finally:
+            sys.path.remove(str(YADE_DIR))
+    return sys.modules[name]
