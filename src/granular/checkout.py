@@ -11,9 +11,9 @@ outside src/granular is named here, found from this file's place in the checkout
   (granular.config_files).
 
 So the package is editable-only: it works as installed by tools/install.sh (`pip install -e` of the
-checkout) and nowhere else, and a copy of the package without its checkout is refused when it is
-imported (NotInACheckout). Standard library only: the lowest layer of the package (import-linter's
-contract in pyproject.toml)."""
+checkout) and nowhere else. A wheel is refused when it is built (tools/editable_only.py, the build
+backend) and a copy of the package without its checkout when it is imported (NotInACheckout). Standard
+library only: the lowest layer of the package (import-linter's contract in pyproject.toml)."""
 
 import importlib.util
 import sys
