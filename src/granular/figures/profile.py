@@ -1,4 +1,4 @@
-"""A scene's profile and convergence figures (figures/style.py has the legibility rules)."""
+"""A scene's gravity profile and convergence figures (figures/style.py has the legibility rules)."""
 
 import matplotlib.pyplot as plt
 import numpy as np
