@@ -181,7 +181,10 @@ def test_the_bench_continues_a_workflow_deposit_bit_for_bit(study, tmp_path):
         text=True,
         timeout=600,
     )
-    assert named.returncode != 0 and "workflow_deposits names no deposition of the plan: nowhere" in named.stderr + named.stdout
+    assert (
+        named.returncode != 0
+        and "workflow_deposits names no deposition of the plan: nowhere" in named.stderr + named.stdout
+    )
 
 
 def test_scenes_of_different_depositions_are_refused(tmp_path):

@@ -32,7 +32,7 @@ def deposition_identity(raw):
 
 
 # What the footing's keys mean, written once for the scene and the analysis (the package reads them
-# through granular.io.yade_modules: granular.scene's Footing)
+# through granular.checkout: granular.scene's Footing)
 UNTIL_FORCE = "until_force"  # the approach pushed at push_speed until the first reach of 2a·p
 
 

@@ -6,22 +6,19 @@ question of the analysis goes through it; so do a scene's control points and the
 (control_points), the pooling of a point with its mirror (pooled_with_mirror) and the load level of
 its tests (Scene.load_level). What the footing's keys mean where YADE reads them too (the target
 force 2a·p, whether the footing is pushed until that force) is written once, in the YADE side's
-config module yade/scene_config.py, and read here through granular.io.yade_modules. Numpy and the
-standard library only (the bottom layer of the package)."""
+config module yade/scene_config.py, and read here through granular.checkout. Numpy and the
+standard library only (a low layer of the package, above the door to the checkout)."""
 
 import functools
 import json
 import math
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 
-from granular.io.yade_modules import scene_module
+from granular.checkout import SCHEMAS, yade_module  # the schemas: the one place the defaults are written
 
 ATTRIBUTE = "scene_model"  # the datasets' global attribute holding Scene.to_json() ("scene" is its name)
-# the one place the defaults are written: the schemas (read, never repeated here)
-SCHEMAS = Path(__file__).resolve().parents[2] / "workflow" / "schemas"
 
 
 @functools.cache
@@ -127,7 +124,7 @@ def pooled_with_mirror(point, tensors):
 
 def yade_config():
     """yade/scene_config.py: what the footing's keys mean, written once for YADE and the package."""
-    return scene_module("scene_config")
+    return yade_module("scene_config")
 
 
 def until_force(approach):
