@@ -1,8 +1,9 @@
-# Error against cost of the numerical knobs: Case 1, N = 500 disks in a 20-D-wide box,
-# the same seeds for every setting; one knob at a time is moved away from the defaults
-# (scene knob_default). The scenes of studies.knobs feed rule knob_study → results/knobs/tables/knobs.csv and
-# results/knobs/figures/knobs.png (report: Numerics): the change of porosity, K0 and mean Σ_zz at O against
-# each knob's tightest setting, in ensemble standard errors, against the mean CPU time per run.
+# Error against cost of the numerical knobs: Case 1, N = 500 disks in a 20-D-wide box (the small
+# Case 1 scene of config/shared/small_scenes.yaml, wider and deeper), the same seeds for every
+# setting; one knob at a time is moved away from the defaults (scene knob_default). The scenes of
+# studies.knobs feed rule knob_study → results/knobs/tables/knobs.csv and
+# results/knobs/figures/knobs.png (report: Numerics): the change of porosity, K0 and mean Σ_zz at O
+# against each knob's tightest setting, in ensemble standard errors, against the mean CPU time per run.
 #     .venv/bin/snakemake --cores 1 --configfile config/knobs.yaml knobs
 # YAML 1.1: write floats as 1.0e-7, not 1e-7.
 
@@ -14,16 +15,11 @@ yade:
   retries: 1
   progress_interval_s: 10.0
 
-grain_defaults: &grains
+# every scene starts from the small Case 1 scene, at N = 500 in a box 20 D wide, with the defaults of
+# the study pinned (the schema defaults may move); each knob scene overrides one block
+knob_defaults: &knob
   n_particles: 500
   box_width: 0.2
-  mean_diameter: 0.01
-  diameter_spread: 0.05
-  young_modulus: 1.0e+10
-  stiffness_ratio: 0.5
-  density: 2600.0
-  gravity: 9.81
-  # the defaults of the study, pinned (the schema defaults may move); each knob scene overrides one block
   time_step: {safety_factor: 0.5}
   equilibrium: {unbalanced_force: 0.01, kinetic_energy: 1.0e-6}
   deposition: {damping: 0.2}
@@ -31,9 +27,7 @@ grain_defaults: &grains
 seed_defaults: &seeds {first: 1, count: 4}
 
 measurement_defaults: &measure
-  control_volume: 2.5e-5
   points: {O: [0.0, 0.08]}
-  profile: {bin_height: 0.01, wall_clearance: 0.02, floor_clearance: 0.02, surface_clearance: 0.03}
 
 analysis:
   application: {scene: knob_default}
@@ -46,52 +40,52 @@ studies:
 
 scenes:
   knob_default:            # safety 0.5, unbalanced 0.01, KE/(W·D) 1e-6, damping 0.2
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: *grains
+    simulation: *knob
     measurement: *measure
   knob_safety_0p3:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, time_step: {safety_factor: 0.3}}
+    simulation: {<<: *knob, time_step: {safety_factor: 0.3}}
     measurement: *measure
   knob_safety_0p7:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, time_step: {safety_factor: 0.7}}
+    simulation: {<<: *knob, time_step: {safety_factor: 0.7}}
     measurement: *measure
   knob_safety_0p9:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, time_step: {safety_factor: 0.9}}
+    simulation: {<<: *knob, time_step: {safety_factor: 0.9}}
     measurement: *measure
   knob_unbalanced_0p001:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, equilibrium: {unbalanced_force: 0.001}}
+    simulation: {<<: *knob, equilibrium: {unbalanced_force: 0.001}}
     measurement: *measure
   knob_unbalanced_0p05:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, equilibrium: {unbalanced_force: 0.05}}
+    simulation: {<<: *knob, equilibrium: {unbalanced_force: 0.05}}
     measurement: *measure
   knob_kinetic_1em7:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, equilibrium: {kinetic_energy: 1.0e-7}}
+    simulation: {<<: *knob, equilibrium: {kinetic_energy: 1.0e-7}}
     measurement: *measure
   knob_kinetic_1em5:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, equilibrium: {kinetic_energy: 1.0e-5}}
+    simulation: {<<: *knob, equilibrium: {kinetic_energy: 1.0e-5}}
     measurement: *measure
   knob_damping_0p1:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, deposition: {damping: 0.1}}
+    simulation: {<<: *knob, deposition: {damping: 0.1}}
     measurement: *measure
   knob_damping_0p4:
-    case: 1
+    from: small_case1
     seeds: *seeds
-    simulation: {<<: *grains, deposition: {damping: 0.4}}
+    simulation: {<<: *knob, deposition: {damping: 0.4}}
     measurement: *measure

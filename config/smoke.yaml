@@ -1,6 +1,7 @@
 # Tiny scenes for the tests: every path of the pipeline (Case 1, Case 2 with footing, packing
-# sample, mirrors) in seconds. Same keys as config/config.yaml; physics values from the study (docs/science.md) except
-# N, L, the footing load and the bands, which are scaled to a packing ~15 grains deep.
+# sample, mirrors) in seconds. The scenes start from the small scenes (config/shared/small_scenes.yaml:
+# the study's physics, docs/science.md, with N, L, the footing load and the bands scaled to a packing
+# ~15 grains deep) and say only what they change.
 
 study: smoke              # everything this config makes goes under results/smoke/
 
@@ -9,22 +10,6 @@ yade:
   isolate_network: true
   retries: 1
   progress_interval_s: 2.0
-
-grain_defaults: &grains
-  n_particles: 200
-  box_width: 0.12
-  mean_diameter: 0.01
-  diameter_spread: 0.05
-  young_modulus: 1.0e+10
-  stiffness_ratio: 0.5
-  density: 2600.0
-  gravity: 9.81
-
-band_defaults: &bands
-  bin_height: 0.01
-  wall_clearance: 0.02
-  floor_clearance: 0.02
-  surface_clearance: 0.03
 
 # the response to the footing (and Case 1's slab forces), scaled to a packing ~0.13 m deep (the
 # defaults are the study's heights, above it)
@@ -36,42 +21,19 @@ response_defaults: &response
 
 scenes:
   case1:
-    case: 1
+    from: small_case1
     seeds: {first: 1, count: 3}
-    simulation:
-      <<: *grains
-      deposition: {friction_deg: 30.0}
-    measurement:
-      control_volume: 2.5e-5
-      points: {O: [0.0, 0.06]}
-      profile: *bands
-      response: *response
+    simulation: {n_particles: 200, box_width: 0.12}
+    measurement: {response: *response}
   case2:
-    case: 2
+    from: small_case2       # as it is: 300 disks, the footing pushed to 2a·p = 0.045 m × 5 kPa and held
     seeds: {first: 1, count: 2}
-    simulation:
-      <<: *grains
-      n_particles: 300
-      box_width: 0.2
-      deposition: {friction_deg: 0.0}
-      loading: {friction_deg: 30.0, footing_width: 0.045, surface_load: 5000.0, approach: push}
-    measurement:
-      control_volume: 2.5e-5
-      points: {O: [0.0, 0.06], A: [0.04, 0.06]}
-      mirror: true
-      profile: *bands
-      response: *response
+    measurement: {response: *response}
   packing:
-    case: 1
+    from: small_case1
     seeds: {first: 1, count: 1}
-    simulation:
-      <<: *grains
-      n_particles: 400
-      box_width: 0.3
-      deposition: {friction_deg: 30.0}
+    simulation: {n_particles: 400, box_width: 0.3}
     measurement:
-      control_volume: 2.5e-5
       points: {O: [0.0, 0.05]}
-      profile: *bands
       response: *response
       packing_sample: {point: O, band_half_height: 0.005, wall_clearance: 0.03}

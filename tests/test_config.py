@@ -201,13 +201,16 @@ def test_every_non_finite_number_of_a_config_is_named_anchors_too(tmp_path):
     """A .nan in a YAML anchor's block reaches every scene that merges it: the one refusal lists the
     anchor's key and each scene's, and the analysis and studies blocks' values too."""
     configfile = tmp_path / "bad.yaml"
-    text = (REPO / "config" / "smoke.yaml").read_text().replace("young_modulus: 1.0e+10", "young_modulus: .nan")
+    text = (REPO / "config" / "smoke.yaml").read_text()
+    assert text.count("region_half_width: 0.06") == 1 and text.count("*response") == 3  # one anchor, three scenes
+    text = text.replace("region_half_width: 0.06", "region_half_width: .nan")
     configfile.write_text(text + "analysis: {level: .inf}\nstudies: {stability: -.inf}\n")
     result = snakemake(tmp_path, configfile=configfile, check=False)
     message = result.stdout + result.stderr
     assert result.returncode != 0, message[-3000:]
-    for key in ("grain_defaults", "scenes.case1.simulation", "scenes.case2.simulation", "scenes.packing.simulation"):
-        assert f"{key}.young_modulus: nan is not a finite number" in message, message[-3000:]
+    scenes = [f"scenes.{name}.measurement.response" for name in ("case1", "case2", "packing")]
+    for key in ("response_defaults", *scenes):
+        assert f"{key}.region_half_width: nan is not a finite number" in message, message[-3000:]
     assert "analysis.level: inf is not a finite number" in message, message[-3000:]
     assert "studies.stability: -inf is not a finite number" in message, message[-3000:]
     assert not (tmp_path / "results").exists()

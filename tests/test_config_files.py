@@ -1,5 +1,6 @@
 """The study's scenes are written once (config/shared/study_scenes.yaml) and every config at the study's
-size starts `from:` them (granular.config_files). The table below is what each shipped config's
+size starts `from:` them (granular.config_files); the small configs start from the small scenes
+(config/shared/small_scenes.yaml, tests/test_small_configs.py). The table below is what each shipped config's
 Case 2 scenes change in the study's block, after the schemas have filled their defaults: a change
 to a config's Case 2 physics, or to the block under every config, shows here as a failing row."""
 
@@ -93,10 +94,16 @@ def test_each_configs_case2_differs_from_the_study_by_its_table(path):
 
 
 @pytest.mark.quick
-def test_every_config_at_the_studys_size_starts_from_its_scenes():
-    """No config copies the study's Case 2 block again: every Case 2 scene at the study's N and L
-    (or its footing and points) names `from:`, and the table above lists every such config."""
-    study = flat(library()["case2"]["simulation"])
+def test_every_config_starts_from_the_shared_scenes():
+    """No config copies a shared block again: every scene of config/*.yaml names `from:` (the study's
+    scenes, or the small ones, config/shared/small_scenes.yaml), every bench Case 2 scene at the
+    study's N and L (or its footing and points) or with the small scenes' footing does too, and the
+    tables list every config that does (here, and tests/test_small_configs.py)."""
+    from test_small_configs import DIFFERENCES as SMALL_DIFFERENCES
+
+    blocks = library()
+    study, small = flat(blocks["case2"]["simulation"]), flat(blocks["small_case2"]["simulation"])
+    small_footing = {k: small[k] for k in ("n_particles", "loading.footing_width", "loading.surface_load")}
     copied, listed = [], set()
     for path in sorted([*(REPO / "config").glob("*.yaml"), *(REPO / "bench").glob("*.yaml")]):
         rel = str(path.relative_to(REPO))
@@ -110,10 +117,12 @@ def test_every_config_at_the_studys_size_starts_from_its_scenes():
             sim = flat(load(path)["scenes"][name].get("simulation", {}))
             same_footing = sim.get("loading.footing_width") == study["loading.footing_width"]
             same_size = sim.get("n_particles") == study["n_particles"] and sim.get("box_width") == study["box_width"]
-            if scene.get("case") == 2 and (same_size or (same_footing and sim.get("n_particles", 0) >= 2000)):
+            studys = scene.get("case") == 2 and (same_size or (same_footing and sim.get("n_particles", 0) >= 2000))
+            if rel.startswith("config/") or studys or small_footing.items() <= sim.items():
                 copied.append(f"{rel}: scenes.{name}")
     assert not copied, copied
-    assert listed <= set(DIFFERENCES), listed - set(DIFFERENCES)
+    tables = set(DIFFERENCES) | {f"config/{name}" for name in SMALL_DIFFERENCES}
+    assert listed == tables, listed ^ tables
 
 
 @pytest.mark.quick
@@ -127,8 +136,27 @@ def test_the_merge_replaces_values_merges_mappings_and_null_removes():
     assert base == {"a": 1, "m": {"x": 1, "y": [1, 2]}, "gone": 3}  # not changed
     with pytest.raises(SceneBlockError, match=r"s\.a: a mapping where the block has 1"):
         deep_merge(base, {"a": {"x": 1}}, "s")
-    with pytest.raises(SceneBlockError, match=r"scenes\.c2\.from: 'case3' is not a scene of study_scenes\.yaml"):
+    with pytest.raises(
+        SceneBlockError,
+        match=r"scenes\.c2\.from: 'case3' is not a scene of study_scenes\.yaml or small_scenes\.yaml \(",
+    ):
         expand_scenes({"scenes": {"c2": {"from": "case3"}}})
+
+
+@pytest.mark.quick
+def test_a_shared_scene_may_start_from_an_earlier_one_but_not_take_its_name(tmp_path):
+    first, second = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    first.write_text("scenes: {base: {case: 1, simulation: {n_particles: 10, deposition: {friction_deg: 30.0}}}}")
+    second.write_text("scenes: {small: {from: base, simulation: {n_particles: 5, deposition: null}}}")
+    assert library((first, second))["small"] == {"case": 1, "simulation": {"n_particles": 5}}
+    second.write_text("scenes: {base: {case: 2}}")
+    with pytest.raises(SceneBlockError, match=r"^b\.yaml: scenes\.base: a\.yaml has a scene of that name$"):
+        library((first, second))
+    second.write_text("scenes: {small: {from: later}, later: {case: 1}}")
+    with pytest.raises(
+        SceneBlockError, match=r"^b\.yaml: scenes\.small\.from: 'later' is not a scene of a\.yaml or b\.yaml \(base\)$"
+    ):
+        library((first, second))
 
 
 @pytest.mark.slow

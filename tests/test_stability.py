@@ -12,8 +12,8 @@ import re
 
 import numpy as np
 import pytest
-import yaml
 
+from granular.config_files import load
 from granular.io.runfile import read_run
 from workflow_util import REPO, snakemake, write_config
 
@@ -24,7 +24,7 @@ CASES = ("tiny_n30", "monodisperse", "unstable_dt", "capped")
 def stability_run(tmp_path_factory):
     """(work directory, {case: row of stability.csv})."""
     workdir = tmp_path_factory.mktemp("stability")
-    config = yaml.safe_load((REPO / "config" / "stability.yaml").read_text())
+    config = load(REPO / "config" / "stability.yaml")  # every scene expanded from the small scenes
     scenes = {name: config["scenes"][name] for name in CASES}
     soft = copy.deepcopy(scenes["tiny_n30"])
     soft["simulation"]["young_modulus"] = 1.0e8

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import yaml
 
+from granular.config_files import load as load_config
+
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
 
@@ -40,7 +42,9 @@ def write_config(path, config):
 
 
 def smoke_config():
-    return yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+    """config/smoke.yaml with its scenes expanded from the small scenes (config/shared/small_scenes.yaml):
+    every scene written out, for a test to change one key and write the config again."""
+    return load_config(REPO / "config" / "smoke.yaml")
 
 
 def study_config(study, n_particles, seeds=2):

@@ -34,13 +34,17 @@ checks every config against before any job runs: edit the schemas, then run
 `.venv/bin/python tools/config_docs.py` (`tests/test_config_docs.py` fails while this file is out
 of date). A key without a default is required where its block is given.
 
-A scene may start `from:` one of the study's scenes in `config/shared/study_scenes.yaml` (`case1`, `case2`:
-the study's grains, box, footing and control points, written there once) and give only what it
-changes: `scenes: {case2: {from: case2, seeds: {first: 1, count: 8}}}`. Mappings merge key by key,
-other values (numbers, strings, lists) replace the block's, and `null` removes a block's key (a
-load-ramp scene drops the stopped footing's `after_first_reach`). The merged scene is what the keys
-below describe and what the runs record (`src/granular/config_files.py`; `tests/test_config_files.py`
-lists each shipped config's Case 2 changes).
+A scene may start `from:` a shared scene in `config/shared/` and give only what it changes: one of
+the study's scenes in `config/shared/study_scenes.yaml` (`case1`, `case2`: the study's grains, box,
+footing and control points, written there once), or one of the small scenes in
+`config/shared/small_scenes.yaml` (`small_case1`, `small_case2`: the study's at 300 disks and a
+5 kPa footing, the base of the smoke, adaptive, stability and knob configs and of the tests), which
+start from the study's themselves. Example: `scenes: {case2: {from: case2, seeds: {first: 1, count: 8}}}`.
+Mappings merge key by key, other values (numbers, strings, lists) replace the block's, and `null`
+removes a block's key (a load-ramp scene drops the stopped footing's `after_first_reach`). The
+merged scene is what the keys below describe and what the runs record
+(`src/granular/config_files.py`; `tests/test_config_files.py` lists each shipped config's Case 2
+changes, `tests/test_small_configs.py` each small config's changes from its base).
 """
 
 
