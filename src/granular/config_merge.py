@@ -1,7 +1,8 @@
 """The one merge of a config block with its changes: mappings merge key by key, any other value
 (numbers, strings, lists such as a point's coordinates) replaces the block's, and `null` removes
-the block's key. The configs' `from:` scenes expand through it (granular.config_files). Standard
-library only."""
+the block's key. The configs' `from:` scenes expand through it (granular.config_files), and so do
+the bench's plans (bench/plan.py), whose YADE scripts run under Debian's Python without this package:
+so this module imports the standard library only, and bench/plan.py loads it from its file."""
 
 import copy
 
