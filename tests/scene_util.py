@@ -7,11 +7,20 @@ from pathlib import Path
 
 import numpy as np
 
+from granular.config_files import deep_merge, library
+
 REPO = Path(__file__).resolve().parents[1]
 SCENE = REPO / "yade" / "scene.py"
 # the tests' own YADE scripts (tests/yade_*.py) import the scene's modules: yade/ is on their path
 # through PYTHONPATH (yade/scene.py finds its siblings itself)
 YADE = ["env", f"PYTHONPATH={REPO / 'yade'}", "unshare", "--net", "--map-root-user", "yade", "-n", "-x", "-j1"]
+
+
+def small_simulation(block, change=None):
+    """The `simulation:` block of a small scene (config/shared/small_scenes.yaml: small_case1 or
+    small_case2) with the test's change merged in as a config's scene would merge it (null removes
+    a key): a test's own YADE scene starts from the configs' base, not from a copy of it."""
+    return deep_merge(library()[block]["simulation"], change or {}, f"{block}.simulation")
 
 
 def have_yade():

@@ -8,22 +8,12 @@ import subprocess
 import numpy as np
 import pytest
 
-from scene_util import REPO, SCENE, YADE, load
+from scene_util import REPO, SCENE, YADE, load, small_simulation
 
 pytestmark = pytest.mark.slow  # real YADE scenes (tests/conftest.py: the quick tier leaves them out)
 
-CASE2 = {
-    "n_particles": 300,
-    "box_width": 0.2,
-    "deposition": {"friction_deg": 0.0},
-    "loading": {
-        "friction_deg": 30.0,
-        "footing_width": 0.045,
-        "surface_load": 5000.0,
-        "approach": "until_force",
-        "push_speed": 0.1,
-    },
-}
+# the small Case 2 scene (300 disks, 20 D wide, 2a = 4.5 D, p = 5 kPa), stopped at the first reach
+CASE2 = small_simulation("small_case2", {"loading": {"approach": "until_force", "push_speed": 0.1}})
 NEW_ARRAYS = ("velocity", "contact_id", "contact_point", "contact_normal_force", "contact_shear_force")
 
 

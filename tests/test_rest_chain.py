@@ -8,19 +8,20 @@ import subprocess
 
 import pytest
 
-from scene_util import REPO, YADE, have_yade
+from scene_util import REPO, YADE, have_yade, small_simulation
 
 pytestmark = [pytest.mark.slow, pytest.mark.skipif(not have_yade(), reason="needs YADE")]
 
 BENCH = ["env", f"PYTHONPATH={REPO / 'yade'}:{REPO / 'bench'}", "unshare", "--net", "--map-root-user"]
 BENCH += ["yade", "-n", "-x", "-j1", str(REPO / "bench" / "rest_chain.py")]
-TINY = {  # the grains take the schema's defaults (the study's D, E, ρ_s, g)
-    "n_particles": 300,
-    "box_width": 0.2,
-    "deposition": {"friction_deg": 0.0},
-    "equilibrium": {"unbalanced_force": 0.1},  # a 300-grain frictionless column creeps above 0.01 for long
-    "loading": {"friction_deg": 30.0, "footing_width": 0.045, "surface_load": 5000.0, "approach": "until_force"},
-}
+# the small Case 2 scene (300 disks, 20 D wide), its footing stopped at the first reach
+TINY = small_simulation(
+    "small_case2",
+    {
+        "equilibrium": {"unbalanced_force": 0.1},  # a 300-grain frictionless column creeps above 0.01 for long
+        "loading": {"approach": "until_force"},
+    },
+)
 
 
 def state(deposit, out):

@@ -11,26 +11,17 @@ import pytest
 
 from granular.io.runfile import read_run
 from granular.io.vtk_files import boundaries_polydata
-from scene_util import SCENE, YADE, have_yade, load, run_scene
+from scene_util import SCENE, YADE, have_yade, load, run_scene, small_simulation
 
 pytestmark = pytest.mark.skipif(not have_yade(), reason="needs yade")
 
 D, RHO, G = 0.01, 2600.0, 9.81
 ROUGH = {"kind": "rough"}  # the schema's defaults: diameters 0.5-1.0 D, gaps <= 0.3 D, lifts <= 0.3 D
-CASE1 = {"n_particles": 300, "box_width": 0.2, "deposition": {"friction_deg": 30.0}, "floor": ROUGH}
-CASE2 = {
-    "n_particles": 300,
-    "box_width": 0.2,
-    "deposition": {"friction_deg": 0.0},
-    "floor": ROUGH,
-    "loading": {
-        "friction_deg": 30.0,
-        "footing_width": 0.045,
-        "surface_load": 5000.0,
-        "approach": "until_force",
-        "after_first_reach": "hold",
-    },
-}
+# the small scenes, 20 D wide, on the rough floor; Case 2's footing held at 2a·p after its first reach
+CASE1 = small_simulation("small_case1", {"box_width": 0.2, "floor": ROUGH})
+CASE2 = small_simulation(
+    "small_case2", {"floor": ROUGH, "loading": {"approach": "until_force", "after_first_reach": "hold"}}
+)
 
 
 @pytest.fixture(scope="module")
