@@ -127,7 +127,7 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
 def test_a_stiffness_whose_steps_cannot_finish_is_refused_before_any_job(tmp_path):
     """Young's modulus 1e300 passes the schema, but its time step (~1e-152 s) makes a stage's cap on
     simulated time ~1e150 steps: refused when the workflow is read, naming the key and the estimate
-    (workflow/rules/checks.smk, check_steps_can_finish; issue 45)."""
+    (granular.config_checks.check_steps_can_finish; issue 45)."""
     config = smoke_config()
     config["scenes"]["case2"]["simulation"]["young_modulus"] = 1e300
     result = snakemake(tmp_path, configfile=write_config(tmp_path / "stiff.yaml", config), check=False)
@@ -182,7 +182,7 @@ NON_FINITE_CASES = [(keys, text) for keys in NON_FINITE_KEYS for text in NON_FIN
 @pytest.mark.parametrize("keys,text", NON_FINITE_CASES, ids=[f"{spelt(k)}={t}" for k, t in NON_FINITE_CASES])
 def test_a_non_finite_number_is_named_before_any_job(tmp_path, keys, text):
     """The smoke config with one number made .nan, .inf or -.inf is refused by the config check
-    (workflow/rules/checks.smk) before the schemas and the cross-field checks, naming the full key and
+    (granular.config_validation) before the schemas and the cross-field checks, naming the full key and
     the value, and nothing runs."""
     config = smoke_config()
     _set(config, keys, NON_FINITE[text])
@@ -390,7 +390,7 @@ WRONG_BUT_VALID = [
 @pytest.mark.parametrize("change,named", [w[1:] for w in WRONG_BUT_VALID], ids=[w[0] for w in WRONG_BUT_VALID])
 def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
     """Each passes the schema (the smoke config with one change) but cannot be run: the dry run stops
-    at start with an error that names the key (workflow/rules/checks.smk)."""
+    at start with an error that names the key (granular.config_checks)."""
     config = smoke_config()
     change(config)
     result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "wrong.yaml", config), check=False)

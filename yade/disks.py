@@ -39,7 +39,7 @@ def _dropped(cfg, seed):
 
 def expected_disk_area(cfg):
     """Expected total disk area of the N radii uniform in (D ± ΔD)/2: N π r_mean² (1 + (ΔD/D)²/3).
-    Also used by the workflow's config checks (workflow/rules/checks.smk)."""
+    Also used by the workflow's config checks (src/granular/config_checks.py)."""
     r_mean = cfg["mean_diameter"] / 2
     return cfg["n_particles"] * math.pi * r_mean**2 * (1 + cfg["diameter_spread"] ** 2 / 3)
 

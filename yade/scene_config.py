@@ -40,7 +40,7 @@ def non_finite_numbers(node, key=""):
     the config spells it (a.b.c, a list's item a.b[1]). YAML reads .nan and .inf as floats, Python's
     json reads NaN, Infinity and 1e999 as floats, and every bound of a schema compares false with
     NaN (and .inf passes every lower one): a range check alone lets them through. The workflow's
-    config check (workflow/rules/checks.smk) refuses them with the same walk."""
+    config check (src/granular/config_validation.py) refuses them with the same walk."""
     if isinstance(node, float) and not math.isfinite(node):
         yield key, node
     elif isinstance(node, dict):

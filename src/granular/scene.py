@@ -180,7 +180,7 @@ class Scene:
 # ---------------------------------------------------------------------------------------------- #
 # A scene config's cross-field checks: values each schema accepts but that cannot describe a
 # runnable scene. Each error names the key as the config file spells it (scenes.<name>.…); the
-# workflow runs them before any job (workflow/rules/checks.smk), tests/test_scene_model.py directly.
+# workflow runs them before any job (granular.config_checks, from workflow/rules/checks.smk), tests/test_scene_model.py directly.
 # ---------------------------------------------------------------------------------------------- #
 SOLID_FRACTION_FLOOR = 0.5  # a settled 2D disk packing is denser (≈ 0.8): H_max bounds any surface
 

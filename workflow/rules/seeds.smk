@@ -3,6 +3,7 @@
 # batch on; and the input functions that name one file per seed. A function that walks the
 # decisions waits for the checkpoints, so it may only run inside an input function.
 import json
+import re
 
 
 def first_batch(scene):

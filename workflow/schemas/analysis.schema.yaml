@@ -1,6 +1,6 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  The `analysis:` block of config/*.yaml (workflow/rules/checks.smk validates it and fills the
+  The `analysis:` block of config/*.yaml (src/granular/config_validation.py validates it and fills the
   defaults). Statistics in src/granular/physics/continuum.py, src/granular/stats/sample_stats.py, src/granular/studies/application.py, src/granular/analysis/.py.
 type: object
 properties:
