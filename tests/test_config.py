@@ -127,7 +127,7 @@ def test_bad_value_is_named_before_any_job(tmp_path, keys, value, named):
 def test_a_stiffness_whose_steps_cannot_finish_is_refused_before_any_job(tmp_path):
     """Young's modulus 1e300 passes the schema, but its time step (~1e-152 s) makes a stage's cap on
     simulated time ~1e150 steps: refused when the workflow is read, naming the key and the estimate
-    (workflow/rules/checks.smk, check_steps_can_finish: a stiffness that never finishes)."""
+    (granular.config_checks.check_steps_can_finish: a stiffness that never finishes)."""
     config = smoke_config()
     config["scenes"]["case2"]["simulation"]["young_modulus"] = 1e300
     result = snakemake(tmp_path, configfile=write_config(tmp_path / "stiff.yaml", config), check=False)
@@ -183,7 +183,7 @@ NON_FINITE_CASES = [(keys, text) for keys in NON_FINITE_KEYS for text in NON_FIN
 @pytest.mark.parametrize("keys,text", NON_FINITE_CASES, ids=[f"{spelt(k)}={t}" for k, t in NON_FINITE_CASES])
 def test_a_non_finite_number_is_named_before_any_job(tmp_path, keys, text):
     """The smoke config with one number made .nan, .inf or -.inf is refused by the config check
-    (workflow/rules/checks.smk) before the schemas and the cross-field checks, naming the full key and
+    (granular.config_validation) before the schemas and the cross-field checks, naming the full key and
     the value, and nothing runs."""
     config = smoke_config()
     _set(config, keys, NON_FINITE[text])
@@ -202,13 +202,16 @@ def test_every_non_finite_number_of_a_config_is_named_anchors_too(tmp_path):
     """A .nan in a YAML anchor's block reaches every scene that merges it: the one refusal lists the
     anchor's key and each scene's, and the analysis and studies blocks' values too."""
     configfile = tmp_path / "bad.yaml"
-    text = (REPO / "config" / "smoke.yaml").read_text().replace("young_modulus: 1.0e+10", "young_modulus: .nan")
+    text = (REPO / "config" / "smoke.yaml").read_text()
+    assert text.count("region_half_width: 0.06") == 1 and text.count("*response") == 3  # one anchor, three scenes
+    text = text.replace("region_half_width: 0.06", "region_half_width: .nan")
     configfile.write_text(text + "analysis: {level: .inf}\nstudies: {stability: -.inf}\n")
     result = snakemake(tmp_path, configfile=configfile, check=False)
     message = result.stdout + result.stderr
     assert result.returncode != 0, message[-3000:]
-    for key in ("grain_defaults", "scenes.case1.simulation", "scenes.case2.simulation", "scenes.packing.simulation"):
-        assert f"{key}.young_modulus: nan is not a finite number" in message, message[-3000:]
+    scenes = [f"scenes.{name}.measurement.response" for name in ("case1", "case2", "packing")]
+    for key in ("response_defaults", *scenes):
+        assert f"{key}.region_half_width: nan is not a finite number" in message, message[-3000:]
     assert "analysis.level: inf is not a finite number" in message, message[-3000:]
     assert "studies.stability: -inf is not a finite number" in message, message[-3000:]
     assert not (tmp_path / "results").exists()
@@ -391,7 +394,7 @@ WRONG_BUT_VALID = [
 @pytest.mark.parametrize("change,named", [w[1:] for w in WRONG_BUT_VALID], ids=[w[0] for w in WRONG_BUT_VALID])
 def test_valid_but_wrong_input_is_named_before_any_job(tmp_path, change, named):
     """Each passes the schema (the smoke config with one change) but cannot be run: the dry run stops
-    at start with an error that names the key (workflow/rules/checks.smk)."""
+    at start with an error that names the key (granular.config_checks)."""
     config = smoke_config()
     change(config)
     result = snakemake(tmp_path, "-n", configfile=write_config(tmp_path / "wrong.yaml", config), check=False)

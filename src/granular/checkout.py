@@ -9,8 +9,8 @@ outside src/granular is named here, found from this file's place in the checkout
   (scene_config.target_force, until_force: granular.scene's Footing);
 - workflow/schemas/simulation.schema.yaml and analysis.schema.yaml: the footing's and the analysis'
   defaults (granular.scene.schema_defaults);
-- config/shared/study_scenes.yaml: the study's scenes that a config's scenes start `from:`
-  (granular.config_files).
+- config/shared/study_scenes.yaml and small_scenes.yaml: the study's scenes and the small configs'
+  base, that a config's scenes start `from:` (granular.config_files).
 
 So the package is editable-only: it works as installed by tools/install.sh (`pip install -e` of the
 checkout) and nowhere else. A wheel is refused when it is built (tools/editable_only.py, the build
@@ -27,7 +27,9 @@ SCHEMAS = ROOT / "workflow" / "schemas"
 SIMULATION_SCHEMA = SCHEMAS / "simulation.schema.yaml"
 ANALYSIS_SCHEMA = SCHEMAS / "analysis.schema.yaml"
 STUDY_SCENES = ROOT / "config" / "shared" / "study_scenes.yaml"
-READ = (YADE_DIR, SIMULATION_SCHEMA, ANALYSIS_SCHEMA, STUDY_SCENES)
+SMALL_SCENES = ROOT / "config" / "shared" / "small_scenes.yaml"
+SHARED_SCENES = (STUDY_SCENES, SMALL_SCENES)
+READ = (YADE_DIR, SIMULATION_SCHEMA, ANALYSIS_SCHEMA, *SHARED_SCENES)
 EDITABLE_ONLY = (
     "the analysis package granular is editable-only: it reads yade/, workflow/schemas/ and config/shared/ "
     "from the checkout it is installed from; install it from a checkout with `pip install -e <checkout>` "
