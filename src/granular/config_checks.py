@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from granular.config_validation import ConfigError
 from granular.checkout import yade_module
+from granular.config_validation import ConfigError
 from granular.scene import SOLID_FRACTION_FLOOR, SceneConfigError, check_scene
 
 # A stiffness (or density, or grain size) whose time step is so small that a stage's cap on its

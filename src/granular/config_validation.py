@@ -10,8 +10,8 @@ import re
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from granular.config_files import SceneBlockError, expand_scenes
 from granular.checkout import yade_module
+from granular.config_files import SceneBlockError, expand_scenes
 
 
 class ConfigError(ValueError):
