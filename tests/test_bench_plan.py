@@ -12,8 +12,6 @@ import pytest
 from granular.config_files import deep_merge
 from workflow_util import REPO
 
-pytestmark = pytest.mark.quick  # Python only: no YADE scene, no Snakemake
-
 BASE = {"n_particles": 300, "loading": {"approach": "until_force", "push_speed": 0.05, "after_first_reach": "stop"}}
 CHANGE = {"loading": {"approach": "push", "push_speed": None, "after_first_reach": None}, "n_particles": 900}
 WANT = {"n_particles": 900, "loading": {"approach": "push"}}
@@ -29,6 +27,7 @@ def bench_plan():
     return module
 
 
+@pytest.mark.quick  # Python only: no YADE scene, no Snakemake
 def test_a_plan_merges_as_a_config_scene_does():
     plan = bench_plan()
     assert plan.merged(BASE, CHANGE) == deep_merge(BASE, CHANGE, "plan") == WANT

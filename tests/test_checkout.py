@@ -29,11 +29,13 @@ def finds_files_from_its_location(path):
     return bool(OWN_LOCATION.search(path.read_text()))
 
 
+@pytest.mark.quick
 def test_only_the_door_finds_files_from_its_own_location():
     finding = [p.relative_to(REPO) for p in sorted(PACKAGE.rglob("*.py")) if finds_files_from_its_location(p)]
     assert finding == [DOOR.relative_to(REPO)], f"modules that find a file from where they are: {finding}"
 
 
+@pytest.mark.quick
 def test_the_door_names_what_the_package_reads_and_all_of_it_is_there():
     assert checkout.ROOT == REPO
     assert checkout.missing() == []
