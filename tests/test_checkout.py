@@ -120,4 +120,8 @@ def test_a_copy_of_the_package_away_from_its_checkout_is_refused_on_import(tmp_p
     )
     assert run.returncode != 0
     assert "NotInACheckout: the analysis package granular is editable-only" in run.stderr, run.stderr
-    assert "has no yade, workflow/schemas/simulation.schema.yaml, config/shared/study_scenes.yaml" in run.stderr
+    missing = (
+        "has no yade, workflow/schemas/simulation.schema.yaml, workflow/schemas/analysis.schema.yaml, "
+        "config/shared/study_scenes.yaml, config/shared/small_scenes.yaml"
+    )
+    assert missing in run.stderr, run.stderr
