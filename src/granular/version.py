@@ -9,7 +9,7 @@ import subprocess
 
 from granular.checkout import ROOT
 
-__version__ = "0.14.0"
+__version__ = "0.14.1"
 
 
 def source_commit(root=ROOT):
